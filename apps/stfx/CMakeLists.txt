@@ -1,0 +1,3 @@
+add_executable(stfx main.cpp)
+target_link_libraries(stfx PRIVATE stfx_io stfx_core CLI11::CLI11 spdlog::spdlog)
+stfx_warnings(stfx)

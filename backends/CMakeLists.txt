@@ -1,0 +1,1 @@
+# Renderer backends (one folder each) arrive with the backends issue.

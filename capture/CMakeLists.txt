@@ -1,0 +1,1 @@
+# Frame sources (one folder each) arrive with the installation-runtime issue.

@@ -1,0 +1,30 @@
+# stfx_core: the STV, geometry and sampling. No GL, no devices, no file formats.
+add_library(stfx_core STATIC
+  core/atomic_output.cpp
+  core/memory_budget.cpp
+  stv/frame.cpp
+  stv/volume.cpp
+  geometry/plane.cpp
+  geometry/plane_file.cpp
+  geometry/slicing.cpp
+  sampling/resampler.cpp
+  sampling/colour.cpp
+  sampling/render.cpp
+)
+target_include_directories(stfx_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stfx_core PUBLIC glm::glm PRIVATE OpenMP::OpenMP_CXX)
+stfx_warnings(stfx_core)
+
+# stfx_io: every frame format (OpenImageIO, FFmpeg, YUV files, raw volumes).
+add_library(stfx_io STATIC
+  io/format.cpp
+  io/load.cpp
+  io/image_sequence.cpp
+  io/video.cpp
+  io/y4m.cpp
+  io/yuv_files.cpp
+  io/raw_volume.cpp
+)
+target_include_directories(stfx_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stfx_io PUBLIC stfx_core PRIVATE OpenImageIO::OpenImageIO PkgConfig::LIBAV)
+stfx_warnings(stfx_io)

@@ -1,0 +1,116 @@
+#include "stv/volume.h"
+
+#include <sys/mman.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "core/checked.h"
+
+namespace stfx {
+
+namespace {
+constexpr std::size_t kHugePage = std::size_t{2} << 20;
+constexpr std::size_t kCacheLine = 64;
+// Below this, huge-page alignment would cost more than the 1 % we allow.
+constexpr std::size_t kHugePageThreshold = std::size_t{256} << 20;
+}  // namespace
+
+void Volume::FreeDeleter::operator()(std::uint8_t* p) const { std::free(p); }
+
+std::optional<std::uint64_t> Volume::bytes_needed(PlaneLayout layout, std::uint64_t capacity) {
+  if (layout.width <= 0 || layout.height <= 0 || layout.channels <= 0) return std::nullopt;
+  auto frames = checked_product(static_cast<std::uint64_t>(layout.width), layout.height, layout.channels, capacity);
+  if (!frames) return std::nullopt;
+  return checked_add(*frames, kTailPadding);
+}
+
+Result<Volume> Volume::create(PlaneLayout layout, std::size_t capacity, MemoryBudget& budget,
+                              std::string_view what) {
+  if (capacity == 0) return bad_input(std::string(what) + ": no frames");
+  const auto needed = bytes_needed(layout, capacity);
+  if (!needed) {
+    return bad_input(std::string(what) + ": size " + std::to_string(layout.width) + "x" +
+                     std::to_string(layout.height) + "x" + std::to_string(layout.channels) + " x " +
+                     std::to_string(capacity) + " frames overflows");
+  }
+  STFX_TRY(budget.reserve(*needed, what));
+
+  std::size_t bytes = *needed;
+  std::size_t alignment = kCacheLine;
+  if (bytes >= kHugePageThreshold) alignment = kHugePage;
+  const std::size_t rounded = (bytes + alignment - 1) / alignment * alignment;
+  auto* raw = static_cast<std::uint8_t*>(std::aligned_alloc(alignment, rounded));
+  if (raw == nullptr) return internal_error(std::string(what) + ": cannot allocate " + human_bytes(rounded));
+  if (alignment == kHugePage) {
+    // Oblique sampling planes jump between frames every few pixels: huge pages
+    // keep those jumps from missing the TLB. Advisory only.
+    (void)::madvise(raw, rounded, MADV_HUGEPAGE);
+  }
+  std::memset(raw + bytes - kTailPadding, 0, kTailPadding);
+
+  Volume volume;
+  volume.layout_ = layout;
+  volume.capacity_ = capacity;
+  volume.frame_bytes_ = layout.bytes();
+  volume.storage_.reset(raw);
+  volume.slot_table_.resize(2 * capacity);
+  for (std::size_t k = 0; k < 2 * capacity; ++k) {
+    volume.slot_table_[k] = raw + (k % capacity) * volume.frame_bytes_;
+  }
+  return volume;
+}
+
+std::size_t Volume::size() const {
+  return pushed_ < capacity_ ? static_cast<std::size_t>(pushed_) : capacity_;
+}
+
+std::size_t Volume::head_slot() const {
+  return pushed_ < capacity_ ? 0 : static_cast<std::size_t>(pushed_ % capacity_);
+}
+
+std::uint8_t* Volume::next_slot() {
+  return storage_.get() + static_cast<std::size_t>(pushed_ % capacity_) * frame_bytes_;
+}
+
+void Volume::commit_push() { ++pushed_; }
+
+void Volume::push(const std::uint8_t* pixels) {
+  std::memcpy(next_slot(), pixels, frame_bytes_);
+  commit_push();
+}
+
+const std::uint8_t* Volume::frame_at(std::size_t t) const {
+  if (t >= size()) return nullptr;
+  return slot_table_[head_slot() + t];
+}
+
+std::uint8_t* Volume::mutable_frame_at(std::size_t t) {
+  if (t >= size()) return nullptr;
+  return storage_.get() + ((head_slot() + t) % capacity_) * frame_bytes_;
+}
+
+const std::uint8_t* Volume::frame_by_age(std::size_t age) const {
+  const std::size_t held = size();
+  if (age >= held) return nullptr;
+  return frame_at(held - 1 - age);
+}
+
+const std::uint8_t* Volume::frame_by_index(std::uint64_t index) const {
+  if (index >= pushed_ || pushed_ - index > size()) return nullptr;
+  return storage_.get() + static_cast<std::size_t>(index % capacity_) * frame_bytes_;
+}
+
+VolumeView Volume::view() const {
+  VolumeView v;
+  v.width = layout_.width;
+  v.height = layout_.height;
+  v.channels = layout_.channels;
+  v.row_bytes = layout_.row_bytes();
+  v.depth = static_cast<int>(size());
+  v.frames = slot_table_.empty() ? nullptr : slot_table_.data() + head_slot();
+  return v;
+}
+
+}  // namespace stfx

@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+find_program(STFX_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(STFX_FFMPEG NAMES ffmpeg)
+
+# Every tests/*_test.cpp is its own test binary; each TEST becomes a ctest test.
+file(GLOB STFX_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(source IN LISTS STFX_TEST_SOURCES)
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source} test_support.cpp)
+  target_link_libraries(${name} PRIVATE stfx_io stfx_core GTest::gtest_main GTest::gmock)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    STFX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    STFX_CLI="$<TARGET_FILE:stfx>"
+    STFX_PYTHON="${STFX_SYSTEM_PYTHON}"
+    STFX_FFMPEG="${STFX_FFMPEG}")
+  add_dependencies(${name} stfx)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
