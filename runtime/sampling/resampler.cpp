@@ -1,1 +1,271 @@
-// placeholder
+// Hot loop of every render. Per output row, the range of pixels whose sample
+// lies inside the volume is solved analytically (then checked exactly at its
+// ends), so the inner loop has no bounds tests; neighbourhood indices are
+// clamped for the half-voxel border. Channels are processed together as one
+// 4-lane float vector (the volume keeps channels interleaved and 64 bytes of
+// tail padding, so a 4-byte load at the last voxel is safe).
+#include "sampling/resampler.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace stfx {
+
+Result<Interpolation> parse_interpolation(const std::string& name) {
+  if (name == "nearest") return Interpolation::Nearest;
+  if (name == "linear") return Interpolation::Linear;
+  if (name == "cubic") return Interpolation::Cubic;
+  return bad_input("--interp: '" + name + "' is not one of nearest, linear, cubic");
+}
+
+namespace {
+
+// vtkImageReslice's tolerance for points on the border of the extent.
+constexpr double kTolerance = 7.62939453125e-06;
+
+using f4 = float __attribute__((vector_size(16)));
+
+inline f4 load4(const std::uint8_t* p) {
+#if defined(__SSE2__)
+  std::int32_t word = 0;
+  std::memcpy(&word, p, 4);
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i bytes = _mm_cvtsi32_si128(word);
+  const __m128i words = _mm_unpacklo_epi8(bytes, zero);
+  return reinterpret_cast<f4>(_mm_cvtepi32_ps(_mm_unpacklo_epi16(words, zero)));  // NOLINT
+#else
+  return f4{static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]), static_cast<float>(p[3])};
+#endif
+}
+
+template <int C>
+inline void store(std::uint8_t* out, f4 value) {
+  for (int c = 0; c < C; ++c) {
+    float v = std::floor(value[c] + 0.5f);
+    v = v < 0.f ? 0.f : (v > 255.f ? 255.f : v);
+    out[c] = static_cast<std::uint8_t>(v);
+  }
+}
+
+// Scalar-channel variants for C < 3 avoid the 4-byte loads.
+template <int C>
+inline f4 load(const std::uint8_t* p) {
+  if constexpr (C >= 3) {
+    return load4(p);
+  } else if constexpr (C == 2) {
+    return f4{static_cast<float>(p[0]), static_cast<float>(p[1]), 0.f, 0.f};
+  } else {
+    return f4{static_cast<float>(p[0]), 0.f, 0.f, 0.f};
+  }
+}
+
+inline int clampi(int v, int hi) { return v < 0 ? 0 : (v > hi ? hi : v); }
+
+// floor for values >= -1 (sample points are >= -0.5 - tolerance).
+inline int floor_pos(double x) { return static_cast<int>(x + 1.0) - 1; }
+
+struct Geometry {
+  int w, h, d;
+  std::size_t row_bytes;
+  const std::uint8_t* const* frames;
+};
+
+template <int C>
+inline void sample_nearest(const Geometry& g, double x, double y, double t, std::uint8_t* out) {
+  const int ix = clampi(floor_pos(x + 0.5), g.w - 1);
+  const int iy = clampi(floor_pos(y + 0.5), g.h - 1);
+  const int it = clampi(floor_pos(t + 0.5), g.d - 1);
+  const std::uint8_t* p = g.frames[it] + static_cast<std::size_t>(iy) * g.row_bytes + static_cast<std::size_t>(ix) * C;
+  std::memcpy(out, p, C);
+}
+
+template <int C>
+inline void sample_linear(const Geometry& g, double x, double y, double t, std::uint8_t* out) {
+  const int ix = floor_pos(x);
+  const int iy = floor_pos(y);
+  const int it = floor_pos(t);
+  const float fx = static_cast<float>(x - ix);
+  const float fy = static_cast<float>(y - iy);
+  const float ft = static_cast<float>(t - it);
+  const std::size_t x0 = static_cast<std::size_t>(clampi(ix, g.w - 1)) * C;
+  const std::size_t x1 = static_cast<std::size_t>(clampi(ix + 1, g.w - 1)) * C;
+  const std::size_t y0 = static_cast<std::size_t>(clampi(iy, g.h - 1)) * g.row_bytes;
+  const std::size_t y1 = static_cast<std::size_t>(clampi(iy + 1, g.h - 1)) * g.row_bytes;
+  const std::uint8_t* f0 = g.frames[clampi(it, g.d - 1)];
+  const std::uint8_t* f1 = g.frames[clampi(it + 1, g.d - 1)];
+
+  const auto bilinear = [&](const std::uint8_t* f) {
+    const f4 a = load<C>(f + y0 + x0);
+    const f4 b = load<C>(f + y0 + x1);
+    const f4 c = load<C>(f + y1 + x0);
+    const f4 d = load<C>(f + y1 + x1);
+    const f4 top = a + (b - a) * fx;
+    const f4 bottom = c + (d - c) * fx;
+    return top + (bottom - top) * fy;
+  };
+  const f4 near = bilinear(f0);
+  const f4 far = bilinear(f1);
+  store<C>(out, near + (far - near) * ft);
+}
+
+// Keys cubic convolution weights, a = -0.5 (Catmull-Rom).
+inline void cubic_weights(float f, float w[4]) {
+  const float f2 = f * f;
+  const float f3 = f2 * f;
+  w[0] = -0.5f * f3 + f2 - 0.5f * f;
+  w[1] = 1.5f * f3 - 2.5f * f2 + 1.f;
+  w[2] = -1.5f * f3 + 2.f * f2 + 0.5f * f;
+  w[3] = 0.5f * f3 - 0.5f * f2;
+}
+
+template <int C>
+inline void sample_cubic(const Geometry& g, double x, double y, double t, std::uint8_t* out) {
+  const int ix = floor_pos(x);
+  const int iy = floor_pos(y);
+  const int it = floor_pos(t);
+  float wx[4], wy[4], wt[4];
+  cubic_weights(static_cast<float>(x - ix), wx);
+  cubic_weights(static_cast<float>(y - iy), wy);
+  cubic_weights(static_cast<float>(t - it), wt);
+  std::size_t xs[4], ys[4];
+  const std::uint8_t* fs[4];
+  for (int k = 0; k < 4; ++k) {
+    xs[k] = static_cast<std::size_t>(clampi(ix - 1 + k, g.w - 1)) * C;
+    ys[k] = static_cast<std::size_t>(clampi(iy - 1 + k, g.h - 1)) * g.row_bytes;
+    fs[k] = g.frames[clampi(it - 1 + k, g.d - 1)];
+  }
+  // Taps whose weight is exactly zero (samples on a voxel centre) are skipped,
+  // which also keeps clamped edge taps from mattering.
+  f4 sum = {0.f, 0.f, 0.f, 0.f};
+  for (int kt = 0; kt < 4; ++kt) {
+    if (wt[kt] == 0.f) continue;
+    f4 plane_sum = {0.f, 0.f, 0.f, 0.f};
+    for (int ky = 0; ky < 4; ++ky) {
+      if (wy[ky] == 0.f) continue;
+      const std::uint8_t* row = fs[kt] + ys[ky];
+      const f4 line = load<C>(row + xs[0]) * wx[0] + load<C>(row + xs[1]) * wx[1] + load<C>(row + xs[2]) * wx[2] +
+                      load<C>(row + xs[3]) * wx[3];
+      plane_sum += line * wy[ky];
+    }
+    sum += plane_sum * wt[kt];
+  }
+  store<C>(out, sum);
+}
+
+bool inside(const Geometry& g, double x, double y, double t) {
+  return x >= -0.5 - kTolerance && x <= g.w - 0.5 + kTolerance && y >= -0.5 - kTolerance &&
+         y <= g.h - 0.5 + kTolerance && t >= -0.5 - kTolerance && t <= g.d - 0.5 + kTolerance;
+}
+
+// The range [first, last] of i for which start + i * step lies inside, or first > last.
+void inside_range(const Geometry& g, const glm::dvec3& start, const glm::dvec3& step, int width, int& first,
+                  int& last) {
+  double lo = 0.0;
+  double hi = width - 1.0;
+  const double lower[3] = {-0.5 - kTolerance, -0.5 - kTolerance, -0.5 - kTolerance};
+  const double upper[3] = {g.w - 0.5 + kTolerance, g.h - 0.5 + kTolerance, g.d - 0.5 + kTolerance};
+  for (int a = 0; a < 3; ++a) {
+    if (step[a] == 0.0) {
+      if (start[a] < lower[a] || start[a] > upper[a]) {
+        first = 1;
+        last = 0;
+        return;
+      }
+      continue;
+    }
+    double i0 = (lower[a] - start[a]) / step[a];
+    double i1 = (upper[a] - start[a]) / step[a];
+    if (i0 > i1) std::swap(i0, i1);
+    lo = std::max(lo, i0);
+    hi = std::min(hi, i1);
+  }
+  if (lo > hi) {
+    first = 1;
+    last = 0;
+    return;
+  }
+  first = static_cast<int>(std::ceil(lo));
+  last = static_cast<int>(std::floor(hi));
+  // The division can be off by one ulp: settle the ends with the exact test.
+  const auto in = [&](int i) {
+    const glm::dvec3 p = start + static_cast<double>(i) * step;
+    return inside(g, p.x, p.y, p.z);
+  };
+  while (first > 0 && in(first - 1)) --first;
+  while (first <= last && !in(first)) ++first;
+  while (last < width - 1 && in(last + 1)) ++last;
+  while (last >= first && !in(last)) --last;
+}
+
+template <int C, Interpolation I>
+void resample_rows(const Geometry& g, const Plane& plane, Image& out, const SampleSettings& settings) {
+  const int width = out.layout.width;
+  const int height = out.layout.height;
+  std::uint8_t background[4];
+  std::memcpy(background, settings.background.data(), 4);
+
+#pragma omp parallel for schedule(static) num_threads(settings.threads) if (settings.threads > 1)
+  for (int j = 0; j < height; ++j) {
+    std::uint8_t* row = out.row(j);
+    const glm::dvec3 start = plane.origin + 0.5 * plane.u + (j + 0.5) * plane.v;
+    int first = 0;
+    int last = 0;
+    inside_range(g, start, plane.u, width, first, last);
+    if (first > last) {
+      first = width;
+      last = width - 1;
+    }
+    for (int i = 0; i < first; ++i) std::memcpy(row + static_cast<std::size_t>(i) * C, background, C);
+    for (int i = last + 1; i < width; ++i) std::memcpy(row + static_cast<std::size_t>(i) * C, background, C);
+    for (int i = first; i <= last; ++i) {
+      const double x = start.x + i * plane.u.x;
+      const double y = start.y + i * plane.u.y;
+      const double t = start.z + i * plane.u.z;
+      std::uint8_t* px = row + static_cast<std::size_t>(i) * C;
+      if constexpr (I == Interpolation::Nearest) {
+        sample_nearest<C>(g, x, y, t, px);
+      } else if constexpr (I == Interpolation::Linear) {
+        sample_linear<C>(g, x, y, t, px);
+      } else {
+        sample_cubic<C>(g, x, y, t, px);
+      }
+    }
+  }
+}
+
+template <int C>
+void resample_channels(const Geometry& g, const Plane& plane, Image& out, const SampleSettings& settings) {
+  switch (settings.interpolation) {
+    case Interpolation::Nearest: resample_rows<C, Interpolation::Nearest>(g, plane, out, settings); break;
+    case Interpolation::Linear: resample_rows<C, Interpolation::Linear>(g, plane, out, settings); break;
+    case Interpolation::Cubic: resample_rows<C, Interpolation::Cubic>(g, plane, out, settings); break;
+  }
+}
+
+}  // namespace
+
+void resample(const VolumeView& volume, const Plane& plane, Image& out, const SampleSettings& settings) {
+  const Geometry g{volume.width, volume.height, volume.depth, volume.row_bytes, volume.frames};
+  if (g.d == 0 || g.w == 0 || g.h == 0) {
+    for (int j = 0; j < out.layout.height; ++j) {
+      for (int i = 0; i < out.layout.width; ++i) {
+        std::memcpy(out.row(j) + static_cast<std::size_t>(i) * out.layout.channels, settings.background.data(),
+                    static_cast<std::size_t>(out.layout.channels));
+      }
+    }
+    return;
+  }
+  switch (volume.channels) {
+    case 1: resample_channels<1>(g, plane, out, settings); break;
+    case 2: resample_channels<2>(g, plane, out, settings); break;
+    case 3: resample_channels<3>(g, plane, out, settings); break;
+    default: resample_channels<4>(g, plane, out, settings); break;
+  }
+}
+
+}  // namespace stfx

@@ -1,0 +1,199 @@
+// stfx render INPUT -o OUTPUT: the thesis's algorithm end to end. Load the
+// STV, build the N sampling planes (explicit, parallel or interpolated front
+// to back), sample one output frame per plane, write them.
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "geometry/plane_file.h"
+#include "geometry/slicing.h"
+#include "io/load.h"
+#include "sampling/render.h"
+
+namespace stfx::cli {
+
+namespace {
+
+struct RenderArguments {
+  std::string input;
+  std::string output;
+  std::string planes_file;
+  std::string front;
+  std::string back;
+  std::string mode;
+  int slices = 0;
+  std::string axes = "linear";
+  bool constrain_z = false;
+  std::string interp = "linear";
+  std::string size;
+  int background = 0;
+  std::string frames;
+  int threads = 0;
+  bool force = false;
+  bool progress = false;
+  std::string save_planes;
+  InputArguments in;
+};
+
+Result<std::vector<Plane>> key_planes(const RenderArguments& args) {
+  if (!args.planes_file.empty() && !args.front.empty()) return bad_input("give either --planes or --front, not both");
+  if (!args.planes_file.empty()) {
+    if (!args.back.empty()) return bad_input("--back goes with --front, not with --planes");
+    return read_plane_file(args.planes_file);
+  }
+  if (args.front.empty()) return bad_input("no sampling planes: give --planes FILE or --front 'O;U;V'");
+  std::vector<Plane> keys;
+  auto front = parse_plane_argument(args.front, "--front");
+  if (!front) return front.error();
+  keys.push_back(*front);
+  if (!args.back.empty()) {
+    auto back = parse_plane_argument(args.back, "--back");
+    if (!back) return back.error();
+    keys.push_back(*back);
+  }
+  return keys;
+}
+
+Result<SliceOptions> slice_options(const RenderArguments& args, std::size_t key_count) {
+  SliceOptions options;
+  options.slices = args.slices;
+  options.constrain_t = args.constrain_z;
+  if (args.axes == "linear") {
+    options.axes = AxesInterpolation::Linear;
+  } else if (args.axes == "slerp") {
+    options.axes = AxesInterpolation::Slerp;
+  } else {
+    return bad_input("--axes: '" + args.axes + "' is not one of linear, slerp");
+  }
+  if (args.mode.empty()) {
+    // Default: one frame per plane, unless --slices asks for more.
+    options.mode = args.slices == 0 ? SliceMode::Explicit
+                                    : (key_count >= 2 ? SliceMode::Interpolate : SliceMode::Parallel);
+  } else if (args.mode == "explicit") {
+    options.mode = SliceMode::Explicit;
+  } else if (args.mode == "parallel") {
+    options.mode = SliceMode::Parallel;
+  } else if (args.mode == "interpolate") {
+    options.mode = SliceMode::Interpolate;
+  } else {
+    return bad_input("--mode: '" + args.mode + "' is not one of explicit, parallel, interpolate");
+  }
+  return options;
+}
+
+int run_render(const RenderArguments& args) {
+  if (args.slices < 0) return report(bad_input("--slices must be at least 1"));
+  if (args.background < 0 || args.background > 255) return report(bad_input("--background must be 0..255"));
+  auto options = input_options(args.in);
+  if (!options) return report(options.error());
+  auto budget = memory_budget(args.in);
+  if (!budget) return report(budget.error());
+  auto interpolation = parse_interpolation(args.interp);
+  if (!interpolation) return report(interpolation.error());
+  FrameRange range;
+  if (!args.frames.empty()) {
+    auto parsed = parse_frame_range(args.frames);
+    if (!parsed) return report(parsed.error());
+    range = *parsed;
+  }
+  auto keys = key_planes(args);
+  if (!keys) return report(keys.error());
+  auto slicing = slice_options(args, keys->size());
+  if (!slicing) return report(slicing.error());
+  auto planes = make_slices(*keys, *slicing);
+  if (!planes) return report(planes.error());
+
+  auto reader = open_reader(args.input, *options);
+  if (!reader) return report(reader.error());
+  const StreamInfo info = (*reader)->info();
+
+  FrameFormat out_format{info.format.width, info.format.height, info.format.model};
+  if (!args.size.empty()) {
+    auto size = parse_size(args.size, "--size");
+    if (!size) return report(size.error());
+    out_format.width = size->width;
+    out_format.height = size->height;
+  }
+  auto model = output_model_for(args.output, info.format.model);
+  if (!model) return report(model.error());
+  out_format.model = *model;
+
+  if (!args.save_planes.empty()) {
+    auto saved = write_plane_file(args.save_planes, *planes, args.force);
+    if (!saved) return report(saved.error());
+  }
+
+  // Open the output before loading: a refused output costs nothing.
+  OutputOptions out_options;
+  out_options.force = args.force;
+  out_options.fps = info.fps;
+  out_options.frame_count = planes->size();
+  auto writer = open_writer(args.output, out_format, out_options);
+  if (!writer) return report(writer.error());
+
+  const bool show = progress_wanted(args.progress);
+  Clip clip;
+  {
+    const std::size_t frames = info.frame_count ? frames_selected(range, *info.frame_count) : 0;
+    Progress progress("loading", frames, show);
+    auto loaded = load_clip(**reader, args.input, range, *budget,
+                            [&](std::size_t done, std::size_t) { progress.update(done); });
+    if (!loaded) return report(loaded.error());
+    clip = std::move(loaded.value());
+  }
+
+  const int threads = args.threads > 0 ? args.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  FrameRenderer renderer(clip, out_format, *interpolation, static_cast<std::uint8_t>(args.background), threads);
+  Frame frame;
+  frame.allocate(out_format);
+  {
+    Progress progress("rendering", planes->size(), show);
+    for (std::size_t k = 0; k < planes->size(); ++k) {
+      renderer.render((*planes)[k], frame);
+      auto written = (*writer)->write(frame);
+      if (!written) return report(written.error());
+      progress.update(k + 1);
+    }
+  }
+  auto finished = (*writer)->finish();
+  if (!finished) return report(finished.error());
+  std::printf("stfx: wrote %zu frames of %dx%d %s to %s (from %d input frames)\n", planes->size(), out_format.width,
+              out_format.height, to_string(out_format.model).c_str(), args.output.c_str(), clip.depth());
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_render_command(CLI::App& app) {
+  auto args = std::make_shared<RenderArguments>();
+  CLI::App* sub = app.add_subcommand("render", "Sample the spatio-temporal volume along planes into new frames");
+  sub->add_option("INPUT", args->input, "video, image sequence, .y4m, .qcif, .y, .raw")->required();
+  sub->add_option("-o,--output", args->output, "dir/%04d.png, out.mp4/.mkv, out.y4m, out.y, out.yuv, out.raw")
+      ->required();
+  sub->add_option("--planes", args->planes_file, "plane file (thesis Figure 13 format)");
+  sub->add_option("--front", args->front, "front plane 'ox,oy,ot;ux,uy,ut;vx,vy,vt' (origin; x step; y step)");
+  sub->add_option("--back", args->back, "back plane, same form as --front");
+  sub->add_option("--mode", args->mode, "explicit | parallel | interpolate (default: explicit without --slices)");
+  sub->add_option("--slices", args->slices, "number of output frames N");
+  sub->add_option("--axes", args->axes, "axis interpolation: linear (thesis) | slerp (rigid)");
+  sub->add_flag("--constrain-z", args->constrain_z, "planes advance along t, not their normal (thesis 5.4.4)");
+  sub->add_option("--interp", args->interp, "nearest | linear | cubic");
+  sub->add_option("--size", args->size, "output size WxH (default: the input's)");
+  sub->add_option("--background", args->background, "grey level 0..255 outside the volume (default 0)");
+  sub->add_option("--frames", args->frames, "input frames A:B (A to B-1)");
+  sub->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  sub->add_flag("--force", args->force, "overwrite existing outputs");
+  sub->add_flag("--progress", args->progress, "show progress even when stderr is not a terminal");
+  sub->add_option("--save-planes", args->save_planes, "also write the N generated planes as a plane file");
+  sub->add_option("--format", args->in.format, "force the input format: qcif, yuv420, y4m, raw");
+  sub->add_option("--yuv", args->in.yuv, "frame size WxH of headerless YUV inputs");
+  sub->add_option("--memory-budget", args->in.memory_budget, "memory limit for volumes (default 75% of RAM)");
+  return {sub, [args] { return run_render(*args); }};
+}
+
+}  // namespace stfx::cli

@@ -1,0 +1,22 @@
+// Each subcommand registers its options on the CLI11 app and returns the
+// function that runs it after parsing (its exit code).
+#pragma once
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace stfx::cli {
+
+using Runner = std::function<int()>;
+
+struct Command {
+  CLI::App* app = nullptr;  // owned by the parent CLI::App
+  Runner run;
+};
+
+Command add_info_command(CLI::App& app);
+Command add_render_command(CLI::App& app);
+Command add_planes_command(CLI::App& app);
+
+}  // namespace stfx::cli

@@ -1,0 +1,35 @@
+// Loading a whole input (or a range of it) into a Clip: the offline STV.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "core/memory_budget.h"
+#include "core/result.h"
+#include "io/format.h"
+#include "stv/clip.h"
+
+namespace stfx {
+
+// --frames A:B, half-open [A, B): "10:20", "10:" (to the end), ":50".
+struct FrameRange {
+  std::size_t first = 0;
+  std::optional<std::size_t> end;
+};
+
+Result<FrameRange> parse_frame_range(const std::string& text);
+
+// Frames the range selects from a stream of `available` frames.
+std::size_t frames_selected(const FrameRange& range, std::size_t available);
+
+// Bytes a clip of `info` restricted to `range` will take (nullopt on overflow).
+std::optional<std::uint64_t> clip_bytes(const StreamInfo& info, const FrameRange& range);
+
+// Reads the frames of `range` from `reader` into a Clip, after checking the
+// whole size against `budget`. `progress(done, total)` is called per frame.
+Result<Clip> load_clip(FrameReader& reader, const std::string& name, const FrameRange& range, MemoryBudget& budget,
+                       const std::function<void(std::size_t, std::size_t)>& progress = {});
+
+}  // namespace stfx

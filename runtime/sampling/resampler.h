@@ -1,0 +1,39 @@
+// The CPU resampler: samples a VolumeView on a Plane into an output image.
+//
+// Semantics (the contract of docs/formats.md, matching vtkImageReslice with
+// ResliceAxes columns (u, v, n, origin + u/2 + v/2), unit output spacing and
+// Border on): a sample point inside [-0.5, dim-0.5] on every axis (with VTK's
+// tolerance of 2^-17 voxel) is interpolated with its neighbourhood clamped at
+// the edges; a point outside gets the background value. Results are rounded
+// to nearest (floor(x + 0.5)) and clamped to 0..255.
+//
+// Each output pixel is computed independently, from its own coordinates, so
+// the output does not depend on the thread count.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "core/result.h"
+#include "geometry/plane.h"
+#include "stv/frame.h"
+#include "stv/volume.h"
+
+namespace stfx {
+
+enum class Interpolation { Nearest, Linear, Cubic };  // cubic: Catmull-Rom (Keys a = -0.5), as VTK's
+
+Result<Interpolation> parse_interpolation(const std::string& name);
+
+struct SampleSettings {
+  Interpolation interpolation = Interpolation::Linear;
+  std::array<std::uint8_t, 4> background{0, 0, 0, 0};  // per channel
+  int threads = 1;
+};
+
+// `out` must be allocated with out.layout.channels == volume.channels.
+// No allocation: safe on the per-frame path.
+void resample(const VolumeView& volume, const Plane& plane, Image& out, const SampleSettings& settings);
+
+}  // namespace stfx

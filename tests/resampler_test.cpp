@@ -1,0 +1,174 @@
+// The resampler's contract: the thesis plane example reproduces frames
+// exactly, outside samples get the background, the half-voxel border clamps,
+// interpolation modes behave, and threads never change a byte.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "geometry/plane_file.h"
+#include "sampling/resampler.h"
+#include "synthetic.h"
+#include "test_support.h"
+
+namespace stfx {
+namespace {
+
+Image sample(const Volume& volume, const Plane& plane, int w, int h, Interpolation interp, int threads = 1,
+             std::uint8_t background = 0) {
+  Image out;
+  out.allocate({w, h, volume.layout().channels});
+  SampleSettings settings;
+  settings.interpolation = interp;
+  settings.threads = threads;
+  settings.background.fill(background);
+  resample(volume.view(), plane, out, settings);
+  return out;
+}
+
+bool same_as_frame(const Image& image, const Volume& volume, std::size_t t) {
+  return std::memcmp(image.pixels.data(), volume.frame_at(t), image.pixels.size()) == 0;
+}
+
+TEST(Resampler, ThesisExampleRendersFrames0_50_100Exactly) {
+  const Volume volume = test::coordinate_volume(40, 30, 101, 3);
+  auto planes = read_plane_file(test::source_path("config/effects/thesis-example.plane"));
+  ASSERT_TRUE(planes) << planes.error().message;
+  const std::size_t expected[] = {0, 50, 100};
+  for (auto interp : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic}) {
+    for (std::size_t k = 0; k < 3; ++k) {
+      const Image out = sample(volume, (*planes)[k], 40, 30, interp);
+      EXPECT_TRUE(same_as_frame(out, volume, expected[k])) << "plane " << k << " interp " << static_cast<int>(interp);
+    }
+  }
+}
+
+TEST(Resampler, OutsideTheVolumeIsBackground) {
+  const Volume volume = test::coordinate_volume(8, 8, 4);
+  // A plane beyond the last frame (t = 3.5 + a bit) is all background.
+  const Plane late = plane_from_axes({-0.5, -0.5, 3.6}, {1, 0, 0}, {0, 1, 0});
+  const Image out = sample(volume, late, 8, 8, Interpolation::Linear, 1, 77);
+  for (auto v : out.pixels) ASSERT_EQ(v, 77);
+  // Shifted half the frame to the right: the right half is background.
+  const Plane shifted = plane_from_axes({3.5, -0.5, 1}, {1, 0, 0}, {0, 1, 0});
+  const Image half = sample(volume, shifted, 8, 8, Interpolation::Nearest, 1, 77);
+  for (int y = 0; y < 8; ++y) {
+    for (int x = 0; x < 8; ++x) {
+      const std::uint8_t v = half.row(y)[x];
+      if (x < 4) {
+        EXPECT_EQ(v, volume.frame_at(1)[y * 8 + x + 4]) << x << "," << y;
+      } else {
+        EXPECT_EQ(v, 77) << x << "," << y;
+      }
+    }
+  }
+}
+
+TEST(Resampler, HalfVoxelBorderClampsInsteadOfBackground) {
+  const Volume volume = test::coordinate_volume(8, 8, 4);
+  // Samples at x = -0.4 .. lie inside the span [-0.5, 7.5]: clamped to column 0.
+  const Plane plane = plane_from_axes({-0.9, -0.5, 0}, {1, 0, 0}, {0, 1, 0});
+  const Image out = sample(volume, plane, 8, 8, Interpolation::Linear, 1, 200);
+  for (int y = 0; y < 8; ++y) EXPECT_EQ(out.row(y)[0], volume.frame_at(0)[y * 8 + 0]);
+}
+
+TEST(Resampler, LinearIsTheMeanHalfwayBetweenFrames) {
+  const Volume volume = test::coordinate_volume(16, 16, 8);
+  const Plane between = plane_from_axes({-0.5, -0.5, 2.5}, {1, 0, 0}, {0, 1, 0});
+  const Image out = sample(volume, between, 16, 16, Interpolation::Linear);
+  for (int y = 0; y < 16; ++y) {
+    for (int x = 0; x < 16; ++x) {
+      const int a = volume.frame_at(2)[y * 16 + x];
+      const int b = volume.frame_at(3)[y * 16 + x];
+      if (std::abs(a - b) > 10) continue;  // skip the mod-256 wrap
+      EXPECT_EQ(out.row(y)[x], static_cast<int>(std::floor((a + b) / 2.0 + 0.5)));
+    }
+  }
+}
+
+TEST(Resampler, NearestPicksTheClosestFrame) {
+  const Volume volume = test::coordinate_volume(16, 16, 8);
+  const Plane near2 = plane_from_axes({-0.5, -0.5, 2.4}, {1, 0, 0}, {0, 1, 0});
+  EXPECT_TRUE(same_as_frame(sample(volume, near2, 16, 16, Interpolation::Nearest), volume, 2));
+  const Plane near3 = plane_from_axes({-0.5, -0.5, 2.6}, {1, 0, 0}, {0, 1, 0});
+  EXPECT_TRUE(same_as_frame(sample(volume, near3, 16, 16, Interpolation::Nearest), volume, 3));
+}
+
+TEST(Resampler, CubicReproducesLinearRampsAndInterpolatesKnots) {
+  // Catmull-Rom reproduces linear functions exactly away from the clamped edges.
+  MemoryBudget budget(1 << 26);
+  Volume ramp = std::move(Volume::create({32, 4, 1}, 8, budget, "ramp").value());
+  std::vector<std::uint8_t> frame(32 * 4);
+  for (int t = 0; t < 8; ++t) {
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 32; ++x) frame[static_cast<std::size_t>(y * 32 + x)] = static_cast<std::uint8_t>(4 * x + 10 * t);
+    ramp.push(frame.data());
+  }
+  const Plane oblique = plane_from_axes({1.25, -0.5, 2.3}, {0.75, 0, 0.05}, {0, 1, 0});
+  const Image out = sample(ramp, oblique, 30, 4, Interpolation::Cubic);
+  for (int i = 0; i < 30; ++i) {
+    const glm::dvec3 p = sample_point(oblique, i, 1);
+    if (p.x < 2 || p.x > 29 || p.z < 1 || p.z > 6) continue;
+    EXPECT_NEAR(out.row(1)[i], 4 * p.x + 10 * p.z, 0.5 + 1e-3) << i;
+  }
+}
+
+TEST(Resampler, ThreadCountNeverChangesTheOutput) {
+  const Volume volume = test::moving_square(97, 61, 40, 3.3, 1.7, 9, 20, 3);
+  const Plane oblique = plane_from_axes({-3.2, 1.1, 4.0}, {0.93, 0.11, 0.31}, {-0.05, 1.02, 0.12});
+  for (auto interp : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic}) {
+    const Image one = sample(volume, oblique, 101, 67, interp, 1);
+    const Image two = sample(volume, oblique, 101, 67, interp, 2);
+    const Image five = sample(volume, oblique, 101, 67, interp, 5);
+    EXPECT_EQ(one.pixels, two.pixels);
+    EXPECT_EQ(one.pixels, five.pixels);
+  }
+}
+
+TEST(Resampler, RollingVolumeSamplesInTimeOrder) {
+  MemoryBudget budget(1 << 26);
+  Volume ring = std::move(Volume::create({4, 4, 1}, 3, budget, "ring").value());
+  std::vector<std::uint8_t> frame(16);
+  for (int k = 0; k < 5; ++k) {  // pushes 0..4; holds 2, 3, 4
+    std::fill(frame.begin(), frame.end(), static_cast<std::uint8_t>(10 * k));
+    ring.push(frame.data());
+  }
+  ASSERT_EQ(ring.size(), 3u);
+  EXPECT_EQ(ring.frame_by_age(0)[0], 40);
+  EXPECT_EQ(ring.frame_by_age(2)[0], 20);
+  EXPECT_EQ(ring.frame_by_index(3)[0], 30);
+  EXPECT_EQ(ring.frame_by_index(1), nullptr);
+  EXPECT_EQ(ring.frame_by_index(5), nullptr);
+  const Plane t0 = plane_from_axes({-0.5, -0.5, 0}, {1, 0, 0}, {0, 1, 0});
+  EXPECT_EQ(sample(ring, t0, 4, 4, Interpolation::Linear).pixels[0], 20);
+  const Plane t15 = plane_from_axes({-0.5, -0.5, 1.5}, {1, 0, 0}, {0, 1, 0});
+  EXPECT_EQ(sample(ring, t15, 4, 4, Interpolation::Linear).pixels[0], 35);
+}
+
+TEST(Volume, RefusesWhatExceedsTheBudgetBeforeAllocating) {
+  MemoryBudget budget(1000);
+  auto volume = Volume::create({100, 100, 3}, 10, budget, "clip.mp4");
+  ASSERT_FALSE(volume);
+  EXPECT_EQ(volume.error().kind, ErrorKind::BadInput);
+  EXPECT_NE(volume.error().message.find("clip.mp4 needs"), std::string::npos) << volume.error().message;
+  auto overflow = Volume::create({32768, 32768, 4}, std::size_t{1} << 40, budget, "huge");
+  ASSERT_FALSE(overflow);
+  EXPECT_NE(overflow.error().message.find("overflows"), std::string::npos);
+}
+
+TEST(Volume, OverheadIsUnderOnePercent) {
+  const auto bytes = Volume::bytes_needed({176, 144, 1}, 300);
+  ASSERT_TRUE(bytes);
+  EXPECT_LT(static_cast<double>(*bytes), 176.0 * 144 * 300 * 1.01);
+}
+
+TEST(MemoryBudget, ParsesSizes) {
+  EXPECT_EQ(MemoryBudget::parse("512M")->limit(), 512ull << 20);
+  EXPECT_EQ(MemoryBudget::parse("2G")->limit(), 2ull << 30);
+  EXPECT_EQ(MemoryBudget::parse("1000")->limit(), 1000u);
+  EXPECT_FALSE(MemoryBudget::parse("lots"));
+  EXPECT_FALSE(MemoryBudget::parse("-5G"));
+  EXPECT_FALSE(MemoryBudget::parse("200%"));
+}
+
+}  // namespace
+}  // namespace stfx
