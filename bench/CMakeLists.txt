@@ -1,1 +1,6 @@
-# benchmarks
+find_package(benchmark REQUIRED)
+
+add_executable(resample_bench resample_bench.cpp)
+target_link_libraries(resample_bench PRIVATE stfx_core benchmark::benchmark)
+target_include_directories(resample_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+stfx_warnings(resample_bench)

@@ -14,6 +14,8 @@
 #include <emmintrin.h>
 #endif
 
+#include "sampling/kernels_x86.h"
+
 namespace stfx {
 
 Result<Interpolation> parse_interpolation(const std::string& name) {
@@ -43,13 +45,19 @@ inline f4 load4(const std::uint8_t* p) {
 #endif
 }
 
+using i4 = std::int32_t __attribute__((vector_size(16)));
+
+// Round to nearest (floor(v + 0.5), as VTK) and clamp to 0..255, all lanes at
+// once: truncation equals floor once the value is clamped non-negative.
 template <int C>
 inline void store(std::uint8_t* out, f4 value) {
-  for (int c = 0; c < C; ++c) {
-    float v = std::floor(value[c] + 0.5f);
-    v = v < 0.f ? 0.f : (v > 255.f ? 255.f : v);
-    out[c] = static_cast<std::uint8_t>(v);
-  }
+  const f4 zero = {0.f, 0.f, 0.f, 0.f};
+  const f4 top = {255.f, 255.f, 255.f, 255.f};
+  f4 v = value + 0.5f;
+  v = v < zero ? zero : v;
+  v = v > top ? top : v;
+  const i4 rounded = __builtin_convertvector(v, i4);
+  for (int c = 0; c < C; ++c) out[c] = static_cast<std::uint8_t>(rounded[c]);
 }
 
 // Scalar-channel variants for C < 3 avoid the 4-byte loads.
@@ -202,6 +210,87 @@ void inside_range(const Geometry& g, const glm::dvec3& start, const glm::dvec3& 
   while (last >= first && !in(last)) --last;
 }
 
+// Narrows [first, last] to the pixels whose x = sx + i * ux lies in [lo, hi]
+// (the same expression the kernels evaluate, so the ends agree exactly).
+void clip_x(double sx, double ux, double lo, double hi, int& first, int& last) {
+  const auto ok = [&](int i) {
+    const double x = sx + i * ux;
+    return x >= lo && x <= hi;
+  };
+  if (first > last) return;
+  if (ux == 0.0) {
+    if (!ok(first)) last = first - 1;
+    return;
+  }
+  double i0 = (lo - sx) / ux;
+  double i1 = (hi - sx) / ux;
+  if (i0 > i1) std::swap(i0, i1);
+  const double a = std::max(static_cast<double>(first), std::ceil(i0));
+  const double b = std::min(static_cast<double>(last), std::floor(i1));
+  if (a > b) {
+    last = first - 1;
+    return;
+  }
+  int new_first = static_cast<int>(a);
+  int new_last = static_cast<int>(b);
+  while (new_first > first && ok(new_first - 1)) --new_first;
+  while (new_first <= new_last && !ok(new_first)) ++new_first;
+  while (new_last < last && ok(new_last + 1)) ++new_last;
+  while (new_last >= new_first && !ok(new_last)) --new_last;
+  first = new_first;
+  last = new_last;
+}
+
+template <int C, Interpolation I>
+inline void sample_generic(const Geometry& g, const glm::dvec3& start, const glm::dvec3& u, int first, int last,
+                           std::uint8_t* row) {
+  for (int i = first; i <= last; ++i) {
+    const double x = start.x + i * u.x;
+    const double y = start.y + i * u.y;
+    const double t = start.z + i * u.z;
+    std::uint8_t* px = row + static_cast<std::size_t>(i) * C;
+    if constexpr (I == Interpolation::Nearest) {
+      sample_nearest<C>(g, x, y, t, px);
+    } else if constexpr (I == Interpolation::Linear) {
+      sample_linear<C>(g, x, y, t, px);
+    } else {
+      sample_cubic<C>(g, x, y, t, px);
+    }
+  }
+}
+
+// The pixels [first, last] of a row, all inside the volume.
+template <int C, Interpolation I>
+inline void sample_row(const Geometry& g, const glm::dvec3& start, const glm::dvec3& u, int first, int last,
+                       std::uint8_t* row) {
+#if defined(STFX_HAVE_X86_KERNELS)
+  if constexpr (C >= 3 && I != Interpolation::Nearest) {
+    if (kernels::cpu_has_sse41()) {
+      // Interior along x: every x tap inside, so neighbours are adjacent bytes.
+      int a = first;
+      int b = last;
+      if constexpr (I == Interpolation::Linear) {
+        clip_x(start.x, u.x, 0.0, g.w - 1 - 1e-9, a, b);
+      } else {
+        clip_x(start.x, u.x, 1.0, g.w - 2 - 1e-9, a, b);
+      }
+      if (a <= b) {
+        const kernels::RowGeometry rg{g.w, g.h, g.d, g.row_bytes, g.frames};
+        sample_generic<C, I>(g, start, u, first, a - 1, row);
+        if constexpr (I == Interpolation::Linear) {
+          kernels::linear_run<C>(rg, start.x, start.y, start.z, u.x, u.y, u.z, a, b, row);
+        } else {
+          kernels::cubic_run<C>(rg, start.x, start.y, start.z, u.x, u.y, u.z, a, b, row);
+        }
+        sample_generic<C, I>(g, start, u, b + 1, last, row);
+        return;
+      }
+    }
+  }
+#endif
+  sample_generic<C, I>(g, start, u, first, last, row);
+}
+
 template <int C, Interpolation I>
 void resample_rows(const Geometry& g, const Plane& plane, Image& out, const SampleSettings& settings) {
   const int width = out.layout.width;
@@ -222,19 +311,7 @@ void resample_rows(const Geometry& g, const Plane& plane, Image& out, const Samp
     }
     for (int i = 0; i < first; ++i) std::memcpy(row + static_cast<std::size_t>(i) * C, background, C);
     for (int i = last + 1; i < width; ++i) std::memcpy(row + static_cast<std::size_t>(i) * C, background, C);
-    for (int i = first; i <= last; ++i) {
-      const double x = start.x + i * plane.u.x;
-      const double y = start.y + i * plane.u.y;
-      const double t = start.z + i * plane.u.z;
-      std::uint8_t* px = row + static_cast<std::size_t>(i) * C;
-      if constexpr (I == Interpolation::Nearest) {
-        sample_nearest<C>(g, x, y, t, px);
-      } else if constexpr (I == Interpolation::Linear) {
-        sample_linear<C>(g, x, y, t, px);
-      } else {
-        sample_cubic<C>(g, x, y, t, px);
-      }
-    }
+    sample_row<C, I>(g, start, plane.u, first, last, row);
   }
 }
 

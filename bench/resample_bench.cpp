@@ -1,0 +1,73 @@
+// Resampling speed on the reference case: a 1280x720x256 RGB volume,
+// an oblique plane, a 1280x720 output. bench/compare_vtk.sh runs VTK on the
+// same data in the same run and prints the ratios.
+#include <benchmark/benchmark.h>
+
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "geometry/plane.h"
+#include "sampling/resampler.h"
+#include "volume.h"
+
+namespace {
+
+using namespace stfx;
+
+constexpr int kW = 1280;
+constexpr int kH = 720;
+constexpr int kN = 256;
+
+const Volume& shared_volume() {
+  static const Volume volume = bench::synthetic_volume(kW, kH, kN, 3);
+  return volume;
+}
+
+// Must match bench/compare_vtk.sh's --plane.
+const Plane kOblique = plane_from_axes({-100.5, -50.5, 20}, {0.95, 0.05, 0.15}, {-0.04, 0.98, 0.1});
+
+// A frame-parallel plane between two frames: the compute cost without the
+// cache misses of jumping between frames.
+const Plane kFlat = plane_from_axes({-0.5, -0.5, 20.5}, {1, 0, 0}, {0, 1, 0});
+
+void run_resample(benchmark::State& state, Interpolation interpolation, const Plane& plane) {
+  const Volume& volume = shared_volume();
+  Image out;
+  out.allocate({kW, kH, 3});
+  SampleSettings settings;
+  settings.interpolation = interpolation;
+  settings.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    resample(volume.view(), plane, out, settings);
+    benchmark::DoNotOptimize(out.pixels.data());
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * kW * kH * 3);
+  state.counters["ms_per_frame"] = benchmark::Counter(static_cast<double>(state.iterations()) * 1e-3,
+                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void BM_Resample(benchmark::State& state, Interpolation interpolation) { run_resample(state, interpolation, kOblique); }
+void BM_ResampleFlat(benchmark::State& state, Interpolation interpolation) { run_resample(state, interpolation, kFlat); }
+
+// The bandwidth bound: copying one output frame's worth of bytes.
+void BM_MemcpyFrame(benchmark::State& state) {
+  std::vector<std::uint8_t> src(static_cast<std::size_t>(kW) * kH * 3, 1);
+  std::vector<std::uint8_t> dst(src.size());
+  for (auto _ : state) {
+    std::memcpy(dst.data(), src.data(), src.size());
+    benchmark::DoNotOptimize(dst.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(src.size()));
+}
+
+BENCHMARK_CAPTURE(BM_Resample, nearest, Interpolation::Nearest)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Resample, linear, Interpolation::Linear)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Resample, cubic, Interpolation::Cubic)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleFlat, linear, Interpolation::Linear)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MemcpyFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

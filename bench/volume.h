@@ -1,0 +1,34 @@
+// The benchmark volume: the same formula as scripts/reference/vtk_reslice.py
+// --synthetic, so both sides sample identical data.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/memory_budget.h"
+#include "stv/volume.h"
+
+namespace stfx::bench {
+
+inline Volume synthetic_volume(int w, int h, int n, int c) {
+  MemoryBudget budget = MemoryBudget::from_physical_ram(0.9);
+  Volume volume = std::move(Volume::create({w, h, c}, static_cast<std::size_t>(n), budget, "bench").value());
+  std::vector<std::uint8_t> frame(static_cast<std::size_t>(w) * h * c);
+  for (int t = 0; t < n; ++t) {
+    std::size_t k = 0;
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        for (int ch = 0; ch < c; ++ch) {
+          const unsigned ux = static_cast<unsigned>(x);
+          const unsigned uy = static_cast<unsigned>(y);
+          frame[k++] = static_cast<std::uint8_t>((ux * 3 + uy * 5 + static_cast<unsigned>(t) * 7 +
+                                                  static_cast<unsigned>(ch) * 85 + ((ux ^ uy) & 31)) & 255);
+        }
+      }
+    }
+    volume.push(frame.data());
+  }
+  return volume;
+}
+
+}  // namespace stfx::bench

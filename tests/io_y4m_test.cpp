@@ -1,0 +1,402 @@
+// YUV4MPEG2 reader and writer: round trips, header variants, malformed files,
+// and agreement with FFmpeg where it is installed.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "io/format.h"
+#include "io/readers_writers.h"
+#include "test_support.h"
+
+namespace stfx {
+namespace {
+
+using test::ScratchDir;
+using ::testing::HasSubstr;
+
+Frame make_frame(const FrameFormat& format, int seed) {
+  Frame frame;
+  frame.allocate(format);
+  for (int p = 0; p < format.plane_count(); ++p) {
+    Image& plane = frame.planes[static_cast<std::size_t>(p)];
+    for (std::size_t i = 0; i < plane.pixels.size(); ++i) {
+      plane.pixels[i] = static_cast<std::uint8_t>(
+          (i * 7 + static_cast<std::size_t>(p) * 50 + static_cast<std::size_t>(seed) * 31 + i / 13) & 0xff);
+    }
+  }
+  return frame;
+}
+
+std::vector<Frame> make_frames(const FrameFormat& format, int count) {
+  std::vector<Frame> frames;
+  for (int i = 0; i < count; ++i) frames.push_back(make_frame(format, i));
+  return frames;
+}
+
+// The planes of every frame back to back, as ffmpeg's rawvideo writes them.
+std::string raw_bytes(const std::vector<Frame>& frames) {
+  std::string out;
+  for (const Frame& frame : frames) {
+    for (int p = 0; p < frame.format.plane_count(); ++p) {
+      const auto& pixels = frame.planes[static_cast<std::size_t>(p)].pixels;
+      out.append(reinterpret_cast<const char*>(pixels.data()), pixels.size());
+    }
+  }
+  return out;
+}
+
+void write_all(const std::string& path, const std::vector<Frame>& frames, double fps = 25.0) {
+  OutputOptions options;
+  options.fps = fps;
+  auto writer = io::open_y4m_writer(path, frames.at(0).format, options);
+  ASSERT_TRUE(writer) << writer.error().message;
+  for (const Frame& frame : frames) ASSERT_TRUE((*writer)->write(frame));
+  auto done = (*writer)->finish();
+  ASSERT_TRUE(done) << done.error().message;
+}
+
+std::vector<Frame> read_all(FrameReader& reader) {
+  std::vector<Frame> frames;
+  for (;;) {
+    Frame frame;
+    frame.allocate(reader.info().format);
+    auto got = reader.read(frame);
+    EXPECT_TRUE(got) << got.error().message;
+    if (!got || !*got) break;
+    frames.push_back(std::move(frame));
+  }
+  return frames;
+}
+
+void expect_equal(const std::vector<Frame>& actual, const std::vector<Frame>& expected) {
+  ASSERT_EQ(actual.size(), expected.size());
+  for (std::size_t i = 0; i < actual.size(); ++i) {
+    EXPECT_EQ(actual[i].format, expected[i].format) << "frame " << i;
+    for (std::size_t p = 0; p < 3; ++p) EXPECT_EQ(actual[i].planes[p].pixels, expected[i].planes[p].pixels);
+  }
+}
+
+// Expects opening `path` to fail as bad input with a message naming it.
+std::string open_error(const std::string& path) {
+  auto reader = io::open_y4m_reader(path);
+  EXPECT_FALSE(reader) << path << " opened";
+  if (reader) return {};
+  EXPECT_EQ(reader.error().kind, ErrorKind::BadInput) << reader.error().message;
+  EXPECT_THAT(reader.error().message, HasSubstr(path));
+  EXPECT_EQ(reader.error().message.find('\n'), std::string::npos);
+  return reader.error().message;
+}
+
+std::string header_of(const std::string& path) {
+  const std::string text = test::read_file(path);
+  return text.substr(0, text.find('\n') + 1);
+}
+
+TEST(Y4m, RoundTripYuv420OddSize) {
+  ScratchDir dir;
+  const std::string path = dir.file("odd.y4m");
+  const auto frames = make_frames({33, 17, ColourModel::Yuv420}, 4);
+  write_all(path, frames);
+  EXPECT_EQ(header_of(path), "YUV4MPEG2 W33 H17 F25:1 Ip A1:1 C420jpeg\n");
+  EXPECT_EQ(test::read_file(path).size(), header_of(path).size() + 4 * (6 + 33 * 17 + 2 * 17 * 9));
+  auto reader = io::open_y4m_reader(path);
+  ASSERT_TRUE(reader) << reader.error().message;
+  const StreamInfo& info = (*reader)->info();
+  EXPECT_EQ(info.format, (FrameFormat{33, 17, ColourModel::Yuv420}));
+  EXPECT_EQ(info.frame_count, 4U);
+  EXPECT_DOUBLE_EQ(info.fps, 25.0);
+  EXPECT_EQ(info.description, "YUV4MPEG2 4:2:0");
+  expect_equal(read_all(**reader), frames);
+}
+
+TEST(Y4m, RoundTripMono) {
+  ScratchDir dir;
+  const std::string path = dir.file("grey.y4m");
+  const auto frames = make_frames({20, 11, ColourModel::Grey}, 3);
+  write_all(path, frames, 12.5);
+  EXPECT_EQ(header_of(path), "YUV4MPEG2 W20 H11 F25:2 Ip A1:1 Cmono\n");
+  auto reader = io::open_y4m_reader(path);
+  ASSERT_TRUE(reader) << reader.error().message;
+  EXPECT_EQ((*reader)->info().format.model, ColourModel::Grey);
+  EXPECT_DOUBLE_EQ((*reader)->info().fps, 12.5);
+  expect_equal(read_all(**reader), frames);
+}
+
+TEST(Y4m, WriterFrameRatesAreRationals) {
+  const std::vector<std::pair<double, std::string>> cases{{25.0, "F25:1"}, {29.97, "F30000:1001"},
+                                                          {12.5, "F25:2"}, {23.976, "F24000:1001"},
+                                                          {60.0, "F60:1"}, {7.25, "F29:4"}};
+  for (const auto& [fps, tag] : cases) {
+    ScratchDir dir;
+    const std::string path = dir.file("rate.y4m");
+    write_all(path, make_frames({8, 8, ColourModel::Yuv420}, 1), fps);
+    EXPECT_THAT(header_of(path), HasSubstr(" " + tag + " ")) << fps;
+    auto reader = io::open_y4m_reader(path);
+    ASSERT_TRUE(reader) << reader.error().message;
+    EXPECT_NEAR((*reader)->info().fps, fps, 1e-3);
+  }
+  ScratchDir dir;
+  OutputOptions options;
+  options.fps = 0;
+  auto writer = io::open_y4m_writer(dir.file("zero.y4m"), {8, 8, ColourModel::Yuv420}, options);
+  ASSERT_FALSE(writer);
+  EXPECT_EQ(writer.error().kind, ErrorKind::BadInput);
+}
+
+TEST(Y4m, AcceptsEvery420TagAndMissingTag) {
+  const FrameFormat format{6, 4, ColourModel::Yuv420};
+  const std::string pixels = raw_bytes(make_frames(format, 1));
+  for (const std::string tag : {" C420", " C420jpeg", " C420paldv", " C420mpeg2", ""}) {
+    ScratchDir dir;
+    const std::string path = dir.file("tag.y4m");
+    test::write_file(path, "YUV4MPEG2 W6 H4 F30:1 It A0:0" + tag + " XYSCSS=420\nFRAME\n" + pixels);
+    auto reader = io::open_y4m_reader(path);
+    ASSERT_TRUE(reader) << tag << ": " << reader.error().message;
+    EXPECT_EQ((*reader)->info().format, format) << tag;
+    EXPECT_DOUBLE_EQ((*reader)->info().fps, 30.0);
+    EXPECT_EQ(raw_bytes(read_all(**reader)), pixels) << tag;
+  }
+}
+
+TEST(Y4m, MissingFrameRateMeans25) {
+  ScratchDir dir;
+  const std::string path = dir.file("norate.y4m");
+  test::write_file(path, "YUV4MPEG2 W2 H2 Cmono\nFRAME\nabcd");
+  auto reader = io::open_y4m_reader(path);
+  ASSERT_TRUE(reader) << reader.error().message;
+  EXPECT_DOUBLE_EQ((*reader)->info().fps, 25.0);
+  EXPECT_EQ((*reader)->info().format.model, ColourModel::Grey);
+}
+
+TEST(Y4m, FrameHeadersWithParametersAreCountedExactly) {
+  ScratchDir dir;
+  const std::string path = dir.file("params.y4m");
+  test::write_file(path, "YUV4MPEG2 W2 H2 Cmono\nFRAME Ip\nabcdFRAME\nefghFRAME XFOO=1 Ib\nijkl");
+  auto reader = io::open_y4m_reader(path);
+  ASSERT_TRUE(reader) << reader.error().message;
+  EXPECT_EQ((*reader)->info().frame_count, 3U);
+  EXPECT_EQ(raw_bytes(read_all(**reader)), "abcdefghijkl");
+}
+
+TEST(Y4m, SkipAndReuseOfPlanes) {
+  ScratchDir dir;
+  const std::string path = dir.file("skip.y4m");
+  const auto frames = make_frames({10, 6, ColourModel::Yuv420}, 5);
+  write_all(path, frames);
+  auto reader = io::open_y4m_reader(path);
+  ASSERT_TRUE(reader) << reader.error().message;
+  Frame frame;
+  frame.allocate((*reader)->info().format);
+  const std::uint8_t* y = frame.planes[0].pixels.data();
+  ASSERT_TRUE((*reader)->read(frame));
+  ASSERT_TRUE((*reader)->skip(2));
+  auto got = (*reader)->read(frame);
+  ASSERT_TRUE(got && *got);
+  EXPECT_EQ(frame.planes[0].pixels, frames[3].planes[0].pixels);
+  EXPECT_EQ(frame.planes[0].pixels.data(), y) << "the reader reallocated the caller's plane";
+  ASSERT_TRUE((*reader)->skip(10));
+  got = (*reader)->read(frame);
+  ASSERT_TRUE(got);
+  EXPECT_FALSE(*got);
+}
+
+TEST(Y4m, RejectsUnsupportedColourSpacesByName) {
+  for (const std::string tag : {"C444", "C422", "C420p10", "C411", "Cmono16"}) {
+    ScratchDir dir;
+    const std::string path = dir.file("c.y4m");
+    test::write_file(path, "YUV4MPEG2 W4 H4 F25:1 " + tag + "\nFRAME\n" + std::string(48, 'x'));
+    const std::string message = open_error(path);
+    EXPECT_THAT(message, HasSubstr(tag + " is not supported; stfx reads 4:2:0 and mono"));
+  }
+}
+
+TEST(Y4m, RejectsTruncatedLastFrame) {
+  ScratchDir dir;
+  const std::string path = dir.file("cut.y4m");
+  write_all(path, make_frames({8, 8, ColourModel::Yuv420}, 3));
+  std::string text = test::read_file(path);
+  text.resize(text.size() - 10);
+  test::write_file(path, text);
+  EXPECT_THAT(open_error(path), HasSubstr(path + ": frame 2: truncated: 86 of 96 bytes"));
+  // Cut inside the FRAME line itself.
+  text.resize(text.size() - 86 - 3);
+  test::write_file(path, text);
+  EXPECT_THAT(open_error(path), HasSubstr(path + ": frame 2: "));
+}
+
+TEST(Y4m, RejectsBytesWhereAFrameHeaderBelongs) {
+  ScratchDir dir;
+  const std::string path = dir.file("junk.y4m");
+  test::write_file(path, "YUV4MPEG2 W2 H2 Cmono\nFRAME\nabcdFRAMX\nefgh");
+  EXPECT_THAT(open_error(path), HasSubstr(path + ": frame 1: expected a FRAME header"));
+  test::write_file(path, "YUV4MPEG2 W2 H2 Cmono\nFRAME\nabcdeFRAME\nefgh");
+  EXPECT_THAT(open_error(path), HasSubstr(path + ": frame 1: "));
+  test::write_file(path, "YUV4MPEG2 W2 H2 Cmono\nFRAMES\nabcd");
+  EXPECT_THAT(open_error(path), HasSubstr(path + ": frame 0: "));
+}
+
+TEST(Y4m, RejectsBadHeaders) {
+  ScratchDir dir;
+  const std::string path = dir.file("bad.y4m");
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"", "empty file"},
+      {"RIFF1234WAVE\n", "not a YUV4MPEG2 file"},
+      {"YUV4MPEG3 W2 H2\n", "not a YUV4MPEG2 file"},
+      {"YUV4MPEG2W2 H2\n", "not a YUV4MPEG2 file"},
+      {"YUV4MPEG2 W2 H2", "not terminated"},
+      {"YUV4MPEG2 H2 Cmono\nFRAME\nab", "no width"},
+      {"YUV4MPEG2 W2 Cmono\nFRAME\nab", "no height"},
+      {"YUV4MPEG2 W999999999 H2\nFRAME\n", "width 999999999 is outside 1..32768"},
+      {"YUV4MPEG2 W2 H99999999999999999999999999\n", "bad height"},
+      {"YUV4MPEG2 W0 H2\n", "width 0 is outside"},
+      {"YUV4MPEG2 W-4 H2\n", "bad width"},
+      {"YUV4MPEG2 Wx H2\n", "bad width"},
+      {"YUV4MPEG2 W2 H2 F25\n", "bad frame rate"},
+      {"YUV4MPEG2 W2 H2 F25:0\n", "not positive"},
+      {"YUV4MPEG2 W2 H2 Cmono\n", "no frames"},
+      {"YUV4MPEG2 W2 H2 C\x01\x02\n", "C?? is not supported"},
+  };
+  for (const auto& [contents, problem] : cases) {
+    test::write_file(path, contents);
+    EXPECT_THAT(open_error(path), HasSubstr(problem)) << contents;
+  }
+  EXPECT_THAT(open_error(dir.file("none.y4m")), HasSubstr("no such file"));
+}
+
+TEST(Y4m, GarbageNeverCrashes) {
+  ScratchDir dir;
+  const std::string path = dir.file("fuzz.y4m");
+  std::mt19937 random(7);
+  const std::string good =
+      "YUV4MPEG2 W4 H2 F25:1 C420\nFRAME\n" + std::string(12, 'p') + "FRAME\n" + std::string(12, 'q');
+  for (int round = 0; round < 300; ++round) {
+    std::string text = good;
+    const int edits = 1 + static_cast<int>(random() % 4);
+    for (int e = 0; e < edits; ++e) {
+      text[random() % text.size()] = static_cast<char>(random() % 256);
+    }
+    if (round % 3 == 0) text.resize(random() % text.size());
+    test::write_file(path, text);
+    auto reader = io::open_y4m_reader(path);
+    if (!reader) {
+      EXPECT_THAT(reader.error().message, HasSubstr(path));
+      continue;
+    }
+    read_all(**reader);
+  }
+}
+
+TEST(Y4m, WriterLeavesNothingWithoutFinish) {
+  ScratchDir dir;
+  {
+    auto writer = io::open_y4m_writer(dir.file("out.y4m"), {8, 8, ColourModel::Yuv420}, {});
+    ASSERT_TRUE(writer) << writer.error().message;
+    ASSERT_TRUE((*writer)->write(make_frame({8, 8, ColourModel::Yuv420}, 0)));
+  }
+  EXPECT_THAT(dir.entries(), ::testing::IsEmpty());
+}
+
+TEST(Y4m, WriterRefusesExistingOutputWithoutForce) {
+  ScratchDir dir;
+  const std::string path = dir.file("out.y4m");
+  test::write_file(path, "keep");
+  auto writer = io::open_y4m_writer(path, {8, 8, ColourModel::Yuv420}, {});
+  ASSERT_FALSE(writer);
+  EXPECT_EQ(writer.error().kind, ErrorKind::BadInput);
+  EXPECT_THAT(writer.error().message, HasSubstr(path + ": exists"));
+  EXPECT_EQ(test::read_file(path), "keep");
+  OutputOptions force;
+  force.force = true;
+  auto forced = io::open_y4m_writer(path, {8, 8, ColourModel::Yuv420}, force);
+  ASSERT_TRUE(forced) << forced.error().message;
+  ASSERT_TRUE((*forced)->write(make_frame({8, 8, ColourModel::Yuv420}, 0)));
+  EXPECT_EQ(test::read_file(path), "keep") << "overwritten before finish()";
+  ASSERT_TRUE((*forced)->finish());
+  EXPECT_EQ(test::read_file(path).substr(0, 9), "YUV4MPEG2");
+  EXPECT_THAT(dir.entries(), ::testing::ElementsAre("out.y4m"));
+}
+
+TEST(Y4m, WriterRefusesOtherModelsAndWrongFrames) {
+  ScratchDir dir;
+  auto rgb = io::open_y4m_writer(dir.file("rgb.y4m"), {8, 8, ColourModel::Rgb}, {});
+  ASSERT_FALSE(rgb);
+  EXPECT_THAT(rgb.error().message, HasSubstr("rgb.y4m"));
+  auto writer = io::open_y4m_writer(dir.file("yuv.y4m"), {8, 8, ColourModel::Yuv420}, {});
+  ASSERT_TRUE(writer);
+  auto wrong = (*writer)->write(make_frame({8, 6, ColourModel::Yuv420}, 0));
+  ASSERT_FALSE(wrong);
+  EXPECT_THAT(wrong.error().message, HasSubstr("yuv.y4m"));
+}
+
+// ------------------------------------------------------------------ FFmpeg
+
+bool have_ffmpeg() {
+  return !std::string(STFX_FFMPEG).empty();
+}
+
+std::string ffmpeg(const std::string& arguments) {
+  return "'" + std::string(STFX_FFMPEG) + "' -nostdin -y " + arguments;
+}
+
+TEST(Y4mFfmpeg, FfmpegY4mEqualsFfmpegRawI420) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not found";
+  for (const std::string size : {"64x48", "33x17"}) {
+    ScratchDir dir;
+    const std::string y4m = dir.file("ff.y4m");
+    const std::string raw = dir.file("ff.yuv");
+    const std::string source = "-v error -f lavfi -i testsrc=size=" + size + ":rate=25 -frames:v 5 -pix_fmt yuv420p ";
+    auto made = test::run_command(ffmpeg(source + "'" + y4m + "'"));
+    ASSERT_EQ(made.exit_code, 0) << made.output;
+    made = test::run_command(ffmpeg(source + "-f rawvideo '" + raw + "'"));
+    ASSERT_EQ(made.exit_code, 0) << made.output;
+
+    auto ours = io::open_y4m_reader(y4m);
+    ASSERT_TRUE(ours) << ours.error().message;
+    const int width = std::stoi(size);
+    const int height = std::stoi(size.substr(size.find('x') + 1));
+    EXPECT_EQ((*ours)->info().format, (FrameFormat{width, height, ColourModel::Yuv420}));
+    EXPECT_EQ((*ours)->info().frame_count, 5U);
+    auto planar = io::open_planar_yuv_reader(raw, {width, height});
+    ASSERT_TRUE(planar) << planar.error().message;
+    EXPECT_EQ((*planar)->info().frame_count, 5U);
+    const auto from_y4m = read_all(**ours);
+    expect_equal(from_y4m, read_all(**planar));
+    EXPECT_EQ(raw_bytes(from_y4m), test::read_file(raw));
+  }
+}
+
+TEST(Y4mFfmpeg, FfmpegReadsOurOutput) {
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not found";
+  const std::vector<std::pair<FrameFormat, std::string>> cases{{{64, 48, ColourModel::Yuv420}, "yuv420p"},
+                                                               {{33, 17, ColourModel::Yuv420}, "yuv420p"},
+                                                               {{21, 9, ColourModel::Grey}, "gray"}};
+  for (const auto& [format, pix_fmt] : cases) {
+    ScratchDir dir;
+    const std::string path = dir.file("ours.y4m");
+    const auto frames = make_frames(format, 5);
+    write_all(path, frames, 29.97);
+    auto null = test::run_command(ffmpeg("-i '" + path + "' -f null -"));
+    ASSERT_EQ(null.exit_code, 0) << null.output;
+    const std::regex frame_report(R"(frame=\s*(\d+))");
+    std::string last;
+    for (std::sregex_iterator it(null.output.begin(), null.output.end(), frame_report), end; it != end; ++it) {
+      last = (*it)[1];
+    }
+    EXPECT_EQ(last, "5") << null.output;
+    EXPECT_THAT(null.output, HasSubstr("29.97 fps"));
+    const std::string decoded = dir.file("decoded.raw");
+    auto raw =
+        test::run_command(ffmpeg("-v error -i '" + path + "' -f rawvideo -pix_fmt " + pix_fmt + " '" + decoded + "'"));
+    ASSERT_EQ(raw.exit_code, 0) << raw.output;
+    EXPECT_EQ(test::read_file(decoded), raw_bytes(frames)) << format.width << "x" << format.height;
+  }
+}
+
+}  // namespace
+}  // namespace stfx
