@@ -21,9 +21,11 @@ add_library(stfx_io STATIC
   io/load.cpp
   io/image_sequence.cpp
   io/video.cpp
+  io/video_writer.cpp
   io/y4m.cpp
   io/yuv_files.cpp
   io/raw_volume.cpp
+  io/binary_file.cpp
 )
 target_include_directories(stfx_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stfx_io PUBLIC stfx_core PRIVATE OpenImageIO::OpenImageIO PkgConfig::LIBAV)
