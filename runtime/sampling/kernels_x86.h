@@ -1,16 +1,22 @@
-// SSE4.1 kernels for the interior of a row (every tap inside along x, so the
-// x neighbours are adjacent bytes): one 8-byte (linear) or 16-byte (cubic)
-// load per (y, t) row of taps, pshufb to pair each channel of neighbouring
-// voxels as 16-bit lanes, pmaddwd with 14-bit fixed-point x weights; the y and
-// t steps in float. Included by resampler.cpp only; compiled for SSE4.1 by
-// the target attribute and used after a runtime CPU check.
+// SSE4.1 kernels for the interior of a row, where every tap lies inside the
+// volume (the caller proves it per row and sends the border pixels through
+// the generic clamped path). Coordinates step in 32.32 fixed point; the x
+// neighbours of a linear/cubic footprint are adjacent bytes, so one 8-byte
+// (linear) or 16-byte (cubic) load per (y, t) row of taps, one pshufb that
+// pairs each channel of neighbouring voxels as 16-bit lanes and one pmaddwd
+// with 14-bit x weights do the x step; y and t are blended in float.
+//
+// Included by resampler.cpp only. The functions carry target("sse4.1") and
+// run only after a runtime CPU check, so the binary still runs on plain
+// x86-64.
 #pragma once
 
-#if defined(__x86_64__) || defined(__i386__)
+#if defined(__x86_64__)
 #define STFX_HAVE_X86_KERNELS 1
 
 #include <immintrin.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 
@@ -24,13 +30,52 @@ struct RowGeometry {
   const std::uint8_t* const* frames;
 };
 
+#define STFX_AVX2 __attribute__((target("avx2,fma")))
+
+inline bool cpu_has_avx2_fma() {
+  static const bool has = __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("fma") != 0;
+  return has;
+}
+
 inline bool cpu_has_sse41() {
   static const bool has = __builtin_cpu_supports("sse4.1") != 0;
   return has;
 }
 
+// The interior the kernels need, in voxel coordinates, per axis: points
+// outside it go through the generic path. The margin covers the drift of
+// fixed-point stepping (< 1e-5 voxel over 32768 pixels).
+inline constexpr double kFixedMargin = 1e-5;
+
 constexpr int kWeightBits = 14;
 constexpr float kWeightScale = 1.0f / (1 << kWeightBits);
+constexpr double kFixedOne = 4294967296.0;  // 2^32
+
+// A run's position and step in 32.32 fixed point.
+struct FixedWalk {
+  std::int64_t x, y, t, dx, dy, dt;
+};
+
+inline FixedWalk fixed_walk(double sx, double sy, double st, double ux, double uy, double ut, int first) {
+  FixedWalk w;
+  w.x = std::llround((sx + first * ux) * kFixedOne);
+  w.y = std::llround((sy + first * uy) * kFixedOne);
+  w.t = std::llround((st + first * ut) * kFixedOne);
+  w.dx = std::llround(ux * kFixedOne);
+  w.dy = std::llround(uy * kFixedOne);
+  w.dt = std::llround(ut * kFixedOne);
+  return w;
+}
+
+inline int whole(std::int64_t fixed) {
+  return static_cast<int>(fixed >> 32);
+}  // floor
+inline float fraction(std::int64_t fixed) {
+  return static_cast<float>(static_cast<std::int32_t>((fixed >> 8) & 0xFFFFFF)) * (1.0f / 16777216.0f);
+}
+inline int fraction_weight(std::int64_t fixed) {
+  return static_cast<int>((fixed >> (32 - kWeightBits)) & ((1 << kWeightBits) - 1));
+}
 
 // Lanes (R_a, R_b, G_a, G_b, B_a, B_b, A_a, A_b) from two voxels of C channels
 // at byte offsets `first` and `first + C`.
@@ -47,12 +92,19 @@ STFX_SSE41 inline __m128i pair_mask(int first) {
   return _mm_load_si128(reinterpret_cast<const __m128i*>(m));
 }
 
-STFX_SSE41 inline __m128i load8(const std::uint8_t* p) { return _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)); }
-STFX_SSE41 inline __m128i load16(const std::uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
+STFX_SSE41 inline __m128i load8(const std::uint8_t* p) {
+  return _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p));
+}
+STFX_SSE41 inline __m128i load16(const std::uint8_t* p) {
+  return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+}
 
-inline int clampi(int v, int hi) { return v < 0 ? 0 : (v > hi ? hi : v); }
+inline int clampi(int v, int hi) {
+  return v < 0 ? 0 : (v > hi ? hi : v);
+}
 
-// Writes C bytes; `wide` allows a 4-byte store (the next pixel is written later).
+// Rounds (floor(v + 0.5); v >= -0.5 here or clamped by packus) and writes C
+// bytes; `wide` allows a 4-byte store because the next pixel is written later.
 template <int C>
 STFX_SSE41 inline void store_pixel(std::uint8_t* out, __m128 value, bool wide) {
   const __m128i rounded = _mm_cvttps_epi32(_mm_add_ps(value, _mm_set1_ps(0.5f)));
@@ -65,67 +117,103 @@ STFX_SSE41 inline void store_pixel(std::uint8_t* out, __m128 value, bool wide) {
   }
 }
 
-// Oblique planes jump to a new frame every few pixels, and rows of frames the
-// previous output row did not touch miss every cache level; the hardware
-// prefetchers cannot guess those strides, so the taps of the pixel
-// kPrefetchDistance ahead are fetched early. (Measured in bench/.)
-constexpr int kPrefetchDistance = 12;
+// An oblique plane enters a new frame every few pixels, at rows the previous
+// output row did not touch: cache misses no hardware prefetcher predicts, and
+// a loop this short cannot overlap on its own. So each pixel requests the
+// lines of the pixel kDistance ahead (only a hint: prefetch never faults).
+struct Lookahead {
+  static constexpr int kDistance = 16;
+  std::int64_t dx, dy, dt;
 
-inline void prefetch_ahead(const RowGeometry& g, double x, double y, double t, int channels) {
-  const int ix = clampi(static_cast<int>(x + 1.0) - 1, g.w - 1);
-  const int iy = clampi(static_cast<int>(y + 1.0) - 1, g.h - 2 > 0 ? g.h - 2 : 0);
-  const int it = clampi(static_cast<int>(t + 1.0) - 1, g.d - 1);
-  const std::uint8_t* f = g.frames[it] + static_cast<std::size_t>(iy) * g.row_bytes + static_cast<std::size_t>(ix) * channels;
-  const std::uint8_t* f1 = g.frames[clampi(it + 1, g.d - 1)] + static_cast<std::size_t>(iy) * g.row_bytes +
-                           static_cast<std::size_t>(ix) * channels;
-  __builtin_prefetch(f);
-  __builtin_prefetch(f + g.row_bytes);
-  __builtin_prefetch(f1);
-  __builtin_prefetch(f1 + g.row_bytes);
-}
+  explicit Lookahead(const FixedWalk& w) : dx(w.dx * kDistance), dy(w.dy * kDistance), dt(w.dt * kDistance) {}
+
+  // Lines of rows y and y+1 of frames t and t+1 at the pixel ahead.
+  void fetch(const RowGeometry& g, const FixedWalk& w, int channels, bool two_frames) const {
+    const int it = clampi(whole(w.t + dt), g.d - 1);
+    const std::size_t offset = static_cast<std::size_t>(whole(w.y + dy)) * g.row_bytes +
+                               static_cast<std::size_t>(whole(w.x + dx)) * static_cast<std::size_t>(channels);
+    const std::uint8_t* p = g.frames[it] + offset;
+    __builtin_prefetch(p);
+    if (two_frames) {
+      __builtin_prefetch(p + g.row_bytes);
+      const std::uint8_t* q = g.frames[it < g.d - 1 ? it + 1 : it] + offset;
+      __builtin_prefetch(q);
+      __builtin_prefetch(q + g.row_bytes);
+    }
+  }
+};
 
 template <int C>
-STFX_SSE41 void linear_run(const RowGeometry& g, double sx, double sy, double st, double ux, double uy, double ut,
-                           int first, int last, std::uint8_t* row) {
+STFX_SSE41 void linear_run(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
   const __m128i mask = pair_mask<C>(0);
-  for (int i = first; i <= last; ++i) {
-    const double x = sx + i * ux;
-    const double y = sy + i * uy;
-    const double t = st + i * ut;
-    const int ix = static_cast<int>(x);  // x >= 0 in the interior
-    const int iy = static_cast<int>(y + 1.0) - 1;
-    const int it = static_cast<int>(t + 1.0) - 1;
-    const int wx1 = static_cast<int>((x - ix) * (1 << kWeightBits) + 0.5);
-    const __m128i wx = _mm_set1_epi32(((wx1) << 16) | ((1 << kWeightBits) - wx1));
-    const float fy = static_cast<float>(y - iy);
-    const float ft = static_cast<float>(t - it);
-    const std::size_t xo = static_cast<std::size_t>(ix) * C;
-    const std::size_t y0 = static_cast<std::size_t>(clampi(iy, g.h - 1)) * g.row_bytes + xo;
-    const std::size_t y1 = static_cast<std::size_t>(clampi(iy + 1, g.h - 1)) * g.row_bytes + xo;
-    const std::uint8_t* f0 = g.frames[clampi(it, g.d - 1)];
-    const std::uint8_t* f1 = g.frames[clampi(it + 1, g.d - 1)];
-    prefetch_ahead(g, x + kPrefetchDistance * ux, y + kPrefetchDistance * uy, t + kPrefetchDistance * ut, C);
+  const __m128 scale = _mm_set1_ps(kWeightScale);
+  const Lookahead ahead(w);
+  const int last_row = g.h - 1;
+  const int last_frame = g.d - 1;
+  for (int i = first; i <= last; ++i, w.x += w.dx, w.y += w.dy, w.t += w.dt) {
+    const int ix = whole(w.x);
+    const int iy = whole(w.y);
+    const int it = whole(w.t);
+    const int wx1 = fraction_weight(w.x);
+    const __m128i wx = _mm_set1_epi32((wx1 << 16) | ((1 << kWeightBits) - wx1));
+    const std::size_t y0 = static_cast<std::size_t>(iy) * g.row_bytes + static_cast<std::size_t>(ix) * C;
+    const std::size_t y1 = y0 + (iy < last_row ? g.row_bytes : 0);
+    const std::uint8_t* f0 = g.frames[it];
+    const std::uint8_t* f1 = g.frames[it < last_frame ? it + 1 : it];
+    ahead.fetch(g, w, C, true);
     const __m128 a = _mm_cvtepi32_ps(_mm_madd_epi16(_mm_shuffle_epi8(load8(f0 + y0), mask), wx));
     const __m128 b = _mm_cvtepi32_ps(_mm_madd_epi16(_mm_shuffle_epi8(load8(f0 + y1), mask), wx));
     const __m128 c = _mm_cvtepi32_ps(_mm_madd_epi16(_mm_shuffle_epi8(load8(f1 + y0), mask), wx));
     const __m128 d = _mm_cvtepi32_ps(_mm_madd_epi16(_mm_shuffle_epi8(load8(f1 + y1), mask), wx));
-    const __m128 vfy = _mm_set1_ps(fy);
-    const __m128 near = _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), vfy));
-    const __m128 far = _mm_add_ps(c, _mm_mul_ps(_mm_sub_ps(d, c), vfy));
-    const __m128 value = _mm_mul_ps(_mm_add_ps(near, _mm_mul_ps(_mm_sub_ps(far, near), _mm_set1_ps(ft))),
-                                    _mm_set1_ps(kWeightScale));
+    const __m128 fy = _mm_set1_ps(fraction(w.y));
+    const __m128 near = _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), fy));
+    const __m128 far = _mm_add_ps(c, _mm_mul_ps(_mm_sub_ps(d, c), fy));
+    const __m128 value =
+        _mm_mul_ps(_mm_add_ps(near, _mm_mul_ps(_mm_sub_ps(far, near), _mm_set1_ps(fraction(w.t)))), scale);
     store_pixel<C>(row + static_cast<std::size_t>(i) * C, value, i < last);
   }
 }
 
+// Nearest: the voxel at floor(p + 0.5), clamped (the half-voxel border).
+template <int C>
+void nearest_run(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
+  const std::int64_t half = std::int64_t{1} << 31;
+  FixedWalk centre = w;  // rounding = flooring the walk shifted by half a voxel
+  centre.x += half;
+  centre.y += half;
+  centre.t += half;
+  const Lookahead ahead(w);
+  for (int i = first; i <= last; ++i, w.x += w.dx, w.y += w.dy, w.t += w.dt) {
+    const int ix = clampi(whole(w.x + half), g.w - 1);
+    const int iy = clampi(whole(w.y + half), g.h - 1);
+    const int it = clampi(whole(w.t + half), g.d - 1);
+    const std::size_t offset = static_cast<std::size_t>(iy) * g.row_bytes + static_cast<std::size_t>(ix) * C;
+    ahead.fetch(g, centre, C, false);
+    centre.x += w.dx;
+    centre.y += w.dy;
+    centre.t += w.dt;
+    const std::uint8_t* p = g.frames[it] + offset;
+    std::uint8_t* out = row + static_cast<std::size_t>(i) * C;
+    if (C == 3 && i < last) {
+      std::memcpy(out, p, 4);  // the 4th byte is overwritten by the next pixel
+    } else {
+      std::memcpy(out, p, C);
+    }
+  }
+}
+
+inline int round_to_int(float v) {
+  return static_cast<int>(v + (v >= 0.f ? 0.5f : -0.5f));
+}
+
 // Keys a = -0.5 weights in 14-bit fixed point, summing to exactly 1 << 14.
-inline void cubic_weights_fixed(double f, int w[4]) {
-  const double f2 = f * f;
-  const double f3 = f2 * f;
-  const double s = 1 << kWeightBits;
-  w[0] = static_cast<int>(std::lround((-0.5 * f3 + f2 - 0.5 * f) * s));
-  w[2] = static_cast<int>(std::lround((-1.5 * f3 + 2.0 * f2 + 0.5 * f) * s));
-  w[3] = static_cast<int>(std::lround((0.5 * f3 - 0.5 * f2) * s));
+inline void cubic_weights_fixed(float f, int w[4]) {
+  const float f2 = f * f;
+  const float f3 = f2 * f;
+  const float s = 1 << kWeightBits;
+  w[0] = round_to_int((-0.5f * f3 + f2 - 0.5f * f) * s);
+  w[2] = round_to_int((-1.5f * f3 + 2.0f * f2 + 0.5f * f) * s);
+  w[3] = round_to_int((0.5f * f3 - 0.5f * f2) * s);
   w[1] = (1 << kWeightBits) - w[0] - w[2] - w[3];
 }
 
@@ -142,45 +230,119 @@ inline __m128i pack_weights(int lo, int hi) {
   return _mm_set1_epi32(static_cast<int>((static_cast<unsigned>(hi) << 16) | (static_cast<unsigned>(lo) & 0xFFFFu)));
 }
 
+// One frame's 4x4 taps of a cubic footprint, filtered along x (integer) and y.
+STFX_SSE41 inline __m128 cubic_x(const std::uint8_t* p, __m128i mask_a, __m128i mask_b, __m128i wa, __m128i wb) {
+  const __m128i taps = load16(p);
+  return _mm_cvtepi32_ps(_mm_add_epi32(_mm_madd_epi16(_mm_shuffle_epi8(taps, mask_a), wa),
+                                       _mm_madd_epi16(_mm_shuffle_epi8(taps, mask_b), wb)));
+}
+
+STFX_SSE41 inline __m128 cubic_plane(const std::uint8_t* f, std::size_t rb, __m128i mask_a, __m128i mask_b, __m128i wa,
+                                     __m128i wb, __m128 wy0, __m128 wy1, __m128 wy2, __m128 wy3) {
+  const __m128 r0 = _mm_mul_ps(cubic_x(f, mask_a, mask_b, wa, wb), wy0);
+  const __m128 r1 = _mm_mul_ps(cubic_x(f + rb, mask_a, mask_b, wa, wb), wy1);
+  const __m128 r2 = _mm_mul_ps(cubic_x(f + 2 * rb, mask_a, mask_b, wa, wb), wy2);
+  const __m128 r3 = _mm_mul_ps(cubic_x(f + 3 * rb, mask_a, mask_b, wa, wb), wy3);
+  return _mm_add_ps(_mm_add_ps(r0, r1), _mm_add_ps(r2, r3));
+}
+
+// Cubic: the interior keeps all 4x4x4 taps inside, so nothing is clamped.
 template <int C>
-STFX_SSE41 void cubic_run(const RowGeometry& g, double sx, double sy, double st, double ux, double uy, double ut,
-                          int first, int last, std::uint8_t* row) {
+STFX_SSE41 void cubic_run(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
   const __m128i mask_a = pair_mask<C>(0);
   const __m128i mask_b = pair_mask<C>(2 * C);
-  for (int i = first; i <= last; ++i) {
-    const double x = sx + i * ux;
-    const double y = sy + i * uy;
-    const double t = st + i * ut;
-    const int ix = static_cast<int>(x);  // x >= 1 in the interior
-    const int iy = static_cast<int>(y + 1.0) - 1;
-    const int it = static_cast<int>(t + 1.0) - 1;
+  const Lookahead ahead(w);
+  for (int i = first; i <= last; ++i, w.x += w.dx, w.y += w.dy, w.t += w.dt) {
+    const int ix = whole(w.x);
+    const int iy = whole(w.y);
+    const int it = whole(w.t);
+    ahead.fetch(g, w, C, true);
     int wx[4];
-    cubic_weights_fixed(x - ix, wx);
+    cubic_weights_fixed(fraction(w.x), wx);
     const __m128i wa = pack_weights(wx[0], wx[1]);
     const __m128i wb = pack_weights(wx[2], wx[3]);
     float wy[4];
     float wt[4];
-    cubic_weights_float(static_cast<float>(y - iy), wy);
-    cubic_weights_float(static_cast<float>(t - it), wt);
-    const std::size_t xo = static_cast<std::size_t>(ix - 1) * C;
-    std::size_t ys[4];
-    for (int k = 0; k < 4; ++k) ys[k] = static_cast<std::size_t>(clampi(iy - 1 + k, g.h - 1)) * g.row_bytes + xo;
-    __m128 sum = _mm_setzero_ps();
-    for (int kt = 0; kt < 4; ++kt) {
-      if (wt[kt] == 0.f) continue;
-      const std::uint8_t* f = g.frames[clampi(it - 1 + kt, g.d - 1)];
-      __m128 plane = _mm_setzero_ps();
-      for (int ky = 0; ky < 4; ++ky) {
-        if (wy[ky] == 0.f) continue;
-        const __m128i taps = load16(f + ys[ky]);
-        const __m128i line = _mm_add_epi32(_mm_madd_epi16(_mm_shuffle_epi8(taps, mask_a), wa),
-                                           _mm_madd_epi16(_mm_shuffle_epi8(taps, mask_b), wb));
-        plane = _mm_add_ps(plane, _mm_mul_ps(_mm_cvtepi32_ps(line), _mm_set1_ps(wy[ky])));
-      }
-      sum = _mm_add_ps(sum, _mm_mul_ps(plane, _mm_set1_ps(wt[kt])));
-    }
+    cubic_weights_float(fraction(w.y), wy);
+    cubic_weights_float(fraction(w.t), wt);
+    const std::size_t base = static_cast<std::size_t>(iy - 1) * g.row_bytes + static_cast<std::size_t>(ix - 1) * C;
+    const __m128 wy0 = _mm_set1_ps(wy[0]);
+    const __m128 wy1 = _mm_set1_ps(wy[1]);
+    const __m128 wy2 = _mm_set1_ps(wy[2]);
+    const __m128 wy3 = _mm_set1_ps(wy[3]);
+    const std::size_t rb = g.row_bytes;
+    const std::uint8_t* const* frames = g.frames + (it - 1);
+    const __m128 s0 =
+        _mm_mul_ps(cubic_plane(frames[0] + base, rb, mask_a, mask_b, wa, wb, wy0, wy1, wy2, wy3), _mm_set1_ps(wt[0]));
+    const __m128 s1 =
+        _mm_mul_ps(cubic_plane(frames[1] + base, rb, mask_a, mask_b, wa, wb, wy0, wy1, wy2, wy3), _mm_set1_ps(wt[1]));
+    const __m128 s2 =
+        _mm_mul_ps(cubic_plane(frames[2] + base, rb, mask_a, mask_b, wa, wb, wy0, wy1, wy2, wy3), _mm_set1_ps(wt[2]));
+    const __m128 s3 =
+        _mm_mul_ps(cubic_plane(frames[3] + base, rb, mask_a, mask_b, wa, wb, wy0, wy1, wy2, wy3), _mm_set1_ps(wt[3]));
+    const __m128 sum = _mm_add_ps(_mm_add_ps(s0, s1), _mm_add_ps(s2, s3));
     const __m128 value = _mm_max_ps(_mm_mul_ps(sum, _mm_set1_ps(kWeightScale)), _mm_setzero_ps());
     store_pixel<C>(row + static_cast<std::size_t>(i) * C, _mm_min_ps(value, _mm_set1_ps(255.f)), i < last);
+  }
+}
+
+// AVX2 + FMA cubic: two rows of taps per 256-bit register, so the x step of
+// a frame's 4x4 taps is two loads, two shuffles and two madds per pair of
+// rows; the y weights are applied per lane with FMA.
+STFX_AVX2 inline __m256 cubic_x2(const std::uint8_t* p, std::size_t rb, __m256i mask_a, __m256i mask_b, __m256i wa,
+                                 __m256i wb) {
+  const __m256i taps =
+      _mm256_inserti128_si256(_mm256_castsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p))),
+                              _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + rb)), 1);
+  return _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_madd_epi16(_mm256_shuffle_epi8(taps, mask_a), wa),
+                                             _mm256_madd_epi16(_mm256_shuffle_epi8(taps, mask_b), wb)));
+}
+
+STFX_AVX2 inline __m256 cubic_plane2(const std::uint8_t* f, std::size_t rb, __m256i mask_a, __m256i mask_b, __m256i wa,
+                                     __m256i wb, __m256 wy01, __m256 wy23) {
+  const __m256 upper = _mm256_mul_ps(cubic_x2(f, rb, mask_a, mask_b, wa, wb), wy01);
+  return _mm256_fmadd_ps(cubic_x2(f + 2 * rb, rb, mask_a, mask_b, wa, wb), wy23, upper);
+}
+
+template <int C>
+STFX_AVX2 void cubic_run_avx2(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
+  const __m256i mask_a = _mm256_broadcastsi128_si256(pair_mask<C>(0));
+  const __m256i mask_b = _mm256_broadcastsi128_si256(pair_mask<C>(2 * C));
+  const Lookahead ahead(w);
+  const std::size_t rb = g.row_bytes;
+  for (int i = first; i <= last; ++i, w.x += w.dx, w.y += w.dy, w.t += w.dt) {
+    const int ix = whole(w.x);
+    const int iy = whole(w.y);
+    const int it = whole(w.t);
+    ahead.fetch(g, w, C, true);
+    int wx[4];
+    cubic_weights_fixed(fraction(w.x), wx);
+    const __m256i wa = _mm256_set1_epi32(
+        static_cast<int>((static_cast<unsigned>(wx[1]) << 16) | (static_cast<unsigned>(wx[0]) & 0xFFFFu)));
+    const __m256i wb = _mm256_set1_epi32(
+        static_cast<int>((static_cast<unsigned>(wx[3]) << 16) | (static_cast<unsigned>(wx[2]) & 0xFFFFu)));
+    float wy[4];
+    float wt[4];
+    cubic_weights_float(fraction(w.y), wy);
+    cubic_weights_float(fraction(w.t), wt);
+    const __m256 wy01 = _mm256_setr_m128(_mm_set1_ps(wy[0]), _mm_set1_ps(wy[1]));
+    const __m256 wy23 = _mm256_setr_m128(_mm_set1_ps(wy[2]), _mm_set1_ps(wy[3]));
+    const std::size_t base = static_cast<std::size_t>(iy - 1) * rb + static_cast<std::size_t>(ix - 1) * C;
+    const std::uint8_t* const* frames = g.frames + (it - 1);
+    __m256 sum =
+        _mm256_mul_ps(cubic_plane2(frames[0] + base, rb, mask_a, mask_b, wa, wb, wy01, wy23), _mm256_set1_ps(wt[0]));
+    sum = _mm256_fmadd_ps(cubic_plane2(frames[1] + base, rb, mask_a, mask_b, wa, wb, wy01, wy23), _mm256_set1_ps(wt[1]),
+                          sum);
+    sum = _mm256_fmadd_ps(cubic_plane2(frames[2] + base, rb, mask_a, mask_b, wa, wb, wy01, wy23), _mm256_set1_ps(wt[2]),
+                          sum);
+    sum = _mm256_fmadd_ps(cubic_plane2(frames[3] + base, rb, mask_a, mask_b, wa, wb, wy01, wy23), _mm256_set1_ps(wt[3]),
+                          sum);
+    const __m128 folded = _mm_add_ps(_mm256_castps256_ps128(sum), _mm256_extractf128_ps(sum, 1));
+    const __m128 value = _mm_max_ps(_mm_mul_ps(folded, _mm_set1_ps(kWeightScale)), _mm_setzero_ps());
+    const __m128i rounded = _mm_cvttps_epi32(_mm_add_ps(_mm_min_ps(value, _mm_set1_ps(255.f)), _mm_set1_ps(0.5f)));
+    const __m128i bytes = _mm_packus_epi16(_mm_packs_epi32(rounded, rounded), rounded);
+    const int word = _mm_cvtsi128_si32(bytes);
+    std::memcpy(row + static_cast<std::size_t>(i) * C, &word, (C == 4 || i < last) ? 4 : C);
   }
 }
 

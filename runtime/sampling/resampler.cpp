@@ -72,10 +72,14 @@ inline f4 load(const std::uint8_t* p) {
   }
 }
 
-inline int clampi(int v, int hi) { return v < 0 ? 0 : (v > hi ? hi : v); }
+inline int clampi(int v, int hi) {
+  return v < 0 ? 0 : (v > hi ? hi : v);
+}
 
 // floor for values >= -1 (sample points are >= -0.5 - tolerance).
-inline int floor_pos(double x) { return static_cast<int>(x + 1.0) - 1; }
+inline int floor_pos(double x) {
+  return static_cast<int>(x + 1.0) - 1;
+}
 
 struct Geometry {
   int w, h, d;
@@ -210,9 +214,9 @@ void inside_range(const Geometry& g, const glm::dvec3& start, const glm::dvec3& 
   while (last >= first && !in(last)) --last;
 }
 
-// Narrows [first, last] to the pixels whose x = sx + i * ux lies in [lo, hi]
+// Narrows [first, last] to the pixels whose coordinate sx + i * ux lies in [lo, hi]
 // (the same expression the kernels evaluate, so the ends agree exactly).
-void clip_x(double sx, double ux, double lo, double hi, int& first, int& last) {
+void clip_axis(double sx, double ux, double lo, double hi, int& first, int& last) {
   const auto ok = [&](int i) {
     const double x = sx + i * ux;
     return x >= lo && x <= hi;
@@ -259,36 +263,80 @@ inline void sample_generic(const Geometry& g, const glm::dvec3& start, const glm
   }
 }
 
-// The pixels [first, last] of a row, all inside the volume.
+// One output row: where it starts in the volume, which pixels are inside
+// [first, last], and which of those the SIMD kernel may take [a, b].
+struct RowPlan {
+  glm::dvec3 start;
+  int first = 0;
+  int last = -1;
+  int a = 0;
+  int b = -1;
+  std::uint8_t* row = nullptr;
+};
+
 template <int C, Interpolation I>
-inline void sample_row(const Geometry& g, const glm::dvec3& start, const glm::dvec3& u, int first, int last,
-                       std::uint8_t* row) {
+void plan_row(const Geometry& g, const glm::dvec3& start, const glm::dvec3& u, int width, RowPlan& plan) {
+  plan.start = start;
+  inside_range(g, start, u, width, plan.first, plan.last);
+  plan.a = plan.first;
+  plan.b = plan.last;
 #if defined(STFX_HAVE_X86_KERNELS)
-  if constexpr (C >= 3 && I != Interpolation::Nearest) {
-    if (kernels::cpu_has_sse41()) {
-      // Interior along x: every x tap inside, so neighbours are adjacent bytes.
-      int a = first;
-      int b = last;
-      if constexpr (I == Interpolation::Linear) {
-        clip_x(start.x, u.x, 0.0, g.w - 1 - 1e-9, a, b);
-      } else {
-        clip_x(start.x, u.x, 1.0, g.w - 2 - 1e-9, a, b);
-      }
-      if (a <= b) {
-        const kernels::RowGeometry rg{g.w, g.h, g.d, g.row_bytes, g.frames};
-        sample_generic<C, I>(g, start, u, first, a - 1, row);
-        if constexpr (I == Interpolation::Linear) {
-          kernels::linear_run<C>(rg, start.x, start.y, start.z, u.x, u.y, u.z, a, b, row);
-        } else {
-          kernels::cubic_run<C>(rg, start.x, start.y, start.z, u.x, u.y, u.z, a, b, row);
-        }
-        sample_generic<C, I>(g, start, u, b + 1, last, row);
-        return;
-      }
+  const double m = kernels::kFixedMargin;
+  if (I == Interpolation::Nearest) {
+    // The nearest kernel clamps; only keep fixed-point drift off the span's ends.
+    clip_axis(start.x, u.x, -0.5 + m, g.w - 0.5 - m, plan.a, plan.b);
+    clip_axis(start.y, u.y, -0.5 + m, g.h - 0.5 - m, plan.a, plan.b);
+    clip_axis(start.z, u.z, -0.5 + m, g.d - 0.5 - m, plan.a, plan.b);
+    return;
+  }
+  if (C >= 3 && kernels::cpu_has_sse41()) {
+    if (I == Interpolation::Linear) {
+      // x neighbours adjacent (x < W-1); y and t may reach the last row/frame.
+      clip_axis(start.x, u.x, m, g.w - 1 - m, plan.a, plan.b);
+      clip_axis(start.y, u.y, m, g.h - 1 - m, plan.a, plan.b);
+      clip_axis(start.z, u.z, m, g.d - 1 - m, plan.a, plan.b);
+    } else {
+      clip_axis(start.x, u.x, 1 + m, g.w - 2 - m, plan.a, plan.b);
+      clip_axis(start.y, u.y, 1 + m, g.h - 2 - m, plan.a, plan.b);
+      clip_axis(start.z, u.z, 1 + m, g.d - 2 - m, plan.a, plan.b);
     }
+    return;
   }
 #endif
-  sample_generic<C, I>(g, start, u, first, last, row);
+  plan.b = plan.a - 1;  // no kernel: everything through the generic path
+}
+
+// Pixels [lo, hi] of a planned row (a sub-range of [first, last]).
+template <int C, Interpolation I>
+inline void sample_span(const Geometry& g, const glm::dvec3& u, const RowPlan& plan, int lo, int hi) {
+  const glm::dvec3& start = plan.start;
+  const int a = std::max(lo, plan.a);
+  const int b = std::min(hi, plan.b);
+  if (a > b) {
+    sample_generic<C, I>(g, start, u, lo, hi, plan.row);
+    return;
+  }
+  sample_generic<C, I>(g, start, u, lo, a - 1, plan.row);
+#if defined(STFX_HAVE_X86_KERNELS)
+  const kernels::RowGeometry rg{g.w, g.h, g.d, g.row_bytes, g.frames};
+  const kernels::FixedWalk walk = kernels::fixed_walk(start.x, start.y, start.z, u.x, u.y, u.z, a);
+  if constexpr (I == Interpolation::Nearest) {
+    kernels::nearest_run<C>(rg, walk, a, b, plan.row);
+  } else if constexpr (C >= 3 && I == Interpolation::Linear) {
+    kernels::linear_run<C>(rg, walk, a, b, plan.row);
+  } else if constexpr (C >= 3) {
+    if (kernels::cpu_has_avx2_fma()) {
+      kernels::cubic_run_avx2<C>(rg, walk, a, b, plan.row);
+    } else {
+      kernels::cubic_run<C>(rg, walk, a, b, plan.row);
+    }
+  } else {
+    sample_generic<C, I>(g, start, u, a, b, plan.row);
+  }
+#else
+  sample_generic<C, I>(g, start, u, a, b, plan.row);
+#endif
+  sample_generic<C, I>(g, start, u, b + 1, hi, plan.row);
 }
 
 template <int C, Interpolation I>
@@ -300,27 +348,30 @@ void resample_rows(const Geometry& g, const Plane& plane, Image& out, const Samp
 
 #pragma omp parallel for schedule(static) num_threads(settings.threads) if (settings.threads > 1)
   for (int j = 0; j < height; ++j) {
-    std::uint8_t* row = out.row(j);
-    const glm::dvec3 start = plane.origin + 0.5 * plane.u + (j + 0.5) * plane.v;
-    int first = 0;
-    int last = 0;
-    inside_range(g, start, plane.u, width, first, last);
-    if (first > last) {
-      first = width;
-      last = width - 1;
-    }
-    for (int i = 0; i < first; ++i) std::memcpy(row + static_cast<std::size_t>(i) * C, background, C);
-    for (int i = last + 1; i < width; ++i) std::memcpy(row + static_cast<std::size_t>(i) * C, background, C);
-    sample_row<C, I>(g, start, plane.u, first, last, row);
+    RowPlan plan;
+    plan.row = out.row(j);
+    plan_row<C, I>(g, plane.origin + 0.5 * plane.u + (j + 0.5) * plane.v, plane.u, width, plan);
+    const bool empty = plan.first > plan.last;
+    const int bg_first = empty ? width : plan.first;
+    const int bg_last = empty ? width - 1 : plan.last;
+    for (int i = 0; i < bg_first; ++i) std::memcpy(plan.row + static_cast<std::size_t>(i) * C, background, C);
+    for (int i = bg_last + 1; i < width; ++i) std::memcpy(plan.row + static_cast<std::size_t>(i) * C, background, C);
+    if (!empty) sample_span<C, I>(g, plane.u, plan, plan.first, plan.last);
   }
 }
 
 template <int C>
 void resample_channels(const Geometry& g, const Plane& plane, Image& out, const SampleSettings& settings) {
   switch (settings.interpolation) {
-    case Interpolation::Nearest: resample_rows<C, Interpolation::Nearest>(g, plane, out, settings); break;
-    case Interpolation::Linear: resample_rows<C, Interpolation::Linear>(g, plane, out, settings); break;
-    case Interpolation::Cubic: resample_rows<C, Interpolation::Cubic>(g, plane, out, settings); break;
+    case Interpolation::Nearest:
+      resample_rows<C, Interpolation::Nearest>(g, plane, out, settings);
+      break;
+    case Interpolation::Linear:
+      resample_rows<C, Interpolation::Linear>(g, plane, out, settings);
+      break;
+    case Interpolation::Cubic:
+      resample_rows<C, Interpolation::Cubic>(g, plane, out, settings);
+      break;
   }
 }
 
@@ -338,10 +389,18 @@ void resample(const VolumeView& volume, const Plane& plane, Image& out, const Sa
     return;
   }
   switch (volume.channels) {
-    case 1: resample_channels<1>(g, plane, out, settings); break;
-    case 2: resample_channels<2>(g, plane, out, settings); break;
-    case 3: resample_channels<3>(g, plane, out, settings); break;
-    default: resample_channels<4>(g, plane, out, settings); break;
+    case 1:
+      resample_channels<1>(g, plane, out, settings);
+      break;
+    case 2:
+      resample_channels<2>(g, plane, out, settings);
+      break;
+    case 3:
+      resample_channels<3>(g, plane, out, settings);
+      break;
+    default:
+      resample_channels<4>(g, plane, out, settings);
+      break;
   }
 }
 

@@ -15,13 +15,30 @@ constexpr std::size_t kHugePage = std::size_t{2} << 20;
 constexpr std::size_t kCacheLine = 64;
 // Below this, huge-page alignment would cost more than the 1 % we allow.
 constexpr std::size_t kHugePageThreshold = std::size_t{256} << 20;
+// Frames of large volumes are spaced so that consecutive frames do not start
+// at the same offset modulo 4 KiB: with huge pages a frame size that is a
+// multiple of 4 KiB (1280x720x3 is) puts the same pixel of every frame into
+// the same cache sets, and an oblique plane, which reads that pixel's
+// neighbourhood in dozens of frames at once, then thrashes a few sets. The
+// slot pitch is made an odd number of cache lines modulo 4 KiB instead.
+constexpr std::size_t kPadFromFrameBytes = std::size_t{512} << 10;
+
+std::size_t slot_pitch(std::size_t frame_bytes) {
+  if (frame_bytes < kPadFromFrameBytes) return frame_bytes;
+  constexpr std::size_t kTarget = 17 * kCacheLine;  // residue modulo 4096
+  const std::size_t residue = frame_bytes % 4096;
+  return frame_bytes + (4096 + kTarget - residue) % 4096;
+}
+
 }  // namespace
 
 void Volume::FreeDeleter::operator()(std::uint8_t* p) const { std::free(p); }
 
 std::optional<std::uint64_t> Volume::bytes_needed(PlaneLayout layout, std::uint64_t capacity) {
   if (layout.width <= 0 || layout.height <= 0 || layout.channels <= 0) return std::nullopt;
-  auto frames = checked_product(static_cast<std::uint64_t>(layout.width), layout.height, layout.channels, capacity);
+  const auto frame = checked_product(static_cast<std::uint64_t>(layout.width), layout.height, layout.channels);
+  if (!frame || *frame > (std::uint64_t{1} << 40)) return std::nullopt;
+  auto frames = checked_mul(slot_pitch(static_cast<std::size_t>(*frame)), capacity);
   if (!frames) return std::nullopt;
   return checked_add(*frames, kTailPadding);
 }
@@ -54,10 +71,11 @@ Result<Volume> Volume::create(PlaneLayout layout, std::size_t capacity, MemoryBu
   volume.layout_ = layout;
   volume.capacity_ = capacity;
   volume.frame_bytes_ = layout.bytes();
+  volume.pitch_ = slot_pitch(volume.frame_bytes_);
   volume.storage_.reset(raw);
   volume.slot_table_.resize(2 * capacity);
   for (std::size_t k = 0; k < 2 * capacity; ++k) {
-    volume.slot_table_[k] = raw + (k % capacity) * volume.frame_bytes_;
+    volume.slot_table_[k] = raw + (k % capacity) * volume.pitch_;
   }
   return volume;
 }
@@ -71,7 +89,7 @@ std::size_t Volume::head_slot() const {
 }
 
 std::uint8_t* Volume::next_slot() {
-  return storage_.get() + static_cast<std::size_t>(pushed_ % capacity_) * frame_bytes_;
+  return storage_.get() + static_cast<std::size_t>(pushed_ % capacity_) * pitch_;
 }
 
 void Volume::commit_push() { ++pushed_; }
@@ -88,7 +106,7 @@ const std::uint8_t* Volume::frame_at(std::size_t t) const {
 
 std::uint8_t* Volume::mutable_frame_at(std::size_t t) {
   if (t >= size()) return nullptr;
-  return storage_.get() + ((head_slot() + t) % capacity_) * frame_bytes_;
+  return storage_.get() + ((head_slot() + t) % capacity_) * pitch_;
 }
 
 const std::uint8_t* Volume::frame_by_age(std::size_t age) const {
@@ -99,7 +117,7 @@ const std::uint8_t* Volume::frame_by_age(std::size_t age) const {
 
 const std::uint8_t* Volume::frame_by_index(std::uint64_t index) const {
   if (index >= pushed_ || pushed_ - index > size()) return nullptr;
-  return storage_.get() + static_cast<std::size_t>(index % capacity_) * frame_bytes_;
+  return storage_.get() + static_cast<std::size_t>(index % capacity_) * pitch_;
 }
 
 VolumeView Volume::view() const {

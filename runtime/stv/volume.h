@@ -3,7 +3,8 @@
 //
 // Layout (chosen for sampling speed, see docs/architecture.md): each frame is
 // stored row-major with interleaved channels, frames one after another in a
-// single allocation (huge-page backed when large). A sample at (x, y, t) needs
+// single allocation (huge-page backed when large), large frames padded by
+// under 4 KiB so that frames do not alias in the caches. A sample at (x, y, t) needs
 // the 2x2 (linear) or 4x4 (cubic) neighbourhood in two or four frames; with
 // interleaved channels one fetch brings every channel of a voxel.
 //
@@ -90,6 +91,7 @@ class Volume {
   PlaneLayout layout_;
   std::size_t capacity_ = 0;
   std::size_t frame_bytes_ = 0;
+  std::size_t pitch_ = 0;  // bytes from one slot to the next (frame_bytes_ + padding)
   std::uint64_t pushed_ = 0;
   std::unique_ptr<std::uint8_t, FreeDeleter> storage_;
   std::vector<const std::uint8_t*> slot_table_;  // 2 * capacity entries: slot (k mod capacity)
