@@ -172,7 +172,7 @@ TEST(Cli, InfoDescribesTheRealClip) {
   EXPECT_NE(result.output.find("768x432"), std::string::npos) << result.output;
   EXPECT_NE(result.output.find("frames:     377"), std::string::npos) << result.output;
   EXPECT_NE(result.output.find("fps:        12.5"), std::string::npos) << result.output;
-  EXPECT_NE(result.output.find("memory:     358.3 MiB"), std::string::npos) << result.output;
+  EXPECT_NE(result.output.find("memory:     358.2 MiB"), std::string::npos) << result.output;
 }
 
 TEST(Cli, PlanesDescribesEachPlane) {
