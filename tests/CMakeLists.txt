@@ -11,6 +11,7 @@ foreach(source IN LISTS STFX_TEST_SOURCES)
   add_executable(${name} ${source} test_support.cpp)
   target_link_libraries(${name} PRIVATE stfx_io stfx_core GTest::gtest_main GTest::gmock)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  stfx_warnings(${name})
   target_compile_definitions(${name} PRIVATE
     STFX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     STFX_CLI="$<TARGET_FILE:stfx>"

@@ -164,7 +164,7 @@ INSTANTIATE_TEST_SUITE_P(
                       "--frames: '5:2' selects no frames"},
         BadInvocation{"planes_cmd_bad", "bad.plane", "num_planes 2\n", "planes DIR/bad.plane",
                       "DIR/bad.plane:2: num_planes says 2 but the file has 0"}),
-    [](const ::testing::TestParamInfo<BadInvocation>& info) { return std::string(info.param.name); });
+    [](const ::testing::TestParamInfo<BadInvocation>& param) { return std::string(param.param.name); });
 
 TEST(Cli, InfoDescribesTheRealClip) {
   const auto result = test::run_stfx("info " + test::source_path("tests/data/media/car-detection.mp4"));

@@ -2,6 +2,7 @@
 // STV, build the N sampling planes (explicit, parallel or interpolated front
 // to back), sample one output frame per plane, write them.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <thread>
@@ -37,6 +38,7 @@ struct RenderArguments {
   bool force = false;
   bool progress = false;
   std::string save_planes;
+  double scale = 1.0;
   InputArguments in;
 };
 
@@ -107,12 +109,18 @@ int run_render(const RenderArguments& args) {
   if (!slicing) return report(slicing.error());
   auto planes = make_slices(*keys, *slicing);
   if (!planes) return report(planes.error());
+  if (!(args.scale > 0 && args.scale <= 1024)) return report(bad_input("--scale must be a number in (0, 1024]"));
+  for (Plane& plane : *planes) {  // S times coarser pixels over the same region
+    plane.u *= args.scale;
+    plane.v *= args.scale;
+  }
 
   auto reader = open_reader(args.input, *options);
   if (!reader) return report(reader.error());
   const StreamInfo info = (*reader)->info();
 
-  FrameFormat out_format{info.format.width, info.format.height, info.format.model};
+  FrameFormat out_format{std::max(1, static_cast<int>(std::lround(info.format.width / args.scale))),
+                         std::max(1, static_cast<int>(std::lround(info.format.height / args.scale))), info.format.model};
   if (!args.size.empty()) {
     auto size = parse_size(args.size, "--size");
     if (!size) return report(size.error());
@@ -189,6 +197,8 @@ Command add_render_command(CLI::App& app) {
   sub->add_option("--threads", args->threads, "worker threads (default: all cores)");
   sub->add_flag("--force", args->force, "overwrite existing outputs");
   sub->add_flag("--progress", args->progress, "show progress even when stderr is not a terminal");
+  sub->add_option("--scale", args->scale,
+                  "output pixels S times the planes' steps (2: half-size output of the same region)");
   sub->add_option("--save-planes", args->save_planes, "also write the N generated planes as a plane file");
   sub->add_option("--format", args->in.format, "force the input format: qcif, yuv420, y4m, raw");
   sub->add_option("--yuv", args->in.yuv, "frame size WxH of headerless YUV inputs");

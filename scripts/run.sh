@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# The one entry point: installs what is missing (Debian 12, as root), builds
+# into build/, and runs the main jobs.
+#
+#   scripts/run.sh demo       render the thesis effects from the bundled clip into demo-out/
+#   scripts/run.sh test       build and run every test (ctest); CI runs exactly this
+#   scripts/run.sh build      configure and build only
+#   scripts/run.sh bench      resampling speed against VTK (bench/compare_vtk.sh)
+#   scripts/run.sh sanitize   build with ASan+UBSan into build-asan/ and run the tests there
+#   scripts/run.sh docs       re-render the pictures of docs/effects.md
+#   scripts/run.sh deps       install the Debian packages only
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+
+# Debian 12 packages the build, the tests and the reference checks need.
+# libopencv-core-dev: OpenImageIO's CMake config names /usr/include/opencv4.
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libopenimageio-dev libopencv-core-dev
+  libavformat-dev libavcodec-dev libavutil-dev libswscale-dev
+  libglm-dev libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev
+  googletest libgtest-dev libgmock-dev libbenchmark-dev
+  ffmpeg python3 python3-numpy python3-vtk9
+)
+
+deps() {
+  local missing=()
+  for p in "${packages[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  echo "run.sh: installing ${missing[*]}" >&2
+  local sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+}
+
+jobs() { nproc 2>/dev/null || echo 2; }
+
+build() {
+  deps
+  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+  cmake --build build -j "$(jobs)"
+}
+
+run_tests() {
+  local dir=$1
+  (cd "$dir" && ctest --output-on-failure -j "$(jobs)" --timeout 900)
+}
+
+demo() {
+  build
+  local stfx="$root/build/bin/stfx"
+  local clip="$root/tests/data/media/car-detection.mp4"
+  local arms="$root/tests/data/media/asl-walk.mkv"
+  local fx="$root/config/effects"
+  local out="$root/demo-out"
+  mkdir -p "$out"
+  # demo-out/ is the demo's own folder: re-running regenerates its files.
+  local common=(--frames 40:200 --force --progress)
+  "$stfx" info "$clip"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/cross-section-yz.plane" -o "$out/cross-section-yz.png"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/cross-section-xz.plane" -o "$out/cross-section-xz.png"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/standstill.plane" --mode parallel --slices 120 -o "$out/standstill.mp4"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/swapping-direction.plane" --slices 51 -o "$out/swapping-direction.mp4"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/motion-blur.plane" --slices 36 -o "$out/motion-blur.mp4"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/leaning-forwards.plane" --slices 41 -o "$out/leaning-forwards.mp4"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/slow-x4.plane" --slices 161 -o "$out/slow-x4.mp4"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/fast-x4.plane" --slices 40 -o "$out/fast-x4.mp4"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/playback-reversal.plane" --slices 41 -o "$out/playback-reversal.mp4"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/perpendicular-front-back.plane" --slices 60 -o "$out/perpendicular-front-back.mp4"
+  "$stfx" render "$arms" --force --progress --planes "$fx/fluid-motion.plane" --slices 61 -o "$out/fluid-motion.mp4"
+  echo
+  echo "run.sh: the thesis effects are in $out:"
+  ls -1 "$out" | sed 's/^/  /'
+}
+
+case "${1:-}" in
+  deps) deps ;;
+  build) build ;;
+  test) build && run_tests build ;;
+  demo) demo ;;
+  bench) build && bench/compare_vtk.sh build "${2:-3}" ;;
+  sanitize)
+    deps
+    cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSTFX_SANITIZE=ON -DSTFX_BUILD_BENCH=OFF >/dev/null
+    cmake --build build-asan -j "$(jobs)"
+    ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 run_tests build-asan ;;
+  docs) scripts/make_docs_images.sh ;;
+  *) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; [ -n "${1:-}" ] && exit 2; exit 0 ;;
+esac

@@ -1,0 +1,100 @@
+// The per-frame path allocates nothing: rendering an output frame (all
+// interpolations, RGB and YUV sources, with colour conversion) and pushing a
+// frame into a rolling volume, counted with a replaced operator new.
+#include <gtest/gtest.h>
+
+// The replaced operators pair malloc with free on purpose.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "geometry/slicing.h"
+#include "sampling/render.h"
+#include "synthetic.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace stfx {
+namespace {
+
+Clip rgb_clip() {
+  Clip clip;
+  clip.format = {96, 64, ColourModel::Rgb};
+  clip.components.push_back(test::moving_square(96, 64, 40, 5, 1.5, 10, 20, 3));
+  return clip;
+}
+
+Clip yuv_clip() {
+  Clip clip;
+  clip.format = {96, 64, ColourModel::Yuv420};
+  clip.components.push_back(test::coordinate_volume(96, 64, 40));
+  clip.components.push_back(test::coordinate_volume(48, 32, 40));
+  clip.components.push_back(test::coordinate_volume(48, 32, 40));
+  return clip;
+}
+
+long allocations_while_rendering(const Clip& clip, ColourModel out_model, Interpolation interp, int threads) {
+  const auto planes = make_slices({plane_from_axes({-3, 2, 1}, {0.9, 0.1, 0.2}, {-0.1, 1.0, 0.15}),
+                                   plane_from_axes({4, -2, 20}, {1.0, 0.0, -0.1}, {0.05, 0.95, 0.1})},
+                                  {SliceMode::Interpolate, 24})
+                          .value();
+  const FrameFormat format{100, 70, out_model};
+  FrameRenderer renderer(clip, format, interp, 0, threads);
+  Frame frame;
+  frame.allocate(format);
+  renderer.render(planes[0], frame);  // warm-up (thread pool start)
+  const long before = g_allocations.load();
+  for (const Plane& plane : planes) renderer.render(plane, frame);
+  return g_allocations.load() - before;
+}
+
+TEST(Allocation, RenderingAFrameAllocatesNothing) {
+  const Clip rgb = rgb_clip();
+  const Clip yuv = yuv_clip();
+  for (auto interp : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic}) {
+    for (int threads : {1, 2}) {
+      EXPECT_EQ(allocations_while_rendering(rgb, ColourModel::Rgb, interp, threads), 0);
+      EXPECT_EQ(allocations_while_rendering(rgb, ColourModel::Yuv420, interp, threads), 0);
+      EXPECT_EQ(allocations_while_rendering(yuv, ColourModel::Rgb, interp, threads), 0);
+      EXPECT_EQ(allocations_while_rendering(yuv, ColourModel::Yuv420, interp, threads), 0);
+      EXPECT_EQ(allocations_while_rendering(yuv, ColourModel::Grey, interp, threads), 0);
+    }
+  }
+}
+
+TEST(Allocation, PushingIntoARollingVolumeAllocatesNothing) {
+  MemoryBudget budget(1 << 26);
+  Volume ring = std::move(Volume::create({64, 48, 3}, 8, budget, "ring").value());
+  std::vector<std::uint8_t> frame(64 * 48 * 3, 7);
+  const long before = g_allocations.load();
+  for (int k = 0; k < 100; ++k) {
+    ring.push(frame.data());
+    (void)ring.view();
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+TEST(Allocation, TheCounterCounts) {
+  const long before = g_allocations.load();
+  int* volatile p = new int(3);  // volatile: the pair may not be elided
+  delete p;
+  EXPECT_EQ(g_allocations.load() - before, 1);
+}
+
+}  // namespace
+}  // namespace stfx
