@@ -21,8 +21,9 @@ inline Volume synthetic_volume(int w, int h, int n, int c) {
         for (int ch = 0; ch < c; ++ch) {
           const unsigned ux = static_cast<unsigned>(x);
           const unsigned uy = static_cast<unsigned>(y);
-          frame[k++] = static_cast<std::uint8_t>((ux * 3 + uy * 5 + static_cast<unsigned>(t) * 7 +
-                                                  static_cast<unsigned>(ch) * 85 + ((ux ^ uy) & 31)) & 255);
+          frame[k++] = static_cast<std::uint8_t>(
+              (ux * 3 + uy * 5 + static_cast<unsigned>(t) * 7 + static_cast<unsigned>(ch) * 85 + ((ux ^ uy) & 31)) &
+              255);
         }
       }
     }

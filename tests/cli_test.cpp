@@ -23,7 +23,8 @@ void write_sequence(const std::string& pattern, int w, int h, int frames, Colour
   frame.allocate(format);
   for (int t = 0; t < frames; ++t) {
     auto& px = frame.planes[0].pixels;
-    for (std::size_t k = 0; k < px.size(); ++k) px[k] = static_cast<std::uint8_t>((k * 7 + static_cast<std::size_t>(t) * 13) % 251);
+    for (std::size_t k = 0; k < px.size(); ++k)
+      px[k] = static_cast<std::uint8_t>((k * 7 + static_cast<std::size_t>(t) * 13) % 251);
     ASSERT_TRUE((*writer)->write(frame));
   }
   ASSERT_TRUE((*writer)->finish());
@@ -88,8 +89,8 @@ TEST(Cli, ExistingOutputIsNeverOverwrittenWithoutForce) {
   fs::create_directories(dir.path() / "in");
   write_sequence(dir.file("in/%04d.png"), 16, 16, 4);
   test::write_file(dir.file("out.y4m"), "precious");
-  const std::string render = "render " + dir.file("in/%04d.png") + " --front '-0.5,-0.5,0;1,0,0;0,1,0' -o " +
-                             dir.file("out.y4m");
+  const std::string render =
+      "render " + dir.file("in/%04d.png") + " --front '-0.5,-0.5,0;1,0,0;0,1,0' -o " + dir.file("out.y4m");
   const auto refused = test::run_stfx(render);
   EXPECT_EQ(refused.exit_code, 2);
   EXPECT_NE(refused.output.find("out.y4m: exists (use --force to overwrite)"), std::string::npos) << refused.output;
@@ -101,10 +102,10 @@ TEST(Cli, ExistingOutputIsNeverOverwrittenWithoutForce) {
 
 struct BadInvocation {
   const char* name;
-  const char* setup;      // file name to create with `contents` in the scratch dir, or ""
+  const char* setup;  // file name to create with `contents` in the scratch dir, or ""
   const char* contents;
-  const char* arguments;  // DIR is replaced by the scratch dir
-  const char* expected;   // substring of the one-line error
+  const char* arguments;    // DIR is replaced by the scratch dir
+  const char* expected;     // substring of the one-line error
   const char* setup2 = "";  // a second file, when the case needs two
   const char* contents2 = "";
 };
@@ -143,24 +144,28 @@ INSTANTIATE_TEST_SUITE_P(
                       "DIR/bad.plane:4: plane 0 (from line 2) has no 'origin' line"},
         BadInvocation{"plane_nan", "bad.plane", "num_planes 1\nstart_plane 0\nnormal 0 0 NaN\n",
                       "render DIR/in/%04d.png -o DIR/out.y4m --planes DIR/bad.plane", "DIR/bad.plane:3: 'NaN'"},
-        BadInvocation{"qcif_not_whole", "clip.qcif", "0123456789", "render DIR/clip.qcif -o DIR/out.y --front '0,0,0;1,0,0;0,1,0'",
+        BadInvocation{"qcif_not_whole", "clip.qcif", "0123456789",
+                      "render DIR/clip.qcif -o DIR/out.y --front '0,0,0;1,0,0;0,1,0'",
                       "DIR/clip.qcif: 10 bytes is not a whole number of 176x144"},
         BadInvocation{"y4m_garbage", "clip.y4m", "YUV4MPEG2 W16 H16 F25:1\nFRAME\nshort",
                       "render DIR/clip.y4m -o DIR/out.y4m --front '0,0,0;1,0,0;0,1,0'", "DIR/clip.y4m"},
-        BadInvocation{"rawid_mismatch", "vol.rawid", "vol\n3\n1\n16\n16\n4\n1.0\n1.0\n1.0\nraw\n",
-                      "info DIR/vol.raw", "vol.raw", "vol.raw", "0123456789"},
+        BadInvocation{"rawid_mismatch", "vol.rawid", "vol\n3\n1\n16\n16\n4\n1.0\n1.0\n1.0\nraw\n", "info DIR/vol.raw",
+                      "vol.raw", "vol.raw", "0123456789"},
         BadInvocation{"writing_qcif", "", "", "render DIR/in/%04d.png -o DIR/out.qcif --front '0,0,0;1,0,0;0,1,0'",
                       "writing standard QCIF is not supported"},
         BadInvocation{"front_not_numbers", "", "", "render DIR/in/%04d.png -o DIR/out.y4m --front '0,0,x;1,0,0;0,1,0'",
                       "--front: '0,0,x;1,0,0;0,1,0' has 'x', not a finite number"},
         BadInvocation{"no_planes", "", "", "render DIR/in/%04d.png -o DIR/out.y4m", "no sampling planes"},
-        BadInvocation{"budget", "", "", "render DIR/in/%04d.png -o DIR/out.y4m --front '0,0,0;1,0,0;0,1,0' --memory-budget 1K",
+        BadInvocation{"budget", "", "",
+                      "render DIR/in/%04d.png -o DIR/out.y4m --front '0,0,0;1,0,0;0,1,0' --memory-budget 1K",
                       "needs 2.9 KiB but the memory budget is 1.0 KiB"},
         BadInvocation{"missing_input", "", "", "info DIR/nothing.mp4", "DIR/nothing.mp4: no such file"},
         BadInvocation{"unknown_option", "", "", "render DIR/in/%04d.png -o DIR/x.y4m --bogus", "--bogus"},
-        BadInvocation{"bad_interp", "", "", "render DIR/in/%04d.png -o DIR/x.y4m --front '0,0,0;1,0,0;0,1,0' --interp sinc",
+        BadInvocation{"bad_interp", "", "",
+                      "render DIR/in/%04d.png -o DIR/x.y4m --front '0,0,0;1,0,0;0,1,0' --interp sinc",
                       "--interp: 'sinc' is not one of nearest, linear, cubic"},
-        BadInvocation{"bad_frames", "", "", "render DIR/in/%04d.png -o DIR/x.y4m --front '0,0,0;1,0,0;0,1,0' --frames 5:2",
+        BadInvocation{"bad_frames", "", "",
+                      "render DIR/in/%04d.png -o DIR/x.y4m --front '0,0,0;1,0,0;0,1,0' --frames 5:2",
                       "--frames: '5:2' selects no frames"},
         BadInvocation{"planes_cmd_bad", "bad.plane", "num_planes 2\n", "planes DIR/bad.plane",
                       "DIR/bad.plane:2: num_planes says 2 but the file has 0"}),

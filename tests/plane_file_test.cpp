@@ -59,9 +59,10 @@ TEST(PlaneFile, RoundTripsArbitraryNumbersExactly) {
 }
 
 TEST(PlaneFile, AcceptsCommentsBlankLinesAndAnyFieldOrder) {
-  auto planes = parse_plane_file("# my effect\nnum_planes 1\n\nstart_plane 7\npoint2 0 1 0\norigin 1 2 3\r\n"
-                                 "point1 1 0 0\nnormal 0 0 1 # forward\nend_plane 7\n",
-                                 "f");
+  auto planes = parse_plane_file(
+      "# my effect\nnum_planes 1\n\nstart_plane 7\npoint2 0 1 0\norigin 1 2 3\r\n"
+      "point1 1 0 0\nnormal 0 0 1 # forward\nend_plane 7\n",
+      "f");
   ASSERT_TRUE(planes) << planes.error().message;
   EXPECT_EQ((*planes)[0].origin, glm::dvec3(1, 2, 3));
 }
@@ -86,8 +87,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"", "bad.plane:1: not a plane file"},
         BadCase{"num_planes 1\nstart_plane 0\nnormal 0 0 1\norigin 0 0 0\npoint1 1 0 0\nend_plane 0\n",
                 "bad.plane:6: plane 0 (from line 2) has no 'point2'"},
-        BadCase{"num_planes 1\nstart_plane 0\nnormal 0 0 1\norigin 0 x 0\n", "bad.plane:4: 'x' in 'origin' is not a finite number"},
-        BadCase{"num_planes 1\nstart_plane 0\nnormal 0 0 nan\n", "bad.plane:3: 'nan' in 'normal' is not a finite number"},
+        BadCase{"num_planes 1\nstart_plane 0\nnormal 0 0 1\norigin 0 x 0\n",
+                "bad.plane:4: 'x' in 'origin' is not a finite number"},
+        BadCase{"num_planes 1\nstart_plane 0\nnormal 0 0 nan\n",
+                "bad.plane:3: 'nan' in 'normal' is not a finite number"},
         BadCase{"num_planes 1\nstart_plane 0\nnormal 0 0 1\norigin 0 0\n", "bad.plane:4: 'origin' takes three numbers"},
         BadCase{"num_planes 2\nstart_plane 0\nnormal 0 0 1\norigin 0 0 0\npoint1 1 0 0\npoint2 0 1 0\nend_plane 0\n",
                 "num_planes says 2 but the file has 1"},
@@ -99,7 +102,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"num_planes 1\nbogus 1 2 3\n", "bad.plane:2: unknown keyword 'bogus'"},
         BadCase{"num_planes 1\nstart_plane 0\nnormal 0 0 0\norigin 0 0 0\npoint1 1 0 0\npoint2 0 1 0\nend_plane 0\n",
                 "bad.plane:7: plane 0 has a zero normal"},
-        BadCase{"num_planes 1\nstart_plane 0\nnormal 0 0 1\nnormal 0 0 1\n", "bad.plane:4: plane 0 has two 'normal' lines"},
+        BadCase{"num_planes 1\nstart_plane 0\nnormal 0 0 1\nnormal 0 0 1\n",
+                "bad.plane:4: plane 0 has two 'normal' lines"},
         BadCase{"start_plane 0\n", "bad.plane:1: expected 'num_planes N'"}));
 
 }  // namespace

@@ -100,7 +100,8 @@ TEST(Resampler, CubicReproducesLinearRampsAndInterpolatesKnots) {
   std::vector<std::uint8_t> frame(32 * 4);
   for (int t = 0; t < 8; ++t) {
     for (int y = 0; y < 4; ++y)
-      for (int x = 0; x < 32; ++x) frame[static_cast<std::size_t>(y * 32 + x)] = static_cast<std::uint8_t>(4 * x + 10 * t);
+      for (int x = 0; x < 32; ++x)
+        frame[static_cast<std::size_t>(y * 32 + x)] = static_cast<std::uint8_t>(4 * x + 10 * t);
     ramp.push(frame.data());
   }
   const Plane oblique = plane_from_axes({1.25, -0.5, 2.3}, {0.75, 0, 0.05}, {0, 1, 0});

@@ -16,7 +16,8 @@ namespace stfx::test {
 inline Volume moving_square(int width, int height, int frames, double x0, double speed, int side, int y0,
                             int channels = 1) {
   MemoryBudget budget(std::uint64_t{1} << 34);
-  Volume volume = std::move(Volume::create({width, height, channels}, static_cast<std::size_t>(frames), budget, "square").value());
+  Volume volume =
+      std::move(Volume::create({width, height, channels}, static_cast<std::size_t>(frames), budget, "square").value());
   std::vector<std::uint8_t> frame(static_cast<std::size_t>(width) * height * channels);
   for (int t = 0; t < frames; ++t) {
     std::fill(frame.begin(), frame.end(), std::uint8_t{0});
@@ -38,7 +39,8 @@ inline Volume moving_square(int width, int height, int frames, double x0, double
 // in channel 0 (other channels offset by 50 each).
 inline Volume coordinate_volume(int width, int height, int frames, int channels = 1) {
   MemoryBudget budget(std::uint64_t{1} << 34);
-  Volume volume = std::move(Volume::create({width, height, channels}, static_cast<std::size_t>(frames), budget, "coords").value());
+  Volume volume =
+      std::move(Volume::create({width, height, channels}, static_cast<std::size_t>(frames), budget, "coords").value());
   std::vector<std::uint8_t> frame(static_cast<std::size_t>(width) * height * channels);
   for (int t = 0; t < frames; ++t) {
     for (int y = 0; y < height; ++y) {

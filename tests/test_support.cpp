@@ -2,13 +2,13 @@
 
 #include <unistd.h>
 
+#include <sys/wait.h>
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
-#include <sys/wait.h>
 
 namespace stfx::test {
 
@@ -47,7 +47,9 @@ CommandResult run_command(const std::string& command_line) {
   return result;
 }
 
-CommandResult run_stfx(const std::string& arguments) { return run_command(std::string(STFX_CLI) + " " + arguments); }
+CommandResult run_stfx(const std::string& arguments) {
+  return run_command(std::string(STFX_CLI) + " " + arguments);
+}
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -61,6 +63,8 @@ void write_file(const std::string& path, const std::string& contents) {
   out << contents;
 }
 
-std::string source_path(const std::string& relative) { return std::string(STFX_SOURCE_DIR) + "/" + relative; }
+std::string source_path(const std::string& relative) {
+  return std::string(STFX_SOURCE_DIR) + "/" + relative;
+}
 
 }  // namespace stfx::test

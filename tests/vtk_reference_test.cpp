@@ -59,13 +59,13 @@ class VtkReference : public ::testing::Test {
     const char* names[] = {"nearest", "linear", "cubic"};
     char plane_text[512];
     std::snprintf(plane_text, sizeof plane_text, "%.17g,%.17g,%.17g;%.17g,%.17g,%.17g;%.17g,%.17g,%.17g",
-                  plane.origin.x, plane.origin.y, plane.origin.z, plane.u.x, plane.u.y, plane.u.z, plane.v.x,
-                  plane.v.y, plane.v.z);
+                  plane.origin.x, plane.origin.y, plane.origin.z, plane.u.x, plane.u.y, plane.u.z, plane.v.x, plane.v.y,
+                  plane.v.z);
     const std::string out_path = dir_->file("vtk.raw");
     const std::string command = std::string(STFX_PYTHON) + " " + test::source_path("scripts/reference/vtk_reslice.py") +
                                 " --input " + dir_->file("volume.raw") + " --dims " +
-                                std::to_string(clip_->format.width) + " " + std::to_string(clip_->format.height) +
-                                " " + std::to_string(kFrames) + " 3 --plane='" + plane_text + "' --size " +
+                                std::to_string(clip_->format.width) + " " + std::to_string(clip_->format.height) + " " +
+                                std::to_string(kFrames) + " 3 --plane='" + plane_text + "' --size " +
                                 std::to_string(w) + "x" + std::to_string(h) + " --interp " +
                                 names[static_cast<int>(interp)] + " --output " + out_path;
     const auto result = test::run_command(command);

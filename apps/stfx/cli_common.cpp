@@ -43,8 +43,8 @@ std::vector<std::string> split(const std::string& text, char separator) {
 Result<Size2> parse_size(const std::string& text, const std::string& option) {
   const auto parts = split(text, 'x');
   Size2 size;
-  if (parts.size() != 2 || !parse_int(parts[0], size.width) || !parse_int(parts[1], size.height) ||
-      size.width <= 0 || size.height <= 0 || size.width > 32768 || size.height > 32768) {
+  if (parts.size() != 2 || !parse_int(parts[0], size.width) || !parse_int(parts[1], size.height) || size.width <= 0 ||
+      size.height <= 0 || size.width > 32768 || size.height > 32768) {
     return bad_input(option + ": '" + text + "' is not a size WxH (e.g. 640x480, each side 1..32768)");
   }
   return size;
@@ -97,7 +97,9 @@ Result<MemoryBudget> memory_budget(const InputArguments& args) {
   return MemoryBudget::parse(args.memory_budget);
 }
 
-bool progress_wanted(bool flag) { return flag || ::isatty(STDERR_FILENO) == 1; }
+bool progress_wanted(bool flag) {
+  return flag || ::isatty(STDERR_FILENO) == 1;
+}
 
 Progress::Progress(std::string label, std::size_t total, bool enabled)
     : label_(std::move(label)), total_(total == 0 ? 1 : total), enabled_(enabled) {}

@@ -44,7 +44,8 @@ int run_info(const InfoArguments& args) {
   if (bytes) {
     std::printf("memory:     %s as a volume (%llu bytes); budget %s\n", human_bytes(*bytes).c_str(),
                 static_cast<unsigned long long>(*bytes), human_bytes(budget->limit()).c_str());
-    if (*bytes > budget->limit()) std::printf("            (over the budget: render it with --frames or a larger --memory-budget)\n");
+    if (*bytes > budget->limit())
+      std::printf("            (over the budget: render it with --frames or a larger --memory-budget)\n");
   }
   return kExitOk;
 }

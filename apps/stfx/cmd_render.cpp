@@ -74,8 +74,8 @@ Result<SliceOptions> slice_options(const RenderArguments& args, std::size_t key_
   }
   if (args.mode.empty()) {
     // Default: one frame per plane, unless --slices asks for more.
-    options.mode = args.slices == 0 ? SliceMode::Explicit
-                                    : (key_count >= 2 ? SliceMode::Interpolate : SliceMode::Parallel);
+    options.mode =
+        args.slices == 0 ? SliceMode::Explicit : (key_count >= 2 ? SliceMode::Interpolate : SliceMode::Parallel);
   } else if (args.mode == "explicit") {
     options.mode = SliceMode::Explicit;
   } else if (args.mode == "parallel") {
@@ -120,7 +120,8 @@ int run_render(const RenderArguments& args) {
   const StreamInfo info = (*reader)->info();
 
   FrameFormat out_format{std::max(1, static_cast<int>(std::lround(info.format.width / args.scale))),
-                         std::max(1, static_cast<int>(std::lround(info.format.height / args.scale))), info.format.model};
+                         std::max(1, static_cast<int>(std::lround(info.format.height / args.scale))),
+                         info.format.model};
   if (!args.size.empty()) {
     auto size = parse_size(args.size, "--size");
     if (!size) return report(size.error());
@@ -149,13 +150,14 @@ int run_render(const RenderArguments& args) {
   {
     const std::size_t frames = info.frame_count ? frames_selected(range, *info.frame_count) : 0;
     Progress progress("loading", frames, show);
-    auto loaded = load_clip(**reader, args.input, range, *budget,
-                            [&](std::size_t done, std::size_t) { progress.update(done); });
+    auto loaded =
+        load_clip(**reader, args.input, range, *budget, [&](std::size_t done, std::size_t) { progress.update(done); });
     if (!loaded) return report(loaded.error());
     clip = std::move(loaded.value());
   }
 
-  const int threads = args.threads > 0 ? args.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads =
+      args.threads > 0 ? args.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   FrameRenderer renderer(clip, out_format, *interpolation, static_cast<std::uint8_t>(args.background), threads);
   Frame frame;
   frame.allocate(out_format);

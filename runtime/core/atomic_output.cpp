@@ -34,13 +34,14 @@ AtomicOutputs& AtomicOutputs::operator=(AtomicOutputs&& other) noexcept {
   return *this;
 }
 
-AtomicOutputs::~AtomicOutputs() { abandon(); }
+AtomicOutputs::~AtomicOutputs() {
+  abandon();
+}
 
 std::string AtomicOutputs::add(const std::string& final_path) {
   const fs::path path(final_path);
   fs::path temp = path.parent_path() /
-                  ("." + path.stem().string() + ".stfx-part-" + std::to_string(::getpid()) +
-                   path.extension().string());
+                  ("." + path.stem().string() + ".stfx-part-" + std::to_string(::getpid()) + path.extension().string());
   entries_.push_back({final_path, temp.string()});
   return entries_.back().temp_path;
 }

@@ -19,13 +19,17 @@ struct Error {
   std::string message;
 };
 
-inline Error bad_input(std::string message) { return Error{ErrorKind::BadInput, std::move(message)}; }
-inline Error internal_error(std::string message) { return Error{ErrorKind::Internal, std::move(message)}; }
+inline Error bad_input(std::string message) {
+  return Error{ErrorKind::BadInput, std::move(message)};
+}
+inline Error internal_error(std::string message) {
+  return Error{ErrorKind::Internal, std::move(message)};
+}
 
 template <class T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : state_(std::in_place_index<0>, std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Result(T value) : state_(std::in_place_index<0>, std::move(value)) {}      // NOLINT(google-explicit-constructor)
   Result(Error error) : state_(std::in_place_index<1>, std::move(error)) {}  // NOLINT(google-explicit-constructor)
 
   [[nodiscard]] bool has_value() const { return state_.index() == 0; }
@@ -62,12 +66,12 @@ class [[nodiscard]] Result<void> {
 
 // Early return of the error of a failed Result. Used only inside functions that
 // themselves return a Result.
-#define STFX_TRY(expr)                        \
-  do {                                        \
-    auto stfx_try_result_ = (expr);           \
-    if (!stfx_try_result_.has_value()) {      \
-      return stfx_try_result_.error();        \
-    }                                         \
+#define STFX_TRY(expr)                   \
+  do {                                   \
+    auto stfx_try_result_ = (expr);      \
+    if (!stfx_try_result_.has_value()) { \
+      return stfx_try_result_.error();   \
+    }                                    \
   } while (false)
 
 }  // namespace stfx

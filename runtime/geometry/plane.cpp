@@ -40,8 +40,8 @@ std::string describe(const Plane& plane) {
   std::snprintf(buf, sizeof buf,
                 "origin (%g, %g, %g), x step (%g, %g, %g), y step (%g, %g, %g), normal (%g, %g, %g); "
                 "x axis leans %.1f deg into time, y axis %.1f deg",
-                plane.origin.x, plane.origin.y, plane.origin.z, plane.u.x, plane.u.y, plane.u.z, plane.v.x,
-                plane.v.y, plane.v.z, plane.normal.x, plane.normal.y, plane.normal.z, tilt_u, tilt_v);
+                plane.origin.x, plane.origin.y, plane.origin.z, plane.u.x, plane.u.y, plane.u.z, plane.v.x, plane.v.y,
+                plane.v.z, plane.normal.x, plane.normal.y, plane.normal.z, tilt_u, tilt_v);
   std::string text = buf;
   if (plane.u.z == 0 && plane.v.z == 0) {
     const glm::dvec3 first = sample_point(plane, 0, 0);

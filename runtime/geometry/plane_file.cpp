@@ -106,7 +106,8 @@ class PlaneFileParser {
   Result<void> take_vector(Field field, const std::vector<std::string_view>& words) {
     const std::string field_name(kFieldNames[static_cast<std::size_t>(field)]);
     if (!in_block_) return fail("'" + field_name + "' outside a start_plane/end_plane block");
-    if (have_[static_cast<std::size_t>(field)]) return fail("plane " + std::to_string(block_id_) + " has two '" + field_name + "' lines");
+    if (have_[static_cast<std::size_t>(field)])
+      return fail("plane " + std::to_string(block_id_) + " has two '" + field_name + "' lines");
     if (words.size() != 4) {
       return fail("'" + field_name + "' takes three numbers (X Y Z), got " + std::to_string(words.size() - 1));
     }
@@ -120,11 +121,20 @@ class PlaneFileParser {
       value[k] = *number;
     }
     switch (field) {
-      case kNormal: current_.normal = value; break;
-      case kOrigin: current_.origin = value; break;
-      case kPoint1: current_.u = value; break;
-      case kPoint2: current_.v = value; break;
-      case kFieldCount: break;
+      case kNormal:
+        current_.normal = value;
+        break;
+      case kOrigin:
+        current_.origin = value;
+        break;
+      case kPoint1:
+        current_.u = value;
+        break;
+      case kPoint2:
+        current_.v = value;
+        break;
+      case kFieldCount:
+        break;
     }
     have_[static_cast<std::size_t>(field)] = true;
     return {};
@@ -140,8 +150,8 @@ class PlaneFileParser {
     }
     for (int f = 0; f < kFieldCount; ++f) {
       if (!have_[static_cast<std::size_t>(f)]) {
-        return fail("plane " + std::to_string(block_id_) + " (from line " + std::to_string(block_line_) +
-                    ") has no '" + std::string(kFieldNames[static_cast<std::size_t>(f)]) + "' line");
+        return fail("plane " + std::to_string(block_id_) + " (from line " + std::to_string(block_line_) + ") has no '" +
+                    std::string(kFieldNames[static_cast<std::size_t>(f)]) + "' line");
       }
     }
     const double n = std::sqrt(current_.normal.x * current_.normal.x + current_.normal.y * current_.normal.y +
@@ -161,8 +171,8 @@ class PlaneFileParser {
   Result<std::vector<Plane>> finish() {
     if (!declared_count_) return bad_input(name_ + ":1: not a plane file (no 'num_planes N')");
     if (in_block_) {
-      return bad_input(name_ + ":" + std::to_string(line_) + ": plane " + std::to_string(block_id_) +
-                       " (from line " + std::to_string(block_line_) + ") has no end_plane");
+      return bad_input(name_ + ":" + std::to_string(line_) + ": plane " + std::to_string(block_id_) + " (from line " +
+                       std::to_string(block_line_) + ") has no end_plane");
     }
     if (static_cast<long long>(planes_.size()) != *declared_count_) {
       return bad_input(name_ + ":" + std::to_string(line_) + ": num_planes says " + std::to_string(*declared_count_) +

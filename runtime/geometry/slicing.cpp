@@ -79,8 +79,9 @@ Result<std::vector<Plane>> make_slices(const std::vector<Plane>& keys, const Sli
   if (options.slices < 0) return bad_input("--slices must be at least 1");
   if (options.mode == SliceMode::Explicit) {
     if (options.slices != 0 && static_cast<std::size_t>(options.slices) != keys.size()) {
-      return bad_input("--slices " + std::to_string(options.slices) + " with --mode explicit, which makes one frame per plane (" +
-                       std::to_string(keys.size()) + "); use --mode parallel or interpolate");
+      return bad_input("--slices " + std::to_string(options.slices) +
+                       " with --mode explicit, which makes one frame per plane (" + std::to_string(keys.size()) +
+                       "); use --mode parallel or interpolate");
     }
     return keys;
   }

@@ -26,16 +26,18 @@ bool is_one_of(std::string_view ext, std::initializer_list<std::string_view> lis
 }
 
 bool is_image_extension(std::string_view ext) {
-  return is_one_of(ext, {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".exr", ".bmp", ".tga", ".webp", ".hdr", ".dpx",
-                         ".pnm", ".ppm", ".pgm", ".gif", ".sgi", ".rgb", ".iff", ".psd", ".jp2", ".j2k", ".heic",
-                         ".avif", ".ico", ".cin", ".fits", ".dds", ".zfile", ".jxl"});
+  return is_one_of(ext, {".png", ".jpg",  ".jpeg", ".tif", ".tiff", ".exr",  ".bmp", ".tga",   ".webp", ".hdr",
+                         ".dpx", ".pnm",  ".ppm",  ".pgm", ".gif",  ".sgi",  ".rgb", ".iff",   ".psd",  ".jp2",
+                         ".j2k", ".heic", ".avif", ".ico", ".cin",  ".fits", ".dds", ".zfile", ".jxl"});
 }
 
 bool is_video_extension(std::string_view ext) {
   return is_one_of(ext, {".mp4", ".mkv", ".mov", ".avi", ".webm", ".m4v", ".nut"});
 }
 
-bool is_pattern(const std::string& path) { return path.find('%') != std::string::npos; }
+bool is_pattern(const std::string& path) {
+  return path.find('%') != std::string::npos;
+}
 
 constexpr Size2 kQcif{176, 144};
 
@@ -45,8 +47,8 @@ namespace io {
 
 Result<void> validate_frame_size(const std::string& path, long long width, long long height) {
   if (width <= 0 || height <= 0 || width > kMaxDimension || height > kMaxDimension) {
-    return bad_input(path + ": frame size " + std::to_string(width) + "x" + std::to_string(height) +
-                     " is outside 1.." + std::to_string(kMaxDimension) + " per side");
+    return bad_input(path + ": frame size " + std::to_string(width) + "x" + std::to_string(height) + " is outside 1.." +
+                     std::to_string(kMaxDimension) + " per side");
   }
   return {};
 }
@@ -67,13 +69,17 @@ Result<void> FrameReader::skip(std::size_t count) {
 Result<std::unique_ptr<FrameReader>> open_reader(const std::string& path, const InputOptions& options) {
   const std::string ext = lower_extension(path);
   switch (options.format) {
-    case InputFormat::Qcif: return io::open_planar_yuv_reader(path, options.yuv_size.value_or(kQcif));
+    case InputFormat::Qcif:
+      return io::open_planar_yuv_reader(path, options.yuv_size.value_or(kQcif));
     case InputFormat::Yuv420:
       if (!options.yuv_size) return bad_input(path + ": --format yuv420 needs the frame size: --yuv WxH");
       return io::open_planar_yuv_reader(path, *options.yuv_size);
-    case InputFormat::Y4m: return io::open_y4m_reader(path);
-    case InputFormat::Raw: return io::open_raw_volume_reader(path);
-    case InputFormat::Auto: break;
+    case InputFormat::Y4m:
+      return io::open_y4m_reader(path);
+    case InputFormat::Raw:
+      return io::open_raw_volume_reader(path);
+    case InputFormat::Auto:
+      break;
   }
   if (is_pattern(path)) return io::open_image_sequence_reader(path);
   std::error_code ec;

@@ -54,8 +54,8 @@ class FrameReader {
 Result<std::unique_ptr<FrameReader>> open_reader(const std::string& path, const InputOptions& options);
 
 struct OutputOptions {
-  bool force = false;          // overwrite existing outputs
-  double fps = 25.0;           // for video and y4m
+  bool force = false;           // overwrite existing outputs
+  double fps = 25.0;            // for video and y4m
   std::size_t frame_count = 0;  // frames that will be written (sequences check every name)
   std::string video_codec;      // FFmpeg encoder name; empty = H.264, else a lossless fallback
 };

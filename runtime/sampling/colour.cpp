@@ -7,12 +7,16 @@ namespace stfx {
 
 namespace {
 
-inline std::uint8_t clamp_byte(int v) { return static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v)); }
+inline std::uint8_t clamp_byte(int v) {
+  return static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+}
 
 // Fixed point, 16 fractional bits, rounded.
 constexpr int kOne = 1 << 16;
 constexpr int kHalf = 1 << 15;
-constexpr int fix(double v) { return static_cast<int>(v * kOne + (v >= 0 ? 0.5 : -0.5)); }
+constexpr int fix(double v) {
+  return static_cast<int>(v * kOne + (v >= 0 ? 0.5 : -0.5));
+}
 
 // The grey level (full range) of an interleaved pixel with `channels` channels.
 inline std::uint8_t grey_of(const std::uint8_t* p, int channels) {
@@ -145,9 +149,13 @@ std::uint8_t rgb_to_grey(const std::uint8_t* rgb) {
   return clamp_byte((fix(0.299) * rgb[0] + fix(0.587) * rgb[1] + fix(0.114) * rgb[2] + kHalf) >> 16);
 }
 
-std::uint8_t grey_to_y(std::uint8_t grey) { return clamp_byte((16 * kOne + fix(219.0 / 255.0) * grey + kHalf) >> 16); }
+std::uint8_t grey_to_y(std::uint8_t grey) {
+  return clamp_byte((16 * kOne + fix(219.0 / 255.0) * grey + kHalf) >> 16);
+}
 
-std::uint8_t y_to_grey(std::uint8_t y) { return clamp_byte(((y - 16) * fix(255.0 / 219.0) + kHalf) >> 16); }
+std::uint8_t y_to_grey(std::uint8_t y) {
+  return clamp_byte(((y - 16) * fix(255.0 / 219.0) + kHalf) >> 16);
+}
 
 void yuv_planes_to_rgb(const std::uint8_t* y, const std::uint8_t* u, const std::uint8_t* v, std::uint8_t* out,
                        int count, int channels) {

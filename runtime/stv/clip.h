@@ -11,10 +11,10 @@
 namespace stfx {
 
 struct Clip {
-  FrameFormat format;            // of one input frame
+  FrameFormat format;  // of one input frame
   double fps = 25.0;
   std::vector<Volume> components;  // format.plane_count() volumes, same depth
-  std::string source;            // for messages
+  std::string source;              // for messages
 
   [[nodiscard]] int depth() const { return components.empty() ? 0 : static_cast<int>(components[0].size()); }
 };

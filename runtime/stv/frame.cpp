@@ -4,22 +4,32 @@ namespace stfx {
 
 std::string to_string(ColourModel model) {
   switch (model) {
-    case ColourModel::Grey: return "grey";
-    case ColourModel::GreyAlpha: return "grey+alpha";
-    case ColourModel::Rgb: return "RGB";
-    case ColourModel::Rgba: return "RGBA";
-    case ColourModel::Yuv420: return "YUV 4:2:0";
+    case ColourModel::Grey:
+      return "grey";
+    case ColourModel::GreyAlpha:
+      return "grey+alpha";
+    case ColourModel::Rgb:
+      return "RGB";
+    case ColourModel::Rgba:
+      return "RGBA";
+    case ColourModel::Yuv420:
+      return "YUV 4:2:0";
   }
   return "?";
 }
 
 int channels_of(ColourModel model) {
   switch (model) {
-    case ColourModel::Grey: return 1;
-    case ColourModel::GreyAlpha: return 2;
-    case ColourModel::Rgb: return 3;
-    case ColourModel::Rgba: return 4;
-    case ColourModel::Yuv420: return 1;
+    case ColourModel::Grey:
+      return 1;
+    case ColourModel::GreyAlpha:
+      return 2;
+    case ColourModel::Rgb:
+      return 3;
+    case ColourModel::Rgba:
+      return 4;
+    case ColourModel::Yuv420:
+      return 1;
   }
   return 1;
 }
@@ -29,7 +39,9 @@ PlaneLayout FrameFormat::plane(int index) const {
   return {width, height, channels_of(model)};
 }
 
-int FrameFormat::channels() const { return channels_of(model); }
+int FrameFormat::channels() const {
+  return channels_of(model);
+}
 
 std::size_t FrameFormat::frame_bytes() const {
   std::size_t total = 0;

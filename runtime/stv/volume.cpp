@@ -32,7 +32,9 @@ std::size_t slot_pitch(std::size_t frame_bytes) {
 
 }  // namespace
 
-void Volume::FreeDeleter::operator()(std::uint8_t* p) const { std::free(p); }
+void Volume::FreeDeleter::operator()(std::uint8_t* p) const {
+  std::free(p);
+}
 
 std::optional<std::uint64_t> Volume::bytes_needed(PlaneLayout layout, std::uint64_t capacity) {
   if (layout.width <= 0 || layout.height <= 0 || layout.channels <= 0) return std::nullopt;
@@ -43,8 +45,7 @@ std::optional<std::uint64_t> Volume::bytes_needed(PlaneLayout layout, std::uint6
   return checked_add(*frames, kTailPadding);
 }
 
-Result<Volume> Volume::create(PlaneLayout layout, std::size_t capacity, MemoryBudget& budget,
-                              std::string_view what) {
+Result<Volume> Volume::create(PlaneLayout layout, std::size_t capacity, MemoryBudget& budget, std::string_view what) {
   if (capacity == 0) return bad_input(std::string(what) + ": no frames");
   const auto needed = bytes_needed(layout, capacity);
   if (!needed) {
@@ -92,7 +93,9 @@ std::uint8_t* Volume::next_slot() {
   return storage_.get() + static_cast<std::size_t>(pushed_ % capacity_) * pitch_;
 }
 
-void Volume::commit_push() { ++pushed_; }
+void Volume::commit_push() {
+  ++pushed_;
+}
 
 void Volume::push(const std::uint8_t* pixels) {
   std::memcpy(next_slot(), pixels, frame_bytes_);

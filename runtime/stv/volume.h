@@ -35,7 +35,7 @@ struct VolumeView {
   int height = 0;
   int channels = 1;
   std::size_t row_bytes = 0;
-  int depth = 0;                               // frames along t
+  int depth = 0;                                // frames along t
   const std::uint8_t* const* frames = nullptr;  // frames[t]
 };
 
@@ -46,8 +46,7 @@ class Volume {
 
   // Checks the size with overflow-safe arithmetic, claims it from `budget`,
   // then allocates. `what` names the volume in the error message.
-  static Result<Volume> create(PlaneLayout layout, std::size_t capacity, MemoryBudget& budget,
-                               std::string_view what);
+  static Result<Volume> create(PlaneLayout layout, std::size_t capacity, MemoryBudget& budget, std::string_view what);
 
   // Bytes a volume of this shape costs (frames + padding), nullopt on overflow.
   static std::optional<std::uint64_t> bytes_needed(PlaneLayout layout, std::uint64_t capacity);
@@ -68,7 +67,7 @@ class Volume {
 
   [[nodiscard]] const PlaneLayout& layout() const { return layout_; }
   [[nodiscard]] std::size_t capacity() const { return capacity_; }
-  [[nodiscard]] std::size_t size() const;                 // frames held
+  [[nodiscard]] std::size_t size() const;                         // frames held
   [[nodiscard]] std::uint64_t pushed() const { return pushed_; }  // frames ever pushed
 
   // nullptr when `age` >= size().
