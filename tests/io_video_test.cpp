@@ -38,9 +38,9 @@ Frame moving_square(int width, int height, int k) {
     std::uint8_t* row = frame.planes[0].row(y);
     for (int x = 0; x < width; ++x) {
       const bool inside = x >= x0 && x < x0 + size && y >= y0 && y < y0 + size;
-      row[3 * x + 0] = inside ? 230 : static_cast<std::uint8_t>(40 + x * 120 / width);
-      row[3 * x + 1] = inside ? 200 : static_cast<std::uint8_t>(60 + y * 100 / height);
-      row[3 * x + 2] = inside ? 40 : static_cast<std::uint8_t>(90 + (x + y) * 50 / (width + height));
+      row[3 * x + 0] = static_cast<std::uint8_t>(inside ? 230 : 40 + x * 120 / width);
+      row[3 * x + 1] = static_cast<std::uint8_t>(inside ? 200 : 60 + y * 100 / height);
+      row[3 * x + 2] = static_cast<std::uint8_t>(inside ? 40 : 90 + (x + y) * 50 / (width + height));
     }
   }
   return frame;

@@ -53,6 +53,14 @@ Result<void> validate_frame_size(const std::string& path, long long width, long 
   return {};
 }
 
+Result<void> check_frame_format(const std::string& path, const FrameFormat& expected, const FrameFormat& got) {
+  if (got == expected) return {};
+  const auto text = [](const FrameFormat& f) {
+    return std::to_string(f.width) + "x" + std::to_string(f.height) + " " + to_string(f.model);
+  };
+  return internal_error(path + ": frame of " + text(got) + " given to a writer of " + text(expected));
+}
+
 }  // namespace io
 
 Result<void> FrameReader::skip(std::size_t count) {

@@ -351,12 +351,7 @@ class ImageSequenceWriter final : public FrameWriter {
 
   Result<void> write(const Frame& frame) override {
     if (finished_) return internal_error(path_ + ": write() after finish()");
-    if (!(frame.format == format_)) {
-      return internal_error(path_ + ": frame of " + std::to_string(frame.format.width) + "x" +
-                            std::to_string(frame.format.height) + " " + to_string(frame.format.model) +
-                            " given to a writer of " + std::to_string(format_.width) + "x" +
-                            std::to_string(format_.height) + " " + to_string(format_.model));
-    }
+    STFX_TRY(io::check_frame_format(path_, format_, frame.format));
     if (!pattern_ && written_ > 0) {
       return bad_input(path_ + ": more than one frame needs a numbered pattern such as out/%04d.png");
     }

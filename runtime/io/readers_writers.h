@@ -13,6 +13,8 @@ namespace stfx::io {
 inline constexpr int kMaxDimension = 32768;
 // "PATH: frame size WxH is ..." when a header gives an impossible size.
 Result<void> validate_frame_size(const std::string& path, long long width, long long height);
+// Internal error when a caller gives a writer frames of another format.
+Result<void> check_frame_format(const std::string& path, const FrameFormat& expected, const FrameFormat& got);
 
 // Image sequences (OpenImageIO): a printf pattern ("frames/%04d.png") or a
 // folder of images sorted naturally (2.png before 10.png).

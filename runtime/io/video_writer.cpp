@@ -122,12 +122,7 @@ class VideoWriter final : public FrameWriter {
 
   Result<void> write(const Frame& frame) override {
     if (finished_) return internal_error(path_ + ": write() after finish()");
-    if (!(frame.format == format_)) {
-      return internal_error(path_ + ": frame of " + std::to_string(frame.format.width) + "x" +
-                            std::to_string(frame.format.height) + " " + to_string(frame.format.model) +
-                            " given to a writer of " + std::to_string(format_.width) + "x" +
-                            std::to_string(format_.height) + " " + to_string(format_.model));
-    }
+    STFX_TRY(io::check_frame_format(path_, format_, frame.format));
     const std::string where = path_ + ": frame " + std::to_string(next_pts_) + ": ";
     // The encoder may still hold the previous frame; then this gives a new buffer.
     int ret = av_frame_make_writable(encoded_.get());

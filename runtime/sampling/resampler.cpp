@@ -14,6 +14,7 @@
 #include <emmintrin.h>
 #endif
 
+#include "sampling/kernels_avx2.h"
 #include "sampling/kernels_x86.h"
 
 namespace stfx {
@@ -320,12 +321,23 @@ inline void sample_span(const Geometry& g, const glm::dvec3& u, const RowPlan& p
 #if defined(STFX_HAVE_X86_KERNELS)
   const kernels::RowGeometry rg{g.w, g.h, g.d, g.row_bytes, g.frames};
   const kernels::FixedWalk walk = kernels::fixed_walk(start.x, start.y, start.z, u.x, u.y, u.z, a);
+  const bool avx2 = kernels::cpu_has_avx2_fma() && kernels::fits_block_offsets(rg);
   if constexpr (I == Interpolation::Nearest) {
-    kernels::nearest_run<C>(rg, walk, a, b, plan.row);
+    if (avx2) {
+      kernels::nearest_run_avx2<C>(rg, walk, a, b, plan.row);
+    } else {
+      kernels::nearest_run<C>(rg, walk, a, b, plan.row);
+    }
   } else if constexpr (C >= 3 && I == Interpolation::Linear) {
-    kernels::linear_run<C>(rg, walk, a, b, plan.row);
+    if (avx2) {
+      kernels::linear_run_avx2<C>(rg, walk, a, b, plan.row);
+    } else {
+      kernels::linear_run<C>(rg, walk, a, b, plan.row);
+    }
   } else if constexpr (C >= 3) {
-    if (kernels::cpu_has_avx2_fma()) {
+    if (avx2) {
+      kernels::cubic_run_blocks<C>(rg, walk, a, b, plan.row);
+    } else if (kernels::cpu_has_avx2_fma()) {
       kernels::cubic_run_avx2<C>(rg, walk, a, b, plan.row);
     } else {
       kernels::cubic_run<C>(rg, walk, a, b, plan.row);

@@ -22,7 +22,13 @@ struct PlaneLayout {
   int width = 0;
   int height = 0;
   int channels = 1;
-  [[nodiscard]] std::size_t row_bytes() const { return static_cast<std::size_t>(width) * channels; }
+  // Bytes per channel sample: the pixel type is a parameter of the layout.
+  // Every reader, kernel and writer handles 1 (8 bit) today; 16-bit volumes
+  // will set 2 and get their own kernels.
+  int sample_bytes = 1;
+  [[nodiscard]] std::size_t row_bytes() const {
+    return static_cast<std::size_t>(width) * static_cast<std::size_t>(channels) * static_cast<std::size_t>(sample_bytes);
+  }
   [[nodiscard]] std::size_t bytes() const { return row_bytes() * static_cast<std::size_t>(height); }
   bool operator==(const PlaneLayout&) const = default;
 };

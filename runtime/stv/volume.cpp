@@ -38,7 +38,9 @@ void Volume::FreeDeleter::operator()(std::uint8_t* p) const {
 
 std::optional<std::uint64_t> Volume::bytes_needed(PlaneLayout layout, std::uint64_t capacity) {
   if (layout.width <= 0 || layout.height <= 0 || layout.channels <= 0) return std::nullopt;
-  const auto frame = checked_product(static_cast<std::uint64_t>(layout.width), layout.height, layout.channels);
+  if (layout.sample_bytes <= 0) return std::nullopt;
+  const auto frame =
+      checked_product(static_cast<std::uint64_t>(layout.width), layout.height, layout.channels, layout.sample_bytes);
   if (!frame || *frame > (std::uint64_t{1} << 40)) return std::nullopt;
   auto frames = checked_mul(slot_pitch(static_cast<std::size_t>(*frame)), capacity);
   if (!frames) return std::nullopt;
@@ -47,6 +49,11 @@ std::optional<std::uint64_t> Volume::bytes_needed(PlaneLayout layout, std::uint6
 
 Result<Volume> Volume::create(PlaneLayout layout, std::size_t capacity, MemoryBudget& budget, std::string_view what) {
   if (capacity == 0) return bad_input(std::string(what) + ": no frames");
+  if (layout.sample_bytes != 1) {
+    // The layout carries the pixel type; the kernels exist for 8 bit only so far.
+    return bad_input(std::string(what) + ": " + std::to_string(8 * layout.sample_bytes) +
+                     "-bit samples are not supported yet (8-bit only)");
+  }
   const auto needed = bytes_needed(layout, capacity);
   if (!needed) {
     return bad_input(std::string(what) + ": size " + std::to_string(layout.width) + "x" +

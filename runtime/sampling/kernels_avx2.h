@@ -1,0 +1,368 @@
+// AVX2 + FMA kernels for all three interpolations (kernels_x86.h keeps the
+// SSE4.1 ones and cubic_run_avx2, used where a frame exceeds 2 GiB). The per-pixel scalar work of the SSE4.1 kernels
+// (three 64-bit fixed-point coordinates, their fractions, the byte offset) is done here for eight pixels at once in
+// vector registers, one block ahead of the lookahead distance: the block a prefetch is issued for is the block the
+// loads consume two blocks later, so the addresses are computed only once.
+// Linear then filters two pixels per 256-bit register; cubic evaluates its
+// weights for eight pixels at once.
+//
+// Included by resampler.cpp only, after kernels_x86.h. The functions carry
+// target("avx2,fma") and run only after cpu_has_avx2_fma().
+#pragma once
+
+#include "sampling/kernels_x86.h"
+
+#if defined(STFX_HAVE_X86_KERNELS)
+
+#include <algorithm>
+#include <limits>
+
+namespace stfx::kernels {
+
+// Blocks between the one a prefetch is issued for and the one consumed: 48
+// pixels, several frame changes of an oblique plane, measured best of 2..12.
+inline constexpr int kAheadBlocks = 6;
+
+// The byte offsets are 32-bit lanes: a frame must stay under 2 GiB.
+inline bool fits_block_offsets(const RowGeometry& g) {
+  return static_cast<double>(g.row_bytes) * g.h < static_cast<double>(std::numeric_limits<std::int32_t>::max());
+}
+
+// What the kernels need of eight consecutive pixels.
+struct alignas(32) Block {
+  std::int32_t offset[8];  // byte offset in the frame of the footprint's first voxel
+  std::int32_t frame[8];   // its frame index, clamped (lookahead pixels may lie outside the volume)
+  std::int32_t wx[8];      // linear: (w1 << 16) | w0, 14-bit x weights
+  float fy[8];             // linear: y and t fractions
+  float ft[8];
+};
+
+// Eight pixels' 32.32 coordinates as two vectors of four 64-bit lanes per
+// axis, pixels {0, 1, 4, 5} and {2, 3, 6, 7}: the 32-bit halves of the pair
+// then interleave (shufps) straight into pixel order 0..7.
+struct Walk8 {
+  __m256i xa, xb, ya, yb, ta, tb;
+  __m256i sx, sy, st;  // eight steps
+
+  STFX_AVX2 static void lanes(std::int64_t start, std::int64_t d, __m256i& a, __m256i& b) {
+    const __m256i s = _mm256_set1_epi64x(start);
+    a = _mm256_add_epi64(s, _mm256_setr_epi64x(0, d, 4 * d, 5 * d));
+    b = _mm256_add_epi64(s, _mm256_setr_epi64x(2 * d, 3 * d, 6 * d, 7 * d));
+  }
+
+  STFX_AVX2 Walk8(const FixedWalk& w, std::int64_t bias) {
+    lanes(w.x + bias, w.dx, xa, xb);
+    lanes(w.y + bias, w.dy, ya, yb);
+    lanes(w.t + bias, w.dt, ta, tb);
+    sx = _mm256_set1_epi64x(8 * w.dx);
+    sy = _mm256_set1_epi64x(8 * w.dy);
+    st = _mm256_set1_epi64x(8 * w.dt);
+  }
+
+  STFX_AVX2 void advance() {
+    xa = _mm256_add_epi64(xa, sx);
+    xb = _mm256_add_epi64(xb, sx);
+    ya = _mm256_add_epi64(ya, sy);
+    yb = _mm256_add_epi64(yb, sy);
+    ta = _mm256_add_epi64(ta, st);
+    tb = _mm256_add_epi64(tb, st);
+  }
+};
+
+// Integer (floor) and fraction halves of eight 32.32 coordinates, in pixel order.
+STFX_AVX2 inline __m256i whole8(__m256i a, __m256i b) {
+  return _mm256_castps_si256(_mm256_shuffle_ps(_mm256_castsi256_ps(a), _mm256_castsi256_ps(b), 0xDD));
+}
+STFX_AVX2 inline __m256i fraction8(__m256i a, __m256i b) {
+  return _mm256_castps_si256(_mm256_shuffle_ps(_mm256_castsi256_ps(a), _mm256_castsi256_ps(b), 0x88));
+}
+STFX_AVX2 inline __m256 unit8(__m256i fraction) {  // 0.32 fixed -> float in [0, 1)
+  return _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(fraction, 8)), _mm256_set1_ps(1.0f / 16777216.0f));
+}
+
+// Offsets and frames of a block, frames clamped to [0, max_frame].
+template <int C>
+STFX_AVX2 inline void block_offsets(const RowGeometry& g, const Walk8& w, int max_frame, Block& b) {
+  const __m256i ix = whole8(w.xa, w.xb);
+  const __m256i iy = whole8(w.ya, w.yb);
+  const __m256i it = whole8(w.ta, w.tb);
+  const __m256i offset = _mm256_add_epi32(_mm256_mullo_epi32(iy, _mm256_set1_epi32(static_cast<int>(g.row_bytes))),
+                                          _mm256_mullo_epi32(ix, _mm256_set1_epi32(C)));
+  const __m256i frame = _mm256_min_epi32(_mm256_max_epi32(it, _mm256_setzero_si256()), _mm256_set1_epi32(max_frame));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(b.offset), offset);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(b.frame), frame);
+}
+
+// Nearest: the walk is biased by half a voxel, so flooring rounds; the caller
+// keeps the run where that lands inside the volume on every axis.
+template <int C>
+STFX_AVX2 void nearest_run_avx2(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
+  Block ring[16];
+  const int ahead = kAheadBlocks;
+  Walk8 walk(w, std::int64_t{1} << 31);
+  const int count = last - first + 1;
+  const int blocks = (count + 7) / 8;
+  const std::uint8_t* const* frames = g.frames;
+  for (int k = 0; k < ahead; ++k, walk.advance()) block_offsets<C>(g, walk, g.d - 1, ring[k]);
+  std::uint8_t* out = row + static_cast<std::size_t>(first) * C;
+  for (int k = 0; k < blocks; ++k) {
+    // Two blocks ahead: one frame change of an oblique plane is a few pixels.
+    Block& next = ring[(k + ahead) & 15];
+    block_offsets<C>(g, walk, g.d - 1, next);
+    walk.advance();
+    // Every other pixel: a pixel's voxel lies between its neighbours' (in
+    // address, on the same row and frame), so the lines are still covered.
+    for (int p = 0; p < 8; p += 2) __builtin_prefetch(frames[next.frame[p]] + next.offset[p]);
+    const Block& b = ring[k & 15];
+    const int n = std::min(8, count - 8 * k);
+    for (int p = 0; p < n; ++p, out += C) {
+      const std::uint8_t* src = frames[b.frame[p]] + b.offset[p];
+      if (C == 3 && (p + 1 < n || k + 1 < blocks)) {
+        std::memcpy(out, src, 4);  // the 4th byte is overwritten by the next pixel
+      } else {
+        std::memcpy(out, src, C);
+      }
+    }
+  }
+}
+
+// Linear: the block also carries the weights.
+template <int C>
+STFX_AVX2 inline void linear_block(const RowGeometry& g, const Walk8& w, Block& b) {
+  block_offsets<C>(g, w, g.d - 2, b);
+  const __m256i w1 = _mm256_srli_epi32(fraction8(w.xa, w.xb), 32 - kWeightBits);
+  const __m256i w0 = _mm256_sub_epi32(_mm256_set1_epi32(1 << kWeightBits), w1);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(b.wx), _mm256_or_si256(_mm256_slli_epi32(w1, 16), w0));
+  _mm256_store_ps(b.fy, unit8(fraction8(w.ya, w.yb)));
+  _mm256_store_ps(b.ft, unit8(fraction8(w.ta, w.tb)));
+}
+
+// Rows y and y + 1 of frame f for the pixels at lanes 0-3 (a) and 4-7 (b),
+// filtered along x: one pshufb pairs neighbouring voxels per channel, one
+// pmaddwd applies the 14-bit weights. The 16-byte loads read at most 10
+// bytes past the footprint, inside the volume or its tail padding.
+STFX_AVX2 inline __m256 linear_x2(const std::uint8_t* a, const std::uint8_t* b, __m256i mask, __m256i wx) {
+  const __m256i taps =
+      _mm256_inserti128_si256(_mm256_castsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(a))),
+                              _mm_loadu_si128(reinterpret_cast<const __m128i*>(b)), 1);
+  return _mm256_cvtepi32_ps(_mm256_madd_epi16(_mm256_shuffle_epi8(taps, mask), wx));
+}
+
+// Pixels p (lanes 0-3) and q (lanes 4-7) of a block; returns their bytes in
+// the low dword of each 128-bit lane.
+template <int C>
+STFX_AVX2 inline __m256i linear_pair(const Block& b, int p, int q, __m256i pick, const std::uint8_t* const* frames,
+                                     std::size_t rb, __m256i mask) {
+  const __m256i wx = _mm256_permutevar8x32_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wx)), pick);
+  const __m256 fy = _mm256_permutevar8x32_ps(_mm256_load_ps(b.fy), pick);
+  const __m256 ft = _mm256_permutevar8x32_ps(_mm256_load_ps(b.ft), pick);
+  const std::uint8_t* a0 = frames[b.frame[p]] + b.offset[p];
+  const std::uint8_t* a1 = frames[b.frame[p] + 1] + b.offset[p];
+  const std::uint8_t* b0 = frames[b.frame[q]] + b.offset[q];
+  const std::uint8_t* b1 = frames[b.frame[q] + 1] + b.offset[q];
+  const __m256 t0y0 = linear_x2(a0, b0, mask, wx);
+  const __m256 t0y1 = linear_x2(a0 + rb, b0 + rb, mask, wx);
+  const __m256 t1y0 = linear_x2(a1, b1, mask, wx);
+  const __m256 t1y1 = linear_x2(a1 + rb, b1 + rb, mask, wx);
+  const __m256 near = _mm256_fmadd_ps(_mm256_sub_ps(t0y1, t0y0), fy, t0y0);
+  const __m256 far = _mm256_fmadd_ps(_mm256_sub_ps(t1y1, t1y0), fy, t1y0);
+  // Scaled from 14-bit weights and offset by 0.5 in one FMA: the value is
+  // >= 0, so truncation rounds; packus clamps at 255.
+  const __m256 value = _mm256_fmadd_ps(_mm256_fmadd_ps(_mm256_sub_ps(far, near), ft, near),
+                                       _mm256_set1_ps(kWeightScale), _mm256_set1_ps(0.5f));
+  const __m256i rounded = _mm256_cvttps_epi32(value);
+  return _mm256_packus_epi16(_mm256_packs_epi32(rounded, rounded), rounded);
+}
+
+template <int C>
+STFX_AVX2 inline void store_pair(std::uint8_t* out, __m256i bytes) {  // both 4 wide: a later pixel follows
+  const int pa = _mm256_cvtsi256_si32(bytes);
+  const int pb = _mm_cvtsi128_si32(_mm256_extracti128_si256(bytes, 1));
+  std::memcpy(out, &pa, 4);
+  std::memcpy(out + C, &pb, 4);
+}
+
+template <int C>
+STFX_AVX2 void linear_run_avx2(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
+  Block ring[16];
+  const int ahead = kAheadBlocks;
+  Walk8 walk(w, 0);
+  const int count = last - first + 1;
+  const int full = (count - 1) / 8;  // blocks followed by at least one more pixel
+  const int blocks = (count + 7) / 8;
+  const std::uint8_t* const* frames = g.frames;
+  const std::size_t rb = g.row_bytes;
+  const __m256i mask = _mm256_broadcastsi128_si256(pair_mask<C>(0));
+  for (int k = 0; k < ahead; ++k, walk.advance()) linear_block<C>(g, walk, ring[k]);
+  std::uint8_t* out = row + static_cast<std::size_t>(first) * C;
+  for (int k = 0; k < blocks; ++k, out += 8 * C) {
+    Block& next = ring[(k + ahead) & 15];
+    linear_block<C>(g, walk, next);
+    walk.advance();
+    for (int p = 0; p < 8; p += 2) {  // every other pixel, as nearest
+      const std::uint8_t* f0 = frames[next.frame[p]] + next.offset[p];
+      const std::uint8_t* f1 = frames[next.frame[p] + 1] + next.offset[p];
+      __builtin_prefetch(f0);
+      __builtin_prefetch(f0 + rb);
+      __builtin_prefetch(f1);
+      __builtin_prefetch(f1 + rb);
+    }
+    const Block& b = ring[k & 15];
+    if (k < full) {
+      store_pair<C>(out, linear_pair<C>(b, 0, 1, _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1), frames, rb, mask));
+      store_pair<C>(out + 2 * C, linear_pair<C>(b, 2, 3, _mm256_setr_epi32(2, 2, 2, 2, 3, 3, 3, 3), frames, rb, mask));
+      store_pair<C>(out + 4 * C, linear_pair<C>(b, 4, 5, _mm256_setr_epi32(4, 4, 4, 4, 5, 5, 5, 5), frames, rb, mask));
+      store_pair<C>(out + 6 * C, linear_pair<C>(b, 6, 7, _mm256_setr_epi32(6, 6, 6, 6, 7, 7, 7, 7), frames, rb, mask));
+      continue;
+    }
+    // The last block: a lone last pixel pairs with itself, and the row's last
+    // pixel writes only its C bytes.
+    const int n = count - 8 * k;
+    for (int p = 0; p < n; p += 2) {
+      const int q = p + 1 < n ? p + 1 : p;
+      const __m256i bytes = linear_pair<C>(b, p, q, _mm256_setr_epi32(p, p, p, p, q, q, q, q), frames, rb, mask);
+      const int pa = _mm256_cvtsi256_si32(bytes);
+      const int pb = _mm_cvtsi128_si32(_mm256_extracti128_si256(bytes, 1));
+      if (q == p) {
+        std::memcpy(out + p * C, &pa, C);
+      } else if (q + 1 < n) {
+        store_pair<C>(out + p * C, bytes);
+      } else {
+        std::memcpy(out + p * C, &pa, 4);
+        std::memcpy(out + q * C, &pb, C);
+      }
+    }
+  }
+}
+
+// Cubic: the block carries the footprint's corner (ix - 1, iy - 1, it - 1)
+// and the Keys weights of all three axes, evaluated eight pixels at a time.
+struct alignas(32) CubicBlock {
+  Block corner;
+  std::int32_t wa[8];  // (w1 << 16) | w0 and (w3 << 16) | w2, 14-bit x weights
+  std::int32_t wb[8];
+  float wy[8][4];  // per pixel, so one 16-byte broadcast gives all four
+  float wt[8][4];
+};
+
+// Keys a = -0.5 weights of eight fractions.
+STFX_AVX2 inline void keys8(__m256 f, __m256& w0, __m256& w1, __m256& w2, __m256& w3) {
+  const __m256 f2 = _mm256_mul_ps(f, f);
+  const __m256 f3 = _mm256_mul_ps(f2, f);
+  const __m256 half = _mm256_set1_ps(0.5f);
+  w0 = _mm256_fmsub_ps(half, _mm256_sub_ps(f2, f3), _mm256_mul_ps(half, _mm256_sub_ps(f, f2)));  // -f3/2 + f2 - f/2
+  w3 = _mm256_mul_ps(half, _mm256_sub_ps(f3, f2));                                               // f3/2 - f2/2
+  w2 = _mm256_fmadd_ps(_mm256_set1_ps(-1.5f), f3, _mm256_fmadd_ps(_mm256_set1_ps(2.f), f2, _mm256_mul_ps(half, f)));
+  w1 = _mm256_sub_ps(_mm256_sub_ps(_mm256_sub_ps(_mm256_set1_ps(1.f), w0), w2), w3);  // the weights sum to 1
+}
+
+// Eight pixels' four weights, transposed to one 16-byte row per pixel.
+STFX_AVX2 inline void store_rows(float (*rows)[4], __m256 w0, __m256 w1, __m256 w2, __m256 w3) {
+  const __m256 t0 = _mm256_unpacklo_ps(w0, w1);  // w0a w1a w0b w1b | pixels 4, 5
+  const __m256 t1 = _mm256_unpackhi_ps(w0, w1);
+  const __m256 t2 = _mm256_unpacklo_ps(w2, w3);
+  const __m256 t3 = _mm256_unpackhi_ps(w2, w3);
+  const __m256 p04 = _mm256_shuffle_ps(t0, t2, 0x44);  // pixels 0 | 4
+  const __m256 p15 = _mm256_shuffle_ps(t0, t2, 0xEE);
+  const __m256 p26 = _mm256_shuffle_ps(t1, t3, 0x44);
+  const __m256 p37 = _mm256_shuffle_ps(t1, t3, 0xEE);
+  _mm_store_ps(rows[0], _mm256_castps256_ps128(p04));
+  _mm_store_ps(rows[1], _mm256_castps256_ps128(p15));
+  _mm_store_ps(rows[2], _mm256_castps256_ps128(p26));
+  _mm_store_ps(rows[3], _mm256_castps256_ps128(p37));
+  _mm_store_ps(rows[4], _mm256_extractf128_ps(p04, 1));
+  _mm_store_ps(rows[5], _mm256_extractf128_ps(p15, 1));
+  _mm_store_ps(rows[6], _mm256_extractf128_ps(p26, 1));
+  _mm_store_ps(rows[7], _mm256_extractf128_ps(p37, 1));
+}
+
+template <int C>
+STFX_AVX2 inline void cubic_block(const RowGeometry& g, const Walk8& w, CubicBlock& b) {
+  block_offsets<C>(g, w, g.d - 4, b.corner);  // the walk is biased by -1 voxel
+  __m256 w0, w1, w2, w3;
+  keys8(unit8(fraction8(w.xa, w.xb)), w0, w1, w2, w3);
+  const __m256 s = _mm256_set1_ps(1 << kWeightBits);
+  const __m256i x0 = _mm256_cvtps_epi32(_mm256_mul_ps(w0, s));
+  const __m256i x2 = _mm256_cvtps_epi32(_mm256_mul_ps(w2, s));
+  const __m256i x3 = _mm256_cvtps_epi32(_mm256_mul_ps(w3, s));
+  const __m256i x1 =
+      _mm256_sub_epi32(_mm256_sub_epi32(_mm256_sub_epi32(_mm256_set1_epi32(1 << kWeightBits), x0), x2), x3);
+  const __m256i low = _mm256_set1_epi32(0xFFFF);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(b.wa),
+                     _mm256_or_si256(_mm256_slli_epi32(x1, 16), _mm256_and_si256(x0, low)));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(b.wb),
+                     _mm256_or_si256(_mm256_slli_epi32(x3, 16), _mm256_and_si256(x2, low)));
+  keys8(unit8(fraction8(w.ya, w.yb)), w0, w1, w2, w3);
+  store_rows(b.wy, w0, w1, w2, w3);
+  keys8(unit8(fraction8(w.ta, w.tb)), w0, w1, w2, w3);
+  store_rows(b.wt, w0, w1, w2, w3);
+}
+
+template <int C>
+STFX_AVX2 inline __m128 cubic_pixel(const CubicBlock& b, int p, const std::uint8_t* const* frames, std::size_t rb,
+                                    __m256i mask_a, __m256i mask_b) {
+  const __m256i wa = _mm256_set1_epi32(b.wa[p]);
+  const __m256i wb = _mm256_set1_epi32(b.wb[p]);
+  const __m256 wy = _mm256_broadcast_ps(reinterpret_cast<const __m128*>(b.wy[p]));
+  const __m256 wy01 = _mm256_permutevar8x32_ps(wy, _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1));
+  const __m256 wy23 = _mm256_permutevar8x32_ps(wy, _mm256_setr_epi32(2, 2, 2, 2, 3, 3, 3, 3));
+  const std::uint8_t* const* f = frames + b.corner.frame[p];
+  const std::size_t base = static_cast<std::size_t>(b.corner.offset[p]);
+  __m256 sum = _mm256_mul_ps(cubic_plane2(f[0] + base, rb, mask_a, mask_b, wa, wb, wy01, wy23),
+                             _mm256_broadcast_ss(&b.wt[p][0]));
+  sum = _mm256_fmadd_ps(cubic_plane2(f[1] + base, rb, mask_a, mask_b, wa, wb, wy01, wy23),
+                        _mm256_broadcast_ss(&b.wt[p][1]), sum);
+  sum = _mm256_fmadd_ps(cubic_plane2(f[2] + base, rb, mask_a, mask_b, wa, wb, wy01, wy23),
+                        _mm256_broadcast_ss(&b.wt[p][2]), sum);
+  sum = _mm256_fmadd_ps(cubic_plane2(f[3] + base, rb, mask_a, mask_b, wa, wb, wy01, wy23),
+                        _mm256_broadcast_ss(&b.wt[p][3]), sum);
+  const __m128 folded = _mm_add_ps(_mm256_castps256_ps128(sum), _mm256_extractf128_ps(sum, 1));
+  // Cubic overshoots: clamp below (truncation must not round up negatives).
+  return _mm_max_ps(_mm_fmadd_ps(folded, _mm_set1_ps(kWeightScale), _mm_set1_ps(0.5f)), _mm_setzero_ps());
+}
+
+template <int C>
+STFX_AVX2 void cubic_run_blocks(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
+  CubicBlock ring[8];
+  const int ahead = 4;  // 32 pixels: a cubic pixel costs about four linear ones
+  Walk8 walk(w, -(std::int64_t{1} << 32));
+  const int count = last - first + 1;
+  const int blocks = (count + 7) / 8;
+  const std::uint8_t* const* frames = g.frames;
+  const std::size_t rb = g.row_bytes;
+  const __m256i mask_a = _mm256_broadcastsi128_si256(pair_mask<C>(0));
+  const __m256i mask_b = _mm256_broadcastsi128_si256(pair_mask<C>(2 * C));
+  for (int k = 0; k < ahead; ++k, walk.advance()) cubic_block<C>(g, walk, ring[k]);
+  std::uint8_t* out = row + static_cast<std::size_t>(first) * C;
+  for (int k = 0; k < blocks; ++k) {
+    CubicBlock& next = ring[(k + ahead) & 7];
+    cubic_block<C>(g, walk, next);
+    walk.advance();
+    for (int p = 0; p < 8; p += 2) {
+      const std::uint8_t* const* f = frames + next.corner.frame[p];
+      const std::size_t base = static_cast<std::size_t>(next.corner.offset[p]);
+      // The outer rows of all four frames: the two inner rows were the outer
+      // rows of the neighbouring output rows (as good as all 16 lines, in
+      // half the instructions; the inner rows alone were slower).
+      for (int kt = 0; kt < 4; ++kt) {
+        __builtin_prefetch(f[kt] + base);
+        __builtin_prefetch(f[kt] + base + 3 * rb);
+      }
+    }
+    const CubicBlock& b = ring[k & 7];
+    const int n = std::min(8, count - 8 * k);
+    for (int p = 0; p < n; ++p, out += C) {
+      const __m128i rounded = _mm_cvttps_epi32(cubic_pixel<C>(b, p, frames, rb, mask_a, mask_b));  // packus clamps
+      const int word = _mm_cvtsi128_si32(_mm_packus_epi16(_mm_packs_epi32(rounded, rounded), rounded));
+      if (C == 4 || p + 1 < n || k + 1 < blocks) {
+        std::memcpy(out, &word, 4);
+      } else {
+        std::memcpy(out, &word, C);
+      }
+    }
+  }
+}
+
+}  // namespace stfx::kernels
+
+#endif
