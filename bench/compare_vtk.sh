@@ -2,7 +2,9 @@
 # Resampling speed of stfx against VTK's vtkImageReslice on the issue's case
 # (1280x720x256 RGB volume, oblique plane, 1280x720 output, 2 threads),
 # both measured in this run, alternating, several rounds; prints the medians
-# and the ratios. Usage: bench/compare_vtk.sh [BUILD_DIR] [ROUNDS]
+# and the ratios. VTK always runs on both cores (its cpu time is twice its wall
+# time even with SetNumberOfThreads(1)), so stfx is timed with 2 threads too.
+# Usage: bench/compare_vtk.sh [BUILD_DIR] [ROUNDS]
 set -euo pipefail
 build=${1:-build}
 rounds=${2:-3}
@@ -17,10 +19,12 @@ declare -A ours vtk
 for interp in nearest linear cubic; do ours[$interp]=""; vtk[$interp]=""; done
 memcpy=""
 for round in $(seq "$rounds"); do
+  # One process for all three, 5 repetitions each: the median skips the first
+  # repetition's warm-up, as VTK's median of 7 does below.
+  csv=$("$bench" --benchmark_filter='BM_Resample/(nearest|linear|cubic)/2/' --benchmark_min_time=0.3 \
+        --benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_format=csv 2>/dev/null)
   for interp in nearest linear cubic; do
-    ms=$("$bench" --benchmark_filter="BM_Resample/$interp/2/" --benchmark_min_time=0.5 --benchmark_format=csv 2>/dev/null |
-         awk -F, '/BM_Resample/ {print $3}')
-    ours[$interp]+="$ms "
+    ours[$interp]+="$(echo "$csv" | awk -F, -v i="$interp" '$1 ~ "BM_Resample/" i "/2/real_time_median" {print $3}') "
     v=$("$python" "$here/scripts/reference/vtk_reslice.py" --synthetic --dims 1280 720 256 3 --plane="$plane" \
         --size 1280x720 --interp "$interp" --threads 2 --time 7 | awk '{print $2}')
     vtk[$interp]+="$v "

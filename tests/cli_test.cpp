@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <ostream>
 
 #include "io/format.h"
 #include "test_support.h"
@@ -109,6 +110,11 @@ struct BadInvocation {
   const char* setup2 = "";  // a second file, when the case needs two
   const char* contents2 = "";
 };
+
+// Names the case in test listings instead of dumping its bytes.
+void PrintTo(const BadInvocation& invocation, std::ostream* os) {
+  *os << invocation.name;
+}
 
 class BadInput : public ::testing::TestWithParam<BadInvocation> {};
 

@@ -2,6 +2,8 @@
 // byte; every malformed case names the file and line.
 #include <gtest/gtest.h>
 
+#include <ostream>
+
 #include "geometry/plane_file.h"
 #include "test_support.h"
 
@@ -71,6 +73,10 @@ struct BadCase {
   const char* text;
   const char* expected;  // substring of the message
 };
+
+void PrintTo(const BadCase& c, std::ostream* os) {
+  *os << c.expected;
+}
 
 class MalformedPlaneFile : public ::testing::TestWithParam<BadCase> {};
 

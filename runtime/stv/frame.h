@@ -27,7 +27,8 @@ struct PlaneLayout {
   // will set 2 and get their own kernels.
   int sample_bytes = 1;
   [[nodiscard]] std::size_t row_bytes() const {
-    return static_cast<std::size_t>(width) * static_cast<std::size_t>(channels) * static_cast<std::size_t>(sample_bytes);
+    return static_cast<std::size_t>(width) * static_cast<std::size_t>(channels) *
+           static_cast<std::size_t>(sample_bytes);
   }
   [[nodiscard]] std::size_t bytes() const { return row_bytes() * static_cast<std::size_t>(height); }
   bool operator==(const PlaneLayout&) const = default;
