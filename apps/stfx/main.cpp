@@ -13,7 +13,9 @@
 #include "cli_common.h"
 #include "commands.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   using namespace stfx::cli;
   spdlog::set_pattern("stfx: %l: %v");
   CLI::App app{"stfx - spatio-temporal video effects (S-TFX): cut the video volume along planes"};
@@ -47,4 +49,15 @@ int main(int argc, char** argv) {
     return kExitInternal;
   }
   return kExitInternal;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (...) {  // nothing may escape main: one line and the internal-error code
+    std::fputs("stfx: internal error\n", stderr);
+    return stfx::cli::kExitInternal;
+  }
 }

@@ -21,7 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::uint64_t kMaxIdBytes = 64 * 1024;
+constexpr std::uint64_t kMaxIdBytes = std::uint64_t{64} * 1024;
 
 std::string_view trim(std::string_view text) {
   constexpr std::string_view kSpace = " \t\r\v\f";

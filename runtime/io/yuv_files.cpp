@@ -169,8 +169,11 @@ Result<std::unique_ptr<FrameWriter>> open_yuv_writer(const std::string& path, co
   for (const std::string& name : stale) {
     std::error_code ec;
     if (!options.force && fs::exists(name, ec)) {
-      return bad_input(name + ": exists, and a grey " + path +
-                       " beside it would read as colour (use --force to remove it)");
+      std::string message = name;
+      message += ": exists, and a grey ";
+      message += path;
+      message += " beside it would read as colour (use --force to remove it)";
+      return bad_input(std::move(message));
     }
   }
   AtomicOutputs outputs;

@@ -195,7 +195,7 @@ STFX_AVX2 void linear_run_avx2(const RowGeometry& g, FixedWalk w, int first, int
   const __m256i mask = _mm256_broadcastsi128_si256(pair_mask<C>(0));
   for (int k = 0; k < ahead; ++k, walk.advance()) linear_block<C>(g, walk, ring[k]);
   std::uint8_t* out = row + static_cast<std::size_t>(first) * C;
-  for (int k = 0; k < blocks; ++k, out += 8 * C) {
+  for (int k = 0; k < blocks; ++k, out += std::ptrdiff_t{8} * C) {
     Block& next = ring[(k + ahead) & 15];
     linear_block<C>(g, walk, next);
     walk.advance();
@@ -210,9 +210,12 @@ STFX_AVX2 void linear_run_avx2(const RowGeometry& g, FixedWalk w, int first, int
     const Block& b = ring[k & 15];
     if (k < full) {
       store_pair<C>(out, linear_pair<C>(b, 0, 1, _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1), frames, rb, mask));
-      store_pair<C>(out + 2 * C, linear_pair<C>(b, 2, 3, _mm256_setr_epi32(2, 2, 2, 2, 3, 3, 3, 3), frames, rb, mask));
-      store_pair<C>(out + 4 * C, linear_pair<C>(b, 4, 5, _mm256_setr_epi32(4, 4, 4, 4, 5, 5, 5, 5), frames, rb, mask));
-      store_pair<C>(out + 6 * C, linear_pair<C>(b, 6, 7, _mm256_setr_epi32(6, 6, 6, 6, 7, 7, 7, 7), frames, rb, mask));
+      store_pair<C>(out + std::ptrdiff_t{2} * C,
+                    linear_pair<C>(b, 2, 3, _mm256_setr_epi32(2, 2, 2, 2, 3, 3, 3, 3), frames, rb, mask));
+      store_pair<C>(out + std::ptrdiff_t{4} * C,
+                    linear_pair<C>(b, 4, 5, _mm256_setr_epi32(4, 4, 4, 4, 5, 5, 5, 5), frames, rb, mask));
+      store_pair<C>(out + std::ptrdiff_t{6} * C,
+                    linear_pair<C>(b, 6, 7, _mm256_setr_epi32(6, 6, 6, 6, 7, 7, 7, 7), frames, rb, mask));
       continue;
     }
     // The last block: a lone last pixel pairs with itself, and the row's last
@@ -224,12 +227,12 @@ STFX_AVX2 void linear_run_avx2(const RowGeometry& g, FixedWalk w, int first, int
       const int pa = _mm256_cvtsi256_si32(bytes);
       const int pb = _mm_cvtsi128_si32(_mm256_extracti128_si256(bytes, 1));
       if (q == p) {
-        std::memcpy(out + p * C, &pa, C);
+        std::memcpy(out + static_cast<std::ptrdiff_t>(p) * C, &pa, C);
       } else if (q + 1 < n) {
-        store_pair<C>(out + p * C, bytes);
+        store_pair<C>(out + static_cast<std::ptrdiff_t>(p) * C, bytes);
       } else {
-        std::memcpy(out + p * C, &pa, 4);
-        std::memcpy(out + q * C, &pb, C);
+        std::memcpy(out + static_cast<std::ptrdiff_t>(p) * C, &pa, 4);
+        std::memcpy(out + static_cast<std::ptrdiff_t>(q) * C, &pb, C);
       }
     }
   }
