@@ -342,7 +342,7 @@ TEST(Video, TruncatedFilesDoNotCrash) {
 
 std::string car_detection_path() {
   if (const char* dir = std::getenv("STFX_MEDIA_DIR")) return std::string(dir) + "/car-detection.mp4";
-  return STFX_SOURCE_DIR "/../shared/media/car-detection.mp4";
+  return STFX_SOURCE_DIR "/tests/data/media/car-detection.mp4";  // bundled, CC BY 4.0
 }
 
 TEST(Video, RealFootageCarDetection) {
