@@ -59,7 +59,7 @@ demo() {
   local out="$root/demo-out"
   mkdir -p "$out"
   # demo-out/ is the demo's own folder: re-running regenerates its files.
-  local common=(--frames 40:200 --force --progress)
+  local common=(--frames 40:200 --force)
   "$stfx" info "$clip"
   "$stfx" render "$clip" "${common[@]}" --planes "$fx/cross-section-yz.plane" -o "$out/cross-section-yz.png"
   "$stfx" render "$clip" "${common[@]}" --planes "$fx/cross-section-xz.plane" -o "$out/cross-section-xz.png"
@@ -71,7 +71,7 @@ demo() {
   "$stfx" render "$clip" "${common[@]}" --planes "$fx/fast-x4.plane" --slices 40 -o "$out/fast-x4.mp4"
   "$stfx" render "$clip" "${common[@]}" --planes "$fx/playback-reversal.plane" --slices 41 -o "$out/playback-reversal.mp4"
   "$stfx" render "$clip" "${common[@]}" --planes "$fx/perpendicular-front-back.plane" --slices 60 -o "$out/perpendicular-front-back.mp4"
-  "$stfx" render "$arms" --force --progress --planes "$fx/fluid-motion.plane" --slices 61 -o "$out/fluid-motion.mp4"
+  "$stfx" render "$arms" --force --planes "$fx/fluid-motion.plane" --slices 61 -o "$out/fluid-motion.mp4"
   echo
   echo "run.sh: the thesis effects are in $out:"
   ls -1 "$out" | sed 's/^/  /'
