@@ -47,8 +47,12 @@ void run_resample(benchmark::State& state, Interpolation interpolation, const Pl
                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-void BM_Resample(benchmark::State& state, Interpolation interpolation) { run_resample(state, interpolation, kOblique); }
-void BM_ResampleFlat(benchmark::State& state, Interpolation interpolation) { run_resample(state, interpolation, kFlat); }
+void BM_Resample(benchmark::State& state, Interpolation interpolation) {
+  run_resample(state, interpolation, kOblique);
+}
+void BM_ResampleFlat(benchmark::State& state, Interpolation interpolation) {
+  run_resample(state, interpolation, kFlat);
+}
 
 // The bandwidth bound: copying one output frame's worth of bytes.
 void BM_MemcpyFrame(benchmark::State& state) {
@@ -62,9 +66,21 @@ void BM_MemcpyFrame(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(src.size()));
 }
 
-BENCHMARK_CAPTURE(BM_Resample, nearest, Interpolation::Nearest)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Resample, linear, Interpolation::Linear)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_Resample, cubic, Interpolation::Cubic)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Resample, nearest, Interpolation::Nearest)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Resample, linear, Interpolation::Linear)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Resample, cubic, Interpolation::Cubic)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_ResampleFlat, linear, Interpolation::Linear)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MemcpyFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 

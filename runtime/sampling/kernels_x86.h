@@ -20,6 +20,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "sampling/cubic_weights.h"
+
 namespace stfx::kernels {
 
 #define STFX_SSE41 __attribute__((target("sse4.1")))
@@ -217,15 +219,6 @@ inline void cubic_weights_fixed(float f, int w[4]) {
   w[1] = (1 << kWeightBits) - w[0] - w[2] - w[3];
 }
 
-inline void cubic_weights_float(float f, float w[4]) {
-  const float f2 = f * f;
-  const float f3 = f2 * f;
-  w[0] = -0.5f * f3 + f2 - 0.5f * f;
-  w[1] = 1.5f * f3 - 2.5f * f2 + 1.f;
-  w[2] = -1.5f * f3 + 2.f * f2 + 0.5f * f;
-  w[3] = 0.5f * f3 - 0.5f * f2;
-}
-
 inline __m128i pack_weights(int lo, int hi) {
   return _mm_set1_epi32(static_cast<int>((static_cast<unsigned>(hi) << 16) | (static_cast<unsigned>(lo) & 0xFFFFu)));
 }
@@ -263,8 +256,8 @@ STFX_SSE41 void cubic_run(const RowGeometry& g, FixedWalk w, int first, int last
     const __m128i wb = pack_weights(wx[2], wx[3]);
     float wy[4];
     float wt[4];
-    cubic_weights_float(fraction(w.y), wy);
-    cubic_weights_float(fraction(w.t), wt);
+    cubic_weights(fraction(w.y), wy);
+    cubic_weights(fraction(w.t), wt);
     const std::size_t base = static_cast<std::size_t>(iy - 1) * g.row_bytes + static_cast<std::size_t>(ix - 1) * C;
     const __m128 wy0 = _mm_set1_ps(wy[0]);
     const __m128 wy1 = _mm_set1_ps(wy[1]);
@@ -323,8 +316,8 @@ STFX_AVX2 void cubic_run_avx2(const RowGeometry& g, FixedWalk w, int first, int 
         static_cast<int>((static_cast<unsigned>(wx[3]) << 16) | (static_cast<unsigned>(wx[2]) & 0xFFFFu)));
     float wy[4];
     float wt[4];
-    cubic_weights_float(fraction(w.y), wy);
-    cubic_weights_float(fraction(w.t), wt);
+    cubic_weights(fraction(w.y), wy);
+    cubic_weights(fraction(w.t), wt);
     const __m256 wy01 = _mm256_setr_m128(_mm_set1_ps(wy[0]), _mm_set1_ps(wy[1]));
     const __m256 wy23 = _mm256_setr_m128(_mm_set1_ps(wy[2]), _mm_set1_ps(wy[3]));
     const std::size_t base = static_cast<std::size_t>(iy - 1) * rb + static_cast<std::size_t>(ix - 1) * C;

@@ -14,6 +14,7 @@
 #include <emmintrin.h>
 #endif
 
+#include "sampling/cubic_weights.h"
 #include "sampling/kernels_avx2.h"
 #include "sampling/kernels_x86.h"
 
@@ -124,16 +125,6 @@ inline void sample_linear(const Geometry& g, double x, double y, double t, std::
   const f4 near = bilinear(f0);
   const f4 far = bilinear(f1);
   store<C>(out, near + (far - near) * ft);
-}
-
-// Keys cubic convolution weights, a = -0.5 (Catmull-Rom).
-inline void cubic_weights(float f, float w[4]) {
-  const float f2 = f * f;
-  const float f3 = f2 * f;
-  w[0] = -0.5f * f3 + f2 - 0.5f * f;
-  w[1] = 1.5f * f3 - 2.5f * f2 + 1.f;
-  w[2] = -1.5f * f3 + 2.f * f2 + 0.5f * f;
-  w[3] = 0.5f * f3 - 0.5f * f2;
 }
 
 template <int C>
