@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -192,6 +193,41 @@ Result<void> check_frame(const std::string& path, const Frame& frame, const Fram
     }
   }
   return {};
+}
+
+namespace {
+
+class ContiguousFrameReader final : public FrameReader {
+ public:
+  ContiguousFrameReader(InputFile file, StreamInfo info)
+      : file_(std::move(file)), info_(std::move(info)), frame_bytes_(info_.format.frame_bytes()) {}
+
+  [[nodiscard]] const StreamInfo& info() const override { return info_; }
+
+  Result<bool> read(Frame& frame) override {
+    if (next_ >= *info_.frame_count) return false;
+    const std::uint64_t offset = static_cast<std::uint64_t>(next_) * frame_bytes_;  // <= file size
+    STFX_TRY(read_frame_planes(file_, offset, info_.format, frame, "frame " + std::to_string(next_)));
+    ++next_;
+    return true;
+  }
+
+  Result<void> skip(std::size_t count) override {
+    next_ += std::min(count, *info_.frame_count - next_);
+    return {};
+  }
+
+ private:
+  InputFile file_;
+  StreamInfo info_;
+  std::uint64_t frame_bytes_;
+  std::size_t next_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<FrameReader> make_contiguous_frame_reader(InputFile file, StreamInfo info) {
+  return std::make_unique<ContiguousFrameReader>(std::move(file), std::move(info));
 }
 
 Result<void> read_frame_planes(const InputFile& file, std::uint64_t offset, const FrameFormat& format, Frame& frame,

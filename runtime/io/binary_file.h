@@ -5,11 +5,13 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 
 #include "core/result.h"
+#include "io/format.h"
 #include "stv/frame.h"
 
 namespace stfx::io {
@@ -78,6 +80,11 @@ std::optional<double> parse_number(std::string_view text);
 // from `file` at `offset`, back to back. `what` names the frame in errors.
 Result<void> read_frame_planes(const InputFile& file, std::uint64_t offset, const FrameFormat& format, Frame& frame,
                                const std::string& what);
+// A reader of headerless files holding frames of `info.format` back to back,
+// planes in order (raw volumes, planar YUV). `info.frame_count` must be set:
+// the opener has checked the file holds exactly that many frames.
+std::unique_ptr<FrameReader> make_contiguous_frame_reader(InputFile file, StreamInfo info);
+
 // Fails with Internal "PATH: ..." when `frame` does not have `format` or its
 // planes are not sized for it (a caller's bug, never a user's).
 Result<void> check_frame(const std::string& path, const Frame& frame, const FrameFormat& format);

@@ -130,31 +130,6 @@ Result<VolumeId> parse_id(const std::string& id_path) {
   return id;
 }
 
-class RawVolumeReader final : public FrameReader {
- public:
-  RawVolumeReader(InputFile file, StreamInfo info) : file_(std::move(file)), info_(std::move(info)) {}
-
-  [[nodiscard]] const StreamInfo& info() const override { return info_; }
-
-  Result<bool> read(Frame& frame) override {
-    if (next_ >= *info_.frame_count) return false;
-    const std::uint64_t offset = static_cast<std::uint64_t>(next_) * info_.format.frame_bytes();  // <= file size
-    STFX_TRY(read_frame_planes(file_, offset, info_.format, frame, "frame " + std::to_string(next_)));
-    ++next_;
-    return true;
-  }
-
-  Result<void> skip(std::size_t count) override {
-    next_ += std::min(count, *info_.frame_count - next_);
-    return {};
-  }
-
- private:
-  InputFile file_;
-  StreamInfo info_;
-  std::size_t next_ = 0;
-};
-
 class RawVolumeWriter final : public FrameWriter {
  public:
   RawVolumeWriter(std::string path, FrameFormat format, AtomicOutputs outputs, OutputFile data, std::string id_temp)
@@ -224,7 +199,7 @@ Result<std::unique_ptr<FrameReader>> open_raw_volume_reader(const std::string& p
   info.description = "raw volume '" + printable(id->name) + "' " + dims + ", spacing";
   for (const std::string& spacing : id->spacings) info.description += " " + spacing;
   info.description += ", 25 fps assumed";
-  return std::unique_ptr<FrameReader>(std::make_unique<RawVolumeReader>(std::move(*file), std::move(info)));
+  return make_contiguous_frame_reader(std::move(*file), std::move(info));
 }
 
 Result<std::unique_ptr<FrameWriter>> open_raw_volume_writer(const std::string& path, const FrameFormat& format,

@@ -24,33 +24,6 @@ std::string size_text(const FrameFormat& format) {
 
 // ---------------------------------------------------------------- planar
 
-class PlanarYuvReader final : public FrameReader {
- public:
-  PlanarYuvReader(InputFile file, StreamInfo info, std::uint64_t frame_bytes)
-      : file_(std::move(file)), info_(std::move(info)), frame_bytes_(frame_bytes) {}
-
-  [[nodiscard]] const StreamInfo& info() const override { return info_; }
-
-  Result<bool> read(Frame& frame) override {
-    if (next_ >= *info_.frame_count) return false;
-    const std::uint64_t offset = static_cast<std::uint64_t>(next_) * frame_bytes_;  // <= file size
-    STFX_TRY(read_frame_planes(file_, offset, info_.format, frame, "frame " + std::to_string(next_)));
-    ++next_;
-    return true;
-  }
-
-  Result<void> skip(std::size_t count) override {
-    next_ += std::min(count, *info_.frame_count - next_);
-    return {};
-  }
-
- private:
-  InputFile file_;
-  StreamInfo info_;
-  std::uint64_t frame_bytes_;
-  std::size_t next_ = 0;
-};
-
 // Writes frames of `format` plane by plane to one or more files: with one file
 // every plane goes to it (planar), with three each plane has its own
 // (separated). Outputs are temporaries until finish().
@@ -211,8 +184,7 @@ Result<std::unique_ptr<FrameReader>> open_planar_yuv_reader(const std::string& p
   info.frame_count = static_cast<std::size_t>(file->size() / *frame_bytes);
   const bool qcif = size.width == 176 && size.height == 144;
   info.description = "planar YUV 4:2:0 " + size_text(format) + (qcif ? " (QCIF)" : "") + ", 25 fps assumed";
-  return std::unique_ptr<FrameReader>(
-      std::make_unique<PlanarYuvReader>(std::move(*file), std::move(info), *frame_bytes));
+  return make_contiguous_frame_reader(std::move(*file), std::move(info));
 }
 
 Result<std::unique_ptr<FrameWriter>> open_planar_yuv_writer(const std::string& path, const FrameFormat& format,
