@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "frame_helpers.h"
 #include "io/format.h"
 #include "io/readers_writers.h"
 #include "test_support.h"
@@ -41,33 +42,7 @@ void write_frames(const std::string& path, const std::vector<Frame>& frames, boo
   auto writer = io::open_image_sequence_writer(path, frames.front().format, count_of(frames.size(), force));
   ASSERT_TRUE(writer) << writer.error().message;
   EXPECT_EQ((*writer)->format(), frames.front().format);
-  for (const Frame& frame : frames) {
-    auto written = (*writer)->write(frame);
-    ASSERT_TRUE(written) << written.error().message;
-  }
-  auto finished = (*writer)->finish();
-  ASSERT_TRUE(finished) << finished.error().message;
-}
-
-std::vector<Frame> read_all(FrameReader& reader) {
-  std::vector<Frame> frames;
-  while (true) {
-    Frame frame;
-    frame.allocate(reader.info().format);
-    auto got = reader.read(frame);
-    EXPECT_TRUE(got) << got.error().message;
-    if (!got || !*got) break;
-    frames.push_back(std::move(frame));
-  }
-  return frames;
-}
-
-void expect_same_pixels(const Frame& a, const Frame& b) {
-  ASSERT_EQ(a.format, b.format);
-  for (int p = 0; p < a.format.plane_count(); ++p) {
-    EXPECT_EQ(a.planes[static_cast<std::size_t>(p)].pixels, b.planes[static_cast<std::size_t>(p)].pixels)
-        << "plane " << p;
-  }
+  test::write_frames(**writer, frames);
 }
 
 void round_trip(const std::string& extension, ColourModel model, const std::string& kind) {
@@ -86,9 +61,9 @@ void round_trip(const std::string& extension, ColourModel model, const std::stri
   EXPECT_EQ(info.frame_count, 3u);
   EXPECT_DOUBLE_EQ(info.fps, 25.0);
   EXPECT_EQ(info.description, kind + " image sequence, 3 files");
-  const std::vector<Frame> back = read_all(**reader);
+  const std::vector<Frame> back = test::read_all(**reader);
   ASSERT_EQ(back.size(), 3u);
-  for (std::size_t k = 0; k < 3; ++k) expect_same_pixels(back[k], frames[k]);
+  for (std::size_t k = 0; k < 3; ++k) test::expect_same_pixels(back[k], frames[k]);
 }
 
 TEST(ImageSequence, PngRoundTripGreyIsExact) {
@@ -125,9 +100,9 @@ TEST(ImageSequence, DispatchReadsPatternFolderAndSingleFile) {
   ASSERT_TRUE(single) << single.error().message;
   EXPECT_EQ((*single)->info().frame_count, 1u);
   EXPECT_EQ((*single)->info().description, "PNG image");
-  const auto frames = read_all(**single);
+  const auto frames = test::read_all(**single);
   ASSERT_EQ(frames.size(), 1u);
-  expect_same_pixels(frames[0], make_frame(4, 3, ColourModel::Rgb, 1));
+  test::expect_same_pixels(frames[0], make_frame(4, 3, ColourModel::Rgb, 1));
 }
 
 TEST(ImageSequence, FolderIsSortedNaturallyAndSkipsHiddenAndOtherFiles) {
@@ -142,10 +117,11 @@ TEST(ImageSequence, FolderIsSortedNaturallyAndSkipsHiddenAndOtherFiles) {
   ASSERT_TRUE(reader) << reader.error().message;
   EXPECT_EQ((*reader)->info().frame_count, 4u);
   EXPECT_EQ((*reader)->info().description, "PNG image sequence, 4 files");
-  const auto frames = read_all(**reader);
+  const auto frames = test::read_all(**reader);
   ASSERT_EQ(frames.size(), 4u);
   const int expected[] = {1, 2, 10, 100};
-  for (std::size_t k = 0; k < 4; ++k) expect_same_pixels(frames[k], make_frame(5, 4, ColourModel::Rgb, expected[k]));
+  for (std::size_t k = 0; k < 4; ++k)
+    test::expect_same_pixels(frames[k], make_frame(5, 4, ColourModel::Rgb, expected[k]));
 }
 
 TEST(ImageSequence, PatternStartingAtOne) {
@@ -156,10 +132,10 @@ TEST(ImageSequence, PatternStartingAtOne) {
   auto reader = io::open_image_sequence_reader(dir.file("img_%d.png"));
   ASSERT_TRUE(reader) << reader.error().message;
   EXPECT_EQ((*reader)->info().frame_count, 3u);
-  const auto frames = read_all(**reader);
+  const auto frames = test::read_all(**reader);
   ASSERT_EQ(frames.size(), 3u);
   for (int n = 1; n <= 3; ++n) {
-    expect_same_pixels(frames[static_cast<std::size_t>(n - 1)], make_frame(6, 2, ColourModel::Grey, n));
+    test::expect_same_pixels(frames[static_cast<std::size_t>(n - 1)], make_frame(6, 2, ColourModel::Grey, n));
   }
 }
 
@@ -174,9 +150,9 @@ TEST(ImageSequence, PatternStartingLaterIsFoundByScanningAndStopsAtAGap) {
   auto reader = io::open_image_sequence_reader(dir.file("s%03d.png"));
   ASSERT_TRUE(reader) << reader.error().message;
   EXPECT_EQ((*reader)->info().frame_count, 3u);  // 007..009, the gap before 011 ends it
-  const auto frames = read_all(**reader);
+  const auto frames = test::read_all(**reader);
   ASSERT_EQ(frames.size(), 3u);
-  expect_same_pixels(frames[0], make_frame(3, 3, ColourModel::Grey, 7));
+  test::expect_same_pixels(frames[0], make_frame(3, 3, ColourModel::Grey, 7));
 }
 
 TEST(ImageSequence, SkipMovesWithoutReading) {
@@ -187,9 +163,9 @@ TEST(ImageSequence, SkipMovesWithoutReading) {
   auto reader = io::open_image_sequence_reader(dir.file("%02d.png"));
   ASSERT_TRUE(reader) << reader.error().message;
   ASSERT_TRUE((*reader)->skip(2));
-  const auto rest = read_all(**reader);
+  const auto rest = test::read_all(**reader);
   ASSERT_EQ(rest.size(), 2u);
-  expect_same_pixels(rest[0], frames[2]);
+  test::expect_same_pixels(rest[0], frames[2]);
 }
 
 TEST(ImageSequence, SizeMismatchNamesTheFile) {
@@ -279,9 +255,9 @@ TEST(ImageSequence, ForceOverwrites) {
   write_frames(dir.file("out.png"), {frame}, /*force=*/true);
   auto reader = io::open_image_sequence_reader(dir.file("out.png"));
   ASSERT_TRUE(reader) << reader.error().message;
-  const auto back = read_all(**reader);
+  const auto back = test::read_all(**reader);
   ASSERT_EQ(back.size(), 1u);
-  expect_same_pixels(back[0], frame);
+  test::expect_same_pixels(back[0], frame);
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"out.png"});
 }
 

@@ -12,6 +12,7 @@ extern "C" {
 #include <libavcodec/avcodec.h>
 }
 
+#include "frame_helpers.h"
 #include "io/format.h"
 #include "io/readers_writers.h"
 #include "sampling/colour.h"
@@ -81,25 +82,7 @@ void write_video(const std::string& path, const std::vector<Frame>& frames, cons
   auto writer = io::open_video_writer(path, frames.front().format, options);
   ASSERT_TRUE(writer) << writer.error().message;
   EXPECT_EQ((*writer)->format(), frames.front().format);
-  for (const Frame& frame : frames) {
-    auto written = (*writer)->write(frame);
-    ASSERT_TRUE(written) << written.error().message;
-  }
-  auto finished = (*writer)->finish();
-  ASSERT_TRUE(finished) << finished.error().message;
-}
-
-std::vector<Frame> read_all(FrameReader& reader) {
-  std::vector<Frame> frames;
-  while (true) {
-    Frame frame;
-    frame.allocate(reader.info().format);
-    auto got = reader.read(frame);
-    EXPECT_TRUE(got) << got.error().message;
-    if (!got || !*got) break;
-    frames.push_back(std::move(frame));
-  }
-  return frames;
+  test::write_frames(**writer, frames);
 }
 
 double mean_abs_error(const Frame& a, const Frame& b) {
@@ -132,7 +115,7 @@ TEST(Video, Ffv1MkvRoundTripIsExact) {
   EXPECT_DOUBLE_EQ(info.fps, 25.0);
   EXPECT_EQ(info.frame_count, 10u);  // Matroska has no frame count: counted from the packets
   EXPECT_EQ(info.description, "FFV1 in MKV");
-  const auto back = read_all(**reader);
+  const auto back = test::read_all(**reader);
   ASSERT_EQ(back.size(), 10u);
   for (std::size_t k = 0; k < back.size(); ++k) {
     EXPECT_EQ(back[k].planes[0].pixels, frames[k].planes[0].pixels) << "frame " << k;
@@ -150,7 +133,7 @@ TEST(Video, Ffv1OddSizeGreyAndYuvAreExact) {
   write_video(dir.file("grey.mkv"), {grey, grey}, options_for(2, 25.0, "ffv1"));
   auto reader = io::open_video_reader(dir.file("grey.mkv"));
   ASSERT_TRUE(reader) << reader.error().message;
-  auto back = read_all(**reader);
+  auto back = test::read_all(**reader);
   ASSERT_EQ(back.size(), 2u);
   for (std::size_t i = 0; i < grey.planes[0].pixels.size(); ++i) {
     ASSERT_EQ(back[0].planes[0].pixels[3 * i], grey.planes[0].pixels[i]) << i;
@@ -162,7 +145,7 @@ TEST(Video, Ffv1OddSizeGreyAndYuvAreExact) {
   write_video(dir.file("yuv.mkv"), yuv, options_for(2, 25.0, "ffv1"));
   reader = io::open_video_reader(dir.file("yuv.mkv"));
   ASSERT_TRUE(reader) << reader.error().message;
-  back = read_all(**reader);
+  back = test::read_all(**reader);
   ASSERT_EQ(back.size(), 2u);
   Frame expected;
   expected.allocate(FrameFormat{33, 17, ColourModel::Rgb});
@@ -188,7 +171,7 @@ TEST(Video, H264Mp4RoundTrip) {
   EXPECT_NEAR(info.fps, 30000.0 / 1001.0, 1e-6);
   EXPECT_EQ(info.frame_count, 10u);
   EXPECT_EQ(info.description, "H.264 in MP4");
-  const auto back = read_all(**reader);
+  const auto back = test::read_all(**reader);
   ASSERT_EQ(back.size(), 10u);
   for (std::size_t k = 0; k < back.size(); ++k) EXPECT_LT(mean_abs_error(back[k], frames[k]), 3.0) << "frame " << k;
 }
@@ -203,7 +186,7 @@ TEST(Video, H264OddSizeUses444) {
   ASSERT_TRUE(reader) << reader.error().message;
   EXPECT_EQ((*reader)->info().format, (FrameFormat{65, 49, ColourModel::Rgb}));
   EXPECT_DOUBLE_EQ((*reader)->info().fps, 12.5);
-  const auto back = read_all(**reader);
+  const auto back = test::read_all(**reader);
   ASSERT_EQ(back.size(), 4u);
   for (std::size_t k = 0; k < back.size(); ++k) EXPECT_LT(mean_abs_error(back[k], frames[k]), 3.0) << "frame " << k;
 }
@@ -218,7 +201,7 @@ TEST(Video, Yuv420FramesIntoMp4) {
   ASSERT_TRUE(reader) << reader.error().message;
   EXPECT_EQ((*reader)->info().format, (FrameFormat{64, 32, ColourModel::Rgb}));
   EXPECT_EQ((*reader)->info().frame_count, 6u);
-  const auto back = read_all(**reader);
+  const auto back = test::read_all(**reader);
   ASSERT_EQ(back.size(), 6u);
   for (std::size_t k = 0; k < back.size(); ++k) {
     Frame expected;
@@ -241,7 +224,7 @@ TEST(Video, LosslessFallbackInMp4IsExact) {
   auto reader = io::open_video_reader(path);
   ASSERT_TRUE(reader) << reader.error().message;
   EXPECT_EQ((*reader)->info().description, "PNG in MP4");
-  const auto back = read_all(**reader);
+  const auto back = test::read_all(**reader);
   ASSERT_EQ(back.size(), 3u);
   for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(back[k].planes[0].pixels, frames[k].planes[0].pixels);
 }

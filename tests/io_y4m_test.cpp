@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "frame_helpers.h"
 #include "io/format.h"
 #include "io/readers_writers.h"
 #include "test_support.h"
@@ -19,25 +20,6 @@ namespace {
 
 using test::ScratchDir;
 using ::testing::HasSubstr;
-
-Frame make_frame(const FrameFormat& format, int seed) {
-  Frame frame;
-  frame.allocate(format);
-  for (int p = 0; p < format.plane_count(); ++p) {
-    Image& plane = frame.planes[static_cast<std::size_t>(p)];
-    for (std::size_t i = 0; i < plane.pixels.size(); ++i) {
-      plane.pixels[i] = static_cast<std::uint8_t>(
-          (i * 7 + static_cast<std::size_t>(p) * 50 + static_cast<std::size_t>(seed) * 31 + i / 13) & 0xff);
-    }
-  }
-  return frame;
-}
-
-std::vector<Frame> make_frames(const FrameFormat& format, int count) {
-  std::vector<Frame> frames;
-  for (int i = 0; i < count; ++i) frames.push_back(make_frame(format, i));
-  return frames;
-}
 
 // The planes of every frame back to back, as ffmpeg's rawvideo writes them.
 std::string raw_bytes(const std::vector<Frame>& frames) {
@@ -56,30 +38,7 @@ void write_all(const std::string& path, const std::vector<Frame>& frames, double
   options.fps = fps;
   auto writer = io::open_y4m_writer(path, frames.at(0).format, options);
   ASSERT_TRUE(writer) << writer.error().message;
-  for (const Frame& frame : frames) ASSERT_TRUE((*writer)->write(frame));
-  auto done = (*writer)->finish();
-  ASSERT_TRUE(done) << done.error().message;
-}
-
-std::vector<Frame> read_all(FrameReader& reader) {
-  std::vector<Frame> frames;
-  for (;;) {
-    Frame frame;
-    frame.allocate(reader.info().format);
-    auto got = reader.read(frame);
-    EXPECT_TRUE(got) << got.error().message;
-    if (!got || !*got) break;
-    frames.push_back(std::move(frame));
-  }
-  return frames;
-}
-
-void expect_equal(const std::vector<Frame>& actual, const std::vector<Frame>& expected) {
-  ASSERT_EQ(actual.size(), expected.size());
-  for (std::size_t i = 0; i < actual.size(); ++i) {
-    EXPECT_EQ(actual[i].format, expected[i].format) << "frame " << i;
-    for (std::size_t p = 0; p < 3; ++p) EXPECT_EQ(actual[i].planes[p].pixels, expected[i].planes[p].pixels);
-  }
+  test::write_frames(**writer, frames);
 }
 
 // Expects opening `path` to fail as bad input with a message naming it.
@@ -101,7 +60,7 @@ std::string header_of(const std::string& path) {
 TEST(Y4m, RoundTripYuv420OddSize) {
   ScratchDir dir;
   const std::string path = dir.file("odd.y4m");
-  const auto frames = make_frames({33, 17, ColourModel::Yuv420}, 4);
+  const auto frames = test::pattern_frames({33, 17, ColourModel::Yuv420}, 4);
   write_all(path, frames);
   EXPECT_EQ(header_of(path), "YUV4MPEG2 W33 H17 F25:1 Ip A1:1 C420jpeg\n");
   EXPECT_EQ(test::read_file(path).size(), header_of(path).size() + 4 * (6 + 33 * 17 + 2 * 17 * 9));
@@ -112,20 +71,20 @@ TEST(Y4m, RoundTripYuv420OddSize) {
   EXPECT_EQ(info.frame_count, 4U);
   EXPECT_DOUBLE_EQ(info.fps, 25.0);
   EXPECT_EQ(info.description, "YUV4MPEG2 4:2:0");
-  expect_equal(read_all(**reader), frames);
+  test::expect_same_frames(test::read_all(**reader), frames);
 }
 
 TEST(Y4m, RoundTripMono) {
   ScratchDir dir;
   const std::string path = dir.file("grey.y4m");
-  const auto frames = make_frames({20, 11, ColourModel::Grey}, 3);
+  const auto frames = test::pattern_frames({20, 11, ColourModel::Grey}, 3);
   write_all(path, frames, 12.5);
   EXPECT_EQ(header_of(path), "YUV4MPEG2 W20 H11 F25:2 Ip A1:1 Cmono\n");
   auto reader = io::open_y4m_reader(path);
   ASSERT_TRUE(reader) << reader.error().message;
   EXPECT_EQ((*reader)->info().format.model, ColourModel::Grey);
   EXPECT_DOUBLE_EQ((*reader)->info().fps, 12.5);
-  expect_equal(read_all(**reader), frames);
+  test::expect_same_frames(test::read_all(**reader), frames);
 }
 
 TEST(Y4m, WriterFrameRatesAreRationals) {
@@ -135,7 +94,7 @@ TEST(Y4m, WriterFrameRatesAreRationals) {
   for (const auto& [fps, tag] : cases) {
     ScratchDir dir;
     const std::string path = dir.file("rate.y4m");
-    write_all(path, make_frames({8, 8, ColourModel::Yuv420}, 1), fps);
+    write_all(path, test::pattern_frames({8, 8, ColourModel::Yuv420}, 1), fps);
     EXPECT_THAT(header_of(path), HasSubstr(" " + tag + " ")) << fps;
     auto reader = io::open_y4m_reader(path);
     ASSERT_TRUE(reader) << reader.error().message;
@@ -151,7 +110,7 @@ TEST(Y4m, WriterFrameRatesAreRationals) {
 
 TEST(Y4m, AcceptsEvery420TagAndMissingTag) {
   const FrameFormat format{6, 4, ColourModel::Yuv420};
-  const std::string pixels = raw_bytes(make_frames(format, 1));
+  const std::string pixels = raw_bytes(test::pattern_frames(format, 1));
   for (const std::string tag : {" C420", " C420jpeg", " C420paldv", " C420mpeg2", ""}) {
     ScratchDir dir;
     const std::string path = dir.file("tag.y4m");
@@ -160,7 +119,7 @@ TEST(Y4m, AcceptsEvery420TagAndMissingTag) {
     ASSERT_TRUE(reader) << tag << ": " << reader.error().message;
     EXPECT_EQ((*reader)->info().format, format) << tag;
     EXPECT_DOUBLE_EQ((*reader)->info().fps, 30.0);
-    EXPECT_EQ(raw_bytes(read_all(**reader)), pixels) << tag;
+    EXPECT_EQ(raw_bytes(test::read_all(**reader)), pixels) << tag;
   }
 }
 
@@ -181,13 +140,13 @@ TEST(Y4m, FrameHeadersWithParametersAreCountedExactly) {
   auto reader = io::open_y4m_reader(path);
   ASSERT_TRUE(reader) << reader.error().message;
   EXPECT_EQ((*reader)->info().frame_count, 3U);
-  EXPECT_EQ(raw_bytes(read_all(**reader)), "abcdefghijkl");
+  EXPECT_EQ(raw_bytes(test::read_all(**reader)), "abcdefghijkl");
 }
 
 TEST(Y4m, SkipAndReuseOfPlanes) {
   ScratchDir dir;
   const std::string path = dir.file("skip.y4m");
-  const auto frames = make_frames({10, 6, ColourModel::Yuv420}, 5);
+  const auto frames = test::pattern_frames({10, 6, ColourModel::Yuv420}, 5);
   write_all(path, frames);
   auto reader = io::open_y4m_reader(path);
   ASSERT_TRUE(reader) << reader.error().message;
@@ -219,7 +178,7 @@ TEST(Y4m, RejectsUnsupportedColourSpacesByName) {
 TEST(Y4m, RejectsTruncatedLastFrame) {
   ScratchDir dir;
   const std::string path = dir.file("cut.y4m");
-  write_all(path, make_frames({8, 8, ColourModel::Yuv420}, 3));
+  write_all(path, test::pattern_frames({8, 8, ColourModel::Yuv420}, 3));
   std::string text = test::read_file(path);
   text.resize(text.size() - 10);
   test::write_file(path, text);
@@ -288,7 +247,7 @@ TEST(Y4m, GarbageNeverCrashes) {
       EXPECT_THAT(reader.error().message, HasSubstr(path));
       continue;
     }
-    read_all(**reader);
+    test::read_all(**reader);
   }
 }
 
@@ -297,7 +256,7 @@ TEST(Y4m, WriterLeavesNothingWithoutFinish) {
   {
     auto writer = io::open_y4m_writer(dir.file("out.y4m"), {8, 8, ColourModel::Yuv420}, {});
     ASSERT_TRUE(writer) << writer.error().message;
-    ASSERT_TRUE((*writer)->write(make_frame({8, 8, ColourModel::Yuv420}, 0)));
+    ASSERT_TRUE((*writer)->write(test::pattern_frame({8, 8, ColourModel::Yuv420}, 0)));
   }
   EXPECT_THAT(dir.entries(), ::testing::IsEmpty());
 }
@@ -315,7 +274,7 @@ TEST(Y4m, WriterRefusesExistingOutputWithoutForce) {
   force.force = true;
   auto forced = io::open_y4m_writer(path, {8, 8, ColourModel::Yuv420}, force);
   ASSERT_TRUE(forced) << forced.error().message;
-  ASSERT_TRUE((*forced)->write(make_frame({8, 8, ColourModel::Yuv420}, 0)));
+  ASSERT_TRUE((*forced)->write(test::pattern_frame({8, 8, ColourModel::Yuv420}, 0)));
   EXPECT_EQ(test::read_file(path), "keep") << "overwritten before finish()";
   ASSERT_TRUE((*forced)->finish());
   EXPECT_EQ(test::read_file(path).substr(0, 9), "YUV4MPEG2");
@@ -329,7 +288,7 @@ TEST(Y4m, WriterRefusesOtherModelsAndWrongFrames) {
   EXPECT_THAT(rgb.error().message, HasSubstr("rgb.y4m"));
   auto writer = io::open_y4m_writer(dir.file("yuv.y4m"), {8, 8, ColourModel::Yuv420}, {});
   ASSERT_TRUE(writer);
-  auto wrong = (*writer)->write(make_frame({8, 6, ColourModel::Yuv420}, 0));
+  auto wrong = (*writer)->write(test::pattern_frame({8, 6, ColourModel::Yuv420}, 0));
   ASSERT_FALSE(wrong);
   EXPECT_THAT(wrong.error().message, HasSubstr("yuv.y4m"));
 }
@@ -365,8 +324,8 @@ TEST(Y4mFfmpeg, FfmpegY4mEqualsFfmpegRawI420) {
     auto planar = io::open_planar_yuv_reader(raw, {width, height});
     ASSERT_TRUE(planar) << planar.error().message;
     EXPECT_EQ((*planar)->info().frame_count, 5U);
-    const auto from_y4m = read_all(**ours);
-    expect_equal(from_y4m, read_all(**planar));
+    const auto from_y4m = test::read_all(**ours);
+    test::expect_same_frames(from_y4m, test::read_all(**planar));
     EXPECT_EQ(raw_bytes(from_y4m), test::read_file(raw));
   }
 }
@@ -379,7 +338,7 @@ TEST(Y4mFfmpeg, FfmpegReadsOurOutput) {
   for (const auto& [format, pix_fmt] : cases) {
     ScratchDir dir;
     const std::string path = dir.file("ours.y4m");
-    const auto frames = make_frames(format, 5);
+    const auto frames = test::pattern_frames(format, 5);
     write_all(path, frames, 29.97);
     auto null = test::run_command(ffmpeg("-i '" + path + "' -f null -"));
     ASSERT_EQ(null.exit_code, 0) << null.output;

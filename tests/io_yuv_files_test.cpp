@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "frame_helpers.h"
 #include "io/format.h"
 #include "io/readers_writers.h"
 #include "test_support.h"
@@ -22,25 +23,6 @@ using ::testing::HasSubstr;
 using ::testing::IsEmpty;
 
 constexpr Size2 kQcif{176, 144};
-
-Frame make_frame(const FrameFormat& format, int seed) {
-  Frame frame;
-  frame.allocate(format);
-  for (int p = 0; p < format.plane_count(); ++p) {
-    Image& plane = frame.planes[static_cast<std::size_t>(p)];
-    for (std::size_t i = 0; i < plane.pixels.size(); ++i) {
-      plane.pixels[i] = static_cast<std::uint8_t>(
-          (i * 3 + static_cast<std::size_t>(p) * 70 + static_cast<std::size_t>(seed) * 17 + i / 11) & 0xff);
-    }
-  }
-  return frame;
-}
-
-std::vector<Frame> make_frames(const FrameFormat& format, int count) {
-  std::vector<Frame> frames;
-  for (int i = 0; i < count; ++i) frames.push_back(make_frame(format, i));
-  return frames;
-}
 
 std::string plane_bytes(const std::vector<Frame>& frames, std::size_t plane) {
   std::string out;
@@ -67,15 +49,10 @@ using WriterFactory = Result<std::unique_ptr<FrameWriter>> (*)(const std::string
 void write_all(WriterFactory open, const std::string& path, const std::vector<Frame>& frames) {
   auto writer = open(path, frames.at(0).format, {});
   ASSERT_TRUE(writer) << writer.error().message;
-  for (const Frame& frame : frames) {
-    auto wrote = (*writer)->write(frame);
-    ASSERT_TRUE(wrote) << wrote.error().message;
-  }
-  auto done = (*writer)->finish();
-  ASSERT_TRUE(done) << done.error().message;
+  test::write_frames(**writer, frames);
 }
 
-std::vector<Frame> read_all(FrameReader& reader) {
+std::vector<Frame> read_all_reusing_planes(FrameReader& reader) {
   std::vector<Frame> frames;
   Frame frame;
   frame.allocate(reader.info().format);
@@ -88,14 +65,6 @@ std::vector<Frame> read_all(FrameReader& reader) {
     frames.push_back(frame);
   }
   return frames;
-}
-
-void expect_equal(const std::vector<Frame>& actual, const std::vector<Frame>& expected) {
-  ASSERT_EQ(actual.size(), expected.size());
-  for (std::size_t i = 0; i < actual.size(); ++i) {
-    EXPECT_EQ(actual[i].format, expected[i].format) << "frame " << i;
-    for (std::size_t p = 0; p < 3; ++p) EXPECT_EQ(actual[i].planes[p].pixels, expected[i].planes[p].pixels);
-  }
 }
 
 void expect_bad_input(const Result<std::unique_ptr<FrameReader>>& reader, const std::string& text) {
@@ -116,7 +85,7 @@ OutputOptions forced() {
 TEST(PlanarYuv, RoundTripOddSize) {
   ScratchDir dir;
   const std::string path = dir.file("odd.yuv");
-  const auto frames = make_frames({33, 17, ColourModel::Yuv420}, 3);
+  const auto frames = test::pattern_frames({33, 17, ColourModel::Yuv420}, 3);
   write_all(io::open_planar_yuv_writer, path, frames);
   EXPECT_EQ(test::read_file(path), interleaved_bytes(frames));
   EXPECT_EQ(test::read_file(path).size(), 3U * (33 * 17 + 2 * 17 * 9));
@@ -126,23 +95,23 @@ TEST(PlanarYuv, RoundTripOddSize) {
   EXPECT_EQ((*reader)->info().frame_count, 3U);
   EXPECT_DOUBLE_EQ((*reader)->info().fps, 25.0);
   EXPECT_EQ((*reader)->info().description, "planar YUV 4:2:0 33x17, 25 fps assumed");
-  expect_equal(read_all(**reader), frames);
+  test::expect_same_frames(read_all_reusing_planes(**reader), frames);
 }
 
 TEST(PlanarYuv, ReadsQcif) {
   ScratchDir dir;
   const std::string path = dir.file("clip.qcif");
-  const auto frames = make_frames({176, 144, ColourModel::Yuv420}, 2);
+  const auto frames = test::pattern_frames({176, 144, ColourModel::Yuv420}, 2);
   test::write_file(path, interleaved_bytes(frames));
   auto reader = open_reader(path, {});  // QCIF size from the dispatcher
   ASSERT_TRUE(reader) << reader.error().message;
   EXPECT_EQ((*reader)->info().description, "planar YUV 4:2:0 176x144 (QCIF), 25 fps assumed");
   EXPECT_EQ((*reader)->info().frame_count, 2U);
-  expect_equal(read_all(**reader), frames);
+  test::expect_same_frames(read_all_reusing_planes(**reader), frames);
   auto skipper = io::open_planar_yuv_reader(path, kQcif);
   ASSERT_TRUE(skipper);
   ASSERT_TRUE((*skipper)->skip(1));
-  expect_equal(read_all(**skipper), {frames[1]});
+  test::expect_same_frames(read_all_reusing_planes(**skipper), {frames[1]});
 }
 
 TEST(PlanarYuv, RejectsPartialFramesEmptyAndMissingFiles) {
@@ -171,7 +140,7 @@ TEST(PlanarYuv, WriterRefusesOtherModelsAndExistingFiles) {
   EXPECT_EQ(test::read_file(path), "keep");
   write_all([](const std::string& p, const FrameFormat& f,
                const OutputOptions&) { return io::open_planar_yuv_writer(p, f, forced()); },
-            path, make_frames({8, 8, ColourModel::Yuv420}, 1));
+            path, test::pattern_frames({8, 8, ColourModel::Yuv420}, 1));
   EXPECT_EQ(test::read_file(path).size(), 96U);
 }
 
@@ -180,7 +149,7 @@ TEST(PlanarYuv, WriterLeavesNothingWithoutFinish) {
   {
     auto writer = io::open_planar_yuv_writer(dir.file("out.yuv"), {8, 8, ColourModel::Yuv420}, {});
     ASSERT_TRUE(writer);
-    ASSERT_TRUE((*writer)->write(make_frame({8, 8, ColourModel::Yuv420}, 0)));
+    ASSERT_TRUE((*writer)->write(test::pattern_frame({8, 8, ColourModel::Yuv420}, 0)));
   }
   EXPECT_THAT(dir.entries(), IsEmpty());
 }
@@ -190,7 +159,7 @@ TEST(PlanarYuv, WriterLeavesNothingWithoutFinish) {
 TEST(SeparatedYuv, RoundTripColourOddSize) {
   ScratchDir dir;
   const std::string path = dir.file("clip.y");
-  const auto frames = make_frames({33, 17, ColourModel::Yuv420}, 4);
+  const auto frames = test::pattern_frames({33, 17, ColourModel::Yuv420}, 4);
   write_all(io::open_separated_yuv_writer, path, frames);
   EXPECT_THAT(dir.entries(), ElementsAre("clip.u", "clip.v", "clip.y"));
   EXPECT_EQ(test::read_file(dir.file("clip.y")), plane_bytes(frames, 0));
@@ -201,31 +170,31 @@ TEST(SeparatedYuv, RoundTripColourOddSize) {
   EXPECT_EQ((*reader)->info().format, (FrameFormat{33, 17, ColourModel::Yuv420}));
   EXPECT_EQ((*reader)->info().frame_count, 4U);
   EXPECT_THAT((*reader)->info().description, HasSubstr("25 fps assumed"));
-  expect_equal(read_all(**reader), frames);
+  test::expect_same_frames(read_all_reusing_planes(**reader), frames);
 }
 
 TEST(SeparatedYuv, RoundTripGreyIsLumaOnly) {
   ScratchDir dir;
   const std::string path = dir.file("grey.y");
-  const auto frames = make_frames({33, 17, ColourModel::Grey}, 3);
+  const auto frames = test::pattern_frames({33, 17, ColourModel::Grey}, 3);
   write_all(io::open_separated_yuv_writer, path, frames);
   EXPECT_THAT(dir.entries(), ElementsAre("grey.y"));
   auto reader = io::open_separated_yuv_reader(path, {33, 17});
   ASSERT_TRUE(reader) << reader.error().message;
   EXPECT_EQ((*reader)->info().format, (FrameFormat{33, 17, ColourModel::Grey}));
-  expect_equal(read_all(**reader), frames);
+  test::expect_same_frames(read_all_reusing_planes(**reader), frames);
 }
 
 TEST(SeparatedYuv, ReadsQcifThroughDispatcher) {
   ScratchDir dir;
-  const auto frames = make_frames({176, 144, ColourModel::Yuv420}, 2);
+  const auto frames = test::pattern_frames({176, 144, ColourModel::Yuv420}, 2);
   test::write_file(dir.file("q.y"), plane_bytes(frames, 0));
   test::write_file(dir.file("q.u"), plane_bytes(frames, 1));
   test::write_file(dir.file("q.v"), plane_bytes(frames, 2));
   auto reader = open_reader(dir.file("q.y"), {});
   ASSERT_TRUE(reader) << reader.error().message;
   EXPECT_THAT((*reader)->info().description, HasSubstr("176x144 (QCIF)"));
-  expect_equal(read_all(**reader), frames);
+  test::expect_same_frames(read_all_reusing_planes(**reader), frames);
 }
 
 TEST(SeparatedYuv, OnlyOneChromaFileNamesTheMissingOne) {
@@ -266,14 +235,14 @@ TEST(SeparatedYuv, WriterRefusesExistingOutputsWithoutForce) {
   auto grey = io::open_separated_yuv_writer(y, {8, 8, ColourModel::Grey}, {});
   ASSERT_FALSE(grey);
   EXPECT_THAT(grey.error().message, HasSubstr(dir.file("out.u") + ": exists"));
-  const auto frames = make_frames({8, 8, ColourModel::Grey}, 2);
+  const auto frames = test::pattern_frames({8, 8, ColourModel::Grey}, 2);
   write_all([](const std::string& p, const FrameFormat& f,
                const OutputOptions&) { return io::open_separated_yuv_writer(p, f, forced()); },
             y, frames);
   EXPECT_THAT(dir.entries(), ElementsAre("out.y"));
   auto reader = io::open_separated_yuv_reader(y, {8, 8});
   ASSERT_TRUE(reader) << reader.error().message;
-  expect_equal(read_all(**reader), frames);
+  test::expect_same_frames(read_all_reusing_planes(**reader), frames);
 }
 
 TEST(SeparatedYuv, WriterLeavesNothingWithoutFinish) {
@@ -281,7 +250,7 @@ TEST(SeparatedYuv, WriterLeavesNothingWithoutFinish) {
   for (const ColourModel model : {ColourModel::Yuv420, ColourModel::Grey}) {
     auto writer = io::open_separated_yuv_writer(dir.file("out.y"), {8, 8, model}, {});
     ASSERT_TRUE(writer) << writer.error().message;
-    ASSERT_TRUE((*writer)->write(make_frame({8, 8, model}, 0)));
+    ASSERT_TRUE((*writer)->write(test::pattern_frame({8, 8, model}, 0)));
     writer->reset();
     EXPECT_THAT(dir.entries(), IsEmpty());
   }
