@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <ostream>
 
+#include "frame_helpers.h"
 #include "io/format.h"
 #include "test_support.h"
 
@@ -29,6 +30,16 @@ void write_sequence(const std::string& pattern, int w, int h, int frames, Colour
     ASSERT_TRUE((*writer)->write(frame));
   }
   ASSERT_TRUE((*writer)->finish());
+}
+
+// The first frame of an image or video file, decoded by our reader.
+Frame first_frame(const std::string& path) {
+  auto reader = open_reader(path, {});
+  EXPECT_TRUE(reader) << (reader ? "" : reader.error().message);
+  if (!reader) return {};
+  auto frames = test::read_all(**reader);
+  EXPECT_FALSE(frames.empty()) << path;
+  return frames.empty() ? Frame{} : std::move(frames.front());
 }
 
 std::string png(const std::string& dir, int k) {
@@ -58,16 +69,8 @@ TEST(Cli, ThesisExampleOutputsEqualTheInputFrames) {
   // Decode both with our reader and compare pixels.
   const int expected[] = {0, 50, 100};
   for (int k = 0; k < 3; ++k) {
-    auto a = open_reader(png(dir.file("out"), k), {});
-    auto b = open_reader(png(dir.file("in"), expected[k]), {});
-    ASSERT_TRUE(a && b);
-    Frame fa;
-    Frame fb;
-    fa.allocate((*a)->info().format);
-    fb.allocate((*b)->info().format);
-    ASSERT_TRUE(*(*a)->read(fa));
-    ASSERT_TRUE(*(*b)->read(fb));
-    EXPECT_EQ(fa.planes[0].pixels, fb.planes[0].pixels) << "output " << k;
+    SCOPED_TRACE("output " + std::to_string(k));
+    test::expect_same_pixels(first_frame(png(dir.file("out"), k)), first_frame(png(dir.file("in"), expected[k])));
   }
   EXPECT_FALSE(fs::exists(png(dir.file("out"), 3)));
 }
@@ -238,17 +241,7 @@ TEST(Cli, CrossSectionMatchesFfmpegCropAndTile) {
   const auto result = test::run_stfx("render " + dir.file("frames/%04d.png") + " -o " + dir.file("ours.png") +
                                      " --front '" + std::to_string(kX) + ",-0.5,-0.5;0,0,1;0,1,0' --size 64x432");
   ASSERT_EQ(result.exit_code, 0) << result.output;
-  auto a = open_reader(dir.file("ours.png"), {});
-  auto b = open_reader(dir.file("tile.png"), {});
-  ASSERT_TRUE(a && b);
-  ASSERT_EQ((*a)->info().format, (*b)->info().format);
-  Frame fa;
-  Frame fb;
-  fa.allocate((*a)->info().format);
-  fb.allocate((*b)->info().format);
-  ASSERT_TRUE(*(*a)->read(fa));
-  ASSERT_TRUE(*(*b)->read(fb));
-  EXPECT_EQ(fa.planes[0].pixels, fb.planes[0].pixels);
+  test::expect_same_pixels(first_frame(dir.file("ours.png")), first_frame(dir.file("tile.png")));
 }
 
 }  // namespace
