@@ -30,3 +30,29 @@ add_library(stfx_io STATIC
 target_include_directories(stfx_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stfx_io PUBLIC stfx_core PRIVATE OpenImageIO::OpenImageIO PkgConfig::LIBAV)
 stfx_warnings(stfx_io)
+
+# stfx_live: the rolling STV in live mode, the effects and their animation,
+# the pipeline that runs a piece. No GL, no devices.
+add_library(stfx_live STATIC
+  live/live_volume.cpp
+)
+target_include_directories(stfx_live PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stfx_live PUBLIC stfx_core PRIVATE OpenMP::OpenMP_CXX)
+stfx_warnings(stfx_live)
+
+# stfx_control: the config (TOML schema, check, dump) and the controller
+# (scenes, playlist, schedule).
+add_library(stfx_control STATIC
+  control/config_parse.cpp
+)
+target_include_directories(stfx_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stfx_control PUBLIC stfx_core PRIVATE PkgConfig::TOMLPP)
+stfx_warnings(stfx_control)
+
+# stfx_presence: where visitors are (scripted tracks, the OpenCV tracker).
+add_library(stfx_presence STATIC
+  presence/scripted_presence.cpp
+)
+target_include_directories(stfx_presence PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stfx_presence PUBLIC stfx_core PRIVATE OpenCV::video)
+stfx_warnings(stfx_presence)

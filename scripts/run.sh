@@ -15,9 +15,10 @@ root=$(pwd)
 
 # Debian 12 packages the build, the tests and the reference checks need.
 # libopencv-core-dev: OpenImageIO's CMake config names /usr/include/opencv4.
+# libopencv-video-dev/imgproc: the presence tracker; liblo-dev: OSC presence.
 packages=(
   build-essential cmake ninja-build pkg-config git
-  libopenimageio-dev libopencv-core-dev
+  libopenimageio-dev libopencv-core-dev libopencv-imgproc-dev libopencv-video-dev liblo-dev
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev
   libglm-dev libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev

@@ -1,0 +1,37 @@
+// Where the live runtime's frames come from: files, procedural scenes, later
+// cameras. Implementations live in capture/ (one folder per source); this
+// header is the contract and includes no device headers.
+//
+// Ownership: open_source() (capture/sources.h) transfers a unique_ptr; the
+// Frame given to next() is the caller's, allocate()d once to info().format, so
+// a source in steady state allocates nothing per frame.
+#pragma once
+
+#include <string>
+
+#include "core/result.h"
+#include "stv/frame.h"
+
+namespace stfx {
+
+struct SourceInfo {
+  // Negotiated when the source opens and fixed for its lifetime. The live
+  // runtime works in 8-bit RGB: every source delivers ColourModel::Rgb.
+  FrameFormat format;
+  double fps = 25.0;        // the rate timestamps advance at (file rate or forced fps=)
+  std::string description;  // "virtual:shapes 640x360 at 30 fps", "file:clip.mp4 (H.264 in MP4) looped"
+  bool live = false;        // a camera: frames come when they come (files and virtual scenes: false)
+};
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  [[nodiscard]] virtual const SourceInfo& info() const = 0;
+  // Fills `frame` with the next frame and `timestamp` with its time in seconds
+  // since the stream started (frame index / fps for replays; strictly
+  // increasing, also across loops and fallbacks). Returns false at the end of
+  // the stream; a failure is an Error value, never an exception.
+  virtual Result<bool> next(Frame& frame, double& timestamp) = 0;
+};
+
+}  // namespace stfx
