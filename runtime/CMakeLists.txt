@@ -26,6 +26,7 @@ add_library(stfx_io STATIC
   io/yuv_files.cpp
   io/raw_volume.cpp
   io/binary_file.cpp
+  io/map_image.cpp
 )
 target_include_directories(stfx_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stfx_io PUBLIC stfx_core PRIVATE OpenImageIO::OpenImageIO PkgConfig::LIBAV)
@@ -35,6 +36,12 @@ stfx_warnings(stfx_io)
 # the pipeline that runs a piece. No GL, no devices.
 add_library(stfx_live STATIC
   live/live_volume.cpp
+  live/delay_sampler.cpp
+  live/effect.cpp
+  live/easing.cpp
+  live/time_map.cpp
+  live/liquid_time.cpp
+  live/plane_effect.cpp
 )
 target_include_directories(stfx_live PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stfx_live PUBLIC stfx_core PRIVATE OpenMP::OpenMP_CXX)
@@ -44,14 +51,23 @@ stfx_warnings(stfx_live)
 # (scenes, playlist, schedule).
 add_library(stfx_control STATIC
   control/config_parse.cpp
+  control/config_reader.cpp
+  control/config_scene.cpp
+  control/config_dump.cpp
 )
 target_include_directories(stfx_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(stfx_control PUBLIC stfx_core PRIVATE PkgConfig::TOMLPP)
+target_sources(stfx_control PRIVATE
+  control/controller.cpp
+  control/piece.cpp
+  control/run_loop.cpp
+)
+target_link_libraries(stfx_control PUBLIC stfx_live stfx_io stfx_core PRIVATE PkgConfig::TOMLPP OpenMP::OpenMP_CXX)
 stfx_warnings(stfx_control)
 
 # stfx_presence: where visitors are (scripted tracks, the OpenCV tracker).
 add_library(stfx_presence STATIC
   presence/scripted_presence.cpp
+  presence/tracker.cpp
 )
 target_include_directories(stfx_presence PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stfx_presence PUBLIC stfx_core PRIVATE OpenCV::video)

@@ -18,5 +18,7 @@ struct Command {
 Command add_info_command(CLI::App& app);
 Command add_render_command(CLI::App& app);
 Command add_planes_command(CLI::App& app);
+Command add_config_command(CLI::App& app);
+Command add_run_command(CLI::App& app);
 
 }  // namespace stfx::cli

@@ -44,7 +44,7 @@ struct OutputConfig {
 
 struct TrackerConfig {
   double scale = 0.25;      // the frame is downscaled by this before background subtraction, 0.05..1
-  int history = 200;        // MOG2 history in frames, 1..10000
+  int history = 1500;       // MOG2 history in frames, 1..10000 (a still visitor fades into the background after about a tenth of it)
   double threshold = 16.0;  // MOG2 variance threshold, 1..1000
   double min_area = 0.002;  // smallest blob kept, as a fraction of the frame area, 0..1
   int max_visitors = 4;     // largest blobs kept, 1..16

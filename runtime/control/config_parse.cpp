@@ -1,1 +1,411 @@
-// placeholder until its owner lands it
+// Reading a piece's config from TOML (toml++): every key, type and range is
+// checked against the schema of docs/config.md; the first problem becomes one
+// BadInput line "FILE:LINE:COLUMN: KEY.PATH: problem (expected ...)".
+// toml++ reports syntax errors as toml::parse_error; they are caught here and
+// nothing else escapes.
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <new>
+#include <sstream>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "control/config.h"
+#include "control/config_reader.h"
+#include "control/config_scene.h"
+
+namespace stfx {
+
+std::vector<std::string> animatable_params(const std::string& effect) {
+  if (effect == "planes")
+    return {"front.age", "front.tilt_x", "front.tilt_y", "back.age", "back.tilt_x", "back.tilt_y", "step"};
+  if (effect == "time-map") return {"gain", "offset", "depth"};
+  if (effect == "liquid-time") return {"depth", "radius", "attack", "relax"};
+  return {};
+}
+
+namespace config_detail {
+namespace {
+
+// file:REL and bare relative paths are resolved; other schemes are kept.
+std::string resolve_spec(const Context& ctx, const std::string& spec) {
+  if (spec.empty()) return spec;
+  std::size_t k = 0;
+  while (k < spec.size() &&
+         (std::isalnum(static_cast<unsigned char>(spec[k])) != 0 || spec[k] == '+' || spec[k] == '-' || spec[k] == '.'))
+    ++k;
+  const bool has_scheme =
+      k > 1 && k < spec.size() && spec[k] == ':' && std::isalpha(static_cast<unsigned char>(spec[0])) != 0;
+  std::string prefix;
+  std::string rest = spec;
+  if (has_scheme) {
+    if (spec.compare(0, k, "file") != 0) return spec;
+    prefix = "file:";
+    rest = spec.substr(k + 1);
+  }
+  const std::size_t query = rest.find('?');
+  const std::string path = rest.substr(0, query);
+  const std::string tail = query == std::string::npos ? "" : rest.substr(query);
+  if (path.empty()) return spec;
+  return prefix + resolve_path(ctx, path) + tail;
+}
+
+Result<void> read_source(const TableReader& t, SourceConfig& source) {
+  STFX_TRY(t.allow_only({"spec", "fallback"}));
+  STFX_TRY(t.get("spec", source.spec));
+  if (source.spec.empty())
+    return t.error_at_key("spec", R"(empty (expected a source such as "file:clip.mp4" or "virtual:shapes"))");
+  STFX_TRY(t.get("fallback", source.fallback));
+  source.spec = resolve_spec(t.context(), source.spec);
+  source.fallback = resolve_spec(t.context(), source.fallback);
+  return {};
+}
+
+Result<void> read_buffer(const TableReader& t, BufferConfig& buffer) {
+  STFX_TRY(t.allow_only({"frames", "step", "prefill"}));
+  STFX_TRY(t.get("frames", buffer.frames, 2, 4096));
+  STFX_TRY(t.get("step", buffer.step, 1, 1000));
+  STFX_TRY(t.get("prefill", buffer.prefill));
+  return {};
+}
+
+Result<void> read_render(const TableReader& t, RenderConfig& render) {
+  STFX_TRY(t.allow_only({"threads", "interpolation"}));
+  STFX_TRY(t.get("threads", render.threads, 0, 1024));
+  STFX_TRY(t.get_enum("interpolation", render.interpolation, {"nearest", "linear", "cubic"}));
+  return {};
+}
+
+Result<void> read_output(const TableReader& t, OutputConfig& output) {
+  STFX_TRY(t.allow_only({"status_file"}));
+  STFX_TRY(t.get_path("status_file", output.status_file));
+  return {};
+}
+
+Result<void> read_tracker(const TableReader& t, TrackerConfig& tracker) {
+  STFX_TRY(t.allow_only({"scale", "history", "threshold", "min_area", "max_visitors", "smoothing"}));
+  STFX_TRY(t.get("scale", tracker.scale, Range{0.05, 1.0}));
+  STFX_TRY(t.get("history", tracker.history, 1, 10000));
+  STFX_TRY(t.get("threshold", tracker.threshold, Range{1.0, 1000.0}));
+  STFX_TRY(t.get("min_area", tracker.min_area, Range{0.0, 1.0}));
+  STFX_TRY(t.get("max_visitors", tracker.max_visitors, 1, 16));
+  STFX_TRY(t.get("smoothing", tracker.smoothing, Range{0.0, 0.99}));
+  return {};
+}
+
+Result<void> read_osc(const TableReader& t, OscConfig& osc) {
+  STFX_TRY(t.allow_only({"port", "address", "timeout"}));
+  STFX_TRY(t.get("port", osc.port, 1, 65535));
+  STFX_TRY(t.get("address", osc.address));
+  if (osc.address.empty()) return t.error_at_key("address", R"(empty (expected an address such as "127.0.0.1"))");
+  STFX_TRY(t.get_duration("timeout", osc.timeout, Range{0.0, kInf, true}));
+  return {};
+}
+
+Result<void> read_visitor(const TableReader& t, ScriptedVisitor& visitor) {
+  const Context& ctx = t.context();
+  STFX_TRY(t.allow_only({"keys", "weight"}));
+  STFX_TRY(t.get("weight", visitor.weight, Range{0.0, kInf}));
+  if (!t.has("keys")) return t.error(t.sub("keys"), "missing (expected keys = [[seconds, x, y], ...])");
+  auto keys = t.array("keys");
+  if (!keys) return keys.error();
+  if ((*keys)->empty()) return t.error_at_key("keys", "no keys (expected at least one [seconds, x, y])");
+  for (std::size_t k = 0; k < (*keys)->size(); ++k) {
+    const toml::node& node = *(*keys)->get(k);
+    const std::string path = t.sub("keys") + "[" + std::to_string(k) + "]";
+    auto triple = array_value(ctx, node, path);
+    if (!triple) return triple.error();
+    if ((*triple)->size() != 3)
+      return error_at(ctx, node.source(), path,
+                      "got " + std::to_string((*triple)->size()) + " numbers (expected [seconds, x, y])");
+    auto at = number_value(ctx, *(*triple)->get(0), path + "[0]", Range{0.0, kInf});
+    if (!at) return at.error();
+    if (!visitor.keys.empty() && !(*at > visitor.keys.back().at))
+      return error_at(ctx, (*triple)->get(0)->source(), path + "[0]",
+                      "time " + format_number(*at) + " is not after the previous key's " +
+                          format_number(visitor.keys.back().at) + " (expected increasing times)");
+    auto x = number_value(ctx, *(*triple)->get(1), path + "[1]", Range{0.0, 1.0});
+    if (!x) return x.error();
+    auto y = number_value(ctx, *(*triple)->get(2), path + "[2]", Range{0.0, 1.0});
+    if (!y) return y.error();
+    visitor.keys.push_back({*at, *x, *y});
+  }
+  return {};
+}
+
+Result<void> read_presence(const TableReader& t, PresenceConfig& presence) {
+  const Context& ctx = t.context();
+  STFX_TRY(t.allow_only({"mode", "tracker", "osc", "script"}));
+  STFX_TRY(t.get_enum("mode", presence.mode, {"none", "tracker", "osc", "script"}));
+  auto tracker = t.table("tracker");
+  if (!tracker) return tracker.error();
+  if (*tracker != nullptr) STFX_TRY(read_tracker(TableReader(ctx, **tracker, t.sub("tracker")), presence.tracker));
+  auto osc = t.table("osc");
+  if (!osc) return osc.error();
+  if (*osc != nullptr) STFX_TRY(read_osc(TableReader(ctx, **osc, t.sub("osc")), presence.osc));
+  auto script = t.array("script");
+  if (!script) return script.error();
+  if (*script != nullptr) {
+    for (std::size_t k = 0; k < (*script)->size(); ++k) {
+      const toml::node& node = *(*script)->get(k);
+      const std::string path = t.sub("script") + "[" + std::to_string(k) + "]";
+      const auto* table = node.as_table();
+      if (table == nullptr)
+        return error_at(ctx, node.source(), path, "got " + type_name(node) + " (expected a table [[presence.script]])");
+      ScriptedVisitor visitor;
+      STFX_TRY(read_visitor(TableReader(ctx, *table, path), visitor));
+      presence.script.push_back(std::move(visitor));
+    }
+  }
+  if (presence.mode == "script" && presence.script.empty())
+    return t.error_at_key("mode", "mode script without visitors (expected at least one [[presence.script]])");
+  return {};
+}
+
+Result<void> read_playlist(const TableReader& t, PlaylistConfig& playlist) {
+  STFX_TRY(t.allow_only({"order", "loop", "seed"}));
+  STFX_TRY(t.get_enum("order", playlist.order, {"sequence", "shuffle"}));
+  STFX_TRY(t.get("loop", playlist.loop));
+  STFX_TRY(t.get("seed", playlist.seed));
+  return {};
+}
+
+// "H:MM" or "HH:MM"; 24:00 only as an end. Minutes since midnight or -1.
+int parse_clock_time(const std::string& text, std::size_t begin, std::size_t end, bool is_end) {
+  const std::size_t colon = text.find(':', begin);
+  if (colon == std::string::npos || colon >= end) return -1;
+  const std::size_t hour_digits = colon - begin;
+  if (hour_digits < 1 || hour_digits > 2 || end - colon != 3) return -1;
+  int value[2] = {0, 0};
+  for (std::size_t k = begin; k < end; ++k) {
+    if (k == colon) continue;
+    if (text[k] < '0' || text[k] > '9') return -1;
+    int& v = k < colon ? value[0] : value[1];
+    v = v * 10 + (text[k] - '0');
+  }
+  if (value[1] > 59) return -1;
+  if (value[0] > 24 || (value[0] == 24 && (value[1] != 0 || !is_end))) return -1;
+  return value[0] * 60 + value[1];
+}
+
+bool valid_opening(const std::string& text) {
+  const std::size_t dash = text.find('-');
+  if (dash == std::string::npos) return false;
+  const int from = parse_clock_time(text, 0, dash, false);
+  const int to = parse_clock_time(text, dash + 1, text.size(), true);
+  return from >= 0 && to >= 0 && from != to;
+}
+
+Result<void> read_schedule(const TableReader& t, ScheduleConfig& schedule) {
+  const Context& ctx = t.context();
+  STFX_TRY(t.allow_only({"open", "days", "idle"}));
+  auto open = t.array("open");
+  if (!open) return open.error();
+  if (*open != nullptr) {
+    for (std::size_t k = 0; k < (*open)->size(); ++k) {
+      const toml::node& node = *(*open)->get(k);
+      const std::string path = t.sub("open") + "[" + std::to_string(k) + "]";
+      auto text = string_value(ctx, node, path);
+      if (!text) return text.error();
+      if (!valid_opening(*text))
+        return error_at(ctx, node.source(), path,
+                        in_quotes(*text) + R"( is not an opening time (expected "HH:MM-HH:MM", e.g. "10:00-18:00"))");
+      schedule.open.push_back(*text);
+    }
+  }
+  auto days = t.array("days");
+  if (!days) return days.error();
+  if (*days != nullptr) {
+    static const std::vector<std::string> kDays = {"mon", "tue", "wed", "thu", "fri", "sat", "sun"};
+    for (std::size_t k = 0; k < (*days)->size(); ++k) {
+      const toml::node& node = *(*days)->get(k);
+      const std::string path = t.sub("days") + "[" + std::to_string(k) + "]";
+      auto text = string_value(ctx, node, path);
+      if (!text) return text.error();
+      if (std::find(kDays.begin(), kDays.end(), *text) == kDays.end())
+        return error_at(ctx, node.source(), path,
+                        in_quotes(*text) + " is not a day (expected mon, tue, wed, thu, fri, sat or sun)");
+      schedule.days.push_back(*text);
+    }
+  }
+  STFX_TRY(t.get("idle", schedule.idle));
+  return {};
+}
+
+bool valid_local_datetime(const std::string& s) {
+  // YYYY-MM-DDTHH:MM:SS
+  if (s.size() != 19 || s[4] != '-' || s[7] != '-' || s[10] != 'T' || s[13] != ':' || s[16] != ':') return false;
+  auto number = [&](std::size_t at, std::size_t n, int& out) {
+    out = 0;
+    for (std::size_t k = at; k < at + n; ++k) {
+      if (s[k] < '0' || s[k] > '9') return false;
+      out = out * 10 + (s[k] - '0');
+    }
+    return true;
+  };
+  int year = 0, month = 0, day = 0, hour = 0, minute = 0, second = 0;
+  if (!number(0, 4, year) || !number(5, 2, month) || !number(8, 2, day) || !number(11, 2, hour) ||
+      !number(14, 2, minute) || !number(17, 2, second))
+    return false;
+  if (month < 1 || month > 12 || day < 1 || hour > 23 || minute > 59 || second > 59) return false;
+  static const int kDaysIn[12] = {31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  const bool leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
+  const int days = month == 2 && !leap ? 28 : kDaysIn[month - 1];
+  return day <= days;
+}
+
+Result<void> read_clock(const TableReader& t, ClockConfig& clock) {
+  STFX_TRY(t.allow_only({"virtual_start"}));
+  const toml::node* n = t.node("virtual_start");
+  if (n == nullptr) return {};
+  const std::string expected = R"((expected a local date and time "YYYY-MM-DDTHH:MM:SS", e.g. "2026-12-13T09:59:30"))";
+  if (const auto* dt = n->as_date_time()) {
+    const toml::date_time& v = dt->get();
+    if (v.offset.has_value()) return t.error_at_key("virtual_start", "has a time zone offset " + expected);
+    char text[32];
+    std::snprintf(text, sizeof text, "%04u-%02u-%02uT%02u:%02u:%02u", static_cast<unsigned>(v.date.year),
+                  static_cast<unsigned>(v.date.month), static_cast<unsigned>(v.date.day),
+                  static_cast<unsigned>(v.time.hour), static_cast<unsigned>(v.time.minute),
+                  static_cast<unsigned>(v.time.second));
+    clock.virtual_start = text;
+    if (!valid_local_datetime(clock.virtual_start))
+      return t.error_at_key("virtual_start", "is not a valid date and time " + expected);
+    return {};
+  }
+  auto text = string_value(t.context(), *n, t.sub("virtual_start"));
+  if (!text) return t.error_at_key("virtual_start", "got " + type_name(*n) + " " + expected);
+  if (!text->empty() && !valid_local_datetime(*text))
+    return t.error_at_key("virtual_start", in_quotes(*text) + " is not a date and time " + expected);
+  clock.virtual_start = *text;
+  return {};
+}
+
+template <class Section, class Reader>
+Result<void> section(const TableReader& root, std::string_view key, Section& out, Reader reader) {
+  auto table = root.table(key);
+  if (!table) return table.error();
+  if (*table == nullptr) return {};
+  return reader(TableReader(root.context(), **table, std::string(key)), out);
+}
+
+Result<void> read_scenes(const TableReader& root, int buffer_frames, std::vector<SceneConfig>& scenes) {
+  const Context& ctx = root.context();
+  const toml::node* node = root.node("scene");
+  if (node == nullptr) {
+    SceneConfig scene;
+    scene.name = "passthrough";
+    scene.effect = "passthrough";
+    scenes.push_back(scene);
+    return {};
+  }
+  const auto* array = node->as_array();
+  if (array == nullptr)
+    return error_at(ctx, node->source(), "scene", "got " + type_name(*node) + " (expected [[scene]] tables)");
+  if (array->empty()) return error_at(ctx, node->source(), "scene", "no scenes (expected at least one [[scene]])");
+  for (std::size_t k = 0; k < array->size(); ++k) {
+    const toml::node& element = *array->get(k);
+    if (!element.is_table())
+      return error_at(ctx, element.source(), "scene[" + std::to_string(k) + "]",
+                      "got " + type_name(element) + " (expected a table [[scene]])");
+    const toml::table& table = *element.as_table();
+    SceneConfig scene;
+    STFX_TRY(read_scene(ctx, table, k, buffer_frames, scene));
+    for (std::size_t j = 0; j < scenes.size(); ++j) {
+      if (scenes[j].name != scene.name) continue;
+      const toml::node* name = table.get("name");
+      return error_at(
+          ctx, name != nullptr ? name->source() : table.source(), "scene[" + std::to_string(k) + "].name",
+          in_quotes(scene.name) + " is already the name of scene[" + std::to_string(j) + "] (expected unique names)");
+    }
+    scenes.push_back(std::move(scene));
+  }
+  return {};
+}
+
+Result<Config> read_config(const Context& ctx, const toml::table& document) {
+  Config config;
+  const TableReader root(ctx, document, "");
+  STFX_TRY(
+      root.allow_only({"source", "buffer", "render", "output", "presence", "scene", "playlist", "schedule", "clock"}));
+  STFX_TRY(section(root, "source", config.source, read_source));
+  STFX_TRY(section(root, "buffer", config.buffer, read_buffer));
+  STFX_TRY(section(root, "render", config.render, read_render));
+  STFX_TRY(section(root, "output", config.output, read_output));
+  STFX_TRY(section(root, "presence", config.presence, read_presence));
+  STFX_TRY(read_scenes(root, config.buffer.frames, config.scenes));
+  STFX_TRY(section(root, "playlist", config.playlist, read_playlist));
+  STFX_TRY(section(root, "schedule", config.schedule, read_schedule));
+  STFX_TRY(section(root, "clock", config.clock, read_clock));
+
+  const std::string& idle = config.schedule.idle;
+  const bool idle_ok = idle == "black" || std::any_of(config.scenes.begin(), config.scenes.end(),
+                                                      [&](const SceneConfig& s) { return s.name == idle; });
+  if (!idle_ok) {
+    std::string names = "black";
+    for (const SceneConfig& s : config.scenes) names += ", " + s.name;
+    const toml::node* schedule = document.get("schedule");
+    const toml::node* n = schedule != nullptr ? schedule->as_table()->get("idle") : nullptr;
+    return error_at(ctx, n != nullptr ? n->source() : document.source(), "schedule.idle",
+                    in_quotes(idle) + " is not a scene (expected one of " + names + ")");
+  }
+  return config;
+}
+
+// "Error while parsing key-value pair: expected '='" -> "expected '=' (while parsing key-value pair)"
+std::string syntax_problem(std::string_view description) {
+  std::string text(description);
+  std::replace(text.begin(), text.end(), '\n', ' ');
+  const std::string lead = "Error while parsing ";
+  const std::size_t colon = text.find(": ");
+  if (text.rfind(lead, 0) == 0 && colon != std::string::npos)
+    return "TOML syntax error: " + text.substr(colon + 2) + " (while parsing " +
+           text.substr(lead.size(), colon - lead.size()) + ")";
+  return "TOML syntax error: " + text;
+}
+
+}  // namespace
+}  // namespace config_detail
+
+Result<Config> parse_config(const std::string& text, const std::string& name) {
+  using namespace config_detail;
+  Context ctx;
+  ctx.file = name;
+  ctx.dir = std::filesystem::path(name).parent_path().string();
+  try {
+    toml::table document;
+    try {
+      document = toml::parse(std::string_view{text}, std::string_view{name});
+    } catch (const toml::parse_error& e) {
+      return error_at(ctx, e.source(), "", syntax_problem(e.description()));
+    }
+    auto config = read_config(ctx, document);
+    if (!config) return config.error();
+    config->path = name;
+    return config;
+  } catch (const std::bad_alloc&) {
+    return internal_error(name + ": out of memory while reading the config");
+  } catch (const std::exception& e) {
+    return internal_error(name + ": " + e.what());
+  }
+}
+
+Result<Config> load_config(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return bad_input(path + ": no such file");
+  if (std::filesystem::is_directory(path, ec)) return bad_input(path + ": is a folder (expected a .toml file)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return bad_input(path + ": cannot read it (" + std::strerror(errno) + ")");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) return bad_input(path + ": cannot read it");
+  return parse_config(text.str(), path);
+}
+
+}  // namespace stfx

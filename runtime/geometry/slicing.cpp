@@ -74,6 +74,36 @@ Plane slerp_plane(const Plane& a, const Plane& b, double s) {
   return p;
 }
 
+Plane slice_plane(const std::vector<Plane>& keys, const SliceOptions& options, int slices, int k) {
+  const Plane& front = keys.front();
+  if (keys.size() == 1) {  // parallel, one plane: a step of one voxel along the normal (or t)
+    const glm::dvec3 step = options.constrain_t ? glm::dvec3(0, 0, 1) : normalized_or(front.normal, {0, 0, 1});
+    Plane p = front;
+    p.origin = front.origin + static_cast<double>(k) * step;
+    return p;
+  }
+  const std::size_t segments = keys.size() - 1;
+  const double s = slices <= 1 ? 0.0 : static_cast<double>(k) * static_cast<double>(segments) / (slices - 1);
+  std::size_t seg = static_cast<std::size_t>(std::floor(s));
+  if (seg >= segments) seg = segments - 1;
+  const double f = s - static_cast<double>(seg);
+  const Plane& a = keys[seg];
+  const Plane& b = keys[seg + 1];
+  Plane p;
+  if (options.mode == SliceMode::Parallel) {
+    p = front;
+    p.origin = a.origin + f * (b.origin - a.origin);
+  } else {
+    p = options.axes == AxesInterpolation::Slerp ? slerp_plane(a, b, f) : lerp_plane(a, b, f);
+  }
+  if (options.constrain_t) {
+    // Thesis 5.4.4: the planes advance along the STV's t axis, not their normal.
+    p.origin.x = front.origin.x;
+    p.origin.y = front.origin.y;
+  }
+  return p;
+}
+
 Result<std::vector<Plane>> make_slices(const std::vector<Plane>& keys, const SliceOptions& options) {
   if (keys.empty()) return bad_input("no planes given (use --planes FILE or --front)");
   if (options.slices < 0) return bad_input("--slices must be at least 1");
@@ -98,42 +128,9 @@ Result<std::vector<Plane>> make_slices(const std::vector<Plane>& keys, const Sli
   }
   if (slices > 10000000) return bad_input("--slices " + std::to_string(slices) + " is too many");
 
-  const Plane& front = keys.front();
   std::vector<Plane> out;
   out.reserve(static_cast<std::size_t>(slices));
-
-  if (keys.size() == 1) {  // parallel, one plane: a step of one voxel along the normal (or t)
-    const glm::dvec3 step = options.constrain_t ? glm::dvec3(0, 0, 1) : normalized_or(front.normal, {0, 0, 1});
-    for (int k = 0; k < slices; ++k) {
-      Plane p = front;
-      p.origin = front.origin + static_cast<double>(k) * step;
-      out.push_back(p);
-    }
-    return out;
-  }
-
-  const std::size_t segments = keys.size() - 1;
-  for (int k = 0; k < slices; ++k) {
-    const double s = slices == 1 ? 0.0 : static_cast<double>(k) * static_cast<double>(segments) / (slices - 1);
-    std::size_t seg = static_cast<std::size_t>(std::floor(s));
-    if (seg >= segments) seg = segments - 1;
-    const double f = s - static_cast<double>(seg);
-    const Plane& a = keys[seg];
-    const Plane& b = keys[seg + 1];
-    Plane p;
-    if (options.mode == SliceMode::Parallel) {
-      p = front;
-      p.origin = a.origin + f * (b.origin - a.origin);
-    } else {
-      p = options.axes == AxesInterpolation::Slerp ? slerp_plane(a, b, f) : lerp_plane(a, b, f);
-    }
-    if (options.constrain_t) {
-      // Thesis 5.4.4: the planes advance along the STV's t axis, not their normal.
-      p.origin.x = front.origin.x;
-      p.origin.y = front.origin.y;
-    }
-    out.push_back(p);
-  }
+  for (int k = 0; k < slices; ++k) out.push_back(slice_plane(keys, options, slices, k));
   return out;
 }
 

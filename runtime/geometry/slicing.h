@@ -34,6 +34,11 @@ struct SliceOptions {
 // along t (normal speed). Errors are BadInput, worded for the CLI.
 Result<std::vector<Plane>> make_slices(const std::vector<Plane>& keys, const SliceOptions& options);
 
+// Slice k of `slices` of the same path, computed alone (the live runtime
+// animates the keys and needs only the current slice). `keys` as make_slices
+// checked them: non-empty, and for one key the mode is parallel.
+Plane slice_plane(const std::vector<Plane>& keys, const SliceOptions& options, int slices, int k);
+
 // The rigid interpolation of --axes slerp between two planes at s in [0, 1].
 Plane slerp_plane(const Plane& a, const Plane& b, double s);
 // The thesis's linear interpolation of origin, axes and normal.

@@ -1,0 +1,149 @@
+// The live runtime's per-frame costs on the case: 1280x720 RGB, a
+// 240-frame rolling buffer, 1 and 2 threads. Per output frame: the time map
+// and Liquid Time (target >= 300 fps), animated planes (>= 100 fps), ingest of
+// one frame (<= 1 ms), the tracker; and a memcpy of one frame, the bound.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "control/config.h"
+#include "core/memory_budget.h"
+#include "live/liquid_time.h"
+#include "live/live_volume.h"
+#include "live/plane_effect.h"
+#include "live/time_map.h"
+#include "presence/tracker.h"
+
+namespace {
+
+using namespace stfx;
+
+constexpr int kW = 1280;
+constexpr int kH = 720;
+constexpr int kFrames = 240;
+
+Frame pattern_frame(int t) {
+  Frame frame;
+  frame.allocate({kW, kH, ColourModel::Rgb});
+  std::uint8_t* p = frame.planes[0].pixels.data();
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x, p += 3) {
+      p[0] = static_cast<std::uint8_t>(x * 3 + t * 7);
+      p[1] = static_cast<std::uint8_t>(y * 5 + t);
+      p[2] = static_cast<std::uint8_t>((x ^ y) + t * 3);
+    }
+  }
+  return frame;
+}
+
+LiveVolume& shared_buffer() {
+  static LiveVolume buffer = [] {
+    MemoryBudget budget = MemoryBudget::from_physical_ram(0.9);
+    LiveVolume b = std::move(LiveVolume::create({kW, kH, ColourModel::Rgb}, {kFrames, 1, false}, budget).value());
+    for (int t = 0; t < kFrames; ++t) b.offer(pattern_frame(t));
+    return b;
+  }();
+  return buffer;
+}
+
+void run_effect(benchmark::State& state, Effect& effect) {
+  const LiveVolume& buffer = shared_buffer();
+  Frame out;
+  out.allocate(buffer.format());
+  PresenceSnapshot presence;
+  presence.add({0.3f, 0.5f, 1.0f, 1});
+  presence.add({0.7f, 0.4f, 1.0f, 2});
+  const RenderContext ctx{buffer, 1.0, 1.0 / 30.0, presence, static_cast<int>(state.range(0))};
+  for (auto _ : state) {
+    effect.render(ctx, out);
+    benchmark::DoNotOptimize(out.planes[0].pixels.data());
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * kW * kH * 3);
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_TimeMap(benchmark::State& state) {
+  TimeMapConfig config;
+  config.generator = "radial";
+  auto effect = TimeMapEffect::create(config, nullptr, kW, kH, kFrames).value();
+  run_effect(state, *effect);
+}
+
+void BM_LiquidTime(benchmark::State& state) {
+  LiquidConfig config;
+  config.depth = 200;
+  config.radius = 0.25;
+  auto effect = LiquidTimeEffect::create(config, kW, kH, kFrames).value();
+  run_effect(state, *effect);
+}
+
+void BM_AnimatedPlanes(benchmark::State& state) {
+  PlanesConfig config;
+  config.mode = "interpolate";
+  config.front.tilt_x = 120;
+  config.back.age = 200;
+  config.back.tilt_y = -60;
+  config.slices = 90;
+  auto effect = PlaneEffect::create(config, Interpolation::Linear, kW, kH, kFrames).value();
+  double* tilt = effect->param("front.tilt_x");
+  const LiveVolume& buffer = shared_buffer();
+  Frame out;
+  out.allocate(buffer.format());
+  PresenceSnapshot presence;
+  const RenderContext ctx{buffer, 1.0, 1.0 / 30.0, presence, static_cast<int>(state.range(0))};
+  double t = 0.0;
+  for (auto _ : state) {
+    *tilt = 120.0 * (0.5 + 0.5 * std::sin(t));  // a keyframed parameter changes every frame
+    t += 0.05;
+    effect->render(ctx, out);
+    benchmark::DoNotOptimize(out.planes[0].pixels.data());
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * kW * kH * 3);
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_Ingest(benchmark::State& state) {
+  LiveVolume& buffer = shared_buffer();
+  const Frame frame = pattern_frame(3);
+  for (auto _ : state) buffer.offer(frame);
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * kW * kH * 3);
+}
+
+void BM_Tracker(benchmark::State& state) {
+  TrackerConfig config;
+  auto tracker = make_tracker_presence(config).value();
+  std::vector<Frame> frames;
+  for (int t = 0; t < 8; ++t) frames.push_back(pattern_frame(t * 5));
+  PresenceSnapshot snapshot;
+  std::size_t k = 0;
+  double seconds = 0.0;
+  for (auto _ : state) {
+    tracker->on_frame(frames[k++ % frames.size()], seconds);
+    tracker->current(seconds, snapshot);
+    seconds += 1.0 / 30.0;
+  }
+}
+
+void BM_MemcpyFrame(benchmark::State& state) {
+  std::vector<std::uint8_t> a(static_cast<std::size_t>(kW) * kH * 3, 1);
+  std::vector<std::uint8_t> b(a.size());
+  for (auto _ : state) {
+    std::memcpy(b.data(), a.data(), a.size());
+    benchmark::DoNotOptimize(b.data());
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(a.size()));
+}
+
+BENCHMARK(BM_TimeMap)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LiquidTime)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_AnimatedPlanes)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Ingest)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Tracker)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MemcpyFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

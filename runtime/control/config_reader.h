@@ -1,0 +1,99 @@
+// Internal to config_parse: checked access to the nodes of a parsed TOML
+// document. Every problem becomes one BadInput line
+// "FILE:LINE:COLUMN: KEY.PATH: problem (expected ...)" at the node's position
+// (a missing key: at its table's position). Not part of the public API.
+#pragma once
+
+#include <cstdint>
+#include <initializer_list>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include <toml++/toml.h>
+
+#include "core/result.h"
+
+namespace stfx::config_detail {
+
+// Where the document came from: the name used in messages and the folder
+// relative paths are resolved against.
+struct Context {
+  std::string file;
+  std::string dir;
+};
+
+// A closed interval of allowed numbers; lo_open excludes lo itself (> lo).
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false;
+};
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string format_number(double value);
+std::string describe(const Range& range);  // "0..1", "> 0", "at least 0", "any number"
+std::string type_name(const toml::node& node);
+std::string in_quotes(std::string_view text);
+// "a, b or c"
+std::string one_of(std::initializer_list<std::string_view> names);
+
+Error error_at(const Context& ctx, const toml::source_region& where, const std::string& path,
+               const std::string& problem);
+
+// Element checks, for values inside arrays as well as under keys.
+Result<double> number_value(const Context& ctx, const toml::node& node, const std::string& path, const Range& range);
+Result<long long> integer_value(const Context& ctx, const toml::node& node, const std::string& path, long long lo,
+                                long long hi);
+Result<std::string> string_value(const Context& ctx, const toml::node& node, const std::string& path);
+// Seconds as a number, or a string "500ms", "30s", "2m", "1h" (also "1m30s").
+Result<double> duration_value(const Context& ctx, const toml::node& node, const std::string& path, const Range& range);
+// An array (of any length and element types).
+Result<const toml::array*> array_value(const Context& ctx, const toml::node& node, const std::string& path);
+
+// Resolves a relative file path against ctx.dir (absolute, normalised).
+std::string resolve_path(const Context& ctx, const std::string& path);
+
+// One table of the document with its key path ("scene[0].liquid"). Getters
+// leave `out` unchanged when the key is absent.
+class TableReader {
+ public:
+  TableReader(const Context& ctx, const toml::table& table, std::string path)
+      : ctx_(ctx), table_(table), path_(std::move(path)) {}
+
+  // The first unknown key in file order, if any.
+  [[nodiscard]] Result<void> allow_only(std::initializer_list<std::string_view> keys) const;
+
+  [[nodiscard]] Result<void> get(std::string_view key, int& out, long long lo, long long hi) const;
+  [[nodiscard]] Result<void> get(std::string_view key, std::uint32_t& out) const;
+  [[nodiscard]] Result<void> get(std::string_view key, double& out, const Range& range) const;
+  [[nodiscard]] Result<void> get(std::string_view key, bool& out) const;
+  [[nodiscard]] Result<void> get(std::string_view key, std::string& out) const;
+  [[nodiscard]] Result<void> get_duration(std::string_view key, double& out, const Range& range) const;
+  [[nodiscard]] Result<void> get_enum(std::string_view key, std::string& out,
+                                      std::initializer_list<std::string_view> allowed) const;
+  // A file path, resolved against the config's folder.
+  [[nodiscard]] Result<void> get_path(std::string_view key, std::string& out) const;
+  // nullptr when absent; an error when present but not a table.
+  [[nodiscard]] Result<const toml::table*> table(std::string_view key) const;
+  [[nodiscard]] Result<const toml::array*> array(std::string_view key) const;
+
+  [[nodiscard]] const toml::node* node(std::string_view key) const { return table_.get(key); }
+  [[nodiscard]] bool has(std::string_view key) const { return table_.contains(key); }
+  [[nodiscard]] std::string sub(std::string_view key) const;
+  [[nodiscard]] const std::string& path() const { return path_; }
+  [[nodiscard]] const Context& context() const { return ctx_; }
+  [[nodiscard]] const toml::table& raw() const { return table_; }
+  // An error about the table itself, or about a key missing from it.
+  [[nodiscard]] Error error(const std::string& path, const std::string& problem) const;
+  [[nodiscard]] Error error_at_key(std::string_view key, const std::string& problem) const;
+
+ private:
+  const Context& ctx_;
+  const toml::table& table_;
+  std::string path_;
+};
+
+}  // namespace stfx::config_detail

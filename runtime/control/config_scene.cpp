@@ -1,0 +1,264 @@
+// One [[scene]] of a piece's config: its effect, the effect's tables and the
+// animation tracks, checked against docs/config.md.
+#include <algorithm>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "control/config_scene.h"
+
+namespace stfx::config_detail {
+
+namespace {
+
+Result<std::array<double, 3>> read_vec3(const Context& ctx, const toml::node& node, const std::string& path,
+                                        const char* shape) {
+  auto array = array_value(ctx, node, path);
+  if (!array) return array.error();
+  const toml::array& a = **array;
+  if (a.size() != 3)
+    return error_at(ctx, node.source(), path,
+                    "got " + std::to_string(a.size()) + " numbers (expected 3: " + std::string(shape) + ")");
+  std::array<double, 3> out{};
+  for (std::size_t k = 0; k < 3; ++k) {
+    auto value = number_value(ctx, *a.get(k), path + "[" + std::to_string(k) + "]", Range{});
+    if (!value) return value.error();
+    out[k] = *value;
+  }
+  return out;
+}
+
+Result<PlaneConfig> read_plane(const Context& ctx, const toml::node& node, const std::string& path) {
+  const auto* table = node.as_table();
+  if (table == nullptr)
+    return error_at(ctx, node.source(), path,
+                    "got " + type_name(node) + " (expected { age, tilt_x, tilt_y } or { origin, u, v })");
+  const TableReader t(ctx, *table, path);
+  STFX_TRY(t.allow_only({"age", "tilt_x", "tilt_y", "origin", "u", "v"}));
+  const bool any_short = t.has("age") || t.has("tilt_x") || t.has("tilt_y");
+  const bool any_full = t.has("origin") || t.has("u") || t.has("v");
+  if (any_short && any_full)
+    return t.error(path,
+                   "mixes the short form (age, tilt_x, tilt_y) with the full form (origin, u, v) (expected one of "
+                   "the two)");
+  PlaneConfig plane;
+  if (any_full) {
+    plane.short_form = false;
+    if (const toml::node* n = t.node("origin")) {
+      auto v = read_vec3(ctx, *n, t.sub("origin"), "[x, y, age]");
+      if (!v) return v.error();
+      plane.origin = *v;
+    }
+    if (const toml::node* n = t.node("u")) {
+      auto v = read_vec3(ctx, *n, t.sub("u"), "[dx, dy, dage] across the width");
+      if (!v) return v.error();
+      plane.u = *v;
+    }
+    if (const toml::node* n = t.node("v")) {
+      auto v = read_vec3(ctx, *n, t.sub("v"), "[dx, dy, dage] down the height");
+      if (!v) return v.error();
+      plane.v = *v;
+    }
+    return plane;
+  }
+  plane.short_form = true;
+  STFX_TRY(t.get("age", plane.age, Range{}));
+  STFX_TRY(t.get("tilt_x", plane.tilt_x, Range{}));
+  STFX_TRY(t.get("tilt_y", plane.tilt_y, Range{}));
+  plane.u = {1.0, 0.0, plane.tilt_x};
+  plane.v = {0.0, 1.0, plane.tilt_y};
+  plane.origin = {0.0, 0.0, plane.age - plane.tilt_x / 2.0 - plane.tilt_y / 2.0};
+  return plane;
+}
+
+Result<void> read_planes(const TableReader& t, PlanesConfig& planes) {
+  STFX_TRY(t.allow_only({"mode", "front", "back", "planes", "slices", "step", "axes", "constrain", "cycle"}));
+  STFX_TRY(t.get_enum("mode", planes.mode, {"fixed", "explicit", "parallel", "interpolate"}));
+  if (const toml::node* n = t.node("front")) {
+    auto plane = read_plane(t.context(), *n, t.sub("front"));
+    if (!plane) return plane.error();
+    planes.front = *plane;
+  }
+  if (const toml::node* n = t.node("back")) {
+    auto plane = read_plane(t.context(), *n, t.sub("back"));
+    if (!plane) return plane.error();
+    planes.back = *plane;
+  }
+  auto list = t.array("planes");
+  if (!list) return list.error();
+  if (*list != nullptr) {
+    for (std::size_t k = 0; k < (*list)->size(); ++k) {
+      auto plane = read_plane(t.context(), *(*list)->get(k), t.sub("planes") + "[" + std::to_string(k) + "]");
+      if (!plane) return plane.error();
+      planes.planes.push_back(*plane);
+    }
+  }
+  STFX_TRY(t.get("slices", planes.slices, 1, 100000));
+  STFX_TRY(t.get("step", planes.step, Range{}));
+  STFX_TRY(t.get_enum("axes", planes.axes, {"linear", "slerp"}));
+  STFX_TRY(t.get("constrain", planes.constrain));
+  STFX_TRY(t.get_enum("cycle", planes.cycle, {"loop", "ping-pong"}));
+  const std::size_t needed = planes.mode == "explicit" ? 1 : planes.mode == "interpolate" ? 2 : 0;
+  if (planes.planes.size() < needed) {
+    const std::string problem = "mode " + planes.mode + " needs at least " + std::to_string(needed) + " plane" +
+                                (needed == 1 ? "" : "s") + ", got " + std::to_string(planes.planes.size()) +
+                                " (expected planes = [ { age = ... }, ... ])";
+    if (t.has("planes")) return t.error_at_key("planes", problem);
+    return t.error(t.sub("planes"), problem);
+  }
+  return {};
+}
+
+Result<void> read_time_map(const TableReader& t, TimeMapConfig& map) {
+  STFX_TRY(t.allow_only({"image", "generator", "polarity", "depth", "gain", "offset", "invert", "fit", "shutter",
+                         "noise_scale", "seed", "slit_width"}));
+  STFX_TRY(t.get_path("image", map.image));
+  STFX_TRY(t.get_enum("generator", map.generator, {"horizontal", "vertical", "radial", "noise", "slit-scan"}));
+  STFX_TRY(t.get_enum("polarity", map.polarity, {"black-oldest", "white-oldest", "grey-now"}));
+  STFX_TRY(t.get("depth", map.depth, Range{}));
+  STFX_TRY(t.get("gain", map.gain, Range{}));
+  STFX_TRY(t.get("offset", map.offset, Range{}));
+  STFX_TRY(t.get("invert", map.invert));
+  STFX_TRY(t.get_enum("fit", map.fit, {"stretch", "centre"}));
+  STFX_TRY(t.get("shutter", map.shutter, 1, 64));
+  STFX_TRY(t.get("noise_scale", map.noise_scale, Range{0.001, 1.0}));
+  STFX_TRY(t.get("seed", map.seed));
+  STFX_TRY(t.get("slit_width", map.slit_width, 1, 4096));
+  return {};
+}
+
+Result<void> read_liquid(const TableReader& t, int buffer_frames, LiquidConfig& liquid) {
+  STFX_TRY(t.allow_only(
+      {"depth", "radius", "falloff", "attack", "relax", "diffusion", "ripple", "field_divisor", "shutter"}));
+  STFX_TRY(t.get("depth", liquid.depth, Range{0.0, static_cast<double>(buffer_frames - 1)}));
+  STFX_TRY(t.get("radius", liquid.radius, Range{0.0, 1.0}));
+  STFX_TRY(t.get_enum("falloff", liquid.falloff, {"smooth", "linear", "gaussian"}));
+  STFX_TRY(t.get_duration("attack", liquid.attack, Range{0.0, 60.0}));
+  STFX_TRY(t.get_duration("relax", liquid.relax, Range{0.01, 600.0}));
+  STFX_TRY(t.get("diffusion", liquid.diffusion, Range{0.0, 1.0}));
+  STFX_TRY(t.get("ripple", liquid.ripple, Range{0.0, 1.0}));
+  STFX_TRY(t.get("field_divisor", liquid.field_divisor, 1, 64));
+  STFX_TRY(t.get("shutter", liquid.shutter, 1, 64));
+  return {};
+}
+
+// The values an animated parameter may take (the same as its key's range).
+Range param_range(const std::string& effect, const std::string& param, int buffer_frames) {
+  if (effect == "liquid-time") {
+    if (param == "depth") return Range{0.0, static_cast<double>(buffer_frames - 1)};
+    if (param == "radius") return Range{0.0, 1.0};
+    if (param == "attack") return Range{0.0, 60.0};
+    if (param == "relax") return Range{0.01, 600.0};
+  }
+  return Range{};
+}
+
+std::string names_list(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (k > 0) out += (k + 1 == names.size()) ? " or " : ", ";
+    out += names[k];
+  }
+  return out;
+}
+
+Result<void> read_track(const TableReader& t, const std::string& scene_path, const SceneConfig& scene,
+                        int buffer_frames, EaseTrack& track) {
+  const Context& ctx = t.context();
+  STFX_TRY(t.allow_only({"param", "keys", "ease", "repeat"}));
+  const std::vector<std::string> params = animatable_params(scene.effect);
+  const std::string expected =
+      params.empty() ? "(expected no [[scene.animate]]: effect " + scene.effect + " has no animatable parameters)"
+                     : "(expected " + names_list(params) + ")";
+  if (!t.has("param")) return t.error(t.sub("param"), "missing " + expected);
+  STFX_TRY(t.get("param", track.param));
+  if (std::find(params.begin(), params.end(), track.param) == params.end())
+    return t.error_at_key("param",
+                          in_quotes(track.param) + " cannot be animated in effect " + scene.effect + " " + expected);
+  const bool front = track.param.rfind("front.", 0) == 0;
+  const bool back = track.param.rfind("back.", 0) == 0;
+  if ((front && !scene.planes.front.short_form) || (back && !scene.planes.back.short_form))
+    return t.error_at_key("param", in_quotes(track.param) + " animates the short form but " + scene_path + ".planes." +
+                                       (front ? "front" : "back") +
+                                       " is given in the full form (expected { age, tilt_x, tilt_y })");
+  if (!t.has("keys")) return t.error(t.sub("keys"), "missing (expected keys = [[seconds, value], ...])");
+  auto keys = t.array("keys");
+  if (!keys) return keys.error();
+  if ((*keys)->empty()) return t.error_at_key("keys", "no keyframes (expected at least one [seconds, value])");
+  const Range values = param_range(scene.effect, track.param, buffer_frames);
+  for (std::size_t k = 0; k < (*keys)->size(); ++k) {
+    const toml::node& node = *(*keys)->get(k);
+    const std::string path = t.sub("keys") + "[" + std::to_string(k) + "]";
+    auto pair = array_value(ctx, node, path);
+    if (!pair) return pair.error();
+    if ((*pair)->size() != 2)
+      return error_at(ctx, node.source(), path,
+                      "got " + std::to_string((*pair)->size()) + " numbers (expected [seconds, value])");
+    auto at = number_value(ctx, *(*pair)->get(0), path + "[0]", Range{0.0, kInf});
+    if (!at) return at.error();
+    if (!track.keys.empty() && !(*at > track.keys.back()[0]))
+      return error_at(ctx, (*pair)->get(0)->source(), path + "[0]",
+                      "time " + format_number(*at) + " is not after the previous key's " +
+                          format_number(track.keys.back()[0]) + " (expected increasing times)");
+    auto value = number_value(ctx, *(*pair)->get(1), path + "[1]", values);
+    if (!value) return value.error();
+    track.keys.push_back({*at, *value});
+  }
+  STFX_TRY(t.get_enum("ease", track.ease, {"linear", "in", "out", "in-out", "step"}));
+  STFX_TRY(t.get_enum("repeat", track.repeat, {"hold", "loop", "ping-pong"}));
+  return {};
+}
+
+}  // namespace
+
+Result<void> read_scene(const Context& ctx, const toml::table& table, std::size_t index, int buffer_frames,
+                        SceneConfig& scene) {
+  const TableReader t(ctx, table, "scene[" + std::to_string(index) + "]");
+  STFX_TRY(t.allow_only({"name", "effect", "duration", "transition", "planes", "time_map", "liquid", "animate"}));
+  scene.name = "scene-" + std::to_string(index + 1);
+  STFX_TRY(t.get("name", scene.name));
+  if (scene.name.empty()) return t.error_at_key("name", "empty name (expected a name, or no name key)");
+  STFX_TRY(t.get_enum("effect", scene.effect, {"passthrough", "planes", "time-map", "liquid-time"}));
+  STFX_TRY(t.get_duration("duration", scene.duration, Range{0.0, kInf, true}));
+  if (t.has("transition")) {
+    STFX_TRY(t.get_duration("transition", scene.transition, Range{0.0, kInf}));
+    if (scene.transition > scene.duration)
+      return t.error_at_key("transition", format_number(scene.transition) + " is longer than the duration " +
+                                              format_number(scene.duration) + " (expected 0.." +
+                                              format_number(scene.duration) + ")");
+  } else {
+    scene.transition = std::min(scene.transition, scene.duration);
+  }
+
+  auto planes = t.table("planes");
+  if (!planes) return planes.error();
+  if (*planes != nullptr) STFX_TRY(read_planes(TableReader(ctx, **planes, t.sub("planes")), scene.planes));
+
+  auto time_map = t.table("time_map");
+  if (!time_map) return time_map.error();
+  if (*time_map != nullptr) STFX_TRY(read_time_map(TableReader(ctx, **time_map, t.sub("time_map")), scene.time_map));
+
+  scene.liquid.depth = std::min(scene.liquid.depth, static_cast<double>(buffer_frames - 1));
+  auto liquid = t.table("liquid");
+  if (!liquid) return liquid.error();
+  if (*liquid != nullptr)
+    STFX_TRY(read_liquid(TableReader(ctx, **liquid, t.sub("liquid")), buffer_frames, scene.liquid));
+
+  auto animate = t.array("animate");
+  if (!animate) return animate.error();
+  if (*animate != nullptr) {
+    for (std::size_t k = 0; k < (*animate)->size(); ++k) {
+      const toml::node& node = *(*animate)->get(k);
+      const std::string path = t.sub("animate") + "[" + std::to_string(k) + "]";
+      const auto* track_table = node.as_table();
+      if (track_table == nullptr)
+        return error_at(ctx, node.source(), path, "got " + type_name(node) + " (expected a table [[scene.animate]])");
+      EaseTrack track;
+      STFX_TRY(read_track(TableReader(ctx, *track_table, path), t.path(), scene, buffer_frames, track));
+      scene.animate.push_back(std::move(track));
+    }
+  }
+  return {};
+}
+
+}  // namespace stfx::config_detail

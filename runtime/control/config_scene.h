@@ -1,0 +1,20 @@
+// Internal to config_parse: reading one [[scene]] table (planes, time map,
+// Liquid Time, animation tracks). Not part of the public API.
+#pragma once
+
+#include <cstddef>
+
+#include <toml++/toml.h>
+
+#include "control/config.h"
+#include "control/config_reader.h"
+#include "core/result.h"
+
+namespace stfx::config_detail {
+
+// Reads scene number `index` (0-based) into `scene`, which holds the defaults.
+// `buffer_frames` bounds the delays (liquid.depth is 0..buffer_frames - 1).
+Result<void> read_scene(const Context& ctx, const toml::table& table, std::size_t index, int buffer_frames,
+                        SceneConfig& scene);
+
+}  // namespace stfx::config_detail

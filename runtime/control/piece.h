@@ -1,0 +1,79 @@
+// A piece: one loaded config made runnable. Owns the rolling buffer, one
+// effect per scene (with its keyframe tracks bound to the effect's
+// parameters), the timeline and the schedule, and the scratch frames of a
+// crossfade; everything is allocated here, nothing per frame.
+//
+// Ownership: create() returns a unique_ptr the run loop owns; adopt_buffer()
+// moves the previous piece's rolling buffer in on a hot reload, so the past
+// survives a config edit when the buffer's shape did not change.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "control/config.h"
+#include "control/controller.h"
+#include "core/result.h"
+#include "live/easing.h"
+#include "live/effect.h"
+#include "live/live_volume.h"
+
+namespace stfx {
+
+struct FrameReport {
+  const std::string* scene = nullptr;  // what is showing (the idle scene's name or "black" when closed)
+  const std::string* next = nullptr;   // fading in, or nullptr
+  double weight = 0.0;
+  bool open = true;
+};
+
+class Piece {
+ public:
+  // `format`: the source's (RGB). `threads`: 0 = every core.
+  static Result<std::unique_ptr<Piece>> create(const Config& config, const FrameFormat& format);
+
+  // One input frame into the rolling buffer (kept or skipped by buffer.step).
+  void ingest(const Frame& frame) { buffer_.offer(frame); }
+  // The output frame at `seconds` of run time; `dt` since the previous one.
+  // Requires at least one ingest(). `out` must be allocated to the format.
+  FrameReport render(double seconds, double dt, const LocalTime& when, const PresenceSnapshot& presence, Frame& out);
+
+  // Takes `previous`'s rolling buffer when both have the same shape.
+  bool adopt_buffer(Piece& previous);
+
+  [[nodiscard]] const Config& config() const { return config_; }
+  [[nodiscard]] const LiveVolume& buffer() const { return buffer_; }
+  // The effect of scene `index` (tests reach into Liquid Time's field).
+  [[nodiscard]] Effect* effect(std::size_t index) { return scenes_[index].effect.get(); }
+
+ private:
+  struct BoundTrack {
+    double* target = nullptr;
+    Track track;
+  };
+  struct SceneRuntime {
+    std::unique_ptr<Effect> effect;
+    std::vector<BoundTrack> tracks;
+    std::int64_t instance = -1;  // the timeline instance last rendered
+  };
+  void render_scene(SceneRuntime& scene, double scene_time, std::int64_t instance, double dt,
+                    const PresenceSnapshot& presence, Frame& out);
+
+  Config config_;
+  FrameFormat format_;
+  LiveVolume buffer_;
+  std::vector<SceneRuntime> scenes_;
+  Timeline timeline_;
+  Schedule schedule_;
+  int idle_scene_ = -1;  // -1: black
+  bool was_open_ = true;
+  double closed_since_ = 0.0;
+  std::int64_t closures_ = 0;
+  int threads_ = 1;
+  Frame incoming_;  // the scene fading in
+  std::string black_ = "black";
+};
+
+}  // namespace stfx

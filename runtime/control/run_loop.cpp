@@ -1,0 +1,250 @@
+#include "control/run_loop.h"
+
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cmath>
+#include <cinttypes>
+#include <cstdio>
+#include <ctime>
+#include <string>
+
+#include "control/piece.h"
+
+namespace stfx {
+namespace {
+
+struct FileStamp {
+  std::int64_t mtime_ns = -1;
+  std::int64_t size = -1;
+  bool operator==(const FileStamp&) const = default;
+};
+
+FileStamp stamp_of(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return {};
+  return {static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec,
+          static_cast<std::int64_t>(st.st_size)};
+}
+
+// Days since 1970-01-01 of a civil date (Howard Hinnant's algorithm).
+std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d) {
+  y -= m <= 2;
+  const std::int64_t era = (y >= 0 ? y : y - 399) / 400;
+  const auto yoe = static_cast<unsigned>(y - era * 400);
+  const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
+  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+  return era * 146097 + static_cast<std::int64_t>(doe) - 719468;
+}
+
+// Where local time starts: the virtual start of the config, else the wall clock.
+double local_epoch(const Config& config) {
+  int y = 0;
+  int mo = 0;
+  int d = 0;
+  int h = 0;
+  int mi = 0;
+  int s = 0;
+  if (!config.clock.virtual_start.empty() &&
+      std::sscanf(config.clock.virtual_start.c_str(), "%d-%d-%dT%d:%d:%d", &y, &mo, &d, &h, &mi, &s) >= 5) {
+    return static_cast<double>(days_from_civil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d))) * 86400.0 +
+           h * 3600.0 + mi * 60.0 + s;
+  }
+  const std::time_t now = std::time(nullptr);
+  std::tm local{};
+  localtime_r(&now, &local);
+  return static_cast<double>(now) + static_cast<double>(local.tm_gmtoff);
+}
+
+LocalTime local_time(double epoch_seconds) {
+  const double days = std::floor(epoch_seconds / 86400.0);
+  LocalTime t;
+  t.seconds = epoch_seconds - days * 86400.0;
+  // 1970-01-01 was a Thursday (3 with Monday = 0).
+  t.weekday = static_cast<int>(((static_cast<std::int64_t>(days) + 3) % 7 + 7) % 7);
+  return t;
+}
+
+bool same_presence(const PresenceConfig& a, const PresenceConfig& b) {
+  auto same_tracker = [](const TrackerConfig& x, const TrackerConfig& y) {
+    return x.scale == y.scale && x.history == y.history && x.threshold == y.threshold && x.min_area == y.min_area &&
+           x.max_visitors == y.max_visitors && x.smoothing == y.smoothing;
+  };
+  auto same_script = [](const std::vector<ScriptedVisitor>& x, const std::vector<ScriptedVisitor>& y) {
+    if (x.size() != y.size()) return false;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (x[i].weight != y[i].weight || x[i].keys.size() != y[i].keys.size()) return false;
+      for (std::size_t k = 0; k < x[i].keys.size(); ++k) {
+        const auto& p = x[i].keys[k];
+        const auto& q = y[i].keys[k];
+        if (p.at != q.at || p.x != q.x || p.y != q.y) return false;
+      }
+    }
+    return true;
+  };
+  return a.mode == b.mode && same_tracker(a.tracker, b.tracker) && a.osc.port == b.osc.port &&
+         a.osc.address == b.osc.address && a.osc.timeout == b.osc.timeout && same_script(a.script, b.script);
+}
+
+class StatusLine {
+ public:
+  explicit StatusLine(const Config& config, bool quiet) : path_(config.output.status_file), quiet_(quiet) {}
+  void set_path(const std::string& path) { path_ = path; }
+
+  void maybe_print(const RunStats& stats, const Piece& piece, const FrameReport& report) {
+    const auto now = std::chrono::steady_clock::now();
+    if (quiet_ || now < next_) return;
+    const double wall = std::chrono::duration<double>(now - last_).count();
+    const double fps = wall > 0.0 ? static_cast<double>(stats.frames_out - last_frames_) / wall : 0.0;
+    char line[256];
+    std::snprintf(line, sizeof line, "%.1f s | %.1f fps | dropped %" PRId64 " | buffer %d/%d | scene %s%s%s", stats.seconds,
+                  fps, stats.dropped, piece.buffer().size(), piece.buffer().capacity(),
+                  report.scene != nullptr ? report.scene->c_str() : "-", report.next != nullptr ? " -> " : "",
+                  report.next != nullptr ? report.next->c_str() : "");
+    if (path_.empty()) {
+      std::fprintf(stderr, "stfx: %s\n", line);
+    } else {
+      // Whole-file rewrite through a temporary: a reader never sees half a line.
+      const std::string tmp = path_ + ".tmp";
+      if (std::FILE* f = std::fopen(tmp.c_str(), "w")) {
+        std::fprintf(f, "%s\n", line);
+        std::fclose(f);
+        std::rename(tmp.c_str(), path_.c_str());
+      }
+    }
+    last_ = now;
+    last_frames_ = stats.frames_out;
+    next_ = now + std::chrono::seconds(1);
+  }
+
+ private:
+  std::string path_;
+  bool quiet_ = false;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point next_ = last_ + std::chrono::seconds(1);
+  std::int64_t last_frames_ = 0;
+};
+
+}  // namespace
+
+std::uint64_t frame_hash(const Frame& frame) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (int p = 0; p < frame.format.plane_count(); ++p) {
+    for (const std::uint8_t byte : frame.planes[static_cast<std::size_t>(p)].pixels) {
+      h ^= byte;
+      h *= 1099511628211ULL;
+    }
+  }
+  return h;
+}
+
+Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink& sink, Clock& clock,
+                           const PresenceFactory& make_presence, const RunOptions& options) {
+  const FrameFormat& format = source.info().format;
+  auto piece = Piece::create(config, format);
+  if (!piece) return piece.error();
+  std::unique_ptr<Piece> running = std::move(piece.value());
+  auto presence = make_presence(config);
+  if (!presence) return presence.error();
+  std::unique_ptr<PresenceProvider> visitors = std::move(presence.value());
+
+  Frame input;
+  input.allocate(format);
+  Frame output;
+  output.allocate(format);
+  PresenceSnapshot snapshot;
+  RunStats stats;
+  StatusLine status(config, options.quiet);
+  FrameReport report;
+  const double epoch = local_epoch(config);
+  const double frame_interval = 1.0 / source.info().fps;
+  FileStamp stamp = options.watch_config ? stamp_of(config.path) : FileStamp{};
+  FileStamp rejected;
+  double first_timestamp = -1.0;
+  double previous = 0.0;
+
+  while (options.max_frames < 0 || stats.frames_out < options.max_frames) {
+    if (options.stop != nullptr && options.stop->load()) break;
+    double timestamp = 0.0;
+    auto more = source.next(input, timestamp);
+    if (!more) return more.error();
+    if (!*more) break;
+    if (first_timestamp < 0.0) first_timestamp = timestamp;
+    const double t = timestamp - first_timestamp;
+    if (options.max_seconds >= 0.0 && t >= options.max_seconds) break;
+    ++stats.frames_in;
+    clock.wait_until(t);
+    stats.seconds = t;
+
+    if (options.watch_config) {
+      const FileStamp now = stamp_of(config.path);
+      if (!(now == stamp) && !(now == rejected)) {
+        auto reloaded = load_config(config.path);
+        if (!reloaded) {
+          std::fprintf(stderr, "stfx: reload rejected, keeping the running config: %s\n",
+                       reloaded.error().message.c_str());
+          rejected = now;
+          ++stats.rejected_reloads;
+        } else {
+          auto next_piece = Piece::create(*reloaded, format);
+          if (!next_piece) {
+            std::fprintf(stderr, "stfx: reload rejected, keeping the running config: %s\n",
+                         next_piece.error().message.c_str());
+            rejected = now;
+            ++stats.rejected_reloads;
+          } else {
+            std::unique_ptr<PresenceProvider> next_visitors;
+            bool ok = true;
+            if (!same_presence(reloaded->presence, running->config().presence)) {
+              visitors.reset();  // an OSC port must be free before it is bound again
+              auto made = make_presence(*reloaded);
+              if (!made) {
+                std::fprintf(stderr, "stfx: reload: presence: %s; running without presence\n",
+                             made.error().message.c_str());
+                ok = false;
+                visitors = std::make_unique<NoPresence>();
+              } else {
+                visitors = std::move(made.value());
+              }
+            }
+            (void)ok;
+            next_piece.value()->adopt_buffer(*running);
+            running = std::move(next_piece.value());
+            status.set_path(reloaded->output.status_file);
+            stamp = now;
+            ++stats.reloads;
+            if (reloaded->source.spec != config.source.spec) {
+              std::fprintf(stderr, "stfx: reload: the source stays %s until a restart\n", config.source.spec.c_str());
+            }
+            std::fprintf(stderr, "stfx: reloaded %s\n", config.path.c_str());
+          }
+        }
+      }
+    }
+
+    running->ingest(input);
+    visitors->on_frame(input, t);
+    // Real time: more than a frame late, the output frame is dropped (the
+    // buffer and the presence still saw the input).
+    if (!clock.is_virtual() && clock.now() > t + frame_interval) {
+      ++stats.dropped;
+      continue;
+    }
+    visitors->current(t, snapshot);
+    const double dt = stats.frames_out == 0 ? frame_interval : t - previous;
+    previous = t;
+    report = running->render(t, dt, local_time(epoch + t), snapshot, output);
+    STFX_TRY(sink.write(output));
+    if (options.print_hashes) {
+      std::printf("frame %" PRId64 " %016" PRIx64 "\n", stats.frames_out, frame_hash(output));
+    }
+    ++stats.frames_out;
+    status.maybe_print(stats, *running, report);
+    if (options.after_frame) options.after_frame(stats.frames_out - 1);
+  }
+  STFX_TRY(sink.finish());
+  if (options.print_hashes) std::fflush(stdout);
+  return stats;
+}
+
+}  // namespace stfx

@@ -1,0 +1,77 @@
+// The run loop of `stfx run`: frames from a source into the piece's rolling
+// buffer, presence updated, one output frame rendered per input frame and
+// handed to a sink, paced by a clock; the config file watched for edits.
+//
+//  - Pacing: with the real clock an input frame is waited for until its
+//    timestamp; when rendering falls more than a frame behind, output frames
+//    are dropped (the buffer still takes every input frame). The virtual
+//    clock never waits and advances 1/fps per frame: a replay is bit-identical.
+//  - Hot reload: the file is checked at every frame boundary (one stat()); a
+//    valid new config replaces the piece before the next frame, keeping the
+//    source and (when its shape is unchanged) the rolling buffer; an invalid
+//    one is logged once and the running piece kept.
+//  - Status: once a wall-clock second, one line (fps, dropped, buffer fill,
+//    scene) on stderr or into output.status_file.
+//
+// Ownership: every reference is borrowed for the call; the piece and the
+// presence provider are owned by the loop.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+
+#include "control/config.h"
+#include "core/result.h"
+#include "live/clock.h"
+#include "live/frame_source.h"
+#include "live/presence.h"
+#include "stv/frame.h"
+
+namespace stfx {
+
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  virtual Result<void> write(const Frame& frame) = 0;  // borrowed for the call
+  virtual Result<void> finish() = 0;
+};
+
+class NullSink final : public FrameSink {
+ public:
+  Result<void> write(const Frame& /*frame*/) override { return {}; }
+  Result<void> finish() override { return {}; }
+};
+
+// Makes the presence provider a config asks for (the app links the tracker
+// and OSC implementations; tests pass their own).
+using PresenceFactory = std::function<Result<std::unique_ptr<PresenceProvider>>(const Config&)>;
+
+struct RunOptions {
+  std::int64_t max_frames = -1;   // stop after this many output frames (< 0: no limit)
+  double max_seconds = -1.0;      // stop after this much run time (< 0: no limit)
+  bool print_hashes = false;      // "frame N HASH" per output frame on stdout (FNV-1a 64 of the pixels)
+  bool watch_config = true;       // hot reload from Config::path
+  bool quiet = false;             // no status line
+  const std::atomic<bool>* stop = nullptr;  // set by a signal handler: finish cleanly
+  // Called after every output frame with its index (tests edit the config here).
+  std::function<void(std::int64_t)> after_frame;
+};
+
+struct RunStats {
+  std::int64_t frames_in = 0;
+  std::int64_t frames_out = 0;
+  std::int64_t dropped = 0;
+  std::int64_t reloads = 0;           // configs applied after the first
+  std::int64_t rejected_reloads = 0;  // invalid edits kept out
+  double seconds = 0.0;               // run time reached
+};
+
+Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink& sink, Clock& clock,
+                           const PresenceFactory& make_presence, const RunOptions& options);
+
+// FNV-1a 64 of a frame's pixels: the golden hashes of the replay tests.
+std::uint64_t frame_hash(const Frame& frame);
+
+}  // namespace stfx

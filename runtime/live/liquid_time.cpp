@@ -1,0 +1,183 @@
+#include "live/liquid_time.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "live/delay_sampler.h"
+
+namespace stfx {
+
+Result<std::unique_ptr<LiquidTimeEffect>> LiquidTimeEffect::create(const LiquidConfig& config, int width, int height,
+                                                                   int capacity) {
+  auto effect = std::make_unique<LiquidTimeEffect>();
+  LiquidTimeEffect& e = *effect;
+  if (config.falloff == "smooth") {
+    e.falloff_ = Falloff::Smooth;
+  } else if (config.falloff == "linear") {
+    e.falloff_ = Falloff::Linear;
+  } else if (config.falloff == "gaussian") {
+    e.falloff_ = Falloff::Gaussian;
+  } else {
+    return bad_input("liquid.falloff \"" + config.falloff + "\" is not one of smooth, linear, gaussian");
+  }
+  if (config.field_divisor < 1) return bad_input("liquid.field_divisor must be at least 1");
+  e.width_ = width;
+  e.height_ = height;
+  e.capacity_ = capacity;
+  e.divisor_ = config.field_divisor;
+  e.field_w_ = (width + e.divisor_ - 1) / e.divisor_;
+  e.field_h_ = (height + e.divisor_ - 1) / e.divisor_;
+  e.depth_ = config.depth;
+  e.radius_ = config.radius;
+  e.attack_ = config.attack;
+  e.relax_ = config.relax;
+  e.diffusion_ = config.diffusion;
+  e.ripple_ = config.ripple;
+  e.shutter_ = std::max(1, config.shutter);
+  const auto cells = static_cast<std::size_t>(e.field_w_) * e.field_h_;
+  e.field_.assign(cells, 0.0f);
+  e.velocity_.assign(cells, 0.0f);
+  e.scratch_.assign(cells, 0.0f);
+  e.column_cell_.resize(static_cast<std::size_t>(width));
+  e.column_weight_.resize(static_cast<std::size_t>(width));
+  for (int x = 0; x < width; ++x) {
+    const double f = std::clamp((x + 0.5) / e.divisor_ - 0.5, 0.0, e.field_w_ - 1.0);
+    const int cell = std::min(static_cast<int>(f), std::max(0, e.field_w_ - 2));
+    e.column_cell_[static_cast<std::size_t>(x)] = cell;
+    e.column_weight_[static_cast<std::size_t>(x)] = e.field_w_ > 1 ? static_cast<float>(f - cell) : 0.0f;
+  }
+  e.max_threads_ = std::max(1, omp_get_max_threads());
+  e.rows_.assign(static_cast<std::size_t>(e.max_threads_) * width, 0.0f);
+  return effect;
+}
+
+void LiquidTimeEffect::reset() {
+  std::fill(field_.begin(), field_.end(), 0.0f);
+  std::fill(velocity_.begin(), velocity_.end(), 0.0f);
+}
+
+double* LiquidTimeEffect::param(const std::string& name) {
+  if (name == "depth") return &depth_;
+  if (name == "radius") return &radius_;
+  if (name == "attack") return &attack_;
+  if (name == "relax") return &relax_;
+  return nullptr;
+}
+
+double LiquidTimeEffect::presence_at(const PresenceSnapshot& presence, double x, double y) const {
+  double strongest = 0.0;
+  const double reach = radius_ * width_;  // the radius is a fraction of the frame width
+  if (!(reach > 0.0)) return 0.0;
+  for (std::size_t k = 0; k < presence.count; ++k) {
+    const Visitor& v = presence.visitors[k];
+    const double r = std::hypot((x - v.x) * width_, (y - v.y) * height_) / reach;
+    double f = 0.0;
+    switch (falloff_) {
+      case Falloff::Smooth:
+        f = r < 1.0 ? (1.0 - r * r) * (1.0 - r * r) : 0.0;
+        break;
+      case Falloff::Linear:
+        f = r < 1.0 ? 1.0 - r : 0.0;
+        break;
+      case Falloff::Gaussian:  // sigma = radius / 2, cut where it falls under 2 %
+        f = r < 1.4 ? std::exp(-2.0 * r * r) : 0.0;
+        break;
+    }
+    strongest = std::max(strongest, static_cast<double>(v.weight) * f);
+  }
+  return strongest;
+}
+
+void LiquidTimeEffect::step(const PresenceSnapshot& presence, double dt) {
+  const double sink = attack_ > 0.0 ? 1.0 - std::exp(-dt / attack_) : 1.0;
+  const double heal = relax_ > 0.0 ? 1.0 - std::exp(-dt / relax_) : 1.0;
+  const double depth = std::clamp(depth_, 0.0, capacity_ - 1.0);
+  for (int cy = 0; cy < field_h_; ++cy) {
+    const double y = (cy + 0.5) * divisor_ / height_;
+    for (int cx = 0; cx < field_w_; ++cx) {
+      const double x = (cx + 0.5) * divisor_ / width_;
+      float& d = field_[static_cast<std::size_t>(cy) * field_w_ + cx];
+      const double target = presence.count == 0 ? 0.0 : depth * presence_at(presence, x, y);
+      const double rate = target > d ? sink : heal;
+      d = static_cast<float>(d + (target - d) * rate);
+    }
+  }
+  if (diffusion_ > 0.0 || ripple_ > 0.0) spread(dt);
+}
+
+// Neighbour coupling on the field: diffusion blends each cell toward the mean
+// of its four neighbours; ripple integrates a damped wave (velocity += c^2 *
+// laplacian) so a sudden push rings outward before it heals.
+void LiquidTimeEffect::spread(double dt) {
+  const double blend = 1.0 - std::exp(-dt * diffusion_ * 20.0);
+  const double stiffness = std::min(0.5, ripple_ * 0.5);
+  const double damping = std::exp(-dt * 2.0);
+  const int w = field_w_;
+  const int h = field_h_;
+  auto at = [&](int x, int y) {
+    return field_[static_cast<std::size_t>(std::clamp(y, 0, h - 1)) * w + std::clamp(x, 0, w - 1)];
+  };
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      const double mean = (at(x - 1, y) + at(x + 1, y) + at(x, y - 1) + at(x, y + 1)) * 0.25;
+      const double lap = mean - field_[i];
+      double d = field_[i] + lap * blend;
+      if (stiffness > 0.0) {
+        velocity_[i] = static_cast<float>((velocity_[i] + lap * stiffness) * damping);
+        d += velocity_[i];
+      }
+      scratch_[i] = static_cast<float>(std::clamp(d, 0.0, capacity_ - 1.0));
+    }
+  }
+  field_.swap(scratch_);
+}
+
+double LiquidTimeEffect::delay_at(double x, double y) const {
+  const double fx = std::clamp(x * width_ / divisor_ - 0.5, 0.0, field_w_ - 1.0);
+  const double fy = std::clamp(y * height_ / divisor_ - 0.5, 0.0, field_h_ - 1.0);
+  const int x0 = static_cast<int>(fx);
+  const int y0 = static_cast<int>(fy);
+  const int x1 = std::min(x0 + 1, field_w_ - 1);
+  const int y1 = std::min(y0 + 1, field_h_ - 1);
+  auto at = [&](int cx, int cy) { return static_cast<double>(field_[static_cast<std::size_t>(cy) * field_w_ + cx]); };
+  const double top = at(x0, y0) + (at(x1, y0) - at(x0, y0)) * (fx - x0);
+  const double bottom = at(x0, y1) + (at(x1, y1) - at(x0, y1)) * (fx - x0);
+  return top + (bottom - top) * (fy - y0);
+}
+
+void LiquidTimeEffect::render(const RenderContext& ctx, Frame& out) {
+  step(ctx.presence, ctx.dt);
+  DelayRowArgs args;
+  args.ages = ctx.stv.ages();
+  args.max_age = ctx.stv.capacity() - 1;
+  args.width = width_;
+  args.shutter = shutter_;
+  const std::size_t row_bytes = static_cast<std::size_t>(width_) * 3;
+  std::uint8_t* pixels = out.planes[0].pixels.data();
+  const int threads = std::min(ctx.threads, max_threads_);
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) firstprivate(args)
+  for (int y = 0; y < height_; ++y) {
+    float* row = rows_.data() + static_cast<std::size_t>(omp_get_thread_num()) * width_;
+    const double fy = std::clamp((y + 0.5) / divisor_ - 0.5, 0.0, field_h_ - 1.0);
+    const int y0 = std::min(static_cast<int>(fy), std::max(0, field_h_ - 2));
+    const int y1 = std::min(y0 + 1, field_h_ - 1);
+    const auto ay = static_cast<float>(fy - y0);
+    const float* top = field_.data() + static_cast<std::size_t>(y0) * field_w_;
+    const float* bottom = field_.data() + static_cast<std::size_t>(y1) * field_w_;
+    for (int x = 0; x < width_; ++x) {
+      const int c0 = column_cell_[static_cast<std::size_t>(x)];
+      const int c1 = std::min(c0 + 1, field_w_ - 1);
+      const float ax = column_weight_[static_cast<std::size_t>(x)];
+      const float t = top[c0] + (top[c1] - top[c0]) * ax;
+      const float b = bottom[c0] + (bottom[c1] - bottom[c0]) * ax;
+      row[x] = t + (b - t) * ay;
+    }
+    args.row_offset = static_cast<std::size_t>(y) * row_bytes;
+    sample_delay_row(args, row, pixels + args.row_offset);
+  }
+}
+
+}  // namespace stfx
