@@ -2,7 +2,7 @@
 # The one entry point: installs what is missing (Debian 12, as root), builds
 # into build/, and runs the main jobs.
 #
-#   scripts/run.sh demo       render the thesis effects from the bundled clip into demo-out/
+#   scripts/run.sh demo       replay config/liquid-time.toml on bundled footage, render the thesis effects: demo-out/
 #   scripts/run.sh test       build and run every test (ctest); CI runs exactly this
 #   scripts/run.sh build      configure and build only
 #   scripts/run.sh bench      resampling speed against VTK (bench/compare_vtk.sh)
@@ -56,10 +56,20 @@ demo() {
   local stfx="$root/build/bin/stfx"
   local clip="$root/tests/data/media/car-detection.mp4"
   local arms="$root/tests/data/media/asl-walk.mkv"
+  local people="$root/tests/data/media/one-by-one-person-detection.mp4"
   local fx="$root/config/effects"
   local out="$root/demo-out"
   mkdir -p "$out"
   # demo-out/ is the demo's own folder: re-running regenerates its files.
+  # The installation piece, replayed: Liquid Time on real footage of people
+  # walking through a room, with the config's scripted visitor, under the
+  # virtual clock (bit-identical every run), then a contact sheet of it.
+  "$stfx" run "$root/config/liquid-time.toml" --source "file:$people" --presence script --virtual-clock \
+    --duration 16s -o "$out/liquid-time.mp4" --force
+  ffmpeg -loglevel error -y -i "$out/liquid-time.mp4" \
+    -vf "select=between(n\\,50\\,160)*not(mod(n\\,10)),scale=256:-1,tile=4x3:padding=4:color=white" -frames:v 1 \
+    "$out/liquid-time-contact-sheet.png"
+  # The thesis effects, offline, from the car park clip.
   local common=(--frames 40:200 --force)
   "$stfx" info "$clip"
   "$stfx" render "$clip" "${common[@]}" --planes "$fx/cross-section-yz.plane" -o "$out/cross-section-yz.png"
@@ -74,7 +84,7 @@ demo() {
   "$stfx" render "$clip" "${common[@]}" --planes "$fx/perpendicular-front-back.plane" --slices 60 -o "$out/perpendicular-front-back.mp4"
   "$stfx" render "$arms" --force --planes "$fx/fluid-motion.plane" --slices 61 -o "$out/fluid-motion.mp4"
   echo
-  echo "run.sh: the thesis effects are in $out:"
+  echo "run.sh: the Liquid Time replay and the thesis effects are in $out:"
   ls -1 "$out" | sed 's/^/  /'
 }
 

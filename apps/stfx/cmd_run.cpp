@@ -20,11 +20,14 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 
-extern "C" void on_stop_signal(int /*signal*/) { g_stop.store(true); }
+extern "C" void on_stop_signal(int /*signal*/) {
+  g_stop.store(true);
+}
 
 struct RunArguments {
   std::string config;
   std::string source;
+  std::string presence;
   long long frames = -1;
   std::string duration;
   bool virtual_clock = false;
@@ -93,6 +96,12 @@ int run_command(const RunArguments& args) {
   auto config = load_config(args.config);
   if (!config) return report(config.error());
   if (args.threads >= 0) config->render.threads = args.threads;
+  if (!args.presence.empty()) {
+    if (args.presence == "script" && config->presence.script.empty()) {
+      return report(bad_input("--presence script: " + args.config + " has no [[presence.script]] visitors"));
+    }
+    config->presence.mode = args.presence;
+  }
   RunOptions options;
   options.max_frames = args.frames;
   options.print_hashes = args.hashes;
@@ -115,8 +124,8 @@ int run_command(const RunArguments& args) {
     auto model = output_model_for(args.output, ColourModel::Rgb);
     if (!model) return report(model.error());
     if (*model != ColourModel::Rgb) {
-      return report(bad_input(args.output + ": stfx run writes RGB outputs (images or video), not " +
-                              to_string(*model)));
+      return report(
+          bad_input(args.output + ": stfx run writes RGB outputs (images or video), not " + to_string(*model)));
     }
     auto writer = open_writer(args.output, info.format, out);
     if (!writer) return report(writer.error());
@@ -148,6 +157,8 @@ Command add_run_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("run", "Run a piece: a config of scenes on a live or replayed source");
   cmd->add_option("config", args->config, "The piece's TOML config (see docs/config.md)")->required();
   cmd->add_option("--source", args->source, "Source spec instead of the config's (file:PATH?loop=1, virtual:NAME)");
+  cmd->add_option("--presence", args->presence, "Presence instead of the config's: none, tracker, osc or script")
+      ->check(CLI::IsMember({"none", "tracker", "osc", "script"}));
   auto* frames = cmd->add_option("--frames", args->frames, "Stop after N output frames")->check(CLI::PositiveNumber);
   cmd->add_option("--duration", args->duration, "Stop after this run time (30s, 2m, 1h)")->excludes(frames);
   cmd->add_flag("--virtual-clock", args->virtual_clock,

@@ -98,7 +98,7 @@ Result<void> read_planes(const TableReader& t, PlanesConfig& planes) {
   STFX_TRY(t.get_enum("axes", planes.axes, {"linear", "slerp"}));
   STFX_TRY(t.get("constrain", planes.constrain));
   STFX_TRY(t.get_enum("cycle", planes.cycle, {"loop", "ping-pong"}));
-  const std::size_t needed = planes.mode == "explicit" ? 1 : planes.mode == "interpolate" ? 2 : 0;
+  const std::size_t needed = planes.mode == "explicit" ? 1 : 0;  // interpolate runs front -> planes... -> back
   if (planes.planes.size() < needed) {
     const std::string problem = "mode " + planes.mode + " needs at least " + std::to_string(needed) + " plane" +
                                 (needed == 1 ? "" : "s") + ", got " + std::to_string(planes.planes.size()) +

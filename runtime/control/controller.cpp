@@ -140,7 +140,8 @@ TimelinePoint Timeline::at(double seconds) {
   order_for_cycle(cycle);
   int position = 0;
   double begin = 0.0;
-  while (position + 1 < n && local >= begin + durations_[static_cast<std::size_t>(order_[static_cast<std::size_t>(position)])]) {
+  while (position + 1 < n &&
+         local >= begin + durations_[static_cast<std::size_t>(order_[static_cast<std::size_t>(position)])]) {
     begin += durations_[static_cast<std::size_t>(order_[static_cast<std::size_t>(position)])];
     ++position;
   }

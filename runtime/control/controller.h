@@ -24,13 +24,13 @@ struct LocalTime {
 };
 
 struct TimelinePoint {
-  int scene = 0;            // index into Config::scenes
-  double scene_time = 0.0;  // seconds since that scene started (its fade-in included)
+  int scene = 0;              // index into Config::scenes
+  double scene_time = 0.0;    // seconds since that scene started (its fade-in included)
   std::int64_t instance = 0;  // changes whenever the scene (re)starts
-  int next = -1;            // the scene fading in, or -1
+  int next = -1;              // the scene fading in, or -1
   double next_time = 0.0;
   std::int64_t next_instance = 0;
-  double weight = 0.0;      // of `next`, 0..1
+  double weight = 0.0;  // of `next`, 0..1
 };
 
 class Schedule {

@@ -69,7 +69,8 @@ Result<std::unique_ptr<Piece>> Piece::create(const Config& config, const FrameFo
                          animate.param + " to animate");
       }
       auto track = Track::create(animate);
-      if (!track) return Error{track.error().kind, config.path + ": scene " + scene.name + ": " + track.error().message};
+      if (!track)
+        return Error{track.error().kind, config.path + ": scene " + scene.name + ": " + track.error().message};
       runtime.tracks.push_back({target, std::move(track.value())});
     }
     p.scenes_.push_back(std::move(runtime));
@@ -128,8 +129,8 @@ FrameReport Piece::render(double seconds, double dt, const LocalTime& when, cons
       return report;
     }
     // A fresh instance per closure: the idle scene starts over each evening.
-    render_scene(scenes_[static_cast<std::size_t>(idle_scene_)], seconds - closed_since_, -2 - closures_, dt,
-                 presence, out);
+    render_scene(scenes_[static_cast<std::size_t>(idle_scene_)], seconds - closed_since_, -2 - closures_, dt, presence,
+                 out);
     report.scene = &config_.scenes[static_cast<std::size_t>(idle_scene_)].name;
     return report;
   }

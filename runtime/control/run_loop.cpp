@@ -3,8 +3,8 @@
 #include <sys/stat.h>
 
 #include <chrono>
-#include <cmath>
 #include <cinttypes>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <string>
@@ -97,8 +97,8 @@ class StatusLine {
     const double wall = std::chrono::duration<double>(now - last_).count();
     const double fps = wall > 0.0 ? static_cast<double>(stats.frames_out - last_frames_) / wall : 0.0;
     char line[256];
-    std::snprintf(line, sizeof line, "%.1f s | %.1f fps | dropped %" PRId64 " | buffer %d/%d | scene %s%s%s", stats.seconds,
-                  fps, stats.dropped, piece.buffer().size(), piece.buffer().capacity(),
+    std::snprintf(line, sizeof line, "%.1f s | %.1f fps | dropped %" PRId64 " | buffer %d/%d | scene %s%s%s",
+                  stats.seconds, fps, stats.dropped, piece.buffer().size(), piece.buffer().capacity(),
                   report.scene != nullptr ? report.scene->c_str() : "-", report.next != nullptr ? " -> " : "",
                   report.next != nullptr ? report.next->c_str() : "");
     if (path_.empty()) {

@@ -49,11 +49,11 @@ class NullSink final : public FrameSink {
 using PresenceFactory = std::function<Result<std::unique_ptr<PresenceProvider>>(const Config&)>;
 
 struct RunOptions {
-  std::int64_t max_frames = -1;   // stop after this many output frames (< 0: no limit)
-  double max_seconds = -1.0;      // stop after this much run time (< 0: no limit)
-  bool print_hashes = false;      // "frame N HASH" per output frame on stdout (FNV-1a 64 of the pixels)
-  bool watch_config = true;       // hot reload from Config::path
-  bool quiet = false;             // no status line
+  std::int64_t max_frames = -1;             // stop after this many output frames (< 0: no limit)
+  double max_seconds = -1.0;                // stop after this much run time (< 0: no limit)
+  bool print_hashes = false;                // "frame N HASH" per output frame on stdout (FNV-1a 64 of the pixels)
+  bool watch_config = true;                 // hot reload from Config::path
+  bool quiet = false;                       // no status line
   const std::atomic<bool>* stop = nullptr;  // set by a signal handler: finish cleanly
   // Called after every output frame with its index (tests edit the config here).
   std::function<void(std::int64_t)> after_frame;

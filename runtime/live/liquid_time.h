@@ -59,9 +59,9 @@ class LiquidTimeEffect final : public Effect {
   double ripple_ = 0.0;
   Falloff falloff_ = Falloff::Smooth;
   int shutter_ = 1;
-  std::vector<float> field_;     // field_w x field_h
-  std::vector<float> velocity_;  // ripple
-  std::vector<float> scratch_;   // diffusion / ripple neighbour pass
+  std::vector<float> field_;          // field_w x field_h
+  std::vector<float> velocity_;       // ripple
+  std::vector<float> scratch_;        // diffusion / ripple neighbour pass
   std::vector<int> column_cell_;      // per output column: left field cell
   std::vector<float> column_weight_;  // and the weight of the right one
   std::vector<float> rows_;           // per thread: one row of per-pixel delays

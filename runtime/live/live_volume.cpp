@@ -42,7 +42,8 @@ void LiveVolume::rebuild_tables() {
   for (int age = 0; age < capacity_; ++age) {
     ages_[static_cast<std::size_t>(age)] = volume_.frame_by_age(static_cast<std::size_t>(age < held ? age : held - 1));
   }
-  for (int t = 0; t < capacity_; ++t) in_order_[static_cast<std::size_t>(t)] = ages_[static_cast<std::size_t>(capacity_ - 1 - t)];
+  for (int t = 0; t < capacity_; ++t)
+    in_order_[static_cast<std::size_t>(t)] = ages_[static_cast<std::size_t>(capacity_ - 1 - t)];
 }
 
 VolumeView LiveVolume::view() const {

@@ -33,8 +33,8 @@ Plane voxel_plane(const PlaneConfig& plane, int width, int height, int capacity)
 
 class PlaneEffect final : public Effect {
  public:
-  static Result<std::unique_ptr<PlaneEffect>> create(const PlanesConfig& config, Interpolation interpolation,
-                                                     int width, int height, int capacity);
+  static Result<std::unique_ptr<PlaneEffect>> create(const PlanesConfig& config, Interpolation interpolation, int width,
+                                                     int height, int capacity);
   void render(const RenderContext& ctx, Frame& out) override;
   void reset() override { frame_ = 0; }
   double* param(const std::string& name) override;

@@ -12,8 +12,8 @@ namespace {
 // splitmix32-style hash: deterministic lattice values for the noise generator
 // (std::uniform_*_distribution differs between standard libraries).
 float lattice(std::int32_t x, std::int32_t y, std::uint32_t seed) {
-  std::uint32_t h = static_cast<std::uint32_t>(x) * 0x8da6b343u ^ static_cast<std::uint32_t>(y) * 0xd8163841u ^
-                    seed * 0xcb1ab31fu;
+  std::uint32_t h =
+      static_cast<std::uint32_t>(x) * 0x8da6b343u ^ static_cast<std::uint32_t>(y) * 0xd8163841u ^ seed * 0xcb1ab31fu;
   h ^= h >> 16;
   h *= 0x7feb352du;
   h ^= h >> 15;
@@ -55,7 +55,9 @@ double image_value(const GreyMap& map, bool centre, int x, int y, int width, int
   const int y1 = std::min(y0 + 1, map.height - 1);
   const double ax = px - x0;
   const double ay = py - y0;
-  auto at = [&](int xx, int yy) { return static_cast<double>(map.values[static_cast<std::size_t>(yy) * map.width + xx]); };
+  auto at = [&](int xx, int yy) {
+    return static_cast<double>(map.values[static_cast<std::size_t>(yy) * map.width + xx]);
+  };
   const double top = at(x0, y0) + (at(x1, y0) - at(x0, y0)) * ax;
   const double bottom = at(x0, y1) + (at(x1, y1) - at(x0, y1)) * ax;
   return top + (bottom - top) * ay;
@@ -156,8 +158,7 @@ void TimeMapEffect::render(const RenderContext& ctx, Frame& out) {
 #pragma omp parallel for schedule(static) num_threads(ctx.threads) if (ctx.threads > 1) firstprivate(args)
   for (int y = 0; y < height; ++y) {
     args.row_offset = static_cast<std::size_t>(y) * row_bytes;
-    sample_mapped_row(args, fraction + static_cast<std::size_t>(y) * width_, scale, offset,
-                      pixels + args.row_offset);
+    sample_mapped_row(args, fraction + static_cast<std::size_t>(y) * width_, scale, offset, pixels + args.row_offset);
   }
 }
 
