@@ -65,17 +65,29 @@ void run_effect(benchmark::State& state, Effect& effect) {
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-void BM_TimeMap(benchmark::State& state) {
+// The worst case: every row crosses the whole 240-frame depth.
+void BM_TimeMapRadialFullDepth(benchmark::State& state) {
   TimeMapConfig config;
   config.generator = "radial";
   auto effect = TimeMapEffect::create(config, nullptr, kW, kH, kFrames).value();
   run_effect(state, *effect);
 }
 
+// A gentler map: a horizontal ramp over 30 frames (a second at 30 fps).
+void BM_TimeMapRamp30(benchmark::State& state) {
+  TimeMapConfig config;
+  config.generator = "horizontal";
+  config.depth = 30;
+  auto effect = TimeMapEffect::create(config, nullptr, kW, kH, kFrames).value();
+  run_effect(state, *effect);
+}
+
+// Two visitors, the shipped piece's parameters, the field settled.
 void BM_LiquidTime(benchmark::State& state) {
   LiquidConfig config;
-  config.depth = 200;
-  config.radius = 0.25;
+  config.depth = 80;
+  config.radius = 0.16;
+  config.attack = 0.0;
   auto effect = LiquidTimeEffect::create(config, kW, kH, kFrames).value();
   run_effect(state, *effect);
 }
@@ -137,7 +149,8 @@ void BM_MemcpyFrame(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(a.size()));
 }
 
-BENCHMARK(BM_TimeMap)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TimeMapRadialFullDepth)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TimeMapRamp30)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_LiquidTime)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_AnimatedPlanes)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Ingest)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -162,7 +162,7 @@ TimelinePoint Timeline::at(double seconds) {
   const double fade_start = begin + duration - transition;
   if (has_next && transition > 0.0 && local >= fade_start) {
     p.weight = std::clamp((local - fade_start) / transition, 0.0, 1.0);
-    p.next = position + 1 < n ? order_[static_cast<std::size_t>(position + 1)] : next_order_.front();
+    p.next = position + 1 < n ? order_[static_cast<std::size_t>(position) + 1] : next_order_.front();
     p.next_time = local - fade_start;
     p.next_instance = p.instance + 1;
   }

@@ -1,6 +1,7 @@
 #include "live/delay_sampler.h"
 
 #include <algorithm>
+#include <cstddef>
 #include <cstring>
 
 namespace stfx {
@@ -67,7 +68,8 @@ void sample_chunk(const DelayRowArgs& args, const std::int32_t* q, int n, std::s
   const std::uint8_t* const* ages = args.ages;
   const int max_age = args.max_age;
   if (args.shutter > 1) {
-    for (int i = 0; i < n; ++i) shutter_pixel(args, q[i], offset + static_cast<std::size_t>(i) * 3, out + 3 * i);
+    for (int i = 0; i < n; ++i)
+      shutter_pixel(args, q[i], offset + static_cast<std::size_t>(i) * 3, out + std::ptrdiff_t{3} * i);
     return;
   }
   // Every pixel but the row's last stores four bytes (the fourth is rewritten by the next pixel).
@@ -75,8 +77,8 @@ void sample_chunk(const DelayRowArgs& args, const std::int32_t* q, int n, std::s
   for (int i = 0; i < wide; ++i, offset += 3, out += 3) {
     if ((i & (kPrefetchEvery - 1)) == 0 && i + kAhead < n) {
       const int g = q[i + kAhead] >> 8;
-      __builtin_prefetch(ages[g] + offset + 3 * kAhead);
-      __builtin_prefetch(ages[g < max_age ? g + 1 : g] + offset + 3 * kAhead);
+      __builtin_prefetch(ages[g] + offset + std::size_t{3} * kAhead);
+      __builtin_prefetch(ages[g < max_age ? g + 1 : g] + offset + std::size_t{3} * kAhead);
     }
     const int f = q[i] >> 8;
     const auto w = static_cast<std::uint32_t>(q[i] & 255);
@@ -98,7 +100,8 @@ void sample_row(const DelayRowArgs& args, const float* delay, float scale, float
   for (int x = 0; x < args.width; x += kChunk) {
     const int n = std::min(kChunk, args.width - x);
     fixed_delays(delay + x, scale, offset_frames, args.max_age, n, q);
-    sample_chunk(args, q, n, args.row_offset + static_cast<std::size_t>(x) * 3, x + n == args.width, out + 3 * x);
+    sample_chunk(args, q, n, args.row_offset + static_cast<std::size_t>(x) * 3, x + n == args.width,
+                 out + std::ptrdiff_t{3} * x);
   }
 }
 

@@ -1,0 +1,204 @@
+// stfx run end to end: --hash replays (the same lines twice and with any
+// thread count), -o writing a video of every frame, refusing to overwrite
+// without --force, exit 2 for a missing or broken config (with the
+// FILE:LINE:COLUMN message), --source overriding the config's source and
+// --duration stopping at that much virtual time.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "io/format.h"
+#include "test_support.h"
+
+namespace stfx {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* const kPiece = R"(
+[source]
+spec = "virtual:shapes?size=64x48&fps=30"
+[buffer]
+frames = 24
+[[scene]]
+name = "ramp"
+effect = "time-map"
+duration = 0.5
+transition = 0.25
+[scene.time_map]
+generator = "radial"
+[[scene]]
+name = "lean"
+effect = "planes"
+duration = 0.5
+[scene.planes]
+front = { age = 8, tilt_x = 12 }
+)";
+
+const char* const kNoise = "virtual:noise?size=64x48&fps=30";
+
+std::string sh(const std::string& s) {
+  return "'" + s + "'";
+}
+
+// The "frame N HASH" lines of an output, in order.
+std::vector<std::string> hash_lines(const std::string& output) {
+  std::vector<std::string> lines;
+  std::istringstream in(output);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("frame ", 0) == 0) lines.push_back(line);
+  }
+  return lines;
+}
+
+class CliRun : public testing::Test {
+ protected:
+  void SetUp() override {
+    config_ = dir_.file("piece.toml");
+    test::write_file(config_, kPiece);
+  }
+  test::CommandResult run(const std::string& arguments) {
+    return test::run_stfx("run " + sh(config_) + " " + arguments);
+  }
+  test::ScratchDir dir_;
+  std::string config_;
+};
+
+TEST_F(CliRun, HashPrintsOneLinePerFrameAndReplaysIdentically) {
+  const auto first = run("--virtual-clock --frames 30 --hash -q");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const std::vector<std::string> lines = hash_lines(first.output);
+  ASSERT_EQ(lines.size(), 30U) << first.output;
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    std::istringstream in(lines[k]);
+    std::string word;
+    std::size_t index = 0;
+    std::string hash;
+    in >> word >> index >> hash;
+    EXPECT_EQ(index, k) << lines[k];
+    EXPECT_EQ(hash.size(), 16U) << lines[k];
+    EXPECT_EQ(hash.find_first_not_of("0123456789abcdef"), std::string::npos) << lines[k];
+  }
+  // -q: nothing but the hash lines.
+  std::size_t line_count = 0;
+  for (char c : first.output) line_count += c == '\n' ? 1 : 0;
+  EXPECT_EQ(line_count, 30U) << first.output;
+
+  const auto second = run("--virtual-clock --frames 30 --hash -q");
+  ASSERT_EQ(second.exit_code, 0) << second.output;
+  EXPECT_EQ(hash_lines(second.output), lines);
+
+  const auto one = run("--virtual-clock --frames 30 --hash -q --threads 1");
+  const auto two = run("--virtual-clock --frames 30 --hash -q --threads 2");
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  EXPECT_EQ(hash_lines(one.output), lines);
+  EXPECT_EQ(hash_lines(two.output), lines);
+}
+
+std::size_t frames_in_video(const std::string& path, FrameFormat& format) {
+  auto reader = open_reader(path, {});
+  EXPECT_TRUE(reader) << reader.error().message;
+  if (!reader) return 0;
+  format = reader.value()->info().format;
+  Frame frame;
+  frame.allocate(format);
+  std::size_t count = 0;
+  while (true) {
+    auto more = reader.value()->read(frame);
+    EXPECT_TRUE(more) << more.error().message;
+    if (!more || !*more) break;
+    ++count;
+  }
+  return count;
+}
+
+TEST_F(CliRun, OutputWritesAVideoOfEveryFrame) {
+  const std::string out = dir_.file("out.mp4");
+  const auto result = run("--virtual-clock --frames 30 -q -o " + sh(out));
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  ASSERT_TRUE(fs::exists(out));
+  FrameFormat format;
+  EXPECT_EQ(frames_in_video(out, format), 30U);
+  EXPECT_EQ(format.width, 64);
+  EXPECT_EQ(format.height, 48);
+}
+
+TEST_F(CliRun, AnExistingOutputNeedsForce) {
+  const std::string out = dir_.file("out.mp4");
+  test::write_file(out, "not a video");
+  const auto refused = run("--virtual-clock --frames 30 -q -o " + sh(out));
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_EQ(test::read_file(out), "not a video");
+  EXPECT_EQ(dir_.entries(), (std::vector<std::string>{"out.mp4", "piece.toml"})) << "a temporary was left";
+
+  const auto forced = run("--virtual-clock --frames 30 -q --force -o " + sh(out));
+  ASSERT_EQ(forced.exit_code, 0) << forced.output;
+  FrameFormat format;
+  EXPECT_EQ(frames_in_video(out, format), 30U);
+}
+
+TEST_F(CliRun, AMissingConfigIsExit2) {
+  const std::string missing = dir_.file("missing.toml");
+  const auto result = test::run_stfx("run " + sh(missing) + " --virtual-clock --frames 3 -q");
+  EXPECT_EQ(result.exit_code, 2) << result.output;
+  EXPECT_NE(result.output.find(missing + ": no such file"), std::string::npos) << result.output;
+}
+
+TEST_F(CliRun, ABrokenConfigIsExit2WithFileLineColumn) {
+  test::write_file(config_, "[buffer]\nframes = \"many\"\n");
+  const auto result = run("--virtual-clock --frames 3 -q");
+  EXPECT_EQ(result.exit_code, 2) << result.output;
+  EXPECT_NE(result.output.find(config_ + ":2:10: buffer.frames: got a string"), std::string::npos) << result.output;
+  EXPECT_TRUE(hash_lines(result.output).empty());
+
+  test::write_file(config_, "[buffer\nframes = 3\n");
+  const auto syntax = run("--virtual-clock --frames 3 -q");
+  EXPECT_EQ(syntax.exit_code, 2) << syntax.output;
+  EXPECT_NE(syntax.output.find(config_ + ":1:"), std::string::npos) << syntax.output;
+}
+
+TEST_F(CliRun, SourceOverridesTheConfigsSource) {
+  const auto configured = run("--virtual-clock --frames 10 --hash -q");
+  const auto overridden = run("--virtual-clock --frames 10 --hash -q --source " + sh(kNoise));
+  ASSERT_EQ(configured.exit_code, 0) << configured.output;
+  ASSERT_EQ(overridden.exit_code, 0) << overridden.output;
+  ASSERT_EQ(hash_lines(overridden.output).size(), 10U);
+
+  // The same as a config naming that source.
+  std::string text = kPiece;
+  text.replace(text.find("virtual:shapes?size=64x48&fps=30"), std::string("virtual:shapes?size=64x48&fps=30").size(),
+               kNoise);
+  const std::string noise_config = dir_.file("noise.toml");
+  test::write_file(noise_config, text);
+  const auto reference = test::run_stfx("run " + sh(noise_config) + " --virtual-clock --frames 10 --hash -q");
+  ASSERT_EQ(reference.exit_code, 0) << reference.output;
+  EXPECT_EQ(hash_lines(overridden.output), hash_lines(reference.output));
+  EXPECT_NE(hash_lines(overridden.output), hash_lines(configured.output));
+
+  const auto bad = run("--virtual-clock --frames 10 -q --source 'virtual:nothing'");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+}
+
+TEST_F(CliRun, DurationStopsAfterThatMuchVirtualTime) {
+  const auto second = run("--virtual-clock --duration 1s --hash -q");
+  ASSERT_EQ(second.exit_code, 0) << second.output;
+  const std::vector<std::string> lines = hash_lines(second.output);
+  EXPECT_EQ(lines.size(), 30U) << second.output;
+  // The same frames as --frames 30.
+  EXPECT_EQ(lines, hash_lines(run("--virtual-clock --frames 30 --hash -q").output));
+
+  EXPECT_EQ(hash_lines(run("--virtual-clock --duration 500ms --hash -q").output).size(), 15U);
+  EXPECT_EQ(hash_lines(run("--virtual-clock --duration 2 --hash -q").output).size(), 60U);
+
+  const auto bad = run("--virtual-clock --duration soon -q");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+}
+
+}  // namespace
+}  // namespace stfx
