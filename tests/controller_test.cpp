@@ -56,8 +56,8 @@ LocalTime at(int weekday, int hour, int minute = 0, int second = 0) {
 
 TEST(Timeline, ScenesSwitchExactlyAtTheirDurationsWithoutTransitions) {
   Timeline t = timeline_of(playlist({{2.0, 0.0}, {3.0, 0.0}, {1.0, 0.0}}));
-  const std::vector<std::pair<double, int>> expected = {
-      {0.0, 0}, {1.99, 0}, {2.0, 1}, {4.99, 1}, {5.0, 2}, {5.99, 2}, {6.0, 0}, {7.99, 0}, {8.0, 1}, {11.0, 2}, {12.0, 0}};
+  const std::vector<std::pair<double, int>> expected = {{0.0, 0}, {1.99, 0}, {2.0, 1}, {4.99, 1}, {5.0, 2}, {5.99, 2},
+                                                        {6.0, 0}, {7.99, 0}, {8.0, 1}, {11.0, 2}, {12.0, 0}};
   for (const auto& [seconds, index] : expected) {
     const TimelinePoint p = t.at(seconds);
     EXPECT_EQ(p.scene, index) << "at " << seconds;
@@ -398,9 +398,8 @@ TEST(Schedule, AnEmptyOpenListIsAlwaysOpenOnItsDays) {
 }
 
 TEST(Schedule, BadStringsAreRejected) {
-  for (const std::string bad : {"", "10:00", "10-18", "10:00-", "-18:00", "25:00-26:00", "10:60-11:00",
-                                "10:00-18:61", "10:00-18:00x", "ab:cd-ef:gh", "10:00-11:00-12:00", "24:01-02:00",
-                                "10.00-18.00"}) {
+  for (const std::string bad : {"", "10:00", "10-18", "10:00-", "-18:00", "25:00-26:00", "10:60-11:00", "10:00-18:61",
+                                "10:00-18:00x", "ab:cd-ef:gh", "10:00-11:00-12:00", "24:01-02:00", "10.00-18.00"}) {
     ScheduleConfig c;
     c.open = {bad};
     EXPECT_FALSE(Schedule::create(c)) << "accepted \"" << bad << "\"";
@@ -415,16 +414,16 @@ TEST(Schedule, BadStringsAreRejected) {
 // The schedule and the config parser agree on what an opening time is (a
 // Config made in code reaches Schedule::create without the parser's check).
 TEST(Schedule, AcceptsExactlyTheOpeningTimesTheConfigAccepts) {
-  for (const std::string text : {"10:00-18:00", "9:30-17:00", "20:00-02:00", "00:00-24:00", "18:00-24:00",
-                                 "24:00-02:00", "10:00-10:00", "10:5-11:00", " 10:00-18:00", "10:00- 18:00",
-                                 "+10:00-18:00"}) {
+  for (const std::string text :
+       {"10:00-18:00", "9:30-17:00", "20:00-02:00", "00:00-24:00", "18:00-24:00", "24:00-02:00", "10:00-10:00",
+        "10:5-11:00", " 10:00-18:00", "10:00- 18:00", "+10:00-18:00"}) {
     ScheduleConfig c;
     c.open = {text};
     const bool schedule_accepts = static_cast<bool>(Schedule::create(c));
     const bool config_accepts = static_cast<bool>(parse_config("[schedule]\nopen = [\"" + text + "\"]\n", "t.toml"));
-    EXPECT_EQ(schedule_accepts, config_accepts) << "\"" << text << "\": Schedule::create "
-                                                << (schedule_accepts ? "accepts" : "rejects") << ", parse_config "
-                                                << (config_accepts ? "accepts" : "rejects");
+    EXPECT_EQ(schedule_accepts, config_accepts)
+        << "\"" << text << "\": Schedule::create " << (schedule_accepts ? "accepts" : "rejects") << ", parse_config "
+        << (config_accepts ? "accepts" : "rejects");
   }
 }
 
@@ -450,8 +449,7 @@ std::unique_ptr<Piece> piece_of(const std::string& toml) {
 }
 
 bool all_value(const Frame& f, std::uint8_t value) {
-  return std::all_of(f.planes[0].pixels.begin(), f.planes[0].pixels.end(),
-                     [&](std::uint8_t p) { return p == value; });
+  return std::all_of(f.planes[0].pixels.begin(), f.planes[0].pixels.end(), [&](std::uint8_t p) { return p == value; });
 }
 
 TEST(Piece, ClosedWithIdleBlackRendersAnAllBlackFrame) {
@@ -524,6 +522,43 @@ idle = "old"
   ASSERT_NE(r.scene, nullptr);
   EXPECT_EQ(*r.scene, "old");
   EXPECT_EQ(out.planes[0].pixels, filled(104).planes[0].pixels);
+}
+
+TEST(Piece, TheIdleSceneStartsOverAtEachClosure) {
+  // "old"'s age follows its scene time: 0 frames at 0 s, 8 frames at 1 s.
+  auto piece = piece_of(R"(
+[buffer]
+frames = 16
+prefill = false
+[[scene]]
+name = "show"
+[[scene]]
+name = "old"
+effect = "planes"
+[[scene.animate]]
+param = "front.age"
+keys = [[0, 0], [1, 8]]
+ease = "linear"
+[schedule]
+open = ["10:00-11:00"]
+idle = "old"
+)");
+  ASSERT_TRUE(piece);
+  for (int k = 0; k < 16; ++k) piece->ingest(filled(static_cast<std::uint8_t>(100 + k)));
+  Frame out;
+  out.allocate({kW, kH, ColourModel::Rgb});
+  const PresenceSnapshot nobody;
+  (void)piece->render(99.0, 1.0 / 30, at(0, 10, 59), nobody, out);  // open
+  (void)piece->render(100.0, 1.0 / 30, at(0, 11), nobody, out);     // closes: the idle scene at 0 s
+  EXPECT_EQ(out.planes[0].pixels, filled(115).planes[0].pixels);
+  (void)piece->render(100.5, 1.0 / 30, at(0, 11, 0, 1), nobody, out);  // 0.5 s into the closure: age 4
+  EXPECT_EQ(out.planes[0].pixels, filled(111).planes[0].pixels);
+  (void)piece->render(130.0, 1.0 / 30, at(1, 10, 30), nobody, out);  // open the next day: "show"
+  EXPECT_EQ(out.planes[0].pixels, filled(115).planes[0].pixels);
+  (void)piece->render(200.0, 1.0 / 30, at(1, 11), nobody, out);  // closes again: starts over
+  EXPECT_EQ(out.planes[0].pixels, filled(115).planes[0].pixels);
+  (void)piece->render(200.5, 1.0 / 30, at(1, 11, 0, 1), nobody, out);
+  EXPECT_EQ(out.planes[0].pixels, filled(111).planes[0].pixels);
 }
 
 }  // namespace

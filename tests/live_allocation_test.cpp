@@ -370,8 +370,9 @@ long allocations_in_the_run_loop(const std::string& toml, int threads, bool allo
 }
 
 TEST(LiveAllocation, TheRunLoopAllocatesNothingPerFrame) {
-  const std::string liquid = std::string(kLiquid) +
-                             "[presence]\nmode = \"script\"\n[[presence.script]]\nkeys = [[0, 0.1, 0.5], [3, 0.9, 0.5]]\n";
+  const std::string liquid =
+      std::string(kLiquid) +
+      "[presence]\nmode = \"script\"\n[[presence.script]]\nkeys = [[0, 0.1, 0.5], [3, 0.9, 0.5]]\n";
   for (int threads : {1, 2}) {
     EXPECT_EQ(allocations_in_the_run_loop(kPassthrough, threads), 0) << "passthrough, threads " << threads;
     EXPECT_EQ(allocations_in_the_run_loop(kTimeMap, threads), 0) << "time-map, threads " << threads;

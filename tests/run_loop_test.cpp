@@ -280,6 +280,18 @@ TEST(RunLoop, ABrokenEditFollowedByAFixedOneAppliesTheFixedOne) {
   }
 }
 
+TEST(RunLoop, AnEmptiedFileIsASaveInProgressAndTheContentThatFollowsApplies) {
+  // An editor that truncates, then writes: the empty moment must not replace
+  // the piece with the all-defaults one.
+  const Outcome plain = run_with_edits({});
+  const Outcome direct = run_with_edits({{10, kAfter}});
+  const Outcome saved = run_with_edits({{10, ""}, {20, kAfter}});
+  EXPECT_EQ(saved.stats.rejected_reloads, 1);
+  EXPECT_EQ(saved.stats.reloads, 1);
+  for (std::size_t k = 0; k <= 20; ++k) EXPECT_EQ(saved.hashes[k], plain.hashes[k]) << "frame " << k;
+  for (std::size_t k = 21; k < 40; ++k) EXPECT_EQ(saved.hashes[k], direct.hashes[k]) << "frame " << k;
+}
+
 TEST(RunLoop, AnEditThatParsesButCannotBeBuiltIsRejected) {
   // The map image is only opened when the piece is built.
   const char* const missing_map = R"(
@@ -451,10 +463,10 @@ TEST(RunLoop, TheVirtualStartRehearsesTheOpening) {
   EXPECT_EQ(first_open(black_frames(piece + "[clock]\nvirtual_start = \"2026-12-13T09:59:58\"\n", 90)), 60);
   // The TOML local date-time form.
   EXPECT_EQ(first_open(black_frames(piece + "[clock]\nvirtual_start = 2026-12-13T09:59:58\n", 90)), 60);
-  EXPECT_EQ(first_open(black_frames(piece + "days = [\"sun\"]\n[clock]\nvirtual_start = \"2026-12-13T09:59:58\"\n", 90)),
-            60);
-  EXPECT_EQ(first_open(black_frames(piece + "days = [\"mon\"]\n[clock]\nvirtual_start = \"2026-12-13T09:59:58\"\n", 90)),
-            -1);
+  EXPECT_EQ(
+      first_open(black_frames(piece + "days = [\"sun\"]\n[clock]\nvirtual_start = \"2026-12-13T09:59:58\"\n", 90)), 60);
+  EXPECT_EQ(
+      first_open(black_frames(piece + "days = [\"mon\"]\n[clock]\nvirtual_start = \"2026-12-13T09:59:58\"\n", 90)), -1);
 }
 
 TEST(RunLoop, TheWeekdayTurnsAtLocalMidnight) {

@@ -32,7 +32,7 @@ struct BufferConfig {
 };
 
 struct RenderConfig {
-  int threads = 0;                     // 0: every core
+  int threads = 0;                       // 0: every core
   std::string interpolation = "linear";  // nearest | linear | cubic (planes)
 };
 
@@ -43,8 +43,9 @@ struct OutputConfig {
 // ---- presence (Liquid Time) -----------------------------------------------
 
 struct TrackerConfig {
-  double scale = 0.25;      // the frame is downscaled by this before background subtraction, 0.05..1
-  int history = 1500;       // MOG2 history in frames, 1..10000 (a still visitor fades into the background after about a tenth of it)
+  double scale = 0.25;  // the frame is downscaled by this before background subtraction, 0.05..1
+  int history =
+      1500;  // MOG2 history in frames, 1..10000 (a still visitor fades into the background after about a tenth of it)
   double threshold = 16.0;  // MOG2 variance threshold, 1..1000
   double min_area = 0.002;  // smallest blob kept, as a fraction of the frame area, 0..1
   int max_visitors = 4;     // largest blobs kept, 1..16
@@ -52,9 +53,9 @@ struct TrackerConfig {
 };
 
 struct OscConfig {
-  int port = 7770;                   // UDP, 1..65535
+  int port = 7770;                    // UDP, 1..65535
   std::string address = "127.0.0.1";  // bind address: loopback unless opened on purpose
-  double timeout = 1.0;              // a visitor not refreshed for this long is gone, seconds
+  double timeout = 1.0;               // a visitor not refreshed for this long is gone, seconds
 };
 
 // One scripted visitor: present from the first key to the last, at the
@@ -107,37 +108,38 @@ struct PlanesConfig {
 };
 
 struct TimeMapConfig {
-  std::string image;                    // a map image (8/16-bit or float); empty: the generator
+  std::string image;                     // a map image (8/16-bit or float); empty: the generator
   std::string generator = "horizontal";  // horizontal | vertical | radial | noise | slit-scan
-  std::string polarity = "black-oldest";  // black-oldest (TouchDesigner) | white-oldest | grey-now (After Effects: 128 = no shift)
-  double depth = -1.0;                  // frames a full-scale value delays; < 0: the buffer's capacity - 1
-  double gain = 1.0;                    // delay = gain * mapped + offset, in frames
+  std::string polarity =
+      "black-oldest";   // black-oldest (TouchDesigner) | white-oldest | grey-now (After Effects: 128 = no shift)
+  double depth = -1.0;  // frames a full-scale value delays; < 0: the buffer's capacity - 1
+  double gain = 1.0;    // delay = gain * mapped + offset, in frames
   double offset = 0.0;
   bool invert = false;
-  std::string fit = "stretch";          // stretch | centre (when the map's size differs from the frame's)
-  int shutter = 1;                      // temporal box filter over this many frames, 1..64
-  double noise_scale = 0.1;             // noise: feature size as a fraction of the width, 0.001..1
-  std::uint32_t seed = 1;               // noise
-  int slit_width = 4;                   // slit-scan: pixels per one-frame step, 1..4096
+  std::string fit = "stretch";  // stretch | centre (when the map's size differs from the frame's)
+  int shutter = 1;              // temporal box filter over this many frames, 1..64
+  double noise_scale = 0.1;     // noise: feature size as a fraction of the width, 0.001..1
+  std::uint32_t seed = 1;       // noise
+  int slit_width = 4;           // slit-scan: pixels per one-frame step, 1..4096
 };
 
 struct LiquidConfig {
-  double depth = 60.0;        // frames a visitor pushes the image into the past, 0..buffer-1
-  double radius = 0.15;       // of the frame width, 0..1
+  double depth = 60.0;             // frames a visitor pushes the image into the past, 0..buffer-1
+  double radius = 0.15;            // of the frame width, 0..1
   std::string falloff = "smooth";  // smooth | linear | gaussian
-  double attack = 0.3;        // time constant of sinking under a visitor, seconds, 0..60
-  double relax = 2.0;         // time constant of healing once the visitor left, seconds, 0.01..600
-  double diffusion = 0.0;     // spreading of the delay field per second, 0..1
-  double ripple = 0.0;        // strength of pond-like waves, 0..1
-  int field_divisor = 8;      // the delay field runs at 1/divisor of the frame size, 1..64
-  int shutter = 1;            // as the time map's
+  double attack = 0.3;             // time constant of sinking under a visitor, seconds, 0..60
+  double relax = 2.0;              // time constant of healing once the visitor left, seconds, 0.01..600
+  double diffusion = 0.0;          // spreading of the delay field per second, 0..1
+  double ripple = 0.0;             // strength of pond-like waves, 0..1
+  int field_divisor = 8;           // the delay field runs at 1/divisor of the frame size, 1..64
+  int shutter = 1;                 // as the time map's
 };
 
-struct EaseTrack {  // a parameter animated by keyframes
-  std::string param;                           // "front.tilt_x", "gain", "depth", ...
-  std::vector<std::array<double, 2>> keys;     // [seconds since the scene started, value], times increasing
-  std::string ease = "in-out";                 // linear | in | out | in-out | step
-  std::string repeat = "hold";                 // hold | loop | ping-pong
+struct EaseTrack {                          // a parameter animated by keyframes
+  std::string param;                        // "front.tilt_x", "gain", "depth", ...
+  std::vector<std::array<double, 2>> keys;  // [seconds since the scene started, value], times increasing
+  std::string ease = "in-out";              // linear | in | out | in-out | step
+  std::string repeat = "hold";              // hold | loop | ping-pong
 };
 
 struct SceneConfig {

@@ -20,6 +20,7 @@
 #include "control/config.h"
 #include "control/config_reader.h"
 #include "control/config_scene.h"
+#include "control/controller.h"
 
 namespace stfx {
 
@@ -178,31 +179,6 @@ Result<void> read_playlist(const TableReader& t, PlaylistConfig& playlist) {
 }
 
 // "H:MM" or "HH:MM"; 24:00 only as an end. Minutes since midnight or -1.
-int parse_clock_time(const std::string& text, std::size_t begin, std::size_t end, bool is_end) {
-  const std::size_t colon = text.find(':', begin);
-  if (colon == std::string::npos || colon >= end) return -1;
-  const std::size_t hour_digits = colon - begin;
-  if (hour_digits < 1 || hour_digits > 2 || end - colon != 3) return -1;
-  int value[2] = {0, 0};
-  for (std::size_t k = begin; k < end; ++k) {
-    if (k == colon) continue;
-    if (text[k] < '0' || text[k] > '9') return -1;
-    int& v = k < colon ? value[0] : value[1];
-    v = v * 10 + (text[k] - '0');
-  }
-  if (value[1] > 59) return -1;
-  if (value[0] > 24 || (value[0] == 24 && (value[1] != 0 || !is_end))) return -1;
-  return value[0] * 60 + value[1];
-}
-
-bool valid_opening(const std::string& text) {
-  const std::size_t dash = text.find('-');
-  if (dash == std::string::npos) return false;
-  const int from = parse_clock_time(text, 0, dash, false);
-  const int to = parse_clock_time(text, dash + 1, text.size(), true);
-  return from >= 0 && to >= 0 && from != to;
-}
-
 Result<void> read_schedule(const TableReader& t, ScheduleConfig& schedule) {
   const Context& ctx = t.context();
   STFX_TRY(t.allow_only({"open", "days", "idle"}));
@@ -214,7 +190,9 @@ Result<void> read_schedule(const TableReader& t, ScheduleConfig& schedule) {
       const std::string path = t.sub("open") + "[" + std::to_string(k) + "]";
       auto text = string_value(ctx, node, path);
       if (!text) return text.error();
-      if (!valid_opening(*text))
+      int from = 0;
+      int to = 0;
+      if (!parse_opening_hours(*text, from, to))
         return error_at(ctx, node.source(), path,
                         in_quotes(*text) + R"( is not an opening time (expected "HH:MM-HH:MM", e.g. "10:00-18:00"))");
       schedule.open.push_back(*text);

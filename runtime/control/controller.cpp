@@ -10,16 +10,23 @@ namespace {
 
 const char* const kDays[7] = {"mon", "tue", "wed", "thu", "fri", "sat", "sun"};
 
-bool parse_clock(const std::string& text, int& minutes) {
-  int h = 0;
-  int m = 0;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%d:%d%c", &h, &m, &tail) != 2 || h < 0 || h > 24 || m < 0 || m > 59 ||
-      (h == 24 && m != 0)) {
-    return false;
+// "H:MM" or "HH:MM" in minutes since midnight, -1 when malformed; 24:00
+// only as an end.
+int parse_clock_time(const std::string& text, std::size_t begin, std::size_t end, bool is_end) {
+  const std::size_t colon = text.find(':', begin);
+  if (colon == std::string::npos || colon >= end) return -1;
+  const std::size_t hour_digits = colon - begin;
+  if (hour_digits < 1 || hour_digits > 2 || end - colon != 3) return -1;
+  int value[2] = {0, 0};
+  for (std::size_t k = begin; k < end; ++k) {
+    if (k == colon) continue;
+    if (text[k] < '0' || text[k] > '9') return -1;
+    int& v = k < colon ? value[0] : value[1];
+    v = v * 10 + (text[k] - '0');
   }
-  minutes = h * 60 + m;
-  return true;
+  if (value[1] > 59) return -1;
+  if (value[0] > 24 || (value[0] == 24 && (value[1] != 0 || !is_end))) return -1;
+  return value[0] * 60 + value[1];
 }
 
 // A small deterministic generator (the same order on every platform, unlike
@@ -31,13 +38,19 @@ std::uint32_t next_random(std::uint64_t& state) {
 
 }  // namespace
 
+bool parse_opening_hours(const std::string& text, int& start_minutes, int& end_minutes) {
+  const std::size_t dash = text.find('-');
+  if (dash == std::string::npos) return false;
+  start_minutes = parse_clock_time(text, 0, dash, false);
+  end_minutes = parse_clock_time(text, dash + 1, text.size(), true);
+  return start_minutes >= 0 && end_minutes >= 0 && start_minutes != end_minutes;
+}
+
 Result<Schedule> Schedule::create(const ScheduleConfig& config) {
   Schedule schedule;
   for (const std::string& text : config.open) {
-    const auto dash = text.find('-');
     Range range;
-    if (dash == std::string::npos || !parse_clock(text.substr(0, dash), range.start) ||
-        !parse_clock(text.substr(dash + 1), range.end)) {
+    if (!parse_opening_hours(text, range.start, range.end)) {
       return bad_input("schedule.open: \"" + text + "\" is not HH:MM-HH:MM");
     }
     schedule.ranges_.push_back(range);

@@ -33,6 +33,11 @@ struct TimelinePoint {
   double weight = 0.0;  // of `next`, 0..1
 };
 
+// "HH:MM-HH:MM" (or H:MM) in minutes since midnight: the start 00:00..23:59,
+// the end 00:00..24:00, not equal to the start; an end before the start wraps
+// past midnight. The config parser and Schedule share this one reading.
+bool parse_opening_hours(const std::string& text, int& start_minutes, int& end_minutes);
+
 class Schedule {
  public:
   static Result<Schedule> create(const ScheduleConfig& config);

@@ -178,7 +178,14 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
 
     if (options.watch_config) {
       const FileStamp now = stamp_of(config.path);
-      if (!(now == stamp) && !(now == rejected)) {
+      if (!(now == stamp) && !(now == rejected) && now.size == 0) {
+        // An editor that saves by truncating, then writing: an empty file
+        // is a valid piece (all defaults) but almost surely a save in
+        // progress. Wait for the content; a truly emptied file is logged.
+        std::fprintf(stderr, "stfx: reload: %s is empty, ignored (a save in progress?)\n", config.path.c_str());
+        rejected = now;
+        ++stats.rejected_reloads;
+      } else if (!(now == stamp) && !(now == rejected)) {
         auto reloaded = load_config(config.path);
         if (!reloaded) {
           std::fprintf(stderr, "stfx: reload rejected, keeping the running config: %s\n",
