@@ -20,6 +20,7 @@ Result<GreyMap> load_map_image(const std::string& path, MemoryBudget& budget) {
   STFX_TRY(budget.reserve(bytes, path));
   std::vector<float> pixels(static_cast<std::size_t>(spec.width) * spec.height * channels);
   if (!input->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, pixels.data())) {
+    budget.release(bytes);
     return bad_input(path + ": cannot decode the time map (" + input->geterror() + ")");
   }
   GreyMap map;

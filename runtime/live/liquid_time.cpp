@@ -39,6 +39,9 @@ Result<std::unique_ptr<LiquidTimeEffect>> LiquidTimeEffect::create(const LiquidC
   const auto cells = static_cast<std::size_t>(e.field_w_) * e.field_h_;
   e.field_.assign(cells, 0.0f);
   e.velocity_.assign(cells, 0.0f);
+  e.surface_.assign(cells, 0.0f);
+  e.before_.assign(cells, 0.0f);
+  e.shown_.assign(cells, 0.0f);
   e.scratch_.assign(cells, 0.0f);
   e.column_cell_.resize(static_cast<std::size_t>(width));
   e.column_weight_.resize(static_cast<std::size_t>(width));
@@ -56,6 +59,8 @@ Result<std::unique_ptr<LiquidTimeEffect>> LiquidTimeEffect::create(const LiquidC
 void LiquidTimeEffect::reset() {
   std::fill(field_.begin(), field_.end(), 0.0f);
   std::fill(velocity_.begin(), velocity_.end(), 0.0f);
+  std::fill(surface_.begin(), surface_.end(), 0.0f);
+  std::fill(shown_.begin(), shown_.end(), 0.0f);
 }
 
 double* LiquidTimeEffect::param(const std::string& name) {
@@ -94,6 +99,7 @@ void LiquidTimeEffect::step(const PresenceSnapshot& presence, double dt) {
   const double sink = attack_ > 0.0 ? 1.0 - std::exp(-dt / attack_) : 1.0;
   const double heal = relax_ > 0.0 ? 1.0 - std::exp(-dt / relax_) : 1.0;
   const double depth = std::clamp(depth_, 0.0, capacity_ - 1.0);
+  if (ripple_ > 0.0) before_ = field_;  // same size: a copy, no allocation
   for (int cy = 0; cy < field_h_; ++cy) {
     const double y = (cy + 0.5) * divisor_ / height_;
     for (int cx = 0; cx < field_w_; ++cx) {
@@ -104,35 +110,65 @@ void LiquidTimeEffect::step(const PresenceSnapshot& presence, double dt) {
       d = static_cast<float>(d + (target - d) * rate);
     }
   }
-  if (diffusion_ > 0.0 || ripple_ > 0.0) spread(dt);
+  if (diffusion_ > 0.0 || ripple_ > 0.0) spread(dt, before_);
+  // What is shown: D plus the ripple's surface, kept inside the buffer.
+  const double top = capacity_ - 1.0;
+  for (std::size_t i = 0; i < field_.size(); ++i) {
+    const double shown = ripple_ > 0.0 ? field_[i] + surface_[i] : field_[i];
+    shown_[i] = static_cast<float>(std::clamp(shown, 0.0, top));
+  }
 }
 
-// Neighbour coupling on the field: diffusion blends each cell toward the mean
-// of its four neighbours; ripple integrates a damped wave (velocity += c^2 *
-// laplacian) so a sudden push rings outward before it heals.
-void LiquidTimeEffect::spread(double dt) {
-  const double blend = 1.0 - std::exp(-dt * diffusion_ * 20.0);
-  const double stiffness = std::min(0.5, ripple_ * 0.5);
-  const double damping = std::exp(-dt * 2.0);
+// Neighbour coupling. Diffusion blends each cell of D toward the mean of its
+// four neighbours (rate per second, so frame-rate independent). Ripple is a
+// separate damped wave R on the pond's surface, excited by the change of D
+// (a visitor stepping in is a stone dropped in) and shown on top of D: it
+// rings outward and dies away, so a visitor standing still still reaches
+// `depth`. The wave is integrated in substeps short enough to stay stable
+// (c dt < 0.5 cells) at any frame rate.
+void LiquidTimeEffect::spread(double dt, const std::vector<float>& before) {
   const int w = field_w_;
   const int h = field_h_;
-  auto at = [&](int x, int y) {
-    return field_[static_cast<std::size_t>(std::clamp(y, 0, h - 1)) * w + std::clamp(x, 0, w - 1)];
-  };
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      const std::size_t i = static_cast<std::size_t>(y) * w + x;
-      const double mean = (at(x - 1, y) + at(x + 1, y) + at(x, y - 1) + at(x, y + 1)) * 0.25;
-      const double lap = mean - field_[i];
-      double d = field_[i] + lap * blend;
-      if (stiffness > 0.0) {
-        velocity_[i] = static_cast<float>((velocity_[i] + lap * stiffness) * damping);
-        d += velocity_[i];
+  if (diffusion_ > 0.0) {
+    const double blend = 1.0 - std::exp(-dt * diffusion_ * 20.0);
+    auto at = [&](int x, int y) {
+      return field_[static_cast<std::size_t>(std::clamp(y, 0, h - 1)) * w + std::clamp(x, 0, w - 1)];
+    };
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * w + x;
+        const double mean = (at(x - 1, y) + at(x + 1, y) + at(x, y - 1) + at(x, y + 1)) * 0.25;
+        scratch_[i] = static_cast<float>(field_[i] + (mean - field_[i]) * blend);
       }
-      scratch_[i] = static_cast<float>(std::clamp(d, 0.0, capacity_ - 1.0));
+    }
+    field_.swap(scratch_);
+  }
+  if (ripple_ > 0.0) {
+    constexpr double kSpeed = 12.0;   // cells per second
+    constexpr double kDamping = 1.5;  // per second: rings fade within about 2 s
+    const int substeps = std::max(1, static_cast<int>(std::ceil(kSpeed * dt / 0.5)));
+    const double h_dt = dt / substeps;
+    // The push: a share of how much D moved this step, as surface height.
+    for (std::size_t i = 0; i < field_.size(); ++i)
+      surface_[i] += static_cast<float>(ripple_ * (field_[i] - before[i]));
+    auto at = [&](int x, int y) {
+      return surface_[static_cast<std::size_t>(std::clamp(y, 0, h - 1)) * w + std::clamp(x, 0, w - 1)];
+    };
+    const double c2 = kSpeed * kSpeed;
+    const double fade = std::exp(-kDamping * h_dt);
+    for (int step = 0; step < substeps; ++step) {
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          const std::size_t i = static_cast<std::size_t>(y) * w + x;
+          const double lap = at(x - 1, y) + at(x + 1, y) + at(x, y - 1) + at(x, y + 1) - 4.0 * surface_[i];
+          velocity_[i] = static_cast<float>((velocity_[i] + c2 * lap * h_dt) * fade);
+        }
+      }
+      for (std::size_t i = 0; i < surface_.size(); ++i) {
+        surface_[i] = static_cast<float>((surface_[i] + velocity_[i] * h_dt) * fade);
+      }
     }
   }
-  field_.swap(scratch_);
 }
 
 double LiquidTimeEffect::delay_at(double x, double y) const {
@@ -142,7 +178,7 @@ double LiquidTimeEffect::delay_at(double x, double y) const {
   const int y0 = static_cast<int>(fy);
   const int x1 = std::min(x0 + 1, field_w_ - 1);
   const int y1 = std::min(y0 + 1, field_h_ - 1);
-  auto at = [&](int cx, int cy) { return static_cast<double>(field_[static_cast<std::size_t>(cy) * field_w_ + cx]); };
+  auto at = [&](int cx, int cy) { return static_cast<double>(shown_[static_cast<std::size_t>(cy) * field_w_ + cx]); };
   const double top = at(x0, y0) + (at(x1, y0) - at(x0, y0)) * (fx - x0);
   const double bottom = at(x0, y1) + (at(x1, y1) - at(x0, y1)) * (fx - x0);
   return top + (bottom - top) * (fy - y0);
@@ -165,8 +201,8 @@ void LiquidTimeEffect::render(const RenderContext& ctx, Frame& out) {
     const int y0 = std::min(static_cast<int>(fy), std::max(0, field_h_ - 2));
     const int y1 = std::min(y0 + 1, field_h_ - 1);
     const auto ay = static_cast<float>(fy - y0);
-    const float* top = field_.data() + static_cast<std::size_t>(y0) * field_w_;
-    const float* bottom = field_.data() + static_cast<std::size_t>(y1) * field_w_;
+    const float* top = shown_.data() + static_cast<std::size_t>(y0) * field_w_;
+    const float* bottom = shown_.data() + static_cast<std::size_t>(y1) * field_w_;
     for (int x = 0; x < width_; ++x) {
       const int c0 = column_cell_[static_cast<std::size_t>(x)];
       const int c1 = std::min(c0 + 1, field_w_ - 1);

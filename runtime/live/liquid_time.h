@@ -12,7 +12,8 @@
 // so a visitor standing still takes the image under them to `depth` frames,
 // and after they leave the delay decays as exp(-t / relax). Optional:
 // diffusion (the delay spreads to neighbouring cells) and ripple (a damped
-// wave on the field: rings on a pond). Far from every visitor D stays exactly
+// wave on the surface, excited by the field's changes: rings on a pond that
+// die away, so the standing depth is still reached). Far from every visitor D stays exactly
 // 0 and the output is the input frame, bit for bit.
 #pragma once
 
@@ -43,7 +44,7 @@ class LiquidTimeEffect final : public Effect {
 
  private:
   [[nodiscard]] double presence_at(const PresenceSnapshot& presence, double x, double y) const;
-  void spread(double dt);
+  void spread(double dt, const std::vector<float>& before);
 
   int width_ = 0;
   int height_ = 0;
@@ -60,8 +61,11 @@ class LiquidTimeEffect final : public Effect {
   Falloff falloff_ = Falloff::Smooth;
   int shutter_ = 1;
   std::vector<float> field_;          // field_w x field_h
-  std::vector<float> velocity_;       // ripple
-  std::vector<float> scratch_;        // diffusion / ripple neighbour pass
+  std::vector<float> velocity_;       // ripple: the surface's velocity
+  std::vector<float> surface_;        // ripple: the surface's height, shown on top of the field
+  std::vector<float> before_;         // the field before this step (what excites the ripple)
+  std::vector<float> shown_;          // field + ripple, clamped: what render() and delay_at() read
+  std::vector<float> scratch_;        // diffusion pass
   std::vector<int> column_cell_;      // per output column: left field cell
   std::vector<float> column_weight_;  // and the weight of the right one
   std::vector<float> rows_;           // per thread: one row of per-pixel delays

@@ -75,7 +75,7 @@ double* PlaneEffect::param(const std::string& name) {
 }
 
 // The voxel keys from the (possibly animated) parameters: a few planes, no allocation.
-void PlaneEffect::refresh_keys() {
+void PlaneEffect::refresh_keys() const {
   const PlaneConfig front = with_short_form(config_.front, front_.age, front_.tilt_x, front_.tilt_y);
   const PlaneConfig back = with_short_form(config_.back, back_.age, back_.tilt_x, back_.tilt_y);
   switch (mode_) {
@@ -85,13 +85,15 @@ void PlaneEffect::refresh_keys() {
       break;
     case Mode::Explicit:
       for (std::size_t k = 0; k < keys_.size(); ++k) {
-        keys_[k] = voxel_plane(config_.planes[k], width_, height_, capacity_);
+        const PlaneConfig& p = config_.planes[k];
+        keys_[k] = voxel_plane(with_short_form(p, p.age, p.tilt_x, p.tilt_y), width_, height_, capacity_);
       }
       break;
     case Mode::Interpolate:
       keys_.front() = voxel_plane(front, width_, height_, capacity_);
       for (std::size_t k = 0; k < config_.planes.size(); ++k) {
-        keys_[k + 1] = voxel_plane(config_.planes[k], width_, height_, capacity_);
+        const PlaneConfig& p = config_.planes[k];
+        keys_[k + 1] = voxel_plane(with_short_form(p, p.age, p.tilt_x, p.tilt_y), width_, height_, capacity_);
       }
       keys_.back() = voxel_plane(back, width_, height_, capacity_);
       break;
@@ -99,6 +101,7 @@ void PlaneEffect::refresh_keys() {
 }
 
 Plane PlaneEffect::current_plane() const {
+  refresh_keys();  // a parameter may have been written since the last render
   long long k = 0;
   if (slices_ > 1) {
     if (ping_pong_) {
@@ -130,7 +133,6 @@ Plane PlaneEffect::current_plane() const {
 }
 
 void PlaneEffect::render(const RenderContext& ctx, Frame& out) {
-  refresh_keys();
   settings_.threads = ctx.threads;
   resample(ctx.stv.view(), current_plane(), out.planes[0], settings_);
   ++frame_;

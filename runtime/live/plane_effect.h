@@ -48,7 +48,7 @@ class PlaneEffect final : public Effect {
     double tilt_x = 0.0;
     double tilt_y = 0.0;
   };
-  void refresh_keys();
+  void refresh_keys() const;
 
   enum class Mode { Fixed, Explicit, Parallel, Interpolate };
   Mode mode_ = Mode::Fixed;
@@ -57,7 +57,7 @@ class PlaneEffect final : public Effect {
   ShortForm back_;
   double step_ = 1.0;
   SliceOptions options_;
-  std::vector<Plane> keys_;  // voxel planes, sized once
+  mutable std::vector<Plane> keys_;  // voxel planes, sized once, refreshed from the parameters
   int width_ = 0;
   int height_ = 0;
   int capacity_ = 0;
