@@ -6,5 +6,5 @@ target_include_directories(resample_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 stfx_warnings(resample_bench)
 
 add_executable(live_bench live_bench.cpp)
-target_link_libraries(live_bench PRIVATE stfx_live stfx_presence stfx_core benchmark::benchmark)
+target_link_libraries(live_bench PRIVATE stfx_live stfx_presence stfx_capture stfx_core benchmark::benchmark)
 stfx_warnings(live_bench)

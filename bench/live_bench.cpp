@@ -16,6 +16,7 @@
 #include "live/plane_effect.h"
 #include "live/time_map.h"
 #include "presence/tracker.h"
+#include "sources.h"
 
 namespace {
 
@@ -138,6 +139,21 @@ void BM_Tracker(benchmark::State& state) {
     seconds += 1.0 / 30.0;
   }
 }
+
+// The embedded default sources, 640x360 on one core (a live piece needs 30 fps).
+void BM_VirtualSource(benchmark::State& state, const char* spec) {
+  auto source = std::move(open_source(spec).value());
+  Frame frame;
+  frame.allocate(source->info().format);
+  double timestamp = 0.0;
+  for (auto _ : state) {
+    if (!source->next(frame, timestamp)) state.SkipWithError("the source failed");
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK_CAPTURE(BM_VirtualSource, shapes, "virtual:shapes")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_VirtualSource, walker, "virtual:walker")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_VirtualSource, noise, "virtual:noise")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_MemcpyFrame(benchmark::State& state) {
   std::vector<std::uint8_t> a(static_cast<std::size_t>(kW) * kH * 3, 1);

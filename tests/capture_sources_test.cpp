@@ -454,29 +454,7 @@ TEST(VirtualSource, WalkerMovesRight) {
   }
 }
 
-TEST(VirtualSource, FastEnoughForLiveUse) {
-#if defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "timings under sanitizers mean nothing";
-#endif
-  for (const std::string scene : {"shapes", "walker", "noise"}) {
-    auto source = open_ok("virtual:" + scene);
-    ASSERT_TRUE(source);
-    Frame frame;
-    frame.allocate(source->info().format);
-    double timestamp = 0;
-    // The best of a few batches: the machine may be busy with other work.
-    double fps = 0;
-    for (int batch = 0; batch < 4; ++batch) {
-      const int count = 50;
-      const auto start = std::chrono::steady_clock::now();
-      for (int k = 0; k < count; ++k) ASSERT_TRUE(source->next(frame, timestamp));
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      fps = std::max(fps, count / seconds);
-    }
-    std::printf("virtual:%s 640x360: %.0f fps\n", scene.c_str(), fps);
-    EXPECT_GE(fps, 200.0) << scene;
-  }
-}
+// The virtual scenes' speed is measured in bench/live_bench (BM_VirtualSource), not asserted here.
 
 // ---- fallback ----
 

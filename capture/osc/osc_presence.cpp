@@ -19,6 +19,20 @@
 namespace stfx {
 namespace {
 
+// liblo hands out argument pointers into the packet, 4-byte aligned, while
+// lo_arg (a union with 64-bit members) wants 8: read through memcpy, never
+// through the union (UBSan flags the member access).
+float arg_float(const lo_arg* arg) {
+  float value = 0.0f;
+  std::memcpy(&value, arg, sizeof value);
+  return value;
+}
+std::int32_t arg_int(const lo_arg* arg) {
+  std::int32_t value = 0;
+  std::memcpy(&value, arg, sizeof value);
+  return value;
+}
+
 using Clock = std::chrono::steady_clock;
 
 enum class Source { Osc, Tuio };
@@ -118,14 +132,14 @@ class OscServer final : public OscPresence {
       if (t != "iff" && t != "ifff") return false;
       float weight = 1.0f;
       if (argc == 4) {
-        if (!std::isfinite(argv[3]->f)) return false;
-        weight = std::clamp(argv[3]->f, 0.0f, 1.0f);
+        if (!std::isfinite(arg_float(argv[3]))) return false;
+        weight = std::clamp(arg_float(argv[3]), 0.0f, 1.0f);
       }
-      return set(Source::Osc, argv[0]->i, argv[1]->f, argv[2]->f, weight);
+      return set(Source::Osc, arg_int(argv[0]), arg_float(argv[1]), arg_float(argv[2]), weight);
     }
     if (p == "/stfx/leave") {
       if (t != "i") return false;
-      remove(Source::Osc, argv[0]->i);
+      remove(Source::Osc, arg_int(argv[0]));
       return true;
     }
     if (p == "/stfx/clear") {
@@ -139,18 +153,18 @@ class OscServer final : public OscPresence {
 
   bool handle_tuio(std::string_view t, lo_arg** argv, int argc) {
     if (t.empty() || t[0] != 's') return false;
-    const std::string_view command(&argv[0]->s);
+    const std::string_view command(reinterpret_cast<const char*>(argv[0]));
     if (command == "set") {
       // s_id x y X Y m: velocity and acceleration are not needed here.
       if (t != "sifffff") return false;
-      return set(Source::Tuio, argv[1]->i, argv[2]->f, argv[3]->f, 1.0f);
+      return set(Source::Tuio, arg_int(argv[1]), arg_float(argv[2]), arg_float(argv[3]), 1.0f);
     }
     if (command == "alive") {
       if (t.find_first_not_of('i', 1) != std::string_view::npos) return false;
       for (Entry& entry : table_) {
         if (!entry.used || entry.source != Source::Tuio) continue;
         bool alive = false;
-        for (int i = 1; i < argc && !alive; ++i) alive = argv[i]->i == entry.visitor.id;
+        for (int i = 1; i < argc && !alive; ++i) alive = arg_int(argv[i]) == entry.visitor.id;
         entry.used = alive;
         // Being listed refreshes a cursor that stands still (TUIO sends no
         // "set" for it then).
