@@ -178,53 +178,43 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
 
     if (options.watch_config) {
       const FileStamp now = stamp_of(config.path);
-      if (!(now == stamp) && !(now == rejected) && now.size == 0) {
-        // An editor that saves by truncating, then writing: an empty file
-        // is a valid piece (all defaults) but almost surely a save in
-        // progress. Wait for the content; a truly emptied file is logged.
-        std::fprintf(stderr, "stfx: reload: %s is empty, ignored (a save in progress?)\n", config.path.c_str());
+      // Each rejected edit is logged once: its stamp is remembered.
+      auto reject = [&](const char* what, const std::string& why) {
+        std::fprintf(stderr, "stfx: reload %s, keeping the running config: %s\n", what, why.c_str());
         rejected = now;
         ++stats.rejected_reloads;
-      } else if (!(now == stamp) && !(now == rejected)) {
-        auto reloaded = load_config(config.path);
-        if (!reloaded) {
-          std::fprintf(stderr, "stfx: reload rejected, keeping the running config: %s\n",
-                       reloaded.error().message.c_str());
-          rejected = now;
-          ++stats.rejected_reloads;
+      };
+      if (!(now == stamp) && !(now == rejected)) {
+        if (now.size == 0) {
+          // An editor that saves by truncating, then writing: an empty file
+          // is a valid piece (all defaults) but almost surely a save in
+          // progress. The content that follows applies as usual.
+          reject("ignored", config.path + " is empty (a save in progress?)");
+        } else if (auto reloaded = load_config(config.path); !reloaded) {
+          reject("rejected", reloaded.error().message);
+        } else if (auto next_piece = Piece::create(*reloaded, format); !next_piece) {
+          reject("rejected", next_piece.error().message);
         } else {
-          auto next_piece = Piece::create(*reloaded, format);
-          if (!next_piece) {
-            std::fprintf(stderr, "stfx: reload rejected, keeping the running config: %s\n",
-                         next_piece.error().message.c_str());
-            rejected = now;
-            ++stats.rejected_reloads;
-          } else {
-            std::unique_ptr<PresenceProvider> next_visitors;
-            bool ok = true;
-            if (!same_presence(reloaded->presence, running->config().presence)) {
-              visitors.reset();  // an OSC port must be free before it is bound again
-              auto made = make_presence(*reloaded);
-              if (!made) {
-                std::fprintf(stderr, "stfx: reload: presence: %s; running without presence\n",
-                             made.error().message.c_str());
-                ok = false;
-                visitors = std::make_unique<NoPresence>();
-              } else {
-                visitors = std::move(made.value());
-              }
+          if (!same_presence(reloaded->presence, running->config().presence)) {
+            visitors.reset();  // an OSC port must be free before it is bound again
+            auto made = make_presence(*reloaded);
+            if (made) {
+              visitors = std::move(made.value());
+            } else {
+              std::fprintf(stderr, "stfx: reload: presence: %s; running without presence\n",
+                           made.error().message.c_str());
+              visitors = std::make_unique<NoPresence>();
             }
-            (void)ok;
-            next_piece.value()->adopt_buffer(*running);
-            running = std::move(next_piece.value());
-            status.set_path(reloaded->output.status_file);
-            stamp = now;
-            ++stats.reloads;
-            if (reloaded->source.spec != config.source.spec) {
-              std::fprintf(stderr, "stfx: reload: the source stays %s until a restart\n", config.source.spec.c_str());
-            }
-            std::fprintf(stderr, "stfx: reloaded %s\n", config.path.c_str());
           }
+          next_piece.value()->adopt_buffer(*running);
+          running = std::move(next_piece.value());
+          status.set_path(reloaded->output.status_file);
+          stamp = now;
+          ++stats.reloads;
+          if (reloaded->source.spec != config.source.spec) {
+            std::fprintf(stderr, "stfx: reload: the source stays %s until a restart\n", config.source.spec.c_str());
+          }
+          std::fprintf(stderr, "stfx: reloaded %s\n", config.path.c_str());
         }
       }
     }
