@@ -1,0 +1,18 @@
+// The GLES renderer: EGL (surfaceless or pbuffer when headless) + OpenGL ES 3.
+// The STV lives in a 2D array texture used as a ring: a new frame is one
+// glTexSubImage3D of one layer. Resampling runs in a fragment shader
+// (shaders/resample.frag) into a framebuffer, read back for file output.
+#pragma once
+
+#include <memory>
+
+#include "core/result.h"
+#include "renderer.h"
+
+namespace stfx {
+
+// Fails with the reason (no EGL display, no GLES 3 context, ...) when this
+// machine cannot run it.
+Result<std::unique_ptr<Renderer>> open_gles_renderer();
+
+}  // namespace stfx
