@@ -5,7 +5,28 @@ add_library(stfx_backends STATIC
   software/software_renderer.cpp
   null/null_renderer.cpp
   gles/gles_renderer.cpp
+  gles/egl_context.cpp
 )
 target_include_directories(stfx_backends PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stfx_backends PUBLIC stfx_core)
 stfx_warnings(stfx_backends)
+
+# GLES backend: EGL + OpenGL ES 3 (Mesa's libEGL/libGLESv2 through glvnd).
+pkg_check_modules(STFX_GLES REQUIRED IMPORTED_TARGET egl glesv2)
+target_link_libraries(stfx_backends PRIVATE PkgConfig::STFX_GLES)
+
+# The GLSL files in shaders/ become string constants in a generated header.
+set(STFX_SHADERS
+  ${PROJECT_SOURCE_DIR}/shaders/resample.vert
+  ${PROJECT_SOURCE_DIR}/shaders/resample.frag
+)
+set(STFX_SHADER_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/gles/shaders.h)
+add_custom_command(
+  OUTPUT ${STFX_SHADER_HEADER}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${STFX_SHADER_HEADER} "-DSHADERS=${STFX_SHADERS}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/gles/embed_shaders.cmake
+  DEPENDS ${STFX_SHADERS} ${CMAKE_CURRENT_SOURCE_DIR}/gles/embed_shaders.cmake
+  COMMENT "Embedding shaders/ into gles/shaders.h"
+  VERBATIM)
+target_sources(stfx_backends PRIVATE ${STFX_SHADER_HEADER})
+target_include_directories(stfx_backends PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -22,7 +22,7 @@ packages=(
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev
   libglm-dev libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
-  ffmpeg python3 python3-numpy python3-vtk9
+  ffmpeg python3 python3-numpy python3-vtk9 glslang-tools
 )
 
 deps() {

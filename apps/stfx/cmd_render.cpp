@@ -14,6 +14,8 @@
 #include "geometry/plane_file.h"
 #include "geometry/slicing.h"
 #include "io/load.h"
+#include "renderer.h"
+#include "sampling/colour.h"
 #include "sampling/render.h"
 
 namespace stfx::cli {
@@ -35,6 +37,7 @@ struct RenderArguments {
   int background = 0;
   std::string frames;
   int threads = 0;
+  std::string renderer = "software";
   bool force = false;
   bool progress = false;
   std::string save_planes;
@@ -88,6 +91,47 @@ Result<SliceOptions> slice_options(const RenderArguments& args, std::size_t key_
   return options;
 }
 
+// The software renderer: the clip in memory, sampled per component (YUV
+// clips keep three volumes, thesis 3.1) by FrameRenderer.
+Result<void> render_in_memory(const Clip& clip, const std::vector<Plane>& planes, Interpolation interpolation,
+                              int background, int threads, Frame& frame, FrameWriter& writer, Progress& progress) {
+  FrameRenderer renderer(clip, frame.format, interpolation, static_cast<std::uint8_t>(background), threads);
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    renderer.render(planes[k], frame);
+    STFX_TRY(writer.write(frame));
+    progress.update(k + 1);
+  }
+  return {};
+}
+
+// A device renderer (GLES): the clip's frames pushed into its volume once,
+// then one resample per plane, converted when the output's model differs.
+Result<void> render_on_device(Renderer& device, const Clip& clip, const std::vector<Plane>& planes,
+                              Interpolation interpolation, int background, Frame& frame, FrameWriter& writer,
+                              Progress& progress) {
+  if (clip.components.size() != 1) {
+    return bad_input(std::string("--renderer ") + device.name() +
+                     " samples grey, RGB and RGBA volumes; YUV inputs need --renderer software for now");
+  }
+  const Volume& volume = clip.components[0];
+  STFX_TRY(device.allocate(volume.layout(), clip.depth()));
+  for (int t = 0; t < clip.depth(); ++t) STFX_TRY(device.push(volume.frame_at(static_cast<std::size_t>(t))));
+  SampleSettings settings;
+  settings.interpolation = interpolation;
+  settings.background.fill(static_cast<std::uint8_t>(background));
+  const bool convert = frame.format.model != clip.format.model;
+  Frame sampled;
+  sampled.allocate({frame.format.width, frame.format.height, clip.format.model});
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    Frame& target = convert ? sampled : frame;
+    STFX_TRY(device.resample(planes[k], settings, target.planes[0]));
+    if (convert) convert_frame(sampled, frame);
+    STFX_TRY(writer.write(frame));
+    progress.update(k + 1);
+  }
+  return {};
+}
+
 int run_render(const RenderArguments& args) {
   if (args.slices < 0) return report(bad_input("--slices must be at least 1"));
   if (args.background < 0 || args.background > 255) return report(bad_input("--background must be 0..255"));
@@ -137,6 +181,16 @@ int run_render(const RenderArguments& args) {
     if (!saved) return report(saved.error());
   }
 
+  // The renderer and the output are chosen before loading: a refusal costs nothing.
+  auto choice = open_renderer(args.renderer);
+  if (!choice) return report(choice.error());
+  Renderer& device = *choice->renderer;
+  if (args.renderer == "auto") {
+    std::string passed;
+    for (const std::string& reason : choice->passed_over) passed += "; " + reason;
+    spdlog::info("renderer {} chosen{}", device.name(),
+                 passed.empty() ? "" : " (passed over: " + passed.substr(2) + ")");
+  }
   // Open the output before loading: a refused output costs nothing.
   OutputOptions out_options;
   out_options.force = args.force;
@@ -158,18 +212,14 @@ int run_render(const RenderArguments& args) {
 
   const int threads =
       args.threads > 0 ? args.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  FrameRenderer renderer(clip, out_format, *interpolation, static_cast<std::uint8_t>(args.background), threads);
   Frame frame;
   frame.allocate(out_format);
-  {
-    Progress progress("rendering", planes->size(), show);
-    for (std::size_t k = 0; k < planes->size(); ++k) {
-      renderer.render((*planes)[k], frame);
-      auto written = (*writer)->write(frame);
-      if (!written) return report(written.error());
-      progress.update(k + 1);
-    }
-  }
+  Progress progress("rendering", planes->size(), show);
+  auto written =
+      std::string(device.name()) == "software"
+          ? render_in_memory(clip, *planes, *interpolation, args.background, threads, frame, **writer, progress)
+          : render_on_device(device, clip, *planes, *interpolation, args.background, frame, **writer, progress);
+  if (!written) return report(written.error());
   auto finished = (*writer)->finish();
   if (!finished) return report(finished.error());
   std::printf("stfx: wrote %zu frames of %dx%d %s to %s (from %d input frames)\n", planes->size(), out_format.width,
@@ -197,6 +247,7 @@ Command add_render_command(CLI::App& app) {
   sub->add_option("--background", args->background, "grey level 0..255 outside the volume (default 0)");
   sub->add_option("--frames", args->frames, "input frames A:B (A to B-1)");
   sub->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  sub->add_option("--renderer", args->renderer, "software (default) | gles | auto (the first that works here)");
   sub->add_flag("--force", args->force, "overwrite existing outputs");
   sub->add_flag("--progress", args->progress, "show progress even when stderr is not a terminal");
   sub->add_option("--scale", args->scale,

@@ -1,0 +1,26 @@
+// stfx backends: every renderer of the table, in the order `auto` tries
+// them, available or not and why.
+#include <cstdio>
+#include <string>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "renderer.h"
+
+namespace stfx::cli {
+
+Command add_backends_command(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand("backends", "List the renderers, in the order --renderer auto tries them");
+  return {cmd, [] {
+            std::printf("renderers (auto tries them in this order; null only by name):\n");
+            for (const RendererEntry& entry : renderer_table()) {
+              auto opened = entry.open();
+              const std::string state = opened ? "available" : "not available: " + opened.error().message;
+              std::printf("  %-9s %s\n            %s\n", entry.name, state.c_str(), entry.description);
+            }
+            std::printf("presenters: offscreen (files) available; window arrives with the preview\n");
+            return kExitOk;
+          }};
+}
+
+}  // namespace stfx::cli

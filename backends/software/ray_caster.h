@@ -1,0 +1,70 @@
+// The software backend's volume view (runtime/view/view.h): a CPU ray caster.
+// Rays (one per pixel, rows spread over threads) are clipped to the volume's
+// box and sampled trilinearly at `step` voxels, at parameters anchored on the
+// voxel grid so that the default camera samples exactly at voxel centres.
+// Composite runs front to back and stops at alpha >= 0.99; MIP / MinIP keep
+// the maximum / minimum; Iso stops at the first sample with luminance >= iso
+// and shades it (central-difference gradient, Lambert + Phong, headlight).
+// Empty-space skipping jumps over bricks of 16^3 cells whose luminance range
+// (min/max, built once per volume) cannot contribute; it never changes the
+// image, only the time.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/result.h"
+#include "stv/frame.h"
+#include "stv/volume.h"
+#include "view/view.h"
+
+namespace stfx {
+
+// Luminance range of each brick: brick (bx, by, bt) bounds every trilinear
+// sample whose cell starts in [16 bx, 16 bx + 15] x ... (voxels 16 bx ..
+// 16 bx + 16, clamped to the volume).
+class BrickMap {
+ public:
+  static constexpr int kShift = 4;  // bricks of 16^3 cells
+  static constexpr int kSize = 1 << kShift;
+
+  BrickMap() = default;
+  // `threads` 0: all cores.
+  BrickMap(const VolumeView& volume, int threads);
+
+  [[nodiscard]] int count_x() const { return nx_; }
+  [[nodiscard]] int count_y() const { return ny_; }
+  [[nodiscard]] int count_t() const { return nt_; }
+  [[nodiscard]] std::size_t size() const { return min_.size(); }
+  [[nodiscard]] int index(int x0, int y0, int t0) const {
+    return ((t0 >> kShift) * ny_ + (y0 >> kShift)) * nx_ + (x0 >> kShift);
+  }
+  [[nodiscard]] float min(int brick) const { return min_[static_cast<std::size_t>(brick)]; }
+  [[nodiscard]] float max(int brick) const { return max_[static_cast<std::size_t>(brick)]; }
+
+ private:
+  int nx_ = 0;
+  int ny_ = 0;
+  int nt_ = 0;
+  std::vector<float> min_;
+  std::vector<float> max_;
+};
+
+// Views of one volume; the brick map is built once, here. The volume is
+// borrowed: it must outlive the viewer and not change.
+class SoftwareVolumeViewer {
+ public:
+  explicit SoftwareVolumeViewer(const VolumeView& volume, int threads = 0);
+
+  // Renders into `out` (allocated here: settings' size, 3 channels).
+  Result<void> render(const ViewSettings& settings, Image& out) const;
+
+ private:
+  VolumeView volume_;
+  BrickMap bricks_;
+};
+
+// One view (builds the brick map when settings.skip_empty).
+Result<void> render_view(const VolumeView& volume, const ViewSettings& settings, Image& out);
+
+}  // namespace stfx

@@ -1,0 +1,118 @@
+#version 300 es
+// Samples the STV on a plane: the GPU twin of runtime/sampling/resampler.cpp.
+//
+// Positions are 32.32 fixed point (the CPU kernels' own representation),
+// carried as uvec2(low word, high word) of a two's-complement 64-bit value:
+// GLSL ES 3.00 has no doubles and float has only 24 bits, which at x ~ 1280
+// would round the sample point to 1e-4 voxel and move nearest neighbours and
+// the 2^-17 border tolerance. The CPU side sends each output row's start
+// (rounded from the same double expression the CPU resampler uses) and the
+// per-pixel step; the shader only adds, so the integer voxel indices match the
+// CPU exactly and interpolation weights to 2^-24.
+precision highp float;
+precision highp int;
+precision highp usampler2D;
+precision highp usampler2DArray;
+
+uniform usampler2DArray u_volume;  // one layer per ring slot
+uniform usampler2D u_rows;         // (0, j): x.lo x.hi y.lo y.hi; (1, j): t.lo t.hi
+uniform uvec3 u_step_lo;           // 32.32 step per output pixel (plane.u)
+uniform uvec3 u_step_hi;
+uniform ivec3 u_size;              // width, height, frames held
+uniform int u_capacity;            // layers in the ring
+uniform int u_head;                // layer the next push writes
+uniform bool u_linear;             // else nearest
+uniform vec4 u_background;         // 0..255 per channel
+
+out vec4 o_colour;
+
+uvec2 add64(uvec2 a, uvec2 b) {
+  uint lo = a.x + b.x;
+  return uvec2(lo, a.y + b.y + (lo < a.x ? 1u : 0u));
+}
+
+// i * d for 0 <= i < 2^16 (outputs are at most GL_MAX_TEXTURE_SIZE wide): the
+// low word is split in 16-bit halves so no partial product overflows 32 bits.
+uvec2 mul64(uint i, uvec2 d) {
+  uint p0 = i * (d.x & 0xFFFFu);
+  uint p1 = i * (d.x >> 16);
+  uint lo = p0 + (p1 << 16);
+  uint hi = (p1 >> 16) + (lo < p0 ? 1u : 0u) + i * d.y;
+  return uvec2(lo, hi);
+}
+
+bool less64(uvec2 a, uvec2 b) {
+  return int(a.y) < int(b.y) || (a.y == b.y && a.x < b.x);
+}
+
+// [-0.5 - 2^-17, n - 0.5 + 2^-17], VTK's border tolerance, exact in 32.32.
+bool inside_axis(uvec2 p, int n) {
+  const uvec2 lower = uvec2(0x7FFF8000u, 0xFFFFFFFFu);
+  uvec2 upper = uvec2(0x80008000u, uint(n - 1));
+  return !less64(p, lower) && !less64(upper, p);
+}
+
+int whole(uvec2 p) {
+  return int(p.y);  // floor: the high word of a two's-complement value
+}
+
+float fraction(uvec2 p) {
+  return float(p.x >> 8) * (1.0 / 16777216.0);  // 24 bits: all a float holds
+}
+
+int layer_of(int t) {
+  int oldest = (u_head - u_size.z + u_capacity) % u_capacity;
+  return (oldest + t) % u_capacity;
+}
+
+vec4 voxel(int x, int y, int layer) {
+  return vec4(texelFetch(u_volume, ivec3(x, y, layer), 0));
+}
+
+void main() {
+  ivec2 pixel = ivec2(gl_FragCoord.xy);  // (i, j); row j of the framebuffer is output row j
+  uvec4 row_xy = texelFetch(u_rows, ivec2(0, pixel.y), 0);
+  uvec4 row_t = texelFetch(u_rows, ivec2(1, pixel.y), 0);
+  uint i = uint(pixel.x);
+  uvec2 px = add64(row_xy.xy, mul64(i, uvec2(u_step_lo.x, u_step_hi.x)));
+  uvec2 py = add64(row_xy.zw, mul64(i, uvec2(u_step_lo.y, u_step_hi.y)));
+  uvec2 pt = add64(row_t.xy, mul64(i, uvec2(u_step_lo.z, u_step_hi.z)));
+
+  if (!inside_axis(px, u_size.x) || !inside_axis(py, u_size.y) || !inside_axis(pt, u_size.z)) {
+    o_colour = u_background / 255.0;
+    return;
+  }
+  ivec3 last = u_size - 1;
+  vec4 value;
+  if (!u_linear) {
+    const uvec2 half_voxel = uvec2(0x80000000u, 0u);  // floor(p + 0.5)
+    ivec3 n = clamp(ivec3(whole(add64(px, half_voxel)), whole(add64(py, half_voxel)), whole(add64(pt, half_voxel))),
+                    ivec3(0), last);
+    value = voxel(n.x, n.y, layer_of(n.z));
+  } else {
+    ivec3 p0 = ivec3(whole(px), whole(py), whole(pt));
+    vec3 f = vec3(fraction(px), fraction(py), fraction(pt));
+    ivec3 a = clamp(p0, ivec3(0), last);
+    ivec3 b = clamp(p0 + 1, ivec3(0), last);
+    int near_layer = layer_of(a.z);
+    int far_layer = layer_of(b.z);
+    // Same order of operations as the CPU's generic path (x, then y, then t).
+    vec4 n00 = voxel(a.x, a.y, near_layer);
+    vec4 n10 = voxel(b.x, a.y, near_layer);
+    vec4 n01 = voxel(a.x, b.y, near_layer);
+    vec4 n11 = voxel(b.x, b.y, near_layer);
+    vec4 f00 = voxel(a.x, a.y, far_layer);
+    vec4 f10 = voxel(b.x, a.y, far_layer);
+    vec4 f01 = voxel(a.x, b.y, far_layer);
+    vec4 f11 = voxel(b.x, b.y, far_layer);
+    vec4 near_top = n00 + (n10 - n00) * f.x;
+    vec4 near_bottom = n01 + (n11 - n01) * f.x;
+    vec4 far_top = f00 + (f10 - f00) * f.x;
+    vec4 far_bottom = f01 + (f11 - f01) * f.x;
+    vec4 near_plane = near_top + (near_bottom - near_top) * f.y;
+    vec4 far_plane = far_top + (far_bottom - far_top) * f.y;
+    value = clamp(floor(near_plane + (far_plane - near_plane) * f.z + 0.5), 0.0, 255.0);
+  }
+  // k / 255 converts back to exactly k in the RGBA8 framebuffer (round to nearest).
+  o_colour = value / 255.0;
+}
