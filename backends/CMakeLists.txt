@@ -3,12 +3,15 @@
 add_library(stfx_backends STATIC
   renderer_table.cpp
   software/software_renderer.cpp
+  software/ray_caster.cpp
+  ${PROJECT_SOURCE_DIR}/runtime/view/view.cpp  # volume views (view/view.h); no GL
   null/null_renderer.cpp
   gles/gles_renderer.cpp
   gles/egl_context.cpp
+  gles/row_plan.cpp
 )
 target_include_directories(stfx_backends PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(stfx_backends PUBLIC stfx_core)
+target_link_libraries(stfx_backends PUBLIC stfx_live stfx_core)
 stfx_warnings(stfx_backends)
 
 # GLES backend: EGL + OpenGL ES 3 (Mesa's libEGL/libGLESv2 through glvnd).
@@ -30,3 +33,6 @@ add_custom_command(
   VERBATIM)
 target_sources(stfx_backends PRIVATE ${STFX_SHADER_HEADER})
 target_include_directories(stfx_backends PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
+# The software volume view (software/ray_caster.cpp) spreads rows over OpenMP threads.
+target_link_libraries(stfx_backends PRIVATE OpenMP::OpenMP_CXX)

@@ -8,3 +8,7 @@ stfx_warnings(resample_bench)
 add_executable(live_bench live_bench.cpp)
 target_link_libraries(live_bench PRIVATE stfx_live stfx_presence stfx_capture stfx_core benchmark::benchmark)
 stfx_warnings(live_bench)
+
+add_executable(view_bench view_bench.cpp)
+target_link_libraries(view_bench PRIVATE stfx_backends stfx_core benchmark::benchmark)
+stfx_warnings(view_bench)

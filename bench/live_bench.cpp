@@ -59,7 +59,7 @@ void run_effect(benchmark::State& state, Effect& effect) {
   presence.add({0.7f, 0.4f, 1.0f, 2});
   const RenderContext ctx{buffer, 1.0, 1.0 / 30.0, presence, static_cast<int>(state.range(0))};
   for (auto _ : state) {
-    effect.render(ctx, out);
+    (void)effect.render(ctx, out);
     benchmark::DoNotOptimize(out.planes[0].pixels.data());
   }
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * kW * kH * 3);
@@ -111,7 +111,7 @@ void BM_AnimatedPlanes(benchmark::State& state) {
   for (auto _ : state) {
     *tilt = 120.0 * (0.5 + 0.5 * std::sin(t));  // a keyframed parameter changes every frame
     t += 0.05;
-    effect->render(ctx, out);
+    (void)effect->render(ctx, out);
     benchmark::DoNotOptimize(out.planes[0].pixels.data());
   }
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * kW * kH * 3);

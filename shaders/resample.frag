@@ -4,18 +4,19 @@
 // Positions are 32.32 fixed point (the CPU kernels' own representation),
 // carried as uvec2(low word, high word) of a two's-complement 64-bit value:
 // GLSL ES 3.00 has no doubles and float has only 24 bits, which at x ~ 1280
-// would round the sample point to 1e-4 voxel and move nearest neighbours and
-// the 2^-17 border tolerance. The CPU side sends each output row's start
-// (rounded from the same double expression the CPU resampler uses) and the
-// per-pixel step; the shader only adds, so the integer voxel indices match the
-// CPU exactly and interpolation weights to 2^-24.
+// would round the sample point to 1e-4 voxel and move nearest neighbours.
+// The CPU side sends, per output row, the plan
+// the CPU resampler follows (backends/gles/row_plan.h): the inside range
+// [first, last] (everything else is background) and the base of each part
+// (double-evaluated border, fixed-point kernel interior); the shader only
+// adds i * step, so voxel indices match the CPU and weights keep 24 bits.
 precision highp float;
 precision highp int;
 precision highp usampler2D;
 precision highp usampler2DArray;
 
 uniform usampler2DArray u_volume;  // one layer per ring slot
-uniform usampler2D u_rows;         // (0, j): x.lo x.hi y.lo y.hi; (1, j): t.lo t.hi
+uniform usampler2D u_rows;         // kRowTexels texels per output row (row_plan.h)
 uniform uvec3 u_step_lo;           // 32.32 step per output pixel (plane.u)
 uniform uvec3 u_step_hi;
 uniform ivec3 u_size;              // width, height, frames held
@@ -41,17 +42,6 @@ uvec2 mul64(uint i, uvec2 d) {
   return uvec2(lo, hi);
 }
 
-bool less64(uvec2 a, uvec2 b) {
-  return int(a.y) < int(b.y) || (a.y == b.y && a.x < b.x);
-}
-
-// [-0.5 - 2^-17, n - 0.5 + 2^-17], VTK's border tolerance, exact in 32.32.
-bool inside_axis(uvec2 p, int n) {
-  const uvec2 lower = uvec2(0x7FFF8000u, 0xFFFFFFFFu);
-  uvec2 upper = uvec2(0x80008000u, uint(n - 1));
-  return !less64(p, lower) && !less64(upper, p);
-}
-
 int whole(uvec2 p) {
   return int(p.y);  // floor: the high word of a two's-complement value
 }
@@ -71,17 +61,20 @@ vec4 voxel(int x, int y, int layer) {
 
 void main() {
   ivec2 pixel = ivec2(gl_FragCoord.xy);  // (i, j); row j of the framebuffer is output row j
-  uvec4 row_xy = texelFetch(u_rows, ivec2(0, pixel.y), 0);
-  uvec4 row_t = texelFetch(u_rows, ivec2(1, pixel.y), 0);
-  uint i = uint(pixel.x);
-  uvec2 px = add64(row_xy.xy, mul64(i, uvec2(u_step_lo.x, u_step_hi.x)));
-  uvec2 py = add64(row_xy.zw, mul64(i, uvec2(u_step_lo.y, u_step_hi.y)));
-  uvec2 pt = add64(row_t.xy, mul64(i, uvec2(u_step_lo.z, u_step_hi.z)));
-
-  if (!inside_axis(px, u_size.x) || !inside_axis(py, u_size.y) || !inside_axis(pt, u_size.z)) {
+  ivec4 plan = ivec4(texelFetch(u_rows, ivec2(0, pixel.y), 0));  // first, last, a, b
+  if (pixel.x < plan.x || pixel.x > plan.y) {
     o_colour = u_background / 255.0;
     return;
   }
+  // Left border, kernel interior, right border: each part's own base.
+  int base = pixel.x < plan.z ? 1 : (pixel.x <= plan.w ? 3 : 5);
+  uvec4 start_xy = texelFetch(u_rows, ivec2(base, pixel.y), 0);
+  uvec4 start_t = texelFetch(u_rows, ivec2(base + 1, pixel.y), 0);
+  uint i = uint(pixel.x);
+  uvec2 px = add64(start_xy.xy, mul64(i, uvec2(u_step_lo.x, u_step_hi.x)));
+  uvec2 py = add64(start_xy.zw, mul64(i, uvec2(u_step_lo.y, u_step_hi.y)));
+  uvec2 pt = add64(start_t.xy, mul64(i, uvec2(u_step_lo.z, u_step_hi.z)));
+
   ivec3 last = u_size - 1;
   vec4 value;
   if (!u_linear) {

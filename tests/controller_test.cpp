@@ -463,7 +463,7 @@ open = ["10:00-11:00"]
 idle = "black"
 )");
   ASSERT_TRUE(piece);
-  piece->ingest(filled(200));
+  (void)piece->ingest(filled(200));
   Frame out;
   out.allocate({kW, kH, ColourModel::Rgb});
   const PresenceSnapshot nobody;
@@ -507,7 +507,7 @@ open = ["10:00-11:00"]
 idle = "old"
 )");
   ASSERT_TRUE(piece);
-  for (int k = 0; k < 10; ++k) piece->ingest(filled(static_cast<std::uint8_t>(100 + k)));
+  for (int k = 0; k < 10; ++k) (void)piece->ingest(filled(static_cast<std::uint8_t>(100 + k)));
   Frame out;
   out.allocate({kW, kH, ColourModel::Rgb});
   const PresenceSnapshot nobody;
@@ -544,7 +544,7 @@ open = ["10:00-11:00"]
 idle = "old"
 )");
   ASSERT_TRUE(piece);
-  for (int k = 0; k < 16; ++k) piece->ingest(filled(static_cast<std::uint8_t>(100 + k)));
+  for (int k = 0; k < 16; ++k) (void)piece->ingest(filled(static_cast<std::uint8_t>(100 + k)));
   Frame out;
   out.allocate({kW, kH, ColourModel::Rgb});
   const PresenceSnapshot nobody;

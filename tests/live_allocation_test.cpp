@@ -72,7 +72,7 @@ long allocations_while_rendering(const std::string& toml, int threads, int warm,
       presence.add(Visitor{static_cast<float>(0.2 + 0.01 * k), 0.5f, 1.0f, 1});
       presence.add(Visitor{0.7f, static_cast<float>(0.3 + 0.005 * k), 0.5f, 2});
     }
-    piece->ingest(frames[static_cast<std::size_t>(k)]);
+    (void)piece->ingest(frames[static_cast<std::size_t>(k)]);
     (void)piece->render(start + k / kFps, 1.0 / kFps, noon, presence, out);
   }
   return g_allocations.load() - before;
@@ -241,7 +241,7 @@ TEST(LiveAllocation, ClosedHoursRenderWithoutAllocating) {
       if (k == 10) before = g_allocations.load();
       // Open at 10:59:59.5, closed from 11:00 on.
       const LocalTime when{1, 11 * 3600.0 - 0.5 + k / kFps};
-      piece->ingest(frames[static_cast<std::size_t>(k)]);
+      (void)piece->ingest(frames[static_cast<std::size_t>(k)]);
       (void)piece->render(k / kFps, 1.0 / kFps, when, presence, out);
     }
     EXPECT_EQ(g_allocations.load() - before, 0);

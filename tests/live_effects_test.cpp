@@ -113,7 +113,7 @@ Frame render(Effect& effect, const LiveVolume& live, int threads = 1, double sce
   Frame out;
   out.allocate(live.format());
   const RenderContext ctx{live, scene_time, dt, presence, threads};
-  effect.render(ctx, out);
+  EXPECT_TRUE(effect.render(ctx, out));
   return out;
 }
 

@@ -13,6 +13,7 @@
 #include "osc/osc_presence.h"
 #include "presence/scripted_presence.h"
 #include "presence/tracker.h"
+#include "renderer.h"
 #include "sources.h"
 
 namespace stfx::cli {
@@ -36,6 +37,7 @@ struct RunArguments {
   bool hashes = false;
   bool quiet = false;
   int threads = -1;
+  std::string renderer = "software";
 };
 
 // "30", "30s", "2m", "1h", "500ms" -> seconds.
@@ -132,6 +134,20 @@ int run_command(const RunArguments& args) {
     sink = std::make_unique<WriterSink>(std::move(writer.value()));
   }
 
+  auto choice = open_renderer(args.renderer);
+  if (!choice) return report(choice.error());
+  if (args.renderer == "auto") {
+    std::string passed;
+    for (const std::string& reason : choice->passed_over) passed += "; " + reason;
+    std::fprintf(stderr, "stfx: renderer %s chosen%s\n", choice->renderer->name(),
+                 passed.empty() ? "" : (" (passed over: " + passed.substr(2) + ")").c_str());
+  }
+  // The software renderer is the CPU path itself: effects sample the rolling
+  // buffer directly, no mirror.
+  std::unique_ptr<Renderer> device;
+  if (std::string(choice->renderer->name()) != "software") device = std::move(choice->renderer);
+  options.device = device.get();
+
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
   options.stop = &g_stop;
@@ -167,6 +183,7 @@ Command add_run_command(CLI::App& app) {
   cmd->add_flag("--force", args->force, "Overwrite an existing output");
   cmd->add_flag("--hash", args->hashes, "Print a hash of every output frame on stdout");
   cmd->add_flag("-q,--quiet", args->quiet, "No status line");
+  cmd->add_option("--renderer", args->renderer, "software (default) | gles | auto (the first that works here)");
   cmd->add_option("--threads", args->threads, "Render threads (0 = every core; default: the config's)")
       ->check(CLI::Range(0, 256));
   return {cmd, [args] { return run_command(*args); }};

@@ -20,6 +20,7 @@ Command add_render_command(CLI::App& app);
 Command add_planes_command(CLI::App& app);
 Command add_config_command(CLI::App& app);
 Command add_run_command(CLI::App& app);
+Command add_view_command(CLI::App& app);
 Command add_backends_command(CLI::App& app);
 
 }  // namespace stfx::cli

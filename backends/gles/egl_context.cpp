@@ -22,22 +22,38 @@ namespace {
 
 std::string egl_error_name(EGLint code) {
   switch (code) {
-    case EGL_SUCCESS: return "EGL_SUCCESS";
-    case EGL_NOT_INITIALIZED: return "EGL_NOT_INITIALIZED";
-    case EGL_BAD_ACCESS: return "EGL_BAD_ACCESS";
-    case EGL_BAD_ALLOC: return "EGL_BAD_ALLOC";
-    case EGL_BAD_ATTRIBUTE: return "EGL_BAD_ATTRIBUTE";
-    case EGL_BAD_CONFIG: return "EGL_BAD_CONFIG";
-    case EGL_BAD_CONTEXT: return "EGL_BAD_CONTEXT";
-    case EGL_BAD_CURRENT_SURFACE: return "EGL_BAD_CURRENT_SURFACE";
-    case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
-    case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
-    case EGL_BAD_NATIVE_PIXMAP: return "EGL_BAD_NATIVE_PIXMAP";
-    case EGL_BAD_NATIVE_WINDOW: return "EGL_BAD_NATIVE_WINDOW";
-    case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
-    case EGL_BAD_SURFACE: return "EGL_BAD_SURFACE";
-    case EGL_CONTEXT_LOST: return "EGL_CONTEXT_LOST";
-    default: return "EGL error " + std::to_string(code);
+    case EGL_SUCCESS:
+      return "EGL_SUCCESS";
+    case EGL_NOT_INITIALIZED:
+      return "EGL_NOT_INITIALIZED";
+    case EGL_BAD_ACCESS:
+      return "EGL_BAD_ACCESS";
+    case EGL_BAD_ALLOC:
+      return "EGL_BAD_ALLOC";
+    case EGL_BAD_ATTRIBUTE:
+      return "EGL_BAD_ATTRIBUTE";
+    case EGL_BAD_CONFIG:
+      return "EGL_BAD_CONFIG";
+    case EGL_BAD_CONTEXT:
+      return "EGL_BAD_CONTEXT";
+    case EGL_BAD_CURRENT_SURFACE:
+      return "EGL_BAD_CURRENT_SURFACE";
+    case EGL_BAD_DISPLAY:
+      return "EGL_BAD_DISPLAY";
+    case EGL_BAD_MATCH:
+      return "EGL_BAD_MATCH";
+    case EGL_BAD_NATIVE_PIXMAP:
+      return "EGL_BAD_NATIVE_PIXMAP";
+    case EGL_BAD_NATIVE_WINDOW:
+      return "EGL_BAD_NATIVE_WINDOW";
+    case EGL_BAD_PARAMETER:
+      return "EGL_BAD_PARAMETER";
+    case EGL_BAD_SURFACE:
+      return "EGL_BAD_SURFACE";
+    case EGL_CONTEXT_LOST:
+      return "EGL_CONTEXT_LOST";
+    default:
+      return "EGL error " + std::to_string(code);
   }
 }
 
@@ -107,7 +123,8 @@ Result<std::unique_ptr<EglContext>> EglContext::open() {
   // Not eglTerminate()d on failure or in the destructor: EGL displays are
   // process-wide, and terminating one would pull it from under every other
   // renderer (or library) using the same display.
-  if (eglBindAPI(EGL_OPENGL_ES_API) != EGL_TRUE) return internal_error("no GLES 3 context: eglBindAPI: " + last_egl_error());
+  if (eglBindAPI(EGL_OPENGL_ES_API) != EGL_TRUE)
+    return internal_error("no GLES 3 context: eglBindAPI: " + last_egl_error());
   if (surfaceless && !has_extension(eglQueryString(handles->display, EGL_EXTENSIONS), "EGL_KHR_surfaceless_context")) {
     return internal_error("no GLES 3 context: the surfaceless display lacks EGL_KHR_surfaceless_context");
   }
@@ -127,7 +144,7 @@ Result<std::unique_ptr<EglContext>> EglContext::open() {
   }
   STFX_TRY(context->make_current());
 
-  const auto* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));  // NOLINT: GL returns GLubyte*
+  const auto* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));    // NOLINT: GL returns GLubyte*
   const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));  // NOLINT
   if (version == nullptr || std::strncmp(version, "OpenGL ES 3", 11) != 0) {
     return internal_error(std::string("no GLES 3 context: the driver gave ") + (version ? version : "no GL_VERSION"));

@@ -1,10 +1,416 @@
-// Placeholder until the GLES backend lands: reports itself unavailable.
+// The GLES renderer (see gles_renderer.h). Sampling semantics are the CPU
+// resampler's, bit for bit on nearest: per output row this side computes the
+// CPU's own plan (gles/row_plan.h: inside range, kernel range, 32.32 starts
+// rounded from the same double expressions), the fragment shader (shaders/
+// resample.frag) walks it in the same 32.32 fixed point and fetches voxels
+// with texelFetch at exact integer coordinates. Linear weights keep 24 bits
+// where the CPU kernels quantise x to 14, so linear may differ by one level.
+// Cubic is software-only for now (a 64-tap shader is future work).
+// No tiling: a volume must fit one 2D array texture (limits checked).
 #include "gles/gles_renderer.h"
 
+#include <GLES3/gl3.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "gles/egl_context.h"
+#include "gles/row_plan.h"
+#include "gles/shaders.h"  // generated from shaders/ by embed_shaders.cmake
+
 namespace stfx {
+namespace {
+
+std::string gl_error_name(GLenum code) {
+  switch (code) {
+    case GL_INVALID_ENUM:
+      return "GL_INVALID_ENUM";
+    case GL_INVALID_VALUE:
+      return "GL_INVALID_VALUE";
+    case GL_INVALID_OPERATION:
+      return "GL_INVALID_OPERATION";
+    case GL_INVALID_FRAMEBUFFER_OPERATION:
+      return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    case GL_OUT_OF_MEMORY:
+      return "GL_OUT_OF_MEMORY";
+    default:
+      return "GL error " + std::to_string(code);
+  }
+}
+
+// The first pending GL error (all are drained, so the next check starts clean).
+Result<void> gl_check(const char* what) {
+  const GLenum first = glGetError();
+  if (first == GL_NO_ERROR) return {};
+  while (glGetError() != GL_NO_ERROR) {
+  }
+  return internal_error(std::string("gles renderer: ") + what + ": " + gl_error_name(first));
+}
+
+// Info logs are multi-line; errors are one line.
+std::string one_line(std::string text) {
+  std::replace(text.begin(), text.end(), '\n', ' ');
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return text;
+}
+
+Result<GLuint> compile(GLenum stage, const char* source, const char* name) {
+  const GLuint shader = glCreateShader(stage);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = GL_FALSE;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (ok == GL_TRUE) return shader;
+  std::string log(4096, '\0');
+  GLsizei length = 0;
+  glGetShaderInfoLog(shader, static_cast<GLsizei>(log.size()), &length, log.data());
+  log.resize(static_cast<std::size_t>(length));
+  glDeleteShader(shader);
+  return internal_error(std::string("gles renderer: ") + name + " does not compile: " + one_line(log));
+}
+
+Result<GLuint> link_program() {
+  auto vert = compile(GL_VERTEX_SHADER, gles::shaders::kResampleVert, "shaders/resample.vert");
+  if (!vert) return vert.error();
+  auto frag = compile(GL_FRAGMENT_SHADER, gles::shaders::kResampleFrag, "shaders/resample.frag");
+  if (!frag) {
+    glDeleteShader(vert.value());
+    return frag.error();
+  }
+  const GLuint program = glCreateProgram();
+  glAttachShader(program, vert.value());
+  glAttachShader(program, frag.value());
+  glLinkProgram(program);
+  glDeleteShader(vert.value());  // flagged; freed with the program
+  glDeleteShader(frag.value());
+  GLint ok = GL_FALSE;
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  if (ok == GL_TRUE) return program;
+  std::string log(4096, '\0');
+  GLsizei length = 0;
+  glGetProgramInfoLog(program, static_cast<GLsizei>(log.size()), &length, log.data());
+  log.resize(static_cast<std::size_t>(length));
+  glDeleteProgram(program);
+  return internal_error("gles renderer: the resample program does not link: " + one_line(log));
+}
+
+GLint get_int(GLenum what) {
+  GLint value = 0;
+  glGetIntegerv(what, &value);
+  return value;
+}
+
+// Texture formats per channel count: unsigned-integer textures, so texelFetch
+// returns the stored bytes as exact integers (no normalisation round trip).
+// RGB is stored as RGBA: 3-byte texels are not renderable/fetchable
+// everywhere and RGBA rows stay aligned.
+struct TexelFormat {
+  GLenum internal;
+  GLenum format;
+};
+
+TexelFormat texel_format(int channels) {
+  switch (channels) {
+    case 1:
+      return {GL_R8UI, GL_RED_INTEGER};
+    case 2:
+      return {GL_RG8UI, GL_RG_INTEGER};
+    default:
+      return {GL_RGBA8UI, GL_RGBA_INTEGER};
+  }
+}
+
+// Sample points must stay well inside the 32.32 range (the shader's 64-bit
+// sums wrap); anything this far away is outside every volume anyway.
+constexpr double kMaxCoordinate = 1073741824.0;  // 2^30 voxels
+
+class GlesRenderer final : public Renderer {
+ public:
+  explicit GlesRenderer(std::unique_ptr<gles::EglContext> egl) : egl_(std::move(egl)) {}
+
+  GlesRenderer(const GlesRenderer&) = delete;
+  GlesRenderer& operator=(const GlesRenderer&) = delete;
+
+  ~GlesRenderer() override {
+    if (!egl_->make_current()) return;  // the context is gone; so are its objects
+    glDeleteTextures(1, &volume_);
+    glDeleteTextures(1, &rows_);
+    glDeleteTextures(1, &target_);
+    glDeleteFramebuffers(1, &framebuffer_);
+    glDeleteBuffers(1, &pack_buffer_);
+    glDeleteVertexArrays(1, &vertex_array_);
+    glDeleteProgram(program_);
+  }
+
+  Result<void> init() {
+    max_layers_ = get_int(GL_MAX_ARRAY_TEXTURE_LAYERS);
+    max_size_ = get_int(GL_MAX_TEXTURE_SIZE);
+    GLint viewport[2] = {0, 0};
+    glGetIntegerv(GL_MAX_VIEWPORT_DIMS, viewport);
+    max_output_ = {std::min(max_size_, viewport[0]), std::min(max_size_, viewport[1])};
+    auto program = link_program();
+    if (!program) return program.error();
+    program_ = program.value();
+    glUseProgram(program_);
+    glUniform1i(glGetUniformLocation(program_, "u_volume"), 0);
+    glUniform1i(glGetUniformLocation(program_, "u_rows"), 1);
+    loc_step_lo_ = glGetUniformLocation(program_, "u_step_lo");
+    loc_step_hi_ = glGetUniformLocation(program_, "u_step_hi");
+    loc_size_ = glGetUniformLocation(program_, "u_size");
+    loc_capacity_ = glGetUniformLocation(program_, "u_capacity");
+    loc_head_ = glGetUniformLocation(program_, "u_head");
+    loc_linear_ = glGetUniformLocation(program_, "u_linear");
+    loc_background_ = glGetUniformLocation(program_, "u_background");
+    glGenVertexArrays(1, &vertex_array_);  // empty: the triangle comes from gl_VertexID
+    glGenFramebuffers(1, &framebuffer_);
+    glGenBuffers(1, &pack_buffer_);
+    return gl_check("setup");
+  }
+
+  [[nodiscard]] const char* name() const override { return "gles"; }
+
+  Result<void> allocate(const PlaneLayout& layout, int capacity) override {
+    if (layout.channels < 1 || layout.channels > 4 || layout.sample_bytes != 1) {
+      return bad_input("gles renderer: volumes of " + std::to_string(layout.channels) + " channels of " +
+                       std::to_string(8 * layout.sample_bytes) + " bits are not supported (1 to 4 of 8 bits)");
+    }
+    if (capacity < 1) return bad_input("gles renderer: capacity must be at least 1");
+    if (layout.width < 1 || layout.height < 1) return bad_input("gles renderer: empty frames");
+    // No tiling of the volume over several textures yet: a volume must fit
+    // one 2D array texture.
+    if (layout.width > max_size_ || layout.height > max_size_) {
+      return bad_input("gles renderer: frames of " + std::to_string(layout.width) + "x" +
+                       std::to_string(layout.height) + " exceed GL_MAX_TEXTURE_SIZE " + std::to_string(max_size_) +
+                       " (no tiling yet)");
+    }
+    if (capacity > max_layers_) {
+      return bad_input("gles renderer: " + std::to_string(capacity) + " frames exceed GL_MAX_ARRAY_TEXTURE_LAYERS " +
+                       std::to_string(max_layers_) + " (no tiling yet)");
+    }
+    STFX_TRY(egl_->make_current());
+    STFX_TRY(gl_check("before allocate"));
+    glDeleteTextures(1, &volume_);
+    volume_ = 0;
+    layout_ = {};
+    const TexelFormat texel = texel_format(layout.channels);
+    glGenTextures(1, &volume_);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, volume_);
+    glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, texel.internal, layout.width, layout.height, capacity);
+    // Integer textures are incomplete (read as zero) with linear filters.
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    const GLenum error = glGetError();
+    if (error != GL_NO_ERROR) {
+      glDeleteTextures(1, &volume_);
+      volume_ = 0;
+      return internal_error("gles renderer: the GPU cannot hold " + std::to_string(capacity) + " frames of " +
+                            std::to_string(layout.width) + "x" + std::to_string(layout.height) + " (" +
+                            gl_error_name(error) + ")");
+    }
+    layout_ = layout;
+    capacity_ = capacity;
+    head_ = 0;
+    depth_ = 0;
+    // Preallocated so push() never allocates (RGB is expanded to RGBA here).
+    staging_.assign(layout.channels == 3 ? static_cast<std::size_t>(layout.width) * layout.height * 4 : 0, 255);
+    return {};
+  }
+
+  Result<void> push(const std::uint8_t* pixels) override {
+    if (volume_ == 0) return internal_error("gles renderer: push before allocate");
+    STFX_TRY(egl_->make_current());
+    const std::uint8_t* upload = pixels;
+    if (layout_.channels == 3) {
+      const std::size_t count = static_cast<std::size_t>(layout_.width) * layout_.height;
+      for (std::size_t p = 0; p < count; ++p) std::memcpy(&staging_[4 * p], pixels + 3 * p, 3);  // alpha stays 255
+      upload = staging_.data();
+    }
+    const TexelFormat texel = texel_format(layout_.channels);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, volume_);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);  // rows are packed, any width
+    // One layer: the slot of the oldest frame once the ring is full.
+    glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, head_, layout_.width, layout_.height, 1, texel.format,
+                    GL_UNSIGNED_BYTE, upload);
+    STFX_TRY(gl_check("frame upload"));
+    head_ = (head_ + 1) % capacity_;
+    depth_ = std::min(depth_ + 1, capacity_);
+    return {};
+  }
+
+  [[nodiscard]] int depth() const override { return depth_; }
+
+  Result<void> resample(const Plane& plane, const SampleSettings& settings, Image& out) override {
+    if (out.layout.channels != layout_.channels) {
+      return internal_error("gles renderer: output channels differ from the volume's");
+    }
+    if (settings.interpolation == Interpolation::Cubic) {
+      return bad_input("gles renderer: cubic is software-only for now (use --renderer software or linear)");
+    }
+    const int width = out.layout.width;
+    const int height = out.layout.height;
+    if (width < 1 || height < 1) return {};
+    if (width > max_output_[0] || height > max_output_[1]) {
+      return bad_input("gles renderer: an output of " + std::to_string(width) + "x" + std::to_string(height) +
+                       " exceeds GL_MAX_TEXTURE_SIZE/GL_MAX_VIEWPORT_DIMS " + std::to_string(max_output_[0]) + "x" +
+                       std::to_string(max_output_[1]) + " (no tiling yet)");
+    }
+    if (depth_ == 0) {  // as the CPU: nothing held, everything is background
+      for (std::size_t p = 0; p < out.pixels.size(); ++p) out.pixels[p] = settings.background[p % layout_.channels];
+      return {};
+    }
+    STFX_TRY(check_range(plane, width, height));
+    STFX_TRY(egl_->make_current());
+    STFX_TRY(prepare_target(width, height));
+    upload_rows(plane, settings.interpolation, width, height);
+
+    glUseProgram(program_);
+    const auto sx = static_cast<std::uint64_t>(gles::to_fixed(plane.u.x));
+    const auto sy = static_cast<std::uint64_t>(gles::to_fixed(plane.u.y));
+    const auto st = static_cast<std::uint64_t>(gles::to_fixed(plane.u.z));
+    glUniform3ui(loc_step_lo_, static_cast<GLuint>(sx), static_cast<GLuint>(sy), static_cast<GLuint>(st));
+    glUniform3ui(loc_step_hi_, static_cast<GLuint>(sx >> 32), static_cast<GLuint>(sy >> 32),
+                 static_cast<GLuint>(st >> 32));
+    glUniform3i(loc_size_, layout_.width, layout_.height, depth_);
+    glUniform1i(loc_capacity_, capacity_);
+    glUniform1i(loc_head_, head_);
+    glUniform1i(loc_linear_, settings.interpolation == Interpolation::Linear ? 1 : 0);
+    glUniform4f(loc_background_, settings.background[0], settings.background[1], settings.background[2],
+                settings.background[3]);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, volume_);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, rows_);
+    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+    glViewport(0, 0, width, height);
+    glBindVertexArray(vertex_array_);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    STFX_TRY(gl_check("draw"));
+
+    // Through a pack buffer: the copy out of the framebuffer is the GPU's,
+    // and mapping waits only for this draw.
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, pack_buffer_);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    const std::size_t bytes = static_cast<std::size_t>(width) * height * 4;
+    const void* mapped = glMapBufferRange(GL_PIXEL_PACK_BUFFER, 0, static_cast<GLsizeiptr>(bytes), GL_MAP_READ_BIT);
+    if (mapped == nullptr) {
+      glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+      return internal_error("gles renderer: cannot map the read-back buffer (" + gl_error_name(glGetError()) + ")");
+    }
+    convert(static_cast<const std::uint8_t*>(mapped), out);
+    glUnmapBuffer(GL_PIXEL_PACK_BUFFER);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    return gl_check("read-back");
+  }
+
+ private:
+  // The sample points are affine in (i, j), so the corners bound them all.
+  static Result<void> check_range(const Plane& plane, int width, int height) {
+    for (const double i : {0.0, width - 1.0}) {
+      for (const double j : {0.0, height - 1.0}) {
+        const glm::dvec3 p = sample_point(plane, i, j);
+        for (int a = 0; a < 3; ++a) {
+          if (!(std::abs(p[a]) < kMaxCoordinate)) {
+            return bad_input("gles renderer: the plane reaches beyond 2^30 voxels (outside 32.32 fixed point)");
+          }
+        }
+      }
+    }
+    return {};
+  }
+
+  // The framebuffer's colour texture and the pack buffer, resized on a new size.
+  Result<void> prepare_target(int width, int height) {
+    if (width == target_size_[0] && height == target_size_[1]) return {};
+    glDeleteTextures(1, &target_);
+    glGenTextures(1, &target_);
+    glBindTexture(GL_TEXTURE_2D, target_);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8, width, height);
+    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, target_, 0);
+    const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+      target_size_ = {0, 0};
+      return internal_error("gles renderer: the " + std::to_string(width) + "x" + std::to_string(height) +
+                            " framebuffer is incomplete (status " + std::to_string(status) + ")");
+    }
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, pack_buffer_);
+    glBufferData(GL_PIXEL_PACK_BUFFER, static_cast<GLsizeiptr>(width) * height * 4, nullptr, GL_STREAM_READ);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    // Row plans: gles::kRowTexels texels of 4 words per output row.
+    glDeleteTextures(1, &rows_);
+    glGenTextures(1, &rows_);
+    glBindTexture(GL_TEXTURE_2D, rows_);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32UI, gles::kRowTexels, height);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    STFX_TRY(gl_check("output buffers"));
+    target_size_ = {width, height};
+    return {};
+  }
+
+  // The CPU resampler's per-row plan (gles/row_plan.h), one texture row each.
+  void upload_rows(const Plane& plane, Interpolation interpolation, int width, int height) {
+    gles::plan_rows(plane, interpolation, layout_.channels, width, height, layout_.width, layout_.height, depth_,
+                    row_words_);
+    glBindTexture(GL_TEXTURE_2D, rows_);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, gles::kRowTexels, height, GL_RGBA_INTEGER, GL_UNSIGNED_INT,
+                    row_words_.data());
+  }
+
+  // RGBA read-back to the output's channels (rows of both are packed).
+  void convert(const std::uint8_t* rgba, Image& out) const {
+    const int channels = layout_.channels;
+    if (channels == 4) {
+      std::memcpy(out.pixels.data(), rgba, out.pixels.size());
+      return;
+    }
+    const std::size_t count = static_cast<std::size_t>(out.layout.width) * out.layout.height;
+    std::uint8_t* dst = out.pixels.data();
+    for (std::size_t p = 0; p < count; ++p) {
+      for (int c = 0; c < channels; ++c) dst[p * channels + c] = rgba[4 * p + c];
+    }
+  }
+
+  std::unique_ptr<gles::EglContext> egl_;
+  GLint max_layers_ = 0;
+  GLint max_size_ = 0;
+  std::array<GLint, 2> max_output_{0, 0};
+  GLuint program_ = 0;
+  GLint loc_step_lo_ = -1, loc_step_hi_ = -1, loc_size_ = -1, loc_capacity_ = -1, loc_head_ = -1, loc_linear_ = -1,
+        loc_background_ = -1;
+  GLuint vertex_array_ = 0;
+  GLuint framebuffer_ = 0;
+  GLuint pack_buffer_ = 0;
+  GLuint target_ = 0;
+  GLuint rows_ = 0;
+  std::array<int, 2> target_size_{0, 0};
+
+  GLuint volume_ = 0;
+  PlaneLayout layout_;
+  int capacity_ = 0;
+  int head_ = 0;  // layer the next push writes
+  int depth_ = 0;
+  std::vector<std::uint8_t> staging_;
+  std::vector<std::uint32_t> row_words_;
+};
+
+}  // namespace
 
 Result<std::unique_ptr<Renderer>> open_gles_renderer() {
-  return internal_error("not built yet");
+  auto egl = gles::EglContext::open();
+  if (!egl) return egl.error();
+  auto renderer = std::make_unique<GlesRenderer>(std::move(egl.value()));
+  STFX_TRY(renderer->init());
+  return std::unique_ptr<Renderer>(std::move(renderer));
 }
 
 }  // namespace stfx

@@ -1,6 +1,9 @@
 #include "software/software_renderer.h"
 
+#include <vector>
+
 #include "core/memory_budget.h"
+#include "live/delay_sampler.h"
 #include "stv/volume.h"
 
 namespace stfx {
@@ -16,12 +19,15 @@ class SoftwareRenderer final : public Renderer {
     auto volume = Volume::create(layout, static_cast<std::size_t>(capacity), budget, "software renderer");
     if (!volume) return volume.error();
     volume_ = std::move(volume.value());
+    ages_.assign(static_cast<std::size_t>(capacity), nullptr);
     return {};
   }
 
   Result<void> push(const std::uint8_t* pixels) override {
     if (volume_.capacity() == 0) return internal_error("software renderer: push before allocate");
     volume_.push(pixels);
+    const std::size_t held = volume_.size();
+    for (std::size_t age = 0; age < ages_.size(); ++age) ages_[age] = volume_.frame_by_age(age < held ? age : held - 1);
     return {};
   }
 
@@ -35,8 +41,31 @@ class SoftwareRenderer final : public Renderer {
     return {};
   }
 
+  Result<void> sample_delays(const DelayRequest& request, Image& out) override {
+    if (volume_.layout().channels != 3 || out.layout.channels != 3) {
+      return bad_input("software renderer: time maps sample RGB volumes");
+    }
+    if (volume_.size() == 0) return internal_error("software renderer: sample_delays before the first push");
+    DelayRowArgs args;
+    args.ages = ages_.data();
+    args.max_age = static_cast<int>(ages_.size()) - 1;
+    args.width = out.layout.width;
+    args.shutter = request.shutter;
+    const std::size_t row_bytes = out.layout.row_bytes();
+    const int height = out.layout.height;
+    const int threads = request.threads;
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) firstprivate(args)
+    for (int y = 0; y < height; ++y) {
+      args.row_offset = static_cast<std::size_t>(y) * row_bytes;
+      sample_mapped_row(args, request.map + static_cast<std::size_t>(y) * out.layout.width, request.scale,
+                        request.offset, out.row(y));
+    }
+    return {};
+  }
+
  private:
   Volume volume_;
+  std::vector<const std::uint8_t*> ages_;  // age-ordered, clamped to the frames held
 };
 
 }  // namespace

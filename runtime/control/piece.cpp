@@ -48,9 +48,10 @@ Result<std::unique_ptr<Effect>> make_effect(const Config& config, const SceneCon
 
 }  // namespace
 
-Result<std::unique_ptr<Piece>> Piece::create(const Config& config, const FrameFormat& format) {
+Result<std::unique_ptr<Piece>> Piece::create(const Config& config, const FrameFormat& format, Renderer* device) {
   auto piece = std::make_unique<Piece>();
   Piece& p = *piece;
+  p.device_ = device;
   p.config_ = config;
   p.format_ = format;
   MemoryBudget budget = MemoryBudget::from_physical_ram();
@@ -98,18 +99,35 @@ bool Piece::adopt_buffer(Piece& previous) {
     return false;
   }
   buffer_ = std::move(previous.buffer_);
+  // The device already mirrors that buffer when it is the same device.
+  device_stale_ = previous.device_ != device_ || previous.device_stale_;
   return true;
 }
 
-void Piece::render_scene(SceneRuntime& scene, double scene_time, std::int64_t instance, double dt,
-                         const PresenceSnapshot& presence, Frame& out) {
+Result<void> Piece::ingest(const Frame& frame) {
+  const bool kept = buffer_.offer(frame);
+  if (device_ == nullptr) return {};
+  if (device_stale_) {
+    // (Re)fill the device from the buffer, oldest first: at start, and after a
+    // reload that changed the buffer's shape. Not on the per-frame path.
+    STFX_TRY(device_->allocate(format_.plane(0), buffer_.capacity()));
+    for (int age = buffer_.size() - 1; age >= 0; --age) STFX_TRY(device_->push(buffer_.frame_by_age(age)));
+    device_stale_ = false;
+    return {};
+  }
+  if (kept) STFX_TRY(device_->push(buffer_.frame_by_age(0)));
+  return {};
+}
+
+Result<void> Piece::render_scene(SceneRuntime& scene, double scene_time, std::int64_t instance, double dt,
+                                 const PresenceSnapshot& presence, Frame& out) {
   if (scene.instance != instance) {
     scene.effect->reset();
     scene.instance = instance;
   }
   for (BoundTrack& bound : scene.tracks) *bound.target = bound.track.at(scene_time);
-  const RenderContext ctx{buffer_, scene_time, dt, presence, threads_};
-  scene.effect->render(ctx, out);
+  const RenderContext ctx{buffer_, scene_time, dt, presence, threads_, device_};
+  return scene.effect->render(ctx, out);
 }
 
 FrameReport Piece::render(double seconds, double dt, const LocalTime& when, const PresenceSnapshot& presence,
@@ -129,19 +147,27 @@ FrameReport Piece::render(double seconds, double dt, const LocalTime& when, cons
       return report;
     }
     // A fresh instance per closure: the idle scene starts over each evening.
-    render_scene(scenes_[static_cast<std::size_t>(idle_scene_)], seconds - closed_since_, -2 - closures_, dt, presence,
-                 out);
+    auto done = render_scene(scenes_[static_cast<std::size_t>(idle_scene_)], seconds - closed_since_,
+                             -2 - closures_, dt, presence, out);
+    if (!done) report.failure = done.error();
     report.scene = &config_.scenes[static_cast<std::size_t>(idle_scene_)].name;
     return report;
   }
   was_open_ = true;
   const TimelinePoint point = timeline_.at(seconds);
   SceneRuntime& current = scenes_[static_cast<std::size_t>(point.scene)];
-  render_scene(current, point.scene_time, point.instance, dt, presence, out);
+  if (auto done = render_scene(current, point.scene_time, point.instance, dt, presence, out); !done) {
+    report.failure = done.error();
+    return report;
+  }
   report.scene = &config_.scenes[static_cast<std::size_t>(point.scene)].name;
   if (point.next >= 0 && point.next != point.scene) {
-    render_scene(scenes_[static_cast<std::size_t>(point.next)], point.next_time, point.next_instance, dt, presence,
-                 incoming_);
+    if (auto done = render_scene(scenes_[static_cast<std::size_t>(point.next)], point.next_time, point.next_instance,
+                                 dt, presence, incoming_);
+        !done) {
+      report.failure = done.error();
+      return report;
+    }
     crossfade(out, incoming_, point.weight, out, threads_);
     report.next = &config_.scenes[static_cast<std::size_t>(point.next)].name;
     report.weight = point.weight;

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,8 @@
 namespace stfx {
 
 struct FrameReport {
+  // A device renderer failed this frame (the CPU path cannot fail).
+  std::optional<Error> failure;
   const std::string* scene = nullptr;  // what is showing (the idle scene's name or "black" when closed)
   const std::string* next = nullptr;   // fading in, or nullptr
   double weight = 0.0;
@@ -32,10 +35,14 @@ struct FrameReport {
 class Piece {
  public:
   // `format`: the source's (RGB). `threads`: 0 = every core.
-  static Result<std::unique_ptr<Piece>> create(const Config& config, const FrameFormat& format);
+  // `device`: a device renderer the effects sample through (borrowed, must
+  // outlive the piece), or nullptr for the CPU path.
+  static Result<std::unique_ptr<Piece>> create(const Config& config, const FrameFormat& format,
+                                               Renderer* device = nullptr);
 
-  // One input frame into the rolling buffer (kept or skipped by buffer.step).
-  void ingest(const Frame& frame) { buffer_.offer(frame); }
+  // One input frame into the rolling buffer (kept or skipped by buffer.step),
+  // mirrored to the device renderer: one slice per kept frame.
+  Result<void> ingest(const Frame& frame);
   // The output frame at `seconds` of run time; `dt` since the previous one.
   // Requires at least one ingest(). `out` must be allocated to the format.
   FrameReport render(double seconds, double dt, const LocalTime& when, const PresenceSnapshot& presence, Frame& out);
@@ -58,8 +65,8 @@ class Piece {
     std::vector<BoundTrack> tracks;
     std::int64_t instance = -1;  // the timeline instance last rendered
   };
-  void render_scene(SceneRuntime& scene, double scene_time, std::int64_t instance, double dt,
-                    const PresenceSnapshot& presence, Frame& out);
+  Result<void> render_scene(SceneRuntime& scene, double scene_time, std::int64_t instance, double dt,
+                            const PresenceSnapshot& presence, Frame& out);
 
   Config config_;
   FrameFormat format_;
@@ -73,6 +80,8 @@ class Piece {
   std::int64_t closures_ = 0;
   int threads_ = 1;
   Frame incoming_;  // the scene fading in
+  Renderer* device_ = nullptr;
+  bool device_stale_ = true;  // the device does not hold this buffer's frames yet
   std::string black_ = "black";
 };
 

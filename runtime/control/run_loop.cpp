@@ -141,7 +141,7 @@ std::uint64_t frame_hash(const Frame& frame) {
 Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink& sink, Clock& clock,
                            const PresenceFactory& make_presence, const RunOptions& options) {
   const FrameFormat& format = source.info().format;
-  auto piece = Piece::create(config, format);
+  auto piece = Piece::create(config, format, options.device);
   if (!piece) return piece.error();
   std::unique_ptr<Piece> running = std::move(piece.value());
   auto presence = make_presence(config);
@@ -192,7 +192,7 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
           reject("ignored", config.path + " is empty (a save in progress?)");
         } else if (auto reloaded = load_config(config.path); !reloaded) {
           reject("rejected", reloaded.error().message);
-        } else if (auto next_piece = Piece::create(*reloaded, format); !next_piece) {
+        } else if (auto next_piece = Piece::create(*reloaded, format, options.device); !next_piece) {
           reject("rejected", next_piece.error().message);
         } else {
           if (!same_presence(reloaded->presence, running->config().presence)) {
@@ -219,7 +219,7 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
       }
     }
 
-    running->ingest(input);
+    STFX_TRY(running->ingest(input));
     visitors->on_frame(input, t);
     // Real time: more than a frame late, the output frame is dropped (the
     // buffer and the presence still saw the input).
@@ -231,6 +231,7 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
     const double dt = stats.frames_out == 0 ? frame_interval : t - previous;
     previous = t;
     report = running->render(t, dt, local_time(epoch + t), snapshot, output);
+    if (report.failure) return *report.failure;
     STFX_TRY(sink.write(output));
     if (options.print_hashes) {
       std::printf("frame %" PRId64 " %016" PRIx64 "\n", stats.frames_out, frame_hash(output));

@@ -27,6 +27,7 @@
 #include "live/clock.h"
 #include "live/frame_source.h"
 #include "live/presence.h"
+#include "render/renderer.h"
 #include "stv/frame.h"
 
 namespace stfx {
@@ -55,6 +56,9 @@ struct RunOptions {
   bool watch_config = true;                 // hot reload from Config::path
   bool quiet = false;                       // no status line
   const std::atomic<bool>* stop = nullptr;  // set by a signal handler: finish cleanly
+  // A device renderer the effects sample through (GLES), borrowed for the
+  // run; nullptr: the CPU.
+  Renderer* device = nullptr;
   // Called after every output frame with its index (tests edit the config here).
   std::function<void(std::int64_t)> after_frame;
 };

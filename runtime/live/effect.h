@@ -12,6 +12,7 @@
 
 #include "live/live_volume.h"
 #include "live/presence.h"
+#include "render/renderer.h"
 #include "stv/frame.h"
 
 namespace stfx {
@@ -22,13 +23,17 @@ struct RenderContext {
   double dt = 0.0;          // seconds since the previous output frame
   const PresenceSnapshot& presence;
   int threads = 1;
+  // A device renderer holding a mirror of `stv` (GLES): effects sample
+  // through it. nullptr: the CPU samples `stv` directly (the software path).
+  Renderer* device = nullptr;
 };
 
 class Effect {
  public:
   virtual ~Effect() = default;
-  // `out` is allocated to ctx.stv.format() by the caller.
-  virtual void render(const RenderContext& ctx, Frame& out) = 0;
+  // `out` is allocated to ctx.stv.format() by the caller. Fails only when a
+  // device renderer fails (the CPU path cannot).
+  virtual Result<void> render(const RenderContext& ctx, Frame& out) = 0;
   // The scene (re)starts: forget any state (the Liquid-Time field).
   virtual void reset() {}
   // Where an animatable parameter lives (bound once, written per frame by the
@@ -39,7 +44,7 @@ class Effect {
 // The newest frame, unchanged.
 class PassthroughEffect final : public Effect {
  public:
-  void render(const RenderContext& ctx, Frame& out) override;
+  Result<void> render(const RenderContext& ctx, Frame& out) override;
 };
 
 // out = a * (1 - weight) + b * weight, integer and exact at weight 0 and 1.

@@ -184,7 +184,7 @@ double LiquidTimeEffect::delay_at(double x, double y) const {
   return top + (bottom - top) * (fy - y0);
 }
 
-void LiquidTimeEffect::render(const RenderContext& ctx, Frame& out) {
+Result<void> LiquidTimeEffect::render(const RenderContext& ctx, Frame& out) {
   step(ctx.presence, ctx.dt);
   DelayRowArgs args;
   args.ages = ctx.stv.ages();
@@ -194,9 +194,12 @@ void LiquidTimeEffect::render(const RenderContext& ctx, Frame& out) {
   const std::size_t row_bytes = static_cast<std::size_t>(width_) * 3;
   std::uint8_t* pixels = out.planes[0].pixels.data();
   const int threads = std::min(ctx.threads, max_threads_);
+  const bool on_device = ctx.device != nullptr;
+  if (on_device && device_delays_.empty()) device_delays_.resize(static_cast<std::size_t>(width_) * height_);
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) firstprivate(args)
   for (int y = 0; y < height_; ++y) {
-    float* row = rows_.data() + static_cast<std::size_t>(omp_get_thread_num()) * width_;
+    float* row = on_device ? device_delays_.data() + static_cast<std::size_t>(y) * width_
+                           : rows_.data() + static_cast<std::size_t>(omp_get_thread_num()) * width_;
     const double fy = std::clamp((y + 0.5) / divisor_ - 0.5, 0.0, field_h_ - 1.0);
     const int y0 = std::min(static_cast<int>(fy), std::max(0, field_h_ - 2));
     const int y1 = std::min(y0 + 1, field_h_ - 1);
@@ -211,9 +214,13 @@ void LiquidTimeEffect::render(const RenderContext& ctx, Frame& out) {
       const float b = bottom[c0] + (bottom[c1] - bottom[c0]) * ax;
       row[x] = t + (b - t) * ay;
     }
+    if (on_device) continue;  // the device samples the whole frame below
     args.row_offset = static_cast<std::size_t>(y) * row_bytes;
     sample_delay_row(args, row, pixels + args.row_offset);
   }
+  if (on_device)
+    return ctx.device->sample_delays({device_delays_.data(), 1.0f, 0.0f, shutter_, ctx.threads}, out.planes[0]);
+  return {};
 }
 
 }  // namespace stfx

@@ -32,7 +32,7 @@ class LiquidTimeEffect final : public Effect {
  public:
   static Result<std::unique_ptr<LiquidTimeEffect>> create(const LiquidConfig& config, int width, int height,
                                                           int capacity);
-  void render(const RenderContext& ctx, Frame& out) override;
+  Result<void> render(const RenderContext& ctx, Frame& out) override;
   void reset() override;
   double* param(const std::string& name) override;
 
@@ -69,6 +69,7 @@ class LiquidTimeEffect final : public Effect {
   std::vector<int> column_cell_;      // per output column: left field cell
   std::vector<float> column_weight_;  // and the weight of the right one
   std::vector<float> rows_;           // per thread: one row of per-pixel delays
+  std::vector<float> device_delays_;  // the whole frame's delays for a device renderer (sized on first use)
   int max_threads_ = 1;
 };
 

@@ -132,10 +132,13 @@ Plane PlaneEffect::current_plane() const {
   return keys_[0];
 }
 
-void PlaneEffect::render(const RenderContext& ctx, Frame& out) {
+Result<void> PlaneEffect::render(const RenderContext& ctx, Frame& out) {
   settings_.threads = ctx.threads;
-  resample(ctx.stv.view(), current_plane(), out.planes[0], settings_);
+  const Plane plane = current_plane();
   ++frame_;
+  if (ctx.device != nullptr) return ctx.device->resample(plane, settings_, out.planes[0]);
+  resample(ctx.stv.view(), plane, out.planes[0], settings_);
+  return {};
 }
 
 }  // namespace stfx

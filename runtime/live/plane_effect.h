@@ -35,7 +35,7 @@ class PlaneEffect final : public Effect {
  public:
   static Result<std::unique_ptr<PlaneEffect>> create(const PlanesConfig& config, Interpolation interpolation, int width,
                                                      int height, int capacity);
-  void render(const RenderContext& ctx, Frame& out) override;
+  Result<void> render(const RenderContext& ctx, Frame& out) override;
   void reset() override { frame_ = 0; }
   double* param(const std::string& name) override;
 

@@ -143,9 +143,11 @@ double* TimeMapEffect::param(const std::string& name) {
   return nullptr;
 }
 
-void TimeMapEffect::render(const RenderContext& ctx, Frame& out) {
+Result<void> TimeMapEffect::render(const RenderContext& ctx, Frame& out) {
   const auto scale = static_cast<float>(gain_ * depth_);
   const auto offset = static_cast<float>(offset_);
+  if (ctx.device != nullptr)
+    return ctx.device->sample_delays({fraction_.data(), scale, offset, shutter_, ctx.threads}, out.planes[0]);
   const std::size_t row_bytes = static_cast<std::size_t>(width_) * 3;
   DelayRowArgs args;
   args.ages = ctx.stv.ages();
@@ -160,6 +162,7 @@ void TimeMapEffect::render(const RenderContext& ctx, Frame& out) {
     args.row_offset = static_cast<std::size_t>(y) * row_bytes;
     sample_mapped_row(args, fraction + static_cast<std::size_t>(y) * width_, scale, offset, pixels + args.row_offset);
   }
+  return {};
 }
 
 }  // namespace stfx

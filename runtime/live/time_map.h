@@ -33,7 +33,7 @@ class TimeMapEffect final : public Effect {
  public:
   static Result<std::unique_ptr<TimeMapEffect>> create(const TimeMapConfig& config, const GreyMap* image, int width,
                                                        int height, int capacity);
-  void render(const RenderContext& ctx, Frame& out) override;
+  Result<void> render(const RenderContext& ctx, Frame& out) override;
   double* param(const std::string& name) override;
 
  private:

@@ -100,8 +100,8 @@ Result<void> check_view_settings(const ViewSettings& s) {
   if (!std::isfinite(s.camera.azimuth) || !std::isfinite(s.camera.elevation)) {
     return bad_input("--azimuth and --elevation must be finite numbers of degrees");
   }
-  if (!finite_or_unset(s.threshold_min) || !finite_or_unset(s.threshold_max) ||
-      !finite_or_unset(s.threshold_range) || !std::isfinite(s.iso)) {
+  if (!finite_or_unset(s.threshold_min) || !finite_or_unset(s.threshold_max) || !finite_or_unset(s.threshold_range) ||
+      !std::isfinite(s.iso)) {
     return bad_input("thresholds and --iso must be finite numbers");
   }
   if (!(s.range_half_width >= 0)) return bad_input("the threshold range half width must be >= 0");
@@ -163,8 +163,8 @@ ViewGeometry view_geometry(const Camera& camera, int volume_width, int volume_he
   g.right = rotate({1, 0, 0}, ca, sa, ce, se);
   g.down = rotate({0, 1, 0}, ca, sa, ce, se);
   g.forward = rotate({0, 0, 1}, ca, sa, ce, se);
-  g.spacing = std::max(static_cast<double>(volume_width) / width, static_cast<double>(volume_height) / height) /
-              camera.zoom;
+  g.spacing =
+      std::max(static_cast<double>(volume_width) / width, static_cast<double>(volume_height) / height) / camera.zoom;
   g.perspective = camera.perspective;
   const double diagonal = glm::length(glm::dvec3(volume_width, volume_height, volume_depth));
   g.eye = g.centre - (kPerspectiveDistance * diagonal) * g.forward;

@@ -30,7 +30,8 @@
 // volumes) MIP and MinIP take the maximum / minimum per channel over the
 // samples that pass the thresholds, composite and iso take colour from the
 // voxels and opacity / the surface from luminance. Thresholds always test
-// the luminance of a sample.
+// the luminance of a sample (Iso: whether a sample is a hit; the shading's
+// gradient reads the unthresholded neighbourhood).
 #pragma once
 
 #include <array>

@@ -1,0 +1,236 @@
+// stfx view INPUT -o view.png: the STV seen as a volume (ray casting), with
+// the bounding box and the sampling planes drawn into it, so that one sees the
+// spatio-temporal objects and where the planes cut them (thesis 5.4.7/5.4.8).
+// Optionally also the front plane's resampled frame (--front-plane-image).
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <thread>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "geometry/plane_file.h"
+#include "io/load.h"
+#include "sampling/colour.h"
+#include "sampling/render.h"
+#include "software/ray_caster.h"
+#include "view/view.h"
+
+namespace stfx::cli {
+
+namespace {
+
+struct ViewArguments {
+  std::string input;
+  std::string output;
+  std::string renderer = "auto";
+  std::string mode = "composite";
+  double threshold_min = ViewSettings::kUnset;
+  double threshold_max = ViewSettings::kUnset;
+  double threshold_range = ViewSettings::kUnset;
+  double iso = 128;
+  bool color = false;
+  double azimuth = 0;
+  double elevation = 0;
+  double zoom = 1;
+  bool perspective = false;
+  std::string size;
+  std::string planes_file;
+  bool outline = false;
+  std::string front_plane_image;
+  std::string frames;
+  double step = 1;
+  int threads = 0;
+  bool force = false;
+  InputArguments in;
+};
+
+// The volume a view sees: grey/RGB/RGBA as loaded, YUV converted to RGB.
+Result<Volume> rgb_volume(const Clip& clip, MemoryBudget& budget) {
+  const FrameFormat rgb_format{clip.format.width, clip.format.height, ColourModel::Rgb};
+  auto created = Volume::create(rgb_format.plane(0), static_cast<std::size_t>(clip.depth()), budget,
+                                clip.source + " (as RGB for the view)");
+  if (!created) return created.error();
+  Volume volume = std::move(created.value());
+  Frame yuv;
+  yuv.allocate(clip.format);
+  Frame rgb;
+  rgb.allocate(rgb_format);
+  for (std::size_t t = 0; t < static_cast<std::size_t>(clip.depth()); ++t) {
+    for (std::size_t p = 0; p < clip.components.size(); ++p) {
+      const Volume& component = clip.components[p];
+      std::memcpy(yuv.planes[p].pixels.data(), component.frame_at(t), component.layout().bytes());
+    }
+    convert_frame(yuv, rgb);
+    volume.push(rgb.planes[0].pixels.data());
+  }
+  return volume;
+}
+
+Result<ViewSettings> view_settings(const ViewArguments& args, const StreamInfo& info) {
+  ViewSettings settings;
+  auto mode = parse_view_mode(args.mode);
+  if (!mode) return mode.error();
+  settings.mode = *mode;
+  settings.threshold_min = args.threshold_min;
+  settings.threshold_max = args.threshold_max;
+  settings.threshold_range = args.threshold_range;
+  settings.iso = args.iso;
+  settings.color = args.color;
+  settings.camera = {args.azimuth, args.elevation, args.zoom, args.perspective};
+  settings.width = info.format.width;
+  settings.height = info.format.height;
+  if (!args.size.empty()) {
+    auto size = parse_size(args.size, "--size");
+    if (!size) return size.error();
+    settings.width = size->width;
+    settings.height = size->height;
+  }
+  settings.outline = args.outline;
+  if (!args.planes_file.empty()) {
+    auto planes = read_plane_file(args.planes_file);
+    if (!planes) return planes.error();
+    settings.planes = std::move(planes.value());
+  }
+  settings.step = args.step;
+  settings.threads = args.threads;
+  STFX_TRY(check_view_settings(settings));
+  return settings;
+}
+
+Result<std::unique_ptr<FrameWriter>> open_image_writer(const std::string& path, const FrameFormat& source, bool force,
+                                                       FrameFormat& format) {
+  auto model = output_model_for(path, source.model);
+  if (!model) return model.error();
+  format = {source.width, source.height, *model};
+  OutputOptions options;
+  options.force = force;
+  options.frame_count = 1;
+  return open_writer(path, format, options);
+}
+
+Result<void> write_one(FrameWriter& writer, const Frame& frame) {
+  Frame converted;
+  const Frame* out = &frame;
+  if (!(writer.format() == frame.format)) {
+    converted.allocate(writer.format());
+    convert_frame(frame, converted);
+    out = &converted;
+  }
+  STFX_TRY(writer.write(*out));
+  return writer.finish();
+}
+
+int run_view(const ViewArguments& args) {
+  if (args.renderer == "gles") {
+    return report(bad_input("--renderer gles: volume views are software-only for now (use software or auto)"));
+  }
+  if (args.renderer != "software" && args.renderer != "auto") {
+    return report(bad_input("--renderer: '" + args.renderer + "' is not one of software, gles, auto"));
+  }
+  if (args.threads < 0) return report(bad_input("--threads must not be negative"));
+  if (!args.front_plane_image.empty() && args.planes_file.empty()) {
+    return report(bad_input("--front-plane-image needs --planes (its first plane is the front plane)"));
+  }
+  auto options = input_options(args.in);
+  if (!options) return report(options.error());
+  auto budget = memory_budget(args.in);
+  if (!budget) return report(budget.error());
+  FrameRange range;
+  if (!args.frames.empty()) {
+    auto parsed = parse_frame_range(args.frames);
+    if (!parsed) return report(parsed.error());
+    range = *parsed;
+  }
+  auto reader = open_reader(args.input, *options);
+  if (!reader) return report(reader.error());
+  const StreamInfo info = (*reader)->info();
+  auto settings = view_settings(args, info);
+  if (!settings) return report(settings.error());
+  if (!args.front_plane_image.empty() && settings->planes.empty()) {
+    return report(bad_input(args.planes_file + ": no planes, so no front plane for --front-plane-image"));
+  }
+
+  // Open the outputs before loading: a refused output costs nothing.
+  FrameFormat view_format;
+  auto writer =
+      open_image_writer(args.output, {settings->width, settings->height, ColourModel::Rgb}, args.force, view_format);
+  if (!writer) return report(writer.error());
+  std::unique_ptr<FrameWriter> front_writer;
+  FrameFormat front_format;
+  if (!args.front_plane_image.empty()) {
+    auto opened = open_image_writer(args.front_plane_image, info.format, args.force, front_format);
+    if (!opened) return report(opened.error());
+    front_writer = std::move(opened.value());
+  }
+
+  auto loaded = load_clip(**reader, args.input, range, *budget);
+  if (!loaded) return report(loaded.error());
+  const Clip& clip = *loaded;
+  Volume converted;
+  const Volume* volume = &clip.components[0];
+  if (clip.format.model == ColourModel::Yuv420) {
+    auto rgb = rgb_volume(clip, *budget);
+    if (!rgb) return report(rgb.error());
+    converted = std::move(rgb.value());
+    volume = &converted;
+  }
+
+  Image image;
+  auto rendered = render_view(volume->view(), *settings, image);
+  if (!rendered) return report(rendered.error());
+  Frame frame;
+  frame.format = {image.layout.width, image.layout.height, ColourModel::Rgb};
+  frame.planes[0] = std::move(image);
+  auto written = write_one(**writer, frame);
+  if (!written) return report(written.error());
+
+  if (front_writer) {
+    const int threads =
+        args.threads > 0 ? args.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    FrameRenderer renderer(clip, front_format, Interpolation::Linear, 0, threads);
+    Frame front;
+    front.allocate(front_format);
+    renderer.render(settings->planes.front(), front);
+    auto front_written = write_one(*front_writer, front);
+    if (!front_written) return report(front_written.error());
+  }
+  std::printf("stfx: wrote a %dx%d %s view of %dx%dx%d to %s\n", settings->width, settings->height,
+              to_string(settings->mode), clip.format.width, clip.format.height, clip.depth(), args.output.c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_view_command(CLI::App& app) {
+  auto args = std::make_shared<ViewArguments>();
+  CLI::App* sub = app.add_subcommand("view", "Render the spatio-temporal volume as a volume (ray casting) to an image");
+  sub->add_option("INPUT", args->input, "video, image sequence, .y4m, .qcif, .y, .raw")->required();
+  sub->add_option("-o,--output", args->output, "the view image (view.png)")->required();
+  sub->add_option("--renderer", args->renderer, "software | gles | auto (volume views: software)");
+  sub->add_option("--mode", args->mode, "composite | mip | minip | iso (default composite)");
+  sub->add_option("--threshold-min", args->threshold_min, "ignore voxels whose luminance is below A");
+  sub->add_option("--threshold-max", args->threshold_max, "ignore voxels whose luminance is above B");
+  sub->add_option("--threshold-range", args->threshold_range, "only voxels within +-5 of C");
+  sub->add_option("--iso", args->iso, "iso mode: the surface at luminance V (default 128)");
+  sub->add_flag("--color", args->color, "colour from the voxels (RGB inputs)");
+  sub->add_option("--azimuth", args->azimuth, "degrees about y (90: looking along +x)");
+  sub->add_option("--elevation", args->elevation, "degrees about x (90: looking down along +y)");
+  sub->add_option("--zoom", args->zoom, "scale (default 1: the frame fills the view)");
+  sub->add_flag("--perspective", args->perspective, "pinhole camera (default orthographic)");
+  sub->add_option("--size", args->size, "view size WxH (default: the frame size)");
+  sub->add_option("--planes", args->planes_file, "plane file whose planes are drawn (thesis Figure 13 format)");
+  sub->add_flag("--outline", args->outline, "draw the volume's bounding box");
+  sub->add_option("--front-plane-image", args->front_plane_image, "also write the front plane resampled to this image");
+  sub->add_option("--frames", args->frames, "input frames A:B (A to B-1)");
+  sub->add_option("--step", args->step, "sample distance along rays in voxels (default 1)");
+  sub->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  sub->add_flag("--force", args->force, "overwrite existing outputs");
+  sub->add_option("--format", args->in.format, "force the input format: qcif, yuv420, y4m, raw");
+  sub->add_option("--yuv", args->in.yuv, "frame size WxH of headerless YUV inputs");
+  sub->add_option("--memory-budget", args->in.memory_budget, "memory limit for volumes (default 75% of RAM)");
+  return {sub, [args] { return run_view(*args); }};
+}
+
+}  // namespace stfx::cli

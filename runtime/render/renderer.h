@@ -1,0 +1,56 @@
+// The renderer interface (GL-free: the backends implement it, backends/ holds
+// the table that opens them): where sampling happens. A renderer holds the STV on
+// its side (main memory for software, a 3D texture ring for GLES) and is told
+// about each new frame, which updates one slice, never the whole volume.
+// Semantics are the resampler's (runtime/sampling/resampler.h, docs/formats.md)
+// on every backend: a plane in voxel coordinates of the volume in time order
+// (t = 0 the oldest frame held, depth - 1 the newest).
+//
+// Ownership: open_renderer() transfers a unique_ptr; pixels and images passed
+// to a call are borrowed for that call.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/result.h"
+#include "geometry/plane.h"
+#include "sampling/resampler.h"
+#include "stv/frame.h"
+
+namespace stfx {
+
+struct DelayRequest {
+  const float* map = nullptr;  // width x height of the output, row-major
+  float scale = 1.0f;
+  float offset = 0.0f;
+  int shutter = 1;
+  int threads = 1;
+};
+
+class Renderer {
+ public:
+  virtual ~Renderer() = default;
+  [[nodiscard]] virtual const char* name() const = 0;
+  // Makes room for `capacity` frames of `layout` (1, 3 or 4 channels of 8
+  // bits). Fails with a clear reason when the device cannot hold them.
+  virtual Result<void> allocate(const PlaneLayout& layout, int capacity) = 0;
+  // The newest frame (layout.bytes() bytes, rows packed) replaces the oldest
+  // once the volume is full: one slice uploaded.
+  virtual Result<void> push(const std::uint8_t* pixels) = 0;
+  // Frames held (grows to capacity, then stays).
+  [[nodiscard]] virtual int depth() const = 0;
+  // Samples the volume on `plane` into `out` (allocated by the caller, its
+  // channels those of the volume).
+  virtual Result<void> resample(const Plane& plane, const SampleSettings& settings, Image& out) = 0;
+  // Every output pixel at its own delay (the time map and Liquid Time): the
+  // volume at age delay(p) = map[p] * scale + offset frames (0 = newest),
+  // clamped to the frames held, linear between the two nearest frames (1/256
+  // frame fixed point), averaged over `shutter` frames. RGB volumes; `map` has
+  // the output's width x height. The default says the renderer cannot.
+  virtual Result<void> sample_delays(const DelayRequest& request, Image& out);
+};
+
+}  // namespace stfx

@@ -1,0 +1,99 @@
+// stfx view end to end: a PNG of --size from the bundled clip, the front
+// plane image, --force, and bad options exiting 2 with one line.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "frame_helpers.h"
+#include "io/format.h"
+#include "test_support.h"
+
+namespace stfx {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kClip = "tests/data/media/car-detection.mp4";
+
+Frame read_png(const std::string& path) {
+  auto reader = open_reader(path, {});
+  EXPECT_TRUE(reader) << (reader ? "" : reader.error().message);
+  if (!reader) return {};
+  auto frames = test::read_all(**reader);
+  EXPECT_EQ(frames.size(), 1u);
+  return frames.empty() ? Frame{} : std::move(frames.front());
+}
+
+std::string view_args(const std::string& out, const std::string& extra) {
+  return "view " + test::source_path(kClip) + " --frames 0:30 -o " + out + " " + extra;
+}
+
+TEST(CliView, WritesAPngOfTheGivenSize) {
+  test::ScratchDir dir;
+  const auto result = test::run_stfx(view_args(dir.file("view.png"), "--size 96x64 --azimuth 30 --outline"));
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const Frame frame = read_png(dir.file("view.png"));
+  EXPECT_EQ(frame.format, (FrameFormat{96, 64, ColourModel::Rgb}));
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"view.png"});  // nothing temporary left
+}
+
+TEST(CliView, EveryModeRuns) {
+  test::ScratchDir dir;
+  for (const char* mode : {"composite", "mip", "minip", "iso"}) {
+    const auto result = test::run_stfx(view_args(
+        dir.file(std::string(mode) + ".png"),
+        std::string("--size 64x48 --perspective --color --mode ") + mode + " --threshold-min 10 --renderer software"));
+    EXPECT_EQ(result.exit_code, 0) << mode << ": " << result.output;
+  }
+}
+
+TEST(CliView, FrontPlaneImageIsTheResampledFrontPlane) {
+  test::ScratchDir dir;
+  const auto result = test::run_stfx(view_args(
+      dir.file("view.png"), "--size 80x60 --planes " + test::source_path("config/effects/thesis-example.plane") +
+                                " --front-plane-image " + dir.file("front.png")));
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const Frame front = read_png(dir.file("front.png"));
+  EXPECT_EQ(front.format, (FrameFormat{768, 432, ColourModel::Rgb}));
+}
+
+TEST(CliView, ForceRules) {
+  test::ScratchDir dir;
+  const std::string out = dir.file("view.png");
+  ASSERT_EQ(test::run_stfx(view_args(out, "--size 40x30")).exit_code, 0);
+  const std::string before = test::read_file(out);
+  const auto refused = test::run_stfx(view_args(out, "--size 40x30 --mode mip"));
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("--force"), std::string::npos) << refused.output;
+  EXPECT_EQ(test::read_file(out), before);
+  const auto forced = test::run_stfx(view_args(out, "--size 40x30 --mode mip --force"));
+  EXPECT_EQ(forced.exit_code, 0) << forced.output;
+  EXPECT_NE(test::read_file(out), before);
+}
+
+TEST(CliView, BadOptionsExitTwo) {
+  test::ScratchDir dir;
+  const std::string out = dir.file("view.png");
+  const char* bad[] = {"--mode volume",
+                       "--size 0x10",
+                       "--zoom -1",
+                       "--renderer vulkan",
+                       "--renderer gles",
+                       "--frames 5:5",
+                       "--step 0",
+                       "--no-such-option",
+                       "--azimuth north",
+                       "--front-plane-image " /* needs --planes */ "x.png",
+                       "--planes /nonexistent.plane"};
+  for (const char* option : bad) {
+    const auto result = test::run_stfx(view_args(out, option));
+    EXPECT_EQ(result.exit_code, 2) << option << ": " << result.output;
+    EXPECT_NE(result.output.find("stfx: "), std::string::npos) << option;
+    EXPECT_FALSE(fs::exists(out)) << option;
+  }
+  const auto gles = test::run_stfx(view_args(out, "--renderer gles"));
+  EXPECT_NE(gles.output.find("volume views are software-only for now"), std::string::npos) << gles.output;
+}
+
+}  // namespace
+}  // namespace stfx
