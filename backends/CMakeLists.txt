@@ -4,7 +4,6 @@ add_library(stfx_backends STATIC
   renderer_table.cpp
   software/software_renderer.cpp
   software/ray_caster.cpp
-  ${PROJECT_SOURCE_DIR}/runtime/view/view.cpp  # volume views (view/view.h); no GL
   null/null_renderer.cpp
   gles/gles_renderer.cpp
   gles/egl_context.cpp

@@ -6,11 +6,15 @@
 # prints the medians and the frame-rate ratio (target >= 2x VTK's).
 # Usage: bench/compare_view_vtk.sh [BUILD_DIR] [ROUNDS]
 set -euo pipefail
-build=${1:-build-view}
+build=${1:-build}
 rounds=${2:-3}
 here=$(cd "$(dirname "$0")/.." && pwd)
 bench="$build/bin/view_bench"
 python=/usr/bin/python3
+# VTK 9.1 as Debian builds it renders through an X window even offscreen:
+# without a display, run it on a virtual one (xvfb-run, package xvfb).
+vtk_runner=()
+if [ -z "${DISPLAY:-}" ] && command -v xvfb-run >/dev/null; then vtk_runner=(xvfb-run -a); fi
 [ -x "$bench" ] || { echo "compare_view_vtk: $bench not built (cmake --build $build --target view_bench)" >&2; exit 2; }
 "$python" -c 'import vtk' 2>/dev/null || { echo "compare_view_vtk: python3-vtk9 missing (apt-get install python3-vtk9)" >&2; exit 2; }
 
@@ -21,7 +25,7 @@ for round in $(seq "$rounds"); do
         --benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_format=csv 2>/dev/null)
   for mode in composite mip; do
     ours[$mode]+="$(echo "$csv" | awk -F, -v m="$mode" '$1 ~ "BM_View/" m "/2/real_time_median" {print $3}') "
-    if ! v=$("$python" "$here/scripts/reference/vtk_raycast.py" --mode "$mode" --size 512x512 --threads 2 --time 7 2>/tmp/vtk_raycast.err | awk '{print $2}') || [ -z "$v" ]; then
+    if ! v=$("${vtk_runner[@]}" "$python" "$here/scripts/reference/vtk_raycast.py" --mode "$mode" --size 512x512 --threads 2 --time 7 2>/tmp/vtk_raycast.err | awk '{print $2}') || [ -z "$v" ]; then
       echo "compare_view_vtk: VTK could not render offscreen here:" >&2
       grep -m1 -E "ERR|Error|error" /tmp/vtk_raycast.err >&2 || tail -1 /tmp/vtk_raycast.err >&2
       echo "stfx only (ms, 2 threads): composite ${ours[composite]:-?} mip ${ours[mip]:-?}"

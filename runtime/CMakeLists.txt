@@ -11,6 +11,7 @@ add_library(stfx_core STATIC
   sampling/colour.cpp
   sampling/render.cpp
   render/renderer.cpp
+  view/view.cpp
 )
 target_include_directories(stfx_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stfx_core PUBLIC glm::glm PRIVATE OpenMP::OpenMP_CXX)

@@ -22,7 +22,8 @@ packages=(
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev
   libglm-dev libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
-  ffmpeg python3 python3-numpy python3-vtk9 glslang-tools
+  ffmpeg python3 python3-numpy python3-vtk9 glslang-tools xvfb xauth
+  libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
 )
 
 deps() {
@@ -96,7 +97,8 @@ case "${1:-}" in
   bench)
     build
     bench/compare_vtk.sh build "${2:-3}"
-    build/bin/live_bench --benchmark_min_time=0.3 --benchmark_repetitions=3 --benchmark_report_aggregates_only=true ;;
+    build/bin/live_bench --benchmark_min_time=0.3 --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+    bench/compare_view_vtk.sh build "${2:-3}" ;;
   sanitize)
     deps
     cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSTFX_SANITIZE=ON -DSTFX_BUILD_BENCH=OFF >/dev/null
