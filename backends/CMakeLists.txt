@@ -21,6 +21,7 @@ target_link_libraries(stfx_backends PRIVATE PkgConfig::STFX_GLES)
 set(STFX_SHADERS
   ${PROJECT_SOURCE_DIR}/shaders/resample.vert
   ${PROJECT_SOURCE_DIR}/shaders/resample.frag
+  ${PROJECT_SOURCE_DIR}/shaders/delay.frag
 )
 set(STFX_SHADER_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/gles/shaders.h)
 add_custom_command(

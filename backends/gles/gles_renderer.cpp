@@ -6,6 +6,9 @@
 // with texelFetch at exact integer coordinates. Linear weights keep 24 bits
 // where the CPU kernels quantise x to 14, so linear may differ by one level.
 // Cubic is software-only for now (a 64-tap shader is future work).
+// sample_delays (time map, Liquid Time) runs shaders/delay.frag, the CPU
+// delay sampler's fixed point and integer blend, identical where the GPU
+// rounds float products as the CPU does (at worst one level at a q tie).
 // No tiling: a volume must fit one 2D array texture (limits checked).
 #include "gles/gles_renderer.h"
 
@@ -74,10 +77,11 @@ Result<GLuint> compile(GLenum stage, const char* source, const char* name) {
   return internal_error(std::string("gles renderer: ") + name + " does not compile: " + one_line(log));
 }
 
-Result<GLuint> link_program() {
+// The shared full-screen triangle with one fragment shader.
+Result<GLuint> link_program(const char* frag_source, const char* frag_name, const char* program_name) {
   auto vert = compile(GL_VERTEX_SHADER, gles::shaders::kResampleVert, "shaders/resample.vert");
   if (!vert) return vert.error();
-  auto frag = compile(GL_FRAGMENT_SHADER, gles::shaders::kResampleFrag, "shaders/resample.frag");
+  auto frag = compile(GL_FRAGMENT_SHADER, frag_source, frag_name);
   if (!frag) {
     glDeleteShader(vert.value());
     return frag.error();
@@ -96,7 +100,7 @@ Result<GLuint> link_program() {
   glGetProgramInfoLog(program, static_cast<GLsizei>(log.size()), &length, log.data());
   log.resize(static_cast<std::size_t>(length));
   glDeleteProgram(program);
-  return internal_error("gles renderer: the resample program does not link: " + one_line(log));
+  return internal_error(std::string("gles renderer: the ") + program_name + " program does not link: " + one_line(log));
 }
 
 GLint get_int(GLenum what) {
@@ -145,6 +149,8 @@ class GlesRenderer final : public Renderer {
     glDeleteBuffers(1, &pack_buffer_);
     glDeleteVertexArrays(1, &vertex_array_);
     glDeleteProgram(program_);
+    glDeleteTextures(1, &map_);
+    glDeleteProgram(delay_program_);
   }
 
   Result<void> init() {
@@ -153,7 +159,7 @@ class GlesRenderer final : public Renderer {
     GLint viewport[2] = {0, 0};
     glGetIntegerv(GL_MAX_VIEWPORT_DIMS, viewport);
     max_output_ = {std::min(max_size_, viewport[0]), std::min(max_size_, viewport[1])};
-    auto program = link_program();
+    auto program = link_program(gles::shaders::kResampleFrag, "shaders/resample.frag", "resample");
     if (!program) return program.error();
     program_ = program.value();
     glUseProgram(program_);
@@ -166,6 +172,20 @@ class GlesRenderer final : public Renderer {
     loc_head_ = glGetUniformLocation(program_, "u_head");
     loc_linear_ = glGetUniformLocation(program_, "u_linear");
     loc_background_ = glGetUniformLocation(program_, "u_background");
+    auto delay_program = link_program(gles::shaders::kDelayFrag, "shaders/delay.frag", "delay");
+    if (!delay_program) return delay_program.error();
+    delay_program_ = delay_program.value();
+    glUseProgram(delay_program_);
+    glUniform1i(glGetUniformLocation(delay_program_, "u_volume"), 0);
+    glUniform1i(glGetUniformLocation(delay_program_, "u_map"), kMapUnit);
+    glUniform1ui(glGetUniformLocation(delay_program_, "u_zero"), 0U);
+    delay_loc_scale_ = glGetUniformLocation(delay_program_, "u_scale");
+    delay_loc_offset_ = glGetUniformLocation(delay_program_, "u_offset");
+    delay_loc_max_age_ = glGetUniformLocation(delay_program_, "u_max_age");
+    delay_loc_depth_ = glGetUniformLocation(delay_program_, "u_depth");
+    delay_loc_capacity_ = glGetUniformLocation(delay_program_, "u_capacity");
+    delay_loc_head_ = glGetUniformLocation(delay_program_, "u_head");
+    delay_loc_shutter_ = glGetUniformLocation(delay_program_, "u_shutter");
     glGenVertexArrays(1, &vertex_array_);  // empty: the triangle comes from gl_VertexID
     glGenFramebuffers(1, &framebuffer_);
     glGenBuffers(1, &pack_buffer_);
@@ -291,8 +311,63 @@ class GlesRenderer final : public Renderer {
     glDrawArrays(GL_TRIANGLES, 0, 3);
     STFX_TRY(gl_check("draw"));
 
-    // Through a pack buffer: the copy out of the framebuffer is the GPU's,
-    // and mapping waits only for this draw.
+    return read_back(width, height, out);
+  }
+
+  // The time map and Liquid Time (shaders/delay.frag): the delay map is
+  // uploaded into an R32F texture of the output's size (allocated once per
+  // size, rewritten every call: Liquid Time changes it every frame), one draw,
+  // the same read-back as resample().
+  Result<void> sample_delays(const DelayRequest& request, Image& out) override {
+    if (layout_.channels != 3 || out.layout.channels != 3) {
+      return bad_input("gles renderer: time maps sample RGB volumes");
+    }
+    if (depth_ == 0) return internal_error("gles renderer: sample_delays before the first push");
+    const int width = out.layout.width;
+    const int height = out.layout.height;
+    if (width != layout_.width || height != layout_.height) {
+      return bad_input("gles renderer: a time map output of " + std::to_string(width) + "x" + std::to_string(height) +
+                       " differs from the frames' " + std::to_string(layout_.width) + "x" +
+                       std::to_string(layout_.height) + " (each pixel samples its own position)");
+    }
+    if (request.map == nullptr) return bad_input("gles renderer: sample_delays without a delay map");
+    if (request.shutter < 1 || request.shutter > kMaxShutter) {
+      return bad_input("gles renderer: a shutter of " + std::to_string(request.shutter) + " frames is outside 1.." +
+                       std::to_string(kMaxShutter));
+    }
+    STFX_TRY(egl_->make_current());
+    STFX_TRY(prepare_target(width, height));
+    STFX_TRY(upload_map(request.map, width, height));
+
+    glUseProgram(delay_program_);
+    glUniform1f(delay_loc_scale_, request.scale);
+    glUniform1f(delay_loc_offset_, request.offset);
+    glUniform1i(delay_loc_max_age_, capacity_ - 1);
+    glUniform1i(delay_loc_depth_, depth_);
+    glUniform1i(delay_loc_capacity_, capacity_);
+    glUniform1i(delay_loc_head_, head_);
+    glUniform1i(delay_loc_shutter_, request.shutter);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, volume_);
+    glActiveTexture(kMapTexture);
+    glBindTexture(GL_TEXTURE_2D, map_);
+    glActiveTexture(GL_TEXTURE0);
+    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+    glViewport(0, 0, width, height);
+    glBindVertexArray(vertex_array_);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    STFX_TRY(gl_check("delay draw"));
+    return read_back(width, height, out);
+  }
+
+ private:
+  static constexpr GLint kMapUnit = 2;  // texture unit of the delay map (0: volume, 1: row plans)
+  static constexpr GLenum kMapTexture = GL_TEXTURE2;
+  static constexpr int kMaxShutter = 64;  // config's limit; delay.frag's loop bound
+
+  // The framebuffer into `out`, through a pack buffer: the copy out of the
+  // framebuffer is the GPU's, and mapping waits only for this draw.
+  Result<void> read_back(int width, int height, Image& out) {
     glBindBuffer(GL_PIXEL_PACK_BUFFER, pack_buffer_);
     glPixelStorei(GL_PACK_ALIGNMENT, 4);
     glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
@@ -300,6 +375,7 @@ class GlesRenderer final : public Renderer {
     const void* mapped = glMapBufferRange(GL_PIXEL_PACK_BUFFER, 0, static_cast<GLsizeiptr>(bytes), GL_MAP_READ_BIT);
     if (mapped == nullptr) {
       glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+      glBindFramebuffer(GL_FRAMEBUFFER, 0);
       return internal_error("gles renderer: cannot map the read-back buffer (" + gl_error_name(glGetError()) + ")");
     }
     convert(static_cast<const std::uint8_t*>(mapped), out);
@@ -309,7 +385,32 @@ class GlesRenderer final : public Renderer {
     return gl_check("read-back");
   }
 
- private:
+  // The delay map texture: allocated on a new size, rewritten every call.
+  Result<void> upload_map(const float* map, int width, int height) {
+    glActiveTexture(kMapTexture);
+    if (width != map_size_[0] || height != map_size_[1]) {
+      glDeleteTextures(1, &map_);
+      map_size_ = {0, 0};
+      glGenTextures(1, &map_);
+      glBindTexture(GL_TEXTURE_2D, map_);
+      glTexStorage2D(GL_TEXTURE_2D, 1, GL_R32F, width, height);
+      // R32F is not filterable in ES 3.0: anything but nearest is incomplete.
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      Result<void> made = gl_check("delay map texture");
+      if (!made) {
+        glActiveTexture(GL_TEXTURE0);
+        return made;
+      }
+      map_size_ = {width, height};
+    }
+    glBindTexture(GL_TEXTURE_2D, map_);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, width, height, GL_RED, GL_FLOAT, map);
+    glActiveTexture(GL_TEXTURE0);
+    return gl_check("delay map upload");
+  }
+
   // The sample points are affine in (i, j), so the corners bound them all.
   static Result<void> check_range(const Plane& plane, int width, int height) {
     for (const double i : {0.0, width - 1.0}) {
@@ -393,6 +494,11 @@ class GlesRenderer final : public Renderer {
   GLuint target_ = 0;
   GLuint rows_ = 0;
   std::array<int, 2> target_size_{0, 0};
+  GLuint delay_program_ = 0;
+  GLint delay_loc_scale_ = -1, delay_loc_offset_ = -1, delay_loc_max_age_ = -1, delay_loc_depth_ = -1,
+        delay_loc_capacity_ = -1, delay_loc_head_ = -1, delay_loc_shutter_ = -1;
+  GLuint map_ = 0;
+  std::array<int, 2> map_size_{0, 0};
 
   GLuint volume_ = 0;
   PlaneLayout layout_;
