@@ -36,3 +36,11 @@ target_include_directories(stfx_backends PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen
 
 # The software volume view (software/ray_caster.cpp) spreads rows over OpenMP threads.
 target_link_libraries(stfx_backends PRIVATE OpenMP::OpenMP_CXX)
+
+# Presenters (presenters/presenter.h): offscreen, and an SDL2 window for the
+# gallery's display. A library of their own so the renderers do not pull in SDL.
+pkg_check_modules(STFX_SDL2 REQUIRED IMPORTED_TARGET sdl2)
+add_library(stfx_presenters STATIC presenters/window_presenter.cpp)
+target_include_directories(stfx_presenters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stfx_presenters PUBLIC stfx_core PRIVATE PkgConfig::STFX_SDL2)
+stfx_warnings(stfx_presenters)

@@ -24,6 +24,7 @@ packages=(
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   ffmpeg python3 python3-numpy python3-vtk9 glslang-tools xvfb xauth
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
+  libsdl2-dev xdotool
 )
 
 deps() {

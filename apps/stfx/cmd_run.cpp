@@ -13,6 +13,7 @@
 #include "osc/osc_presence.h"
 #include "presence/scripted_presence.h"
 #include "presence/tracker.h"
+#include "presenters/presenter.h"
 #include "renderer.h"
 #include "sources.h"
 
@@ -38,6 +39,8 @@ struct RunArguments {
   bool quiet = false;
   int threads = -1;
   std::string renderer = "software";
+  std::string present = "offscreen";
+  bool fullscreen = false;
 };
 
 // "30", "30s", "2m", "1h", "500ms" -> seconds.
@@ -69,6 +72,26 @@ class WriterSink final : public FrameSink {
 
  private:
   std::unique_ptr<FrameWriter> writer_;
+};
+
+// Shows every output frame and hands it on to the file sink (a tee); a quit
+// asked for in the window (Esc, q, close) stops the run like SIGINT does, so
+// the file is finished cleanly.
+class PresentSink final : public FrameSink {
+ public:
+  PresentSink(std::unique_ptr<Presenter> presenter, std::unique_ptr<FrameSink> next)
+      : presenter_(std::move(presenter)), next_(std::move(next)) {}
+  Result<void> write(const Frame& frame) override {
+    STFX_TRY(next_->write(frame));
+    STFX_TRY(presenter_->present(frame));
+    if (presenter_->poll_events(nullptr)) g_stop.store(true);
+    return {};
+  }
+  Result<void> finish() override { return next_->finish(); }
+
+ private:
+  std::unique_ptr<Presenter> presenter_;
+  std::unique_ptr<FrameSink> next_;
 };
 
 Result<std::unique_ptr<PresenceProvider>> make_presence(const Config& config) {
@@ -133,6 +156,15 @@ int run_command(const RunArguments& args) {
     if (!writer) return report(writer.error());
     sink = std::make_unique<WriterSink>(std::move(writer.value()));
   }
+  if (args.fullscreen && args.present != "window") return report(bad_input("--fullscreen needs --present window"));
+  if (args.present != "offscreen") {
+    PresenterOptions shown;
+    shown.fullscreen = args.fullscreen;
+    shown.hide_cursor = args.fullscreen;  // a gallery screen shows no pointer
+    auto presenter = open_presenter(args.present, shown);
+    if (!presenter) return report(presenter.error());
+    sink = std::make_unique<PresentSink>(std::move(presenter.value()), std::move(sink));
+  }
 
   auto choice = open_renderer(args.renderer);
   if (!choice) return report(choice.error());
@@ -184,6 +216,9 @@ Command add_run_command(CLI::App& app) {
   cmd->add_flag("--hash", args->hashes, "Print a hash of every output frame on stdout");
   cmd->add_flag("-q,--quiet", args->quiet, "No status line");
   cmd->add_option("--renderer", args->renderer, "software (default) | gles | auto (the first that works here)");
+  cmd->add_option("--present", args->present, "offscreen (default: no window) | window (an SDL2 window; Esc/q quits)")
+      ->check(CLI::IsMember({"offscreen", "window"}));
+  cmd->add_flag("--fullscreen", args->fullscreen, "With --present window: fullscreen on the desktop, no cursor");
   cmd->add_option("--threads", args->threads, "Render threads (0 = every core; default: the config's)")
       ->check(CLI::Range(0, 256));
   return {cmd, [args] { return run_command(*args); }};

@@ -11,8 +11,8 @@
 // part, exact at the ends of the border parts (their drift is < 1e-9 voxel a
 // pixel, and border parts are a few pixels).
 //
-// The range logic mirrors inside_range() / clip_axis() / plan_row() of
-// runtime/sampling/resampler.cpp (private there); keep them in step.
+// The split itself comes from the resampler (row_span() in
+// runtime/sampling/resampler.h): one piece of code decides it for both.
 #pragma once
 
 #include <cstdint>

@@ -378,7 +378,40 @@ void resample_channels(const Geometry& g, const Plane& plane, Image& out, const 
   }
 }
 
+template <int C>
+RowSpan span_for(const Geometry& g, Interpolation interpolation, const glm::dvec3& start, const glm::dvec3& step,
+                 int width) {
+  RowPlan plan;
+  switch (interpolation) {
+    case Interpolation::Nearest:
+      plan_row<C, Interpolation::Nearest>(g, start, step, width, plan);
+      break;
+    case Interpolation::Linear:
+      plan_row<C, Interpolation::Linear>(g, start, step, width, plan);
+      break;
+    case Interpolation::Cubic:
+      plan_row<C, Interpolation::Cubic>(g, start, step, width, plan);
+      break;
+  }
+  return {plan.first, plan.last, plan.a, plan.b};
+}
+
 }  // namespace
+
+RowSpan row_span(int w, int h, int d, int channels, Interpolation interpolation, const glm::dvec3& start,
+                 const glm::dvec3& step, int width) {
+  const Geometry g{w, h, d, 0, nullptr};
+  switch (channels) {
+    case 1:
+      return span_for<1>(g, interpolation, start, step, width);
+    case 2:
+      return span_for<2>(g, interpolation, start, step, width);
+    case 3:
+      return span_for<3>(g, interpolation, start, step, width);
+    default:
+      return span_for<4>(g, interpolation, start, step, width);
+  }
+}
 
 void resample(const VolumeView& volume, const Plane& plane, Image& out, const SampleSettings& settings) {
   const Geometry g{volume.width, volume.height, volume.depth, volume.row_bytes, volume.frames};

@@ -32,6 +32,20 @@ struct SampleSettings {
   int threads = 1;
 };
 
+// How the resampler splits one output row, for a device that must follow it
+// bit for bit (the GLES shader): pixels [first, last] are inside the volume
+// (the rest is background), the fixed-point kernels take [a, b] (empty when
+// a > b), the pixels of [first, last] outside [a, b] are computed in double.
+// `start` is the row's first sample point, `step` the x step of the plane.
+struct RowSpan {
+  int first = 0;
+  int last = -1;
+  int a = 0;
+  int b = -1;
+};
+RowSpan row_span(int w, int h, int d, int channels, Interpolation interpolation, const glm::dvec3& start,
+                 const glm::dvec3& step, int width);
+
 // `out` must be allocated with out.layout.channels == volume.channels.
 // No allocation: safe on the per-frame path.
 void resample(const VolumeView& volume, const Plane& plane, Image& out, const SampleSettings& settings);

@@ -1,0 +1,57 @@
+// Where `stfx run` and `stfx preview` show their frames: nowhere (offscreen,
+// files are the sinks' business) or an SDL2 window (window_presenter.h).
+//
+// A presenter is driven from one thread: present() then poll_events() once per
+// frame. Errors are one-line Results; nothing throws across this boundary.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/result.h"
+#include "stv/frame.h"
+
+namespace stfx {
+
+// Keys a presenter reports: printable ASCII as itself, the rest as these
+// codes (above the ASCII range so both fit one int).
+enum PresenterKey : int {
+  kKeyEscape = 27,
+  kKeyLeft = 0x100,
+  kKeyRight,
+  kKeyUp,
+  kKeyDown,
+};
+
+struct PresenterOptions {
+  std::string title = "stfx";
+  bool fullscreen = false;   // fullscreen-desktop: no mode switch on the gallery's display
+  bool hide_cursor = false;  // a visitor should not see a mouse pointer
+  // Window size before the first frame; 0: the first frame's size.
+  int width = 0;
+  int height = 0;
+  // Esc, q and closing the window ask to quit; a preview turns q off so the
+  // key is free, Esc still quits.
+  bool q_quits = true;
+};
+
+class Presenter {
+ public:
+  virtual ~Presenter() = default;
+  // Shows one frame (borrowed for the call).
+  virtual Result<void> present(const Frame& frame) = 0;
+  // Handles pending window events; true once a quit was asked for (and from
+  // then on). Key presses other than the quitting ones are appended to `keys`
+  // when it is given.
+  virtual bool poll_events(std::vector<int>* keys) = 0;
+  [[nodiscard]] virtual const char* name() const = 0;
+};
+
+// A presenter that shows nothing and never asks to quit.
+std::unique_ptr<Presenter> make_offscreen_presenter();
+
+// "offscreen" or "window"; anything else is a BadInput error.
+Result<std::unique_ptr<Presenter>> open_presenter(const std::string& kind, const PresenterOptions& options);
+
+}  // namespace stfx

@@ -1,0 +1,118 @@
+// The presenters: the offscreen one is a no-op; `stfx run --present window`
+// fails with a one-line "window: no display" error without a display, shows
+// a window under Xvfb (alone and teed into -o), and quits cleanly (exit 0)
+// when Escape is pressed in its window (xdotool).
+//
+// ctest has no display of its own, so the window tests start a private X
+// server each with xvfb-run, and skip (naming what is missing) when xvfb-run
+// or xdotool is not installed.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+#include "presenters/presenter.h"
+#include "presenters/window_presenter.h"
+#include "test_support.h"
+
+namespace stfx {
+namespace {
+
+const char* const kShapes = "'virtual:shapes?size=320x180&fps=30'";
+
+bool have(const std::string& program) {
+  return test::run_command("command -v " + program + " >/dev/null").exit_code == 0;
+}
+
+// xvfb-run with its own server number range per test process: -a alone
+// starts every concurrent test at :99 and they race for it.
+std::string xvfb_run(int slot) {
+  const int base = 100 + static_cast<int>(::getpid() % 400) * 4 + slot;
+  return "xvfb-run -n " + std::to_string(base) + " -a -s '-screen 0 800x600x24' ";
+}
+
+std::string run_args(const std::string& extra) {
+  return std::string(STFX_CLI) + " run " + test::source_path("config/slit-scan.toml") + " --source " + kShapes +
+         " -q " + extra;
+}
+
+TEST(Presenter, OffscreenShowsNothingAndNeverQuits) {
+  auto presenter = open_presenter("offscreen", {});
+  ASSERT_TRUE(presenter) << presenter.error().message;
+  EXPECT_STREQ(presenter.value()->name(), "offscreen");
+  Frame frame;
+  frame.allocate(FrameFormat{4, 2, ColourModel::Rgb});
+  EXPECT_TRUE(presenter.value()->present(frame));
+  std::vector<int> keys;
+  EXPECT_FALSE(presenter.value()->poll_events(&keys));
+  EXPECT_TRUE(keys.empty());
+}
+
+TEST(Presenter, UnknownKindIsBadInput) {
+  auto presenter = open_presenter("projector", {});
+  ASSERT_FALSE(presenter);
+  EXPECT_EQ(presenter.error().kind, ErrorKind::BadInput);
+  EXPECT_NE(presenter.error().message.find("offscreen or window"), std::string::npos);
+}
+
+TEST(WindowPresenter, NoDisplayIsAOneLineError) {
+  // SDL would otherwise fall back to its invisible offscreen driver.
+  const auto result = test::run_command("env -u DISPLAY -u WAYLAND_DISPLAY -u SDL_VIDEODRIVER " +
+                                        run_args("--virtual-clock --frames 5 --present window"));
+  EXPECT_EQ(result.exit_code, 1) << result.output;
+  EXPECT_NE(result.output.find("stfx: window: no display (SDL: "), std::string::npos) << result.output;
+  EXPECT_EQ(result.output.find('\n'), result.output.size() - 1) << result.output;
+}
+
+TEST(WindowPresenter, FullscreenNeedsAWindow) {
+  const auto result = test::run_command(run_args("--virtual-clock --frames 5 --fullscreen"));
+  EXPECT_EQ(result.exit_code, 2) << result.output;
+  EXPECT_NE(result.output.find("--fullscreen needs --present window"), std::string::npos) << result.output;
+}
+
+TEST(WindowPresenter, RunsInAWindowUnderXvfbAndTeesIntoTheOutput) {
+  if (!have("xvfb-run")) GTEST_SKIP() << "xvfb-run not installed (apt-get install xvfb xauth)";
+  test::ScratchDir dir;
+  const auto result = test::run_command(
+      xvfb_run(0) + run_args("--virtual-clock --frames 60 --present window -o " + dir.file("shown-%04d.png")));
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  // Every presented frame is also written.
+  EXPECT_EQ(dir.entries().size(), 60U);
+  EXPECT_TRUE(std::filesystem::exists(dir.file("shown-0059.png")));
+}
+
+TEST(WindowPresenter, EscapeInTheWindowEndsTheRunCleanly) {
+  if (!have("xvfb-run")) GTEST_SKIP() << "xvfb-run not installed (apt-get install xvfb xauth)";
+  if (!have("xdotool")) GTEST_SKIP() << "xdotool not installed (apt-get install xdotool)";
+  test::ScratchDir dir;
+  // A long real-clock run; the window must exist within 10 s (1.5 s is
+  // typical; a loaded CI machine starts slower) and Escape
+  // (typed through XTEST after focusing it) must end stfx within 3 s.
+  const std::string script = dir.file("escape.sh");
+  test::write_file(script, run_args("--frames 100000 --present window") + R"( & pid=$!
+sleep 1.5
+id=""
+i=0
+while [ -z "$id" ] && [ $i -lt 50 ] && kill -0 $pid 2>/dev/null; do
+  id=$(xdotool search --name '^stfx$' | head -n 1)
+  [ -n "$id" ] || sleep 0.2
+  i=$((i + 1))
+done
+if [ -z "$id" ]; then echo "no window named stfx"; kill $pid; wait $pid; echo "stfx exit $?"; exit 10; fi
+xdotool windowfocus --sync "$id"
+xdotool key Escape
+i=0
+while kill -0 $pid 2>/dev/null && [ $i -lt 30 ]; do sleep 0.1; i=$((i + 1)); done
+if kill -0 $pid 2>/dev/null; then echo "stfx still running 3 s after Escape"; kill $pid; exit 11; fi
+wait $pid
+echo "stfx exit $?"
+)");
+  const auto result = test::run_command(xvfb_run(1) + "sh " + script);
+  EXPECT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("stfx exit 0"), std::string::npos) << result.output;
+}
+
+}  // namespace
+}  // namespace stfx
