@@ -1,7 +1,8 @@
 // The presenters: the offscreen one is a no-op; `stfx run --present window`
 // fails with a one-line "window: no display" error without a display, shows
 // a window under Xvfb (alone and teed into -o), and quits cleanly (exit 0)
-// when Escape is pressed in its window (xdotool).
+// when Escape is pressed in its window (xdotool); `stfx preview` moves the
+// front plane with w and saves the planes with p.
 //
 // ctest has no display of its own, so the window tests start a private X
 // server each with xvfb-run, and skip (naming what is missing) when xvfb-run
@@ -13,6 +14,7 @@
 #include <filesystem>
 #include <string>
 
+#include "geometry/plane_file.h"
 #include "presenters/presenter.h"
 #include "presenters/window_presenter.h"
 #include "test_support.h"
@@ -112,6 +114,42 @@ echo "stfx exit $?"
   const auto result = test::run_command(xvfb_run(1) + "sh " + script);
   EXPECT_EQ(result.exit_code, 0) << result.output;
   EXPECT_NE(result.output.find("stfx exit 0"), std::string::npos) << result.output;
+}
+
+TEST(Preview, KeysMoveTheFrontPlaneAndPSavesIt) {
+  if (!have("xvfb-run")) GTEST_SKIP() << "xvfb-run not installed (apt-get install xvfb xauth)";
+  if (!have("xdotool")) GTEST_SKIP() << "xdotool not installed (apt-get install xdotool)";
+  test::ScratchDir dir;
+  const std::string start = dir.file("start.plane");
+  const std::string saved = dir.file("saved.plane");
+  ASSERT_TRUE(write_plane_file(start, {plane_from_axes({-0.5, -0.5, 5}, {1, 0, 0}, {0, 1, 0})}, false));
+  const std::string script = dir.file("preview.sh");
+  test::write_file(script, std::string(STFX_CLI) + " preview " +
+                               test::source_path("tests/data/media/car-detection.mp4") + " --frames 0:40 --planes " +
+                               start + " --save-planes " + saved + R"( & pid=$!
+id=""
+i=0
+while [ -z "$id" ] && [ $i -lt 100 ] && kill -0 $pid 2>/dev/null; do
+  id=$(xdotool search --name '^stfx$' | head -n 1)
+  [ -n "$id" ] || sleep 0.2
+  i=$((i + 1))
+done
+if [ -z "$id" ]; then echo "no window named stfx"; kill $pid; wait $pid; echo "stfx exit $?"; exit 10; fi
+xdotool windowfocus --sync "$id"
+xdotool key w w p Escape
+i=0
+while kill -0 $pid 2>/dev/null && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
+if kill -0 $pid 2>/dev/null; then echo "preview still running 5 s after Escape"; kill $pid; exit 11; fi
+wait $pid
+echo "stfx exit $?"
+)");
+  const auto result = test::run_command(xvfb_run(2) + "sh " + script);
+  EXPECT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("stfx exit 0"), std::string::npos) << result.output;
+  auto planes = read_plane_file(saved);
+  ASSERT_TRUE(planes) << planes.error().message << "\n" << result.output;
+  ASSERT_FALSE(planes->empty());
+  EXPECT_DOUBLE_EQ(planes->front().origin.z, 7.0) << "w w: two frames on from t = 5";
 }
 
 }  // namespace

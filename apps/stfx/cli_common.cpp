@@ -5,7 +5,10 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <vector>
+
+#include "sampling/colour.h"
 
 namespace stfx::cli {
 
@@ -119,6 +122,29 @@ void Progress::update(std::size_t done) {
                "==============================", kWidth - filled, "", percent);
   std::fflush(stderr);
   drawn_ = true;
+}
+
+// The clip as one RGB volume (YUV and grey converted frame by frame), for the
+// volume views, which composite colour from interleaved voxels.
+Result<Volume> rgb_volume(const Clip& clip, MemoryBudget& budget) {
+  const FrameFormat rgb_format{clip.format.width, clip.format.height, ColourModel::Rgb};
+  auto created = Volume::create(rgb_format.plane(0), static_cast<std::size_t>(clip.depth()), budget,
+                                clip.source + " (as RGB for the view)");
+  if (!created) return created.error();
+  Volume volume = std::move(created.value());
+  Frame yuv;
+  yuv.allocate(clip.format);
+  Frame rgb;
+  rgb.allocate(rgb_format);
+  for (std::size_t t = 0; t < static_cast<std::size_t>(clip.depth()); ++t) {
+    for (std::size_t p = 0; p < clip.components.size(); ++p) {
+      const Volume& component = clip.components[p];
+      std::memcpy(yuv.planes[p].pixels.data(), component.frame_at(t), component.layout().bytes());
+    }
+    convert_frame(yuv, rgb);
+    volume.push(rgb.planes[0].pixels.data());
+  }
+  return volume;
 }
 
 }  // namespace stfx::cli

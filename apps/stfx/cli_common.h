@@ -9,6 +9,7 @@
 #include "core/result.h"
 #include "geometry/plane.h"
 #include "io/format.h"
+#include "stv/clip.h"
 
 namespace stfx::cli {
 
@@ -50,6 +51,9 @@ class Progress {
   int last_percent_ = -1;
   bool drawn_ = false;
 };
+
+// The clip as one RGB volume (YUV and grey inputs converted), for views.
+Result<Volume> rgb_volume(const Clip& clip, MemoryBudget& budget);
 
 // --progress given, or stderr is a terminal.
 bool progress_wanted(bool flag);

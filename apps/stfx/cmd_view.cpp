@@ -46,28 +46,6 @@ struct ViewArguments {
   InputArguments in;
 };
 
-// The volume a view sees: grey/RGB/RGBA as loaded, YUV converted to RGB.
-Result<Volume> rgb_volume(const Clip& clip, MemoryBudget& budget) {
-  const FrameFormat rgb_format{clip.format.width, clip.format.height, ColourModel::Rgb};
-  auto created = Volume::create(rgb_format.plane(0), static_cast<std::size_t>(clip.depth()), budget,
-                                clip.source + " (as RGB for the view)");
-  if (!created) return created.error();
-  Volume volume = std::move(created.value());
-  Frame yuv;
-  yuv.allocate(clip.format);
-  Frame rgb;
-  rgb.allocate(rgb_format);
-  for (std::size_t t = 0; t < static_cast<std::size_t>(clip.depth()); ++t) {
-    for (std::size_t p = 0; p < clip.components.size(); ++p) {
-      const Volume& component = clip.components[p];
-      std::memcpy(yuv.planes[p].pixels.data(), component.frame_at(t), component.layout().bytes());
-    }
-    convert_frame(yuv, rgb);
-    volume.push(rgb.planes[0].pixels.data());
-  }
-  return volume;
-}
-
 Result<ViewSettings> view_settings(const ViewArguments& args, const StreamInfo& info) {
   ViewSettings settings;
   auto mode = parse_view_mode(args.mode);

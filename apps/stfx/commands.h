@@ -22,5 +22,6 @@ Command add_config_command(CLI::App& app);
 Command add_run_command(CLI::App& app);
 Command add_view_command(CLI::App& app);
 Command add_backends_command(CLI::App& app);
+Command add_preview_command(CLI::App& app);
 
 }  // namespace stfx::cli

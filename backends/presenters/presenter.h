@@ -31,8 +31,8 @@ struct PresenterOptions {
   // Window size before the first frame; 0: the first frame's size.
   int width = 0;
   int height = 0;
-  // Esc, q and closing the window ask to quit; a preview turns q off so the
-  // key is free, Esc still quits.
+  // Esc, q and closing the window ask to quit; false frees q for a caller's
+  // own key binding (Esc still quits).
   bool q_quits = true;
 };
 

@@ -1,0 +1,243 @@
+// stfx preview INPUT: an interactive window for finding sampling planes. The
+// left half is the software volume view (MIP) with the planes drawn into it,
+// the right half the front plane's resampled frame. Keys: arrows orbit
+// (azimuth / elevation +-5 degrees), +/- zoom, w/s move the front plane +-1
+// frame along t, a/d tilt it about x (+-5 degrees), space plays the sliced
+// video (the plane moving along t), r reverses, . steps, p saves the planes
+// (--save-planes), Esc or closing the window quits.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <thread>
+
+#include <glm/geometric.hpp>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "geometry/plane_file.h"
+#include "io/load.h"
+#include "presenters/window_presenter.h"
+#include "sampling/colour.h"
+#include "sampling/render.h"
+#include "software/ray_caster.h"
+#include "view/view.h"
+
+namespace stfx::cli {
+namespace {
+
+struct PreviewArguments {
+  std::string input;
+  std::string frames;
+  std::string planes_file;
+  std::string save_planes = "preview.plane";
+  bool fullscreen = false;
+  int threads = 0;
+  InputArguments in;
+};
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegree = kPi / 180.0;
+
+// The front plane's state as the keys change it: where it crosses t at the
+// frame's top-left corner and its tilt about x. The plane is rebuilt from
+// these so that tilting back and forth is exact.
+struct FrontPlane {
+  double t = 0;
+  double tilt = 0;  // degrees
+  Plane base;       // u kept from the loaded plane (its spacing)
+
+  [[nodiscard]] Plane plane() const {
+    const double length = glm::length(base.v);
+    const glm::dvec3 v{0, length * std::cos(tilt * kDegree), length * std::sin(tilt * kDegree)};
+    return plane_from_axes({base.origin.x, base.origin.y, t}, base.u, v);
+  }
+};
+
+int run_preview(const PreviewArguments& args) {
+  if (args.threads < 0) return report(bad_input("--threads must not be negative"));
+  auto options = input_options(args.in);
+  if (!options) return report(options.error());
+  auto budget = memory_budget(args.in);
+  if (!budget) return report(budget.error());
+  FrameRange range;
+  if (!args.frames.empty()) {
+    auto parsed = parse_frame_range(args.frames);
+    if (!parsed) return report(parsed.error());
+    range = *parsed;
+  }
+  std::vector<Plane> planes;
+  if (!args.planes_file.empty()) {
+    auto read = read_plane_file(args.planes_file);
+    if (!read) return report(read.error());
+    planes = std::move(read.value());
+  }
+  auto reader = open_reader(args.input, *options);
+  if (!reader) return report(reader.error());
+  auto loaded = load_clip(**reader, args.input, range, *budget);
+  if (!loaded) return report(loaded.error());
+  const Clip& clip = *loaded;
+  const int width = clip.format.width;
+  const int height = clip.format.height;
+  const int depth = clip.depth();
+  if (depth < 1) return report(bad_input(args.input + ": no frames to preview"));
+
+  Volume converted;
+  const Volume* volume = &clip.components[0];
+  if (clip.format.model == ColourModel::Yuv420) {
+    auto rgb = rgb_volume(clip, *budget);
+    if (!rgb) return report(rgb.error());
+    converted = std::move(rgb.value());
+    volume = &converted;
+  }
+
+  // Without a plane file the front plane starts as the middle frame.
+  FrontPlane front;
+  front.base = planes.empty() ? plane_from_axes({-0.5, -0.5, static_cast<double>(depth / 2)}, {1, 0, 0}, {0, 1, 0})
+                              : planes.front();
+  front.t = front.base.origin.z;
+  if (planes.empty()) planes.push_back(front.base);
+
+  PresenterOptions shown;
+  shown.title = "stfx";
+  shown.fullscreen = args.fullscreen;
+  shown.q_quits = true;
+  auto presenter = make_window_presenter(shown);
+  if (!presenter) return report(presenter.error());
+
+  const int threads =
+      args.threads > 0 ? args.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const SoftwareVolumeViewer viewer(volume->view(), args.threads);
+  ViewSettings settings;
+  settings.mode = ViewMode::Mip;
+  settings.outline = true;
+  settings.width = width;
+  settings.height = height;
+  settings.threads = args.threads;
+  FrameRenderer sampler(clip, clip.format, Interpolation::Linear, 0, threads);
+
+  // The window shows one RGB frame: the view on the left, the slice on the right.
+  Frame shown_frame;
+  shown_frame.allocate({2 * width, height, ColourModel::Rgb});
+  Frame slice;
+  slice.allocate(clip.format);
+  Frame slice_rgb;
+  slice_rgb.allocate({width, height, ColourModel::Rgb});
+  Image view;
+
+  bool dirty = true;
+  bool playing = false;
+  int direction = 1;
+  std::vector<int> keys;
+  const auto move_t = [&](double delta) {
+    front.t = std::clamp(front.t + delta, 0.0, static_cast<double>(depth - 1));
+    dirty = true;
+  };
+  for (;;) {
+    keys.clear();
+    const bool quit = (*presenter)->poll_events(&keys);
+    // Keys before a quit in the same batch still count (p then Esc saves).
+    for (const int key : keys) {
+      switch (key) {
+        case kKeyLeft:
+          settings.camera.azimuth -= 5;
+          break;
+        case kKeyRight:
+          settings.camera.azimuth += 5;
+          break;
+        case kKeyUp:
+          settings.camera.elevation += 5;
+          break;
+        case kKeyDown:
+          settings.camera.elevation -= 5;
+          break;
+        case '+':
+          settings.camera.zoom *= 1.1;
+          break;
+        case '-':
+          settings.camera.zoom /= 1.1;
+          break;
+        case 'w':
+          move_t(1);
+          break;
+        case 's':
+          move_t(-1);
+          break;
+        case 'a':
+          front.tilt -= 5;
+          break;
+        case 'd':
+          front.tilt += 5;
+          break;
+        case ' ':
+          playing = !playing;
+          break;
+        case 'r':
+          direction = -direction;
+          break;
+        case '.':
+          move_t(direction);
+          break;
+        case 'p': {
+          planes.front() = front.plane();  // the keys just before p count
+          auto saved = write_plane_file(args.save_planes, planes, true);
+          if (!saved) return report(saved.error());
+          std::fprintf(stderr, "stfx: saved %zu planes to %s\n", planes.size(), args.save_planes.c_str());
+          break;
+        }
+        default:
+          continue;
+      }
+      dirty = true;
+    }
+    if (quit) break;
+    if (playing) {
+      // The sliced video loops at either end.
+      double t = front.t + direction;
+      if (t > depth - 1) t = 0;
+      if (t < 0) t = depth - 1;
+      front.t = t;
+      dirty = true;
+    }
+    if (dirty) {
+      planes.front() = front.plane();
+      settings.planes = planes;
+      auto rendered = viewer.render(settings, view);
+      if (!rendered) return report(rendered.error());
+      sampler.render(planes.front(), slice);
+      convert_frame(slice, slice_rgb);
+      const std::size_t half = static_cast<std::size_t>(width) * 3;
+      for (int y = 0; y < height; ++y) {
+        std::memcpy(shown_frame.planes[0].row(y), view.row(y), half);
+        std::memcpy(shown_frame.planes[0].row(y) + half, slice_rgb.planes[0].row(y), half);
+      }
+      dirty = false;
+    }
+    auto presented = (*presenter)->present(shown_frame);
+    if (!presented) return report(presented.error());
+    // About 30 updates a second: enough for orbiting, and the played video's rate.
+    std::this_thread::sleep_for(std::chrono::milliseconds(33));
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_preview_command(CLI::App& app) {
+  auto args = std::make_shared<PreviewArguments>();
+  CLI::App* sub = app.add_subcommand("preview", "Interactive window: volume view and the front plane's frame");
+  sub->add_option("INPUT", args->input, "video, image sequence, .y4m, .qcif, .y, .raw")->required();
+  sub->add_option("--frames", args->frames, "input frames A:B (A to B-1)");
+  sub->add_option("--planes", args->planes_file, "plane file to start from (default: the middle frame)");
+  sub->add_option("--save-planes", args->save_planes, "where p saves the planes (default preview.plane)");
+  sub->add_flag("--fullscreen", args->fullscreen, "fullscreen on the desktop");
+  sub->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  sub->add_option("--format", args->in.format, "force the input format: qcif, yuv420, y4m, raw");
+  sub->add_option("--yuv", args->in.yuv, "frame size WxH of headerless YUV inputs");
+  sub->add_option("--memory-budget", args->in.memory_budget, "memory limit for volumes (default 75% of RAM)");
+  return {sub, [args] { return run_preview(*args); }};
+}
+
+}  // namespace stfx::cli
