@@ -95,8 +95,8 @@ int run_preview(const PreviewArguments& args) {
 
   // Without a plane file the front plane starts as the middle frame.
   FrontPlane front;
-  front.base = planes.empty() ? plane_from_axes({-0.5, -0.5, static_cast<double>(depth / 2)}, {1, 0, 0}, {0, 1, 0})
-                              : planes.front();
+  front.base =
+      planes.empty() ? plane_from_axes({-0.5, -0.5, std::floor(depth / 2.0)}, {1, 0, 0}, {0, 1, 0}) : planes.front();
   front.t = front.base.origin.z;
   if (planes.empty()) planes.push_back(front.base);
 
