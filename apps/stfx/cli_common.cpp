@@ -147,4 +147,10 @@ Result<Volume> rgb_volume(const Clip& clip, MemoryBudget& budget) {
   return volume;
 }
 
+void add_input_options(CLI::App& sub, InputArguments& args) {
+  sub.add_option("--format", args.format, "force the input format: qcif, yuv420, y4m, raw");
+  sub.add_option("--yuv", args.yuv, "frame size WxH of headerless YUV inputs");
+  sub.add_option("--memory-budget", args.memory_budget, "memory limit for volumes (default 75% of RAM)");
+}
+
 }  // namespace stfx::cli

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <string>
 
+#include <CLI/CLI.hpp>
+
 #include "core/memory_budget.h"
 #include "core/result.h"
 #include "geometry/plane.h"
@@ -32,6 +34,8 @@ struct InputArguments {
 };
 
 Result<InputOptions> input_options(const InputArguments& args);
+// --format, --yuv and --memory-budget, the same on every command that reads an input.
+void add_input_options(CLI::App& sub, InputArguments& args);
 Result<MemoryBudget> memory_budget(const InputArguments& args);
 
 // A progress line on stderr: "\rrendering 12/101 [=====     ]". Draws only

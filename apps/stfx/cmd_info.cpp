@@ -57,9 +57,7 @@ Command add_info_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("info", "Describe an input: size, channels, frames, fps, memory it needs");
   sub->add_option("INPUT", args->input, "video, image sequence (dir/%04d.png or a folder), .y4m, .qcif, .y, .raw")
       ->required();
-  sub->add_option("--format", args->in.format, "force the input format: qcif, yuv420, y4m, raw");
-  sub->add_option("--yuv", args->in.yuv, "frame size WxH of headerless YUV inputs");
-  sub->add_option("--memory-budget", args->in.memory_budget, "memory limit for volumes (default 75%)");
+  add_input_options(*sub, args->in);
   return {sub, [args] { return run_info(*args); }};
 }
 

@@ -234,9 +234,7 @@ Command add_preview_command(CLI::App& app) {
   sub->add_option("--save-planes", args->save_planes, "where p saves the planes (default preview.plane)");
   sub->add_flag("--fullscreen", args->fullscreen, "fullscreen on the desktop");
   sub->add_option("--threads", args->threads, "worker threads (default: all cores)");
-  sub->add_option("--format", args->in.format, "force the input format: qcif, yuv420, y4m, raw");
-  sub->add_option("--yuv", args->in.yuv, "frame size WxH of headerless YUV inputs");
-  sub->add_option("--memory-budget", args->in.memory_budget, "memory limit for volumes (default 75% of RAM)");
+  add_input_options(*sub, args->in);
   return {sub, [args] { return run_preview(*args); }};
 }
 

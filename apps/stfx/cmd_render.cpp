@@ -253,9 +253,7 @@ Command add_render_command(CLI::App& app) {
   sub->add_option("--scale", args->scale,
                   "output pixels S times the planes' steps (2: half-size output of the same region)");
   sub->add_option("--save-planes", args->save_planes, "also write the N generated planes as a plane file");
-  sub->add_option("--format", args->in.format, "force the input format: qcif, yuv420, y4m, raw");
-  sub->add_option("--yuv", args->in.yuv, "frame size WxH of headerless YUV inputs");
-  sub->add_option("--memory-budget", args->in.memory_budget, "memory limit for volumes (default 75% of RAM)");
+  add_input_options(*sub, args->in);
   return {sub, [args] { return run_render(*args); }};
 }
 
