@@ -8,6 +8,7 @@
 
 #include <cstdlib>
 #include <map>
+#include <ostream>
 #include <sstream>
 #include <string>
 
@@ -30,6 +31,11 @@ const Piece kPieces[] = {
     {"slit-scan", "virtual:shapes?size=160x90&fps=30", 1300, {0, 300, 700, 1299}},
     {"thesis-effects", "virtual:shapes?size=160x90&fps=30", 2400, {0, 250, 500, 800, 1100, 1500, 1900, 2399}},
 };
+
+// Test names show the piece, not the struct's bytes.
+void PrintTo(const Piece& piece, std::ostream* os) {
+  *os << piece.name;
+}
 
 std::map<int, std::string> hashes_of(const std::string& output) {
   std::map<int, std::string> hashes;
