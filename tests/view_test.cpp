@@ -37,7 +37,8 @@ Volume make_volume(int w, int h, int n, int channels, const VoxelFn& f) {
 }
 
 std::uint8_t noise(int x, int y, int t, int c) {
-  auto v = static_cast<std::uint32_t>(x * 73856093 ^ y * 19349663 ^ t * 83492791 ^ c * 2654435761u);
+  auto v = static_cast<std::uint32_t>(x) * 73856093u ^ static_cast<std::uint32_t>(y) * 19349663u ^
+           static_cast<std::uint32_t>(t) * 83492791u ^ static_cast<std::uint32_t>(c) * 2654435761u;
   v ^= v >> 13;
   v *= 0x5bd1e995u;
   v ^= v >> 15;
@@ -112,7 +113,7 @@ TEST(View, DefaultMinIpIsThePerPixelMinimum) {
 std::uint8_t ball_in_noise(int x, int y, int t, bool with_noise) {
   const double r = std::hypot(x - 20.0, y - 14.0, t - 12.0);
   if (r < 9) return static_cast<std::uint8_t>(200 + noise(x, y, t, 0) % 56);
-  return with_noise ? static_cast<std::uint8_t>(noise(x, y, t, 1) % 60) : 0;
+  return with_noise ? static_cast<std::uint8_t>(noise(x, y, t, 1) % 60) : std::uint8_t{0};
 }
 
 TEST(View, ThresholdMinIgnoresEveryVoxelBelowIt) {
