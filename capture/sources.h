@@ -24,9 +24,9 @@
 namespace stfx {
 
 struct SourceSpec {
-  std::string text;    // as given, for messages
-  std::string scheme;  // "file", "virtual"
-  std::string target;  // the path or the scene name
+  std::string text;                                         // as given, for messages
+  std::string scheme;                                       // "file", "virtual"
+  std::string target;                                       // the path or the scene name
   std::vector<std::pair<std::string, std::string>> params;  // in order given
 
   [[nodiscard]] const std::string* param(const std::string& key) const;

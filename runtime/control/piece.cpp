@@ -147,8 +147,8 @@ FrameReport Piece::render(double seconds, double dt, const LocalTime& when, cons
       return report;
     }
     // A fresh instance per closure: the idle scene starts over each evening.
-    auto done = render_scene(scenes_[static_cast<std::size_t>(idle_scene_)], seconds - closed_since_,
-                             -2 - closures_, dt, presence, out);
+    auto done = render_scene(scenes_[static_cast<std::size_t>(idle_scene_)], seconds - closed_since_, -2 - closures_,
+                             dt, presence, out);
     if (!done) report.failure = done.error();
     report.scene = &config_.scenes[static_cast<std::size_t>(idle_scene_)].name;
     return report;
