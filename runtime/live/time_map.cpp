@@ -63,22 +63,44 @@ double image_value(const GreyMap& map, bool centre, int x, int y, int width, int
   return top + (bottom - top) * ay;
 }
 
+enum class Source { Image, Horizontal, Vertical, Radial, Noise, SlitScan };
+enum class Polarity { BlackOldest, WhiteOldest, GreyNow };
+
 }  // namespace
 
 Result<std::vector<float>> age_fractions(const TimeMapConfig& config, const GreyMap* image, int width, int height,
                                          int capacity) {
   const bool centre = config.fit == "centre";
   if (!centre && config.fit != "stretch") return bad_input("time_map.fit must be stretch or centre");
-  if (config.polarity != "black-oldest" && config.polarity != "white-oldest" && config.polarity != "grey-now") {
+  // The names are read once here, not per pixel.
+  Polarity polarity = Polarity::GreyNow;
+  if (config.polarity == "black-oldest") {
+    polarity = Polarity::BlackOldest;
+  } else if (config.polarity == "white-oldest") {
+    polarity = Polarity::WhiteOldest;
+  } else if (config.polarity != "grey-now") {
     return bad_input("time_map.polarity must be black-oldest, white-oldest or grey-now");
   }
   if (!config.image.empty() && (image == nullptr || image->width <= 0 || image->height <= 0)) {
     return internal_error("time_map.image " + config.image + " was not loaded");
   }
   const std::string& gen = config.generator;
-  if (config.image.empty() && gen != "horizontal" && gen != "vertical" && gen != "radial" && gen != "noise" &&
-      gen != "slit-scan") {
-    return bad_input("time_map.generator \"" + gen + "\" is not one of horizontal, vertical, radial, noise, slit-scan");
+  Source source = Source::Image;
+  if (config.image.empty()) {
+    if (gen == "horizontal") {
+      source = Source::Horizontal;
+    } else if (gen == "vertical") {
+      source = Source::Vertical;
+    } else if (gen == "radial") {
+      source = Source::Radial;
+    } else if (gen == "noise") {
+      source = Source::Noise;
+    } else if (gen == "slit-scan") {
+      source = Source::SlitScan;
+    } else {
+      return bad_input("time_map.generator \"" + gen +
+                       "\" is not one of horizontal, vertical, radial, noise, slit-scan");
+    }
   }
   const double depth = config.depth < 0 ? capacity - 1 : config.depth;
   std::vector<float> out(static_cast<std::size_t>(width) * height);
@@ -90,30 +112,42 @@ Result<std::vector<float>> age_fractions(const TimeMapConfig& config, const Grey
     for (int x = 0; x < width; ++x) {
       double v = 0.0;
       bool no_delay = false;
-      if (!config.image.empty()) {
-        v = image_value(*image, centre, x, y, width, height, no_delay);
-      } else if (gen == "horizontal") {
-        v = (x + 0.5) / width;
-      } else if (gen == "vertical") {
-        v = (y + 0.5) / height;
-      } else if (gen == "radial") {
-        v = 1.0 - std::hypot(x + 0.5 - cx, y + 0.5 - cy) / corner;
-      } else if (gen == "noise") {
-        v = value_noise(x / feature, y / feature, config.seed);
-      } else {  // slit-scan: column c is c frames old (of `depth`)
-        const int columns = (width + config.slit_width - 1) / config.slit_width;
-        const int c = columns - 1 - x / config.slit_width;
-        v = depth > 0 ? 1.0 - std::min(1.0, c / depth) : 1.0;
+      switch (source) {
+        case Source::Image:
+          v = image_value(*image, centre, x, y, width, height, no_delay);
+          break;
+        case Source::Horizontal:
+          v = (x + 0.5) / width;
+          break;
+        case Source::Vertical:
+          v = (y + 0.5) / height;
+          break;
+        case Source::Radial:
+          v = 1.0 - std::hypot(x + 0.5 - cx, y + 0.5 - cy) / corner;
+          break;
+        case Source::Noise:
+          v = value_noise(x / feature, y / feature, config.seed);
+          break;
+        case Source::SlitScan: {  // column c is c frames old (of `depth`)
+          const int columns = (width + config.slit_width - 1) / config.slit_width;
+          const int c = columns - 1 - x / config.slit_width;
+          v = depth > 0 ? 1.0 - std::min(1.0, c / depth) : 1.0;
+          break;
+        }
       }
       v = std::clamp(v, 0.0, 1.0);
       if (config.invert) v = 1.0 - v;
       double a = 0.0;
-      if (config.polarity == "black-oldest") {
-        a = 1.0 - v;
-      } else if (config.polarity == "white-oldest") {
-        a = v;
-      } else {
-        a = std::clamp((128.0 / 255.0 - v) / (128.0 / 255.0), 0.0, 1.0);
+      switch (polarity) {
+        case Polarity::BlackOldest:
+          a = 1.0 - v;
+          break;
+        case Polarity::WhiteOldest:
+          a = v;
+          break;
+        case Polarity::GreyNow:
+          a = std::clamp((128.0 / 255.0 - v) / (128.0 / 255.0), 0.0, 1.0);
+          break;
       }
       out[static_cast<std::size_t>(y) * width + x] = no_delay ? 0.0f : static_cast<float>(a);
     }
