@@ -8,10 +8,13 @@
 #include <memory>
 #include <thread>
 
+#include <spdlog/spdlog.h>
+
 #include "cli_common.h"
 #include "commands.h"
 #include "geometry/plane_file.h"
 #include "io/load.h"
+#include "renderer.h"
 #include "sampling/colour.h"
 #include "sampling/render.h"
 #include "software/ray_caster.h"
@@ -100,13 +103,17 @@ Result<void> write_one(FrameWriter& writer, const Frame& frame) {
   return writer.finish();
 }
 
+// The software renderer views the loaded volume where it lies; any other is
+// given the frames first (its own copy: GPU memory, a board's memory).
+Result<void> render_with(Renderer& device, const Volume& volume, const ViewSettings& settings, Image& image) {
+  if (std::strcmp(device.name(), "software") == 0) return render_view(volume.view(), settings, image);
+  const VolumeView view = volume.view();
+  STFX_TRY(device.allocate({view.width, view.height, view.channels}, view.depth));
+  for (int t = 0; t < view.depth; ++t) STFX_TRY(device.push(view.frames[t]));
+  return device.render_view(settings, image);
+}
+
 int run_view(const ViewArguments& args) {
-  if (args.renderer == "gles") {
-    return report(bad_input("--renderer gles: volume views are software-only for now (use software or auto)"));
-  }
-  if (args.renderer != "software" && args.renderer != "auto") {
-    return report(bad_input("--renderer: '" + args.renderer + "' is not one of software, gles, auto"));
-  }
   if (args.threads < 0) return report(bad_input("--threads must not be negative"));
   if (!args.front_plane_image.empty() && args.planes_file.empty()) {
     return report(bad_input("--front-plane-image needs --planes (its first plane is the front plane)"));
@@ -130,7 +137,16 @@ int run_view(const ViewArguments& args) {
     return report(bad_input(args.planes_file + ": no planes, so no front plane for --front-plane-image"));
   }
 
-  // Open the outputs before loading: a refused output costs nothing.
+  // The renderer and the outputs are chosen before loading: a refusal costs nothing.
+  auto choice = open_renderer(args.renderer);
+  if (!choice) return report(choice.error());
+  Renderer& device = *choice->renderer;
+  if (args.renderer == "auto") {
+    std::string passed;
+    for (const std::string& reason : choice->passed_over) passed += "; " + reason;
+    spdlog::info("renderer {} chosen{}", device.name(),
+                 passed.empty() ? "" : " (passed over: " + passed.substr(2) + ")");
+  }
   FrameFormat view_format;
   auto writer =
       open_image_writer(args.output, {settings->width, settings->height, ColourModel::Rgb}, args.force, view_format);
@@ -156,7 +172,7 @@ int run_view(const ViewArguments& args) {
   }
 
   Image image;
-  auto rendered = render_view(volume->view(), *settings, image);
+  auto rendered = render_with(device, *volume, *settings, image);
   if (!rendered) return report(rendered.error());
   Frame frame;
   frame.format = {image.layout.width, image.layout.height, ColourModel::Rgb};
@@ -186,7 +202,7 @@ Command add_view_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("view", "Render the spatio-temporal volume as a volume (ray casting) to an image");
   sub->add_option("INPUT", args->input, "video, image sequence, .y4m, .qcif, .y, .raw")->required();
   sub->add_option("-o,--output", args->output, "the view image (view.png)")->required();
-  sub->add_option("--renderer", args->renderer, "software | gles | auto (volume views: software)");
+  sub->add_option("--renderer", args->renderer, "a renderer of `stfx backends`, or auto");
   sub->add_option("--mode", args->mode, "composite | mip | minip | iso (default composite)");
   sub->add_option("--threshold-min", args->threshold_min, "ignore voxels whose luminance is below A");
   sub->add_option("--threshold-max", args->threshold_max, "ignore voxels whose luminance is above B");

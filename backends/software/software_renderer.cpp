@@ -4,6 +4,7 @@
 
 #include "core/memory_budget.h"
 #include "live/delay_sampler.h"
+#include "software/ray_caster.h"
 #include "stv/volume.h"
 
 namespace stfx {
@@ -18,6 +19,7 @@ class SoftwareRenderer final : public Renderer {
     MemoryBudget budget = MemoryBudget::from_physical_ram();
     auto volume = Volume::create(layout, static_cast<std::size_t>(capacity), budget, "software renderer");
     if (!volume) return volume.error();
+    viewer_.reset();
     volume_ = std::move(volume.value());
     ages_.assign(static_cast<std::size_t>(capacity), nullptr);
     return {};
@@ -26,6 +28,7 @@ class SoftwareRenderer final : public Renderer {
   Result<void> push(const std::uint8_t* pixels) override {
     if (volume_.capacity() == 0) return internal_error("software renderer: push before allocate");
     volume_.push(pixels);
+    viewer_.reset();  // the brick map describes the volume before this frame
     const std::size_t held = volume_.size();
     for (std::size_t age = 0; age < ages_.size(); ++age) ages_[age] = volume_.frame_by_age(age < held ? age : held - 1);
     return {};
@@ -63,8 +66,21 @@ class SoftwareRenderer final : public Renderer {
     return {};
   }
 
+  Result<void> render_view(const ViewSettings& settings, Image& out) override {
+    if (volume_.size() == 0) return bad_input("software renderer: a volume view needs at least one frame");
+    // Built on the first view after a push (its brick map reads every voxel
+    // once) and kept for further views of the same frames.
+    if (!viewer_) {
+      time_order_ = volume_.view();
+      viewer_ = std::make_unique<SoftwareVolumeViewer>(time_order_, settings.threads);
+    }
+    return viewer_->render(settings, out);
+  }
+
  private:
   Volume volume_;
+  VolumeView time_order_;
+  std::unique_ptr<SoftwareVolumeViewer> viewer_;
   std::vector<const std::uint8_t*> ages_;  // age-ordered, clamped to the frames held
 };
 

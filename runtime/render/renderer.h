@@ -19,6 +19,7 @@
 #include "geometry/plane.h"
 #include "sampling/resampler.h"
 #include "stv/frame.h"
+#include "view/view.h"
 
 namespace stfx {
 
@@ -51,6 +52,11 @@ class Renderer {
   // frame fixed point), averaged over `shutter` frames. RGB volumes; `map` has
   // the output's width x height. The default says the renderer cannot.
   virtual Result<void> sample_delays(const DelayRequest& request, Image& out);
+  // A volume view (view/view.h: the camera contract, modes, thresholds,
+  // overlays) of the frames held, in time order (t = 0 the oldest), into
+  // `out` (allocated here: the settings' size, RGB). The default says the
+  // renderer cannot.
+  virtual Result<void> render_view(const ViewSettings& settings, Image& out);
 };
 
 }  // namespace stfx

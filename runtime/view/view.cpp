@@ -209,4 +209,24 @@ std::vector<ViewSegment> view_segments(const ViewSettings& settings, int volume_
   return segments;
 }
 
+void draw_view_segments(const ViewGeometry& g, const std::vector<ViewSegment>& segments, Image& out) {
+  for (const ViewSegment& segment : segments) {
+    double ax = 0, ay = 0, bx = 0, by = 0;
+    if (!g.project(segment.a, ax, ay) || !g.project(segment.b, bx, by)) continue;
+    const double span = std::max(std::abs(bx - ax), std::abs(by - ay));
+    if (!(span < 1e6)) continue;
+    const int steps = std::max(1, static_cast<int>(std::ceil(span)));
+    for (int k = 0; k <= steps; ++k) {
+      const double f = static_cast<double>(k) / steps;
+      const double x = std::floor(ax + (bx - ax) * f);
+      const double y = std::floor(ay + (by - ay) * f);
+      if (x < 0 || y < 0 || x >= out.layout.width || y >= out.layout.height) continue;
+      std::uint8_t* px = out.row(static_cast<int>(y)) + 3 * static_cast<std::size_t>(x);
+      px[0] = segment.colour[0];
+      px[1] = segment.colour[1];
+      px[2] = segment.colour[2];
+    }
+  }
+}
+
 }  // namespace stfx

@@ -44,6 +44,7 @@
 
 #include "core/result.h"
 #include "geometry/plane.h"
+#include "stv/frame.h"
 
 namespace stfx {
 
@@ -158,5 +159,9 @@ struct ViewSegment {
 // plane_height] v) clipped to the box, in a colour per plane.
 std::vector<ViewSegment> view_segments(const ViewSettings& settings, int volume_width, int volume_height,
                                        int volume_depth);
+
+// Draws `segments` (projected through `geometry`) as one-pixel lines into the
+// RGB image `out`: every backend draws its overlays with this, after its rays.
+void draw_view_segments(const ViewGeometry& geometry, const std::vector<ViewSegment>& segments, Image& out);
 
 }  // namespace stfx
