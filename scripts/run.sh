@@ -16,6 +16,8 @@ root=$(pwd)
 # Debian 12 packages the build, the tests and the reference checks need.
 # libopencv-core-dev: OpenImageIO's CMake config names /usr/include/opencv4.
 # libopencv-video-dev/imgproc: the presence tracker; liblo-dev: OSC presence.
+# libturbojpeg0-dev: MJPEG from V4L2 cameras; libcamera-dev: libcamera sources;
+# libsystemd-dev: sd_notify and journald; clang + libclang-rt-14-dev: libFuzzer.
 packages=(
   build-essential cmake ninja-build pkg-config git
   libopenimageio-dev libopencv-core-dev libopencv-imgproc-dev libopencv-video-dev liblo-dev
@@ -25,6 +27,7 @@ packages=(
   ffmpeg python3 python3-numpy python3-vtk9 glslang-tools xvfb xauth
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
   libsdl2-dev xdotool
+  libturbojpeg0-dev libcamera-dev libsystemd-dev libv4l-dev clang libclang-rt-14-dev
 )
 
 deps() {
