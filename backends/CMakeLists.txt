@@ -34,6 +34,9 @@ add_custom_command(
 target_sources(stfx_backends PRIVATE ${STFX_SHADER_HEADER})
 target_include_directories(stfx_backends PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
+# The ray caster's four-wide kernels must give the scalar ones' values bit for
+# bit (empty-space skipping never changes an image): no fused multiply-adds.
+set_source_files_properties(software/ray_caster.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 # The software volume view (software/ray_caster.cpp) spreads rows over OpenMP threads.
 target_link_libraries(stfx_backends PRIVATE OpenMP::OpenMP_CXX)
 

@@ -1,11 +1,15 @@
 #include "software/ray_caster.h"
+#include "software/ray_sampling.h"
 
 #include <omp.h>
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include <glm/geometric.hpp>
 
@@ -13,97 +17,14 @@ namespace stfx {
 
 namespace {
 
+using namespace ray;  // NOLINT(google-build-using-namespace): the kernels are this file's own
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMargin = 1e-3;  // brick tests are conservative by this much (float rounding)
 constexpr float kOpaque = 0.99f;  // early ray termination
 
 int thread_count(int requested) {
   return requested > 0 ? requested : std::max(1, omp_get_max_threads());
-}
-
-struct Grid {
-  const std::uint8_t* const* frames = nullptr;
-  std::size_t row = 0;
-  int channels = 1;
-  int w = 0;
-  int h = 0;
-  int d = 0;
-};
-
-// The trilinear cell of a point (clamped to the voxel centres' range).
-struct Cell {
-  int x0, y0, t0, x1, y1, t1;
-  float fx, fy, ft;
-};
-
-[[gnu::always_inline]] inline void axis_cell(double p, int size, int& i0, int& i1, float& f) {
-  const double c = std::clamp(p, 0.0, static_cast<double>(size - 1));
-  i0 = static_cast<int>(c);
-  i1 = std::min(i0 + 1, size - 1);
-  f = static_cast<float>(c - i0);
-}
-
-// The same in float, for the march's hot loop: a view's sample positions
-// need no more than float's 2^-12 voxel at 4096 voxels (exact at voxel
-// centres, where the oracles of the tests sample).
-[[gnu::always_inline]] inline void axis_cell(float p, int size, int& i0, int& i1, float& f) {
-  const float c = std::min(std::max(p, 0.0f), static_cast<float>(size - 1));
-  i0 = static_cast<int>(c);
-  i1 = std::min(i0 + 1, size - 1);
-  f = c - static_cast<float>(i0);
-}
-
-[[gnu::always_inline]] inline Cell locate(const Grid& g, float x, float y, float t) {
-  Cell c{};
-  axis_cell(x, g.w, c.x0, c.x1, c.fx);
-  axis_cell(y, g.h, c.y0, c.y1, c.fy);
-  axis_cell(t, g.d, c.t0, c.t1, c.ft);
-  return c;
-}
-
-[[gnu::always_inline]] inline Cell locate(const Grid& g, const glm::dvec3& p) {
-  Cell c{};
-  axis_cell(p.x, g.w, c.x0, c.x1, c.fx);
-  axis_cell(p.y, g.h, c.y0, c.y1, c.fy);
-  axis_cell(p.z, g.d, c.t0, c.t1, c.ft);
-  return c;
-}
-
-[[gnu::always_inline]] inline float lerp(float a, float b, float f) {
-  return a + (b - a) * f;
-}
-
-struct Sample {
-  float lum = 0;
-  std::array<float, 3> rgb{};
-};
-
-// kRgb: channels >= 3, the first three interpolated; else channel 0.
-template <bool kRgb>
-[[gnu::always_inline]] inline Sample sample(const Grid& g, const Cell& c) {
-  const std::size_t ch = static_cast<std::size_t>(g.channels);
-  const std::size_t r0 = static_cast<std::size_t>(c.y0) * g.row;
-  const std::size_t r1 = static_cast<std::size_t>(c.y1) * g.row;
-  const std::size_t o00 = r0 + static_cast<std::size_t>(c.x0) * ch;
-  const std::size_t o01 = r0 + static_cast<std::size_t>(c.x1) * ch;
-  const std::size_t o10 = r1 + static_cast<std::size_t>(c.x0) * ch;
-  const std::size_t o11 = r1 + static_cast<std::size_t>(c.x1) * ch;
-  const std::uint8_t* f0 = g.frames[c.t0];
-  const std::uint8_t* f1 = g.frames[c.t1];
-  const auto channel = [&](std::size_t k) {
-    const float a = lerp(lerp(f0[o00 + k], f0[o01 + k], c.fx), lerp(f0[o10 + k], f0[o11 + k], c.fx), c.fy);
-    const float b = lerp(lerp(f1[o00 + k], f1[o01 + k], c.fx), lerp(f1[o10 + k], f1[o11 + k], c.fx), c.fy);
-    return lerp(a, b, c.ft);
-  };
-  Sample s;
-  if constexpr (kRgb) {
-    s.rgb = {channel(0), channel(1), channel(2)};
-    s.lum = 0.299f * s.rgb[0] + 0.587f * s.rgb[1] + 0.114f * s.rgb[2];
-  } else {
-    s.lum = channel(0);
-    s.rgb = {s.lum, s.lum, s.lum};
-  }
-  return s;
 }
 
 std::uint8_t to_byte(double value) {
@@ -131,7 +52,10 @@ class Caster {
     lo_ = glm::dvec3(-0.5);
     hi_ = glm::dvec3(volume.width, volume.height, volume.depth) - 0.5;
     build_tables();
+    build_float_window();
     if (bricks_ != nullptr) build_static_skip();
+    four_ok_ = volume.channels == 1 &&
+               static_cast<std::uint64_t>(volume.row_bytes) * static_cast<std::uint64_t>(volume.height) < (1ULL << 31);
   }
 
   template <bool kRgb>
@@ -183,6 +107,21 @@ class Caster {
     }
   }
 
+  void build_float_window() {
+    const float inf = std::numeric_limits<float>::infinity();
+    if (window_.empty()) {
+      low_ = inf;
+      high_ = -inf;
+      return;
+    }
+    low_ = static_cast<float>(window_.low);
+    if (static_cast<double>(low_) < window_.low) low_ = std::nextafter(low_, inf);
+    high_ = static_cast<float>(window_.high);
+    if (static_cast<double>(high_) > window_.high) high_ = std::nextafter(high_, -inf);
+  }
+
+  [[nodiscard]] bool passes(float lum) const { return lum >= low_ && lum <= high_; }
+
   // Bricks no sample of which can contribute whatever the ray has seen.
   void build_static_skip() {
     static_skip_.assign(bricks_->size(), 0);
@@ -222,55 +161,216 @@ class Caster {
   }
 
   [[nodiscard]] glm::dvec3 point(const Ray& ray, int k) const { return ray.o + ray.param(k, s_.step) * ray.d; }
-  [[nodiscard]] int brick_of(const Ray& ray, int k) const {
-    const Cell c = locate(grid_, point(ray, k));
-    return bricks_->index(c.x0, c.y0, c.t0);
-  }
 
-  // The first sample after k that is not in brick `b` (k is in it).
-  [[nodiscard]] int skip_brick(const Ray& ray, int k, int b) const {
-    const Cell c = locate(grid_, point(ray, k));
-    double exit = kInf;
-    const int starts[3] = {c.x0 >> BrickMap::kShift, c.y0 >> BrickMap::kShift, c.t0 >> BrickMap::kShift};
-    const int counts[3] = {bricks_->count_x(), bricks_->count_y(), bricks_->count_t()};
-    for (int a = 0; a < 3; ++a) {
-      if (ray.d[a] > 0 && starts[a] + 1 < counts[a]) {
-        exit = std::min(exit, ((starts[a] + 1) * BrickMap::kSize - ray.o[a]) / ray.d[a]);
-      } else if (ray.d[a] < 0 && starts[a] > 0) {
-        exit = std::min(exit, (starts[a] * BrickMap::kSize - ray.o[a]) / ray.d[a]);
-      }
+  // Sample k of a ray lies at base + k * delta, in float (see locate's float
+  // form): every decision of the march (brick, cell, fast path) reads these
+  // same positions, so skipping and the fast path never change a sample.
+  struct Track {
+    std::array<float, 3> base{};
+    std::array<float, 3> delta{};
+    [[nodiscard]] float at(int axis, int k) const {
+      return base[static_cast<std::size_t>(axis)] + static_cast<float>(k) * delta[static_cast<std::size_t>(axis)];
     }
-    if (exit == kInf) return ray.k1 + 1;
-    const double next = std::ceil((exit - ray.anchor) / s_.step);
-    int n = next > ray.k1 ? ray.k1 + 1 : std::max(k + 1, static_cast<int>(next));
-    // Rounding: never skip a sample of another brick, never stop inside this one.
-    while (n - 1 > k && brick_of(ray, n - 1) != b) --n;
-    while (n <= ray.k1 && brick_of(ray, n) == b) ++n;
-    return n;
-  }
+  };
 
-  // Walks the samples of `ray`; skip(b) says brick b may be jumped over,
-  // visit(k, cell) returns false to stop.
-  template <class Skip, class Visit>
-  void march(const Ray& ray, Skip&& skip, Visit&& visit) const {
-    // Sample k at base + k * delta, in float (see locate's float form).
+  [[nodiscard]] Track track(const Ray& ray) const {
     const glm::dvec3 base = ray.o + ray.anchor * ray.d;
     const glm::dvec3 delta = s_.step * ray.d;
-    const float bx = static_cast<float>(base.x), by = static_cast<float>(base.y), bt = static_cast<float>(base.z);
-    const float dx = static_cast<float>(delta.x), dy = static_cast<float>(delta.y), dt = static_cast<float>(delta.z);
-    for (int k = ray.k0; k <= ray.k1;) {
-      const auto fk = static_cast<float>(k);
-      const Cell cell = locate(grid_, bx + fk * dx, by + fk * dy, bt + fk * dt);
-      if (bricks_ != nullptr) {
-        const int b = bricks_->index(cell.x0, cell.y0, cell.t0);
-        if (static_skip_[static_cast<std::size_t>(b)] != 0 || skip(b)) {
-          k = skip_brick(ray, k, b);
-          continue;
+    Track tr;
+    for (int a = 0; a < 3; ++a) {
+      tr.base[static_cast<std::size_t>(a)] = static_cast<float>(base[a]);
+      tr.delta[static_cast<std::size_t>(a)] = static_cast<float>(delta[a]);
+    }
+    return tr;
+  }
+
+  // The brick column of sample k along one axis (the cell locate() picks, >> kShift).
+  [[nodiscard]] static int brick_coordinate(const Track& tr, int axis, int k, int size) {
+    int i0 = 0, i1 = 0;
+    float f = 0;
+    axis_cell(tr.at(axis, k), size, i0, i1, f);
+    return i0 >> BrickMap::kShift;
+  }
+
+  // A sample at or after k that is still in k's brick, as far along as an
+  // estimate can safely go: on each axis the last sample before the brick's
+  // face minus a margin far above float's error (positions are monotonic in
+  // k). The march steps on from there one sample at a time.
+  [[nodiscard]] int brick_jump(const Ray& ray, const Track& tr, int k) const {
+    const int sizes[3] = {grid_.w, grid_.h, grid_.d};
+    const int counts[3] = {bricks_->count_x(), bricks_->count_y(), bricks_->count_t()};
+    double jump = ray.k1 + 1;
+    for (int a = 0; a < 3; ++a) {
+      const double d = tr.delta[static_cast<std::size_t>(a)];
+      const int column = brick_coordinate(tr, a, k, sizes[a]);
+      double face = 0;
+      if (d > 0 && column + 1 < counts[a]) {
+        face = (column + 1) * BrickMap::kSize - kMargin;
+      } else if (d < 0 && column > 0) {
+        face = column * BrickMap::kSize + kMargin;
+      } else {
+        continue;
+      }
+      const double estimate = (face - tr.base[static_cast<std::size_t>(a)]) / d;
+      auto whole = static_cast<double>(static_cast<std::int64_t>(estimate));  // floor, without a libm call
+      if (whole > estimate) whole -= 1;
+      jump = std::min(jump, whole);
+    }
+    return jump <= k ? k : static_cast<int>(jump);
+  }
+
+  // Whether sample k lies in [0, size - 1) on every axis: there locate()
+  // clamps nothing and a cell's far corner is the next voxel.
+  [[nodiscard]] bool interior(const Track& tr, int k) const {
+    const float x = tr.at(0, k), y = tr.at(1, k), t = tr.at(2, k);
+    return x >= 0.0f && y >= 0.0f && t >= 0.0f && x < static_cast<float>(grid_.w - 1) &&
+           y < static_cast<float>(grid_.h - 1) && t < static_cast<float>(grid_.d - 1);
+  }
+
+  // Four consecutive interior samples of a grey volume, k .. k + 3: each lane
+  // runs sample<false>'s and Track::at's operations in their order, so every
+  // value is the scalar one bit for bit.
+  struct Four {
+    Floats4 lum;
+    Ints4 brick;
+  };
+  [[nodiscard]] [[gnu::always_inline]] inline Four sample_four(const Track& tr, int k) const {
+    const auto kf = __builtin_convertvector((Ints4{0, 1, 2, 3} + k), Floats4);
+    const Floats4 x = tr.base[0] + kf * tr.delta[0];
+    const Floats4 y = tr.base[1] + kf * tr.delta[1];
+    const Floats4 t = tr.base[2] + kf * tr.delta[2];
+    const Ints4 xi = __builtin_convertvector(x, Ints4);
+    const Ints4 yi = __builtin_convertvector(y, Ints4);
+    const Ints4 ti = __builtin_convertvector(t, Ints4);
+    const Floats4 fx = x - __builtin_convertvector(xi, Floats4);
+    const Floats4 fy = y - __builtin_convertvector(yi, Floats4);
+    const Floats4 ft = t - __builtin_convertvector(ti, Floats4);
+    const Ints4 offset = yi * static_cast<std::int32_t>(grid_.row) + xi;  // one frame < 2 GiB (four_ok_)
+    std::int32_t frame[4];
+    std::int32_t at[4];
+    std::memcpy(frame, &ti, sizeof frame);
+    std::memcpy(at, &offset, sizeof at);
+    const std::size_t row = grid_.row;
+    const std::uint8_t* p0[4];
+    const std::uint8_t* p1[4];
+    for (int i = 0; i < 4; ++i) {
+      p0[i] = grid_.frames[frame[i]] + at[i];
+      p1[i] = grid_.frames[frame[i] + 1] + at[i];
+    }
+    // Voxels x0 and x0 + 1 as one 16-bit lane value (x0 in the low byte).
+    const auto pair = [](const std::uint8_t* p) -> std::int32_t {
+      if constexpr (std::endian::native == std::endian::little) {
+        std::uint16_t v = 0;
+        std::memcpy(&v, p, sizeof v);
+        return v;
+      } else {
+        return static_cast<std::int32_t>(p[0]) | (static_cast<std::int32_t>(p[1]) << 8);
+      }
+    };
+    const Ints4 y0t0 = {pair(p0[0]), pair(p0[1]), pair(p0[2]), pair(p0[3])};
+    const Ints4 y1t0 = {pair(p0[0] + row), pair(p0[1] + row), pair(p0[2] + row), pair(p0[3] + row)};
+    const Ints4 y0t1 = {pair(p1[0]), pair(p1[1]), pair(p1[2]), pair(p1[3])};
+    const Ints4 y1t1 = {pair(p1[0] + row), pair(p1[1] + row), pair(p1[2] + row), pair(p1[3] + row)};
+    const auto x_lerp = [&](Ints4 pairs) {
+      const Floats4 a = __builtin_convertvector(pairs & 255, Floats4);
+      const Floats4 b = __builtin_convertvector(pairs >> 8, Floats4);
+      return a + (b - a) * fx;
+    };
+    const Floats4 r00 = x_lerp(y0t0), r10 = x_lerp(y1t0), r01 = x_lerp(y0t1), r11 = x_lerp(y1t1);
+    const Floats4 f0 = r00 + (r10 - r00) * fy;
+    const Floats4 f1 = r01 + (r11 - r01) * fy;
+    Four four;
+    four.lum = f0 + (f1 - f0) * ft;
+    if (bricks_ != nullptr) {
+      four.brick = ((ti >> BrickMap::kShift) * bricks_->count_y() + (yi >> BrickMap::kShift)) * bricks_->count_x() +
+                   (xi >> BrickMap::kShift);
+    }
+    return four;
+  }
+
+  static bool all_equal(Ints4 values, std::int32_t value) {
+    const Ints4 equal = values == value;
+    std::uint64_t halves[2];
+    std::memcpy(halves, &equal, sizeof halves);
+    return (halves[0] & halves[1]) == ~std::uint64_t{0};
+  }
+
+  // Walks the samples of `ray`: skip(b) says brick b may be jumped over
+  // (asked when the ray enters it), visit(k, sample) returns false to stop.
+  // Positions are monotonic in k on each axis, so the interior samples are
+  // one run [first, last]: it takes the unclamped paths (the same values, bit
+  // for bit; grey volumes four samples at a time), the ends near the box's
+  // faces the clamped one.
+  template <bool kRgb, class Skip, class Visit>
+  void march(const Ray& ray, Skip&& skip, Visit&& visit) const {
+    const Track tr = track(ray);
+    int first = ray.k0;
+    while (first <= ray.k1 && !interior(tr, first)) ++first;
+    int last = ray.k1;
+    while (last >= first && !interior(tr, last)) --last;
+    int current = -1;       // the brick of the previous sample
+    bool skipping = false;  // whether its samples are jumped over
+    // Whether sample k (in brick b) is visited; moves k past the samples of
+    // a brick that is jumped over.
+    const auto enter = [&](int b, int& k) {
+      if (b != current) {
+        current = b;
+        skipping = static_skip_[static_cast<std::size_t>(b)] != 0 || skip(b);
+        if (skipping) k = brick_jump(ray, tr, k);
+      }
+      if (skipping) ++k;
+      return !skipping;
+    };
+    // Samples [k, end) on one path; returns false when visit() stopped the ray.
+    const auto run = [&]<bool kInterior>(int& k, int end) {
+      if constexpr (kInterior && !kRgb) {
+        if (four_ok_) {
+          while (k + 4 <= end) {
+            const Four four = sample_four(tr, k);
+            // The common case, all four in the brick being walked, tests once.
+            const bool same = bricks_ == nullptr || (!skipping && all_equal(four.brick, current));
+            int i = 0;
+            for (; i < 4; ++i) {
+              int at = k + i;
+              if (!same && !enter(four.brick[i], at)) {
+                k = at;
+                break;
+              }
+              Sample v;
+              v.lum = four.lum[i];
+              v.rgb = {v.lum, v.lum, v.lum};
+              if (!visit(at, v)) return false;
+            }
+            if (i == 4) k += 4;
+          }
         }
       }
-      if (!visit(k, cell)) return;
-      ++k;
-    }
+      while (k < end) {
+        Cell cell{};
+        const float x = tr.at(0, k), y = tr.at(1, k), t = tr.at(2, k);
+        if constexpr (kInterior) {
+          cell.x0 = static_cast<int>(x);
+          cell.y0 = static_cast<int>(y);
+          cell.t0 = static_cast<int>(t);
+          cell.x1 = cell.x0 + 1;
+          cell.y1 = cell.y0 + 1;
+          cell.t1 = cell.t0 + 1;
+          cell.fx = x - static_cast<float>(cell.x0);
+          cell.fy = y - static_cast<float>(cell.y0);
+          cell.ft = t - static_cast<float>(cell.t0);
+        } else {
+          cell = locate(grid_, x, y, t);
+        }
+        if (bricks_ != nullptr && !enter(bricks_->index(cell.x0, cell.y0, cell.t0), k)) continue;
+        if (!visit(k, sample_at<kRgb, kInterior>(grid_, cell))) return false;
+        ++k;
+      }
+      return true;
+    };
+    int k = ray.k0;
+    if (!run.template operator()<false>(k, std::min(first, ray.k1 + 1))) return;
+    if (!run.template operator()<true>(k, last + 1)) return;
+    run.template operator()<false>(k, ray.k1 + 1);
   }
 
   static int lut_index(float lum) { return std::clamp(static_cast<int>(std::lrint(lum)), 0, 255); }
@@ -280,11 +380,10 @@ class Caster {
     std::array<float, 3> acc{0, 0, 0};
     float acc_a = 0;
     const bool own_colour = kRgb && s_.color;
-    march(
+    march<kRgb>(
         ray, [](int) { return false; },
-        [&](int, const Cell& cell) {
-          const Sample v = sample<kRgb>(grid_, cell);
-          if (!window_.contains(v.lum)) return true;
+        [&](int, const Sample& v) {
+          if (!passes(v.lum)) return true;
           const std::size_t idx = static_cast<std::size_t>(lut_index(v.lum));
           const float a = alpha_[idx];
           if (a <= 0) return true;
@@ -303,15 +402,17 @@ class Caster {
     std::array<float, 3> best{start, start, start};
     float best_lum = start;
     bool found = false;
-    march(
+    march<kRgb>(
         ray,
         [&](int b) {
           if (!found || per_channel) return false;
-          return kMax ? bricks_->max(b) + kMargin < best_lum : bricks_->min(b) - kMargin > best_lum;
+          // The pixel is lround(best): a brick whose samples cannot pass the
+          // rounding boundary beyond the current byte cannot change it.
+          const double shown = static_cast<int>(static_cast<double>(best_lum) + 0.5);  // best >= 0 here
+          return kMax ? bricks_->max(b) + kMargin < shown + 0.5 : bricks_->min(b) - kMargin >= shown - 0.5;
         },
-        [&](int, const Cell& cell) {
-          const Sample v = sample<kRgb>(grid_, cell);
-          if (!window_.contains(v.lum)) return true;
+        [&](int, const Sample& v) {
+          if (!passes(v.lum)) return true;
           found = true;
           if (per_channel) {
             for (std::size_t c = 0; c < 3; ++c)
@@ -328,11 +429,10 @@ class Caster {
   template <bool kRgb>
   void iso(const Ray& ray, std::uint8_t* px) const {
     int hit = ray.k1 + 1;
-    march(
+    march<kRgb>(
         ray, [](int) { return false; },
-        [&](int k, const Cell& cell) {
-          const Sample v = sample<kRgb>(grid_, cell);
-          if (v.lum < s_.iso || !window_.contains(v.lum)) return true;
+        [&](int k, const Sample& v) {
+          if (v.lum < s_.iso || !passes(v.lum)) return true;
           hit = k;
           return false;
         });
@@ -364,6 +464,10 @@ class Caster {
   const ViewSettings& s_;
   const BrickMap* bricks_;
   ThresholdWindow window_;
+  // The window in float: the float bounds a float passes exactly when it
+  // passes the double ones (low rounded up, high rounded down).
+  float low_ = -std::numeric_limits<float>::infinity();
+  float high_ = std::numeric_limits<float>::infinity();
   ViewGeometry geometry_;
   Grid grid_;
   glm::dvec3 lo_{0};
@@ -372,6 +476,7 @@ class Caster {
   std::array<int, 257> prefix_{};  // nonzero alphas below each index
   std::array<std::array<float, 3>, 256> ramp_{};
   std::vector<std::uint8_t> static_skip_;
+  bool four_ok_ = false;  // frames small enough for sample_four's 32-bit offsets
 };
 
 Result<void> render_impl(const VolumeView& volume, const BrickMap* bricks, const ViewSettings& settings, Image& out) {
