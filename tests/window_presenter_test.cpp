@@ -14,13 +14,23 @@
 #include <filesystem>
 #include <string>
 
+#include "frame_helpers.h"
 #include "geometry/plane_file.h"
+#include "io/format.h"
 #include "presenters/presenter.h"
 #include "presenters/window_presenter.h"
 #include "test_support.h"
 
 namespace stfx {
 namespace {
+
+Frame read_png(const std::string& path) {
+  auto reader = open_reader(path, {});
+  EXPECT_TRUE(reader) << path << ": " << (reader ? "" : reader.error().message);
+  if (!reader) return {};
+  auto frames = test::read_all(**reader);
+  return frames.empty() ? Frame{} : std::move(frames.front());
+}
 
 const char* const kShapes = "'virtual:shapes?size=320x180&fps=30'";
 
@@ -30,13 +40,13 @@ bool have(const std::string& program) {
 
 // xvfb-run with its own server number range per test process: -a alone
 // starts every concurrent test at :99 and they race for it.
-std::string xvfb_run(int slot) {
+std::string xvfb_run(int slot, const char* screen = "800x600") {
   const int base = 100 + static_cast<int>(::getpid() % 400) * 4 + slot;
   // Under the sanitizers, the display stack (libdbus, Mesa's driver that SDL
   // unloads at exit) leaks at exit: third-party, so the child runs without
   // leak checking; ASan and UBSan still check every access. No effect on
   // normal builds.
-  return "ASAN_OPTIONS=detect_leaks=0 xvfb-run -n " + std::to_string(base) + " -a -s '-screen 0 800x600x24' ";
+  return "ASAN_OPTIONS=detect_leaks=0 xvfb-run -n " + std::to_string(base) + " -a -s '-screen 0 " + screen + "x24' ";
 }
 
 std::string run_args(const std::string& extra) {
@@ -123,6 +133,7 @@ echo "stfx exit $?"
 TEST(Preview, KeysMoveTheFrontPlaneAndPSavesIt) {
   if (!have("xvfb-run")) GTEST_SKIP() << "xvfb-run not installed (apt-get install xvfb xauth)";
   if (!have("xdotool")) GTEST_SKIP() << "xdotool not installed (apt-get install xdotool)";
+  if (!have("ffmpeg")) GTEST_SKIP() << "ffmpeg not installed (its x11grab takes the screenshots)";
   test::ScratchDir dir;
   const std::string start = dir.file("start.plane");
   const std::string saved = dir.file("saved.plane");
@@ -140,16 +151,54 @@ while [ -z "$id" ] && [ $i -lt 100 ] && kill -0 $pid 2>/dev/null; do
 done
 if [ -z "$id" ]; then echo "no window named stfx"; kill $pid; wait $pid; echo "stfx exit $?"; exit 10; fi
 xdotool windowfocus --sync "$id"
-xdotool key w w p Escape
+# Screenshots (ffmpeg's x11grab): shot OUT [DIFFERENT_FROM] waits until two
+# grabs in a row are equal, drawn (a blank screen compresses to a few KB) and,
+# when given, not DIFFERENT_FROM: the window has settled after the keys.
+shot() {
+  j=0
+  a=)" + dir.file("a.png") + R"(
+  b=)" + dir.file("b.png") + R"(
+  ffmpeg -loglevel error -f x11grab -i "$DISPLAY" -frames:v 1 -y "$a"
+  while [ $j -lt 60 ]; do
+    sleep 0.25
+    ffmpeg -loglevel error -f x11grab -i "$DISPLAY" -frames:v 1 -y "$b"
+    size=$(stat -c %s "$b")
+    if cmp -s "$a" "$b" && [ "$size" -gt 20000 ] && { [ -z "$2" ] || ! cmp -s "$b" "$2"; }; then
+      mv "$b" "$1"; return 0
+    fi
+    mv "$b" "$a"
+    j=$((j + 1))
+  done
+  echo "the window never settled for $1"; return 1
+}
+shot )" + dir.file("before.png") +
+                               R"( || { kill $pid; exit 12; }
+xdotool key w w
+shot )" + dir.file("after.png") +
+                               " " + dir.file("before.png") + R"( || { kill $pid; exit 13; }
+xdotool key p Escape
 i=0
 while kill -0 $pid 2>/dev/null && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
 if kill -0 $pid 2>/dev/null; then echo "preview still running 5 s after Escape"; kill $pid; exit 11; fi
 wait $pid
 echo "stfx exit $?"
 )");
-  const auto result = test::run_command(xvfb_run(2) + "sh " + script);
+  // The preview's window (view and slice side by side, 2 x 768 wide for
+  // this clip) must fit the screen for the slice to be in the screenshots.
+  const auto result = test::run_command(xvfb_run(2, "2048x1024") + "sh " + script);
   EXPECT_EQ(result.exit_code, 0) << result.output;
   EXPECT_NE(result.output.find("stfx exit 0"), std::string::npos) << result.output;
+  {
+    // The window is still between key presses (each shot waited for two
+    // equal grabs; nothing plays before space), so the change on screen is
+    // what w w moved: the slice (at the default camera the view looks along
+    // t, so the plane's outline does not move).
+    const Frame before = read_png(dir.file("before.png"));
+    const Frame after = read_png(dir.file("after.png"));
+    ASSERT_EQ(before.format, after.format) << result.output;
+    ASSERT_GT(before.format.width, 0) << result.output;
+    EXPECT_NE(before.planes[0].pixels, after.planes[0].pixels) << "the screen did not change after w w";
+  }
   auto planes = read_plane_file(saved);
   ASSERT_TRUE(planes) << planes.error().message << "\n" << result.output;
   ASSERT_FALSE(planes->empty());
