@@ -10,6 +10,10 @@
 // [first, last] (everything else is background) and the base of each part
 // (double-evaluated border, fixed-point kernel interior); the shader only
 // adds i * step, so voxel indices match the CPU and weights keep 24 bits.
+// Cubic (Catmull-Rom, Keys a = -0.5) follows the CPU's two paths: the SIMD
+// kernel part (plan [a, b], RGB(A) only) filters x with 14-bit integer
+// weights and sums y and t in the kernels' order; the rest uses float weights
+// in the generic path's order. Float rounding may still differ (one level).
 precision highp float;
 precision highp int;
 precision highp usampler2D;
@@ -22,7 +26,8 @@ uniform uvec3 u_step_hi;
 uniform ivec3 u_size;              // width, height, frames held
 uniform int u_capacity;            // layers in the ring
 uniform int u_head;                // layer the next push writes
-uniform bool u_linear;             // else nearest
+uniform bool u_linear;             // else nearest (or cubic)
+uniform bool u_cubic;
 uniform vec4 u_background;         // 0..255 per channel
 
 out vec4 o_colour;
@@ -59,6 +64,72 @@ vec4 voxel(int x, int y, int layer) {
   return vec4(texelFetch(u_volume, ivec3(x, y, layer), 0));
 }
 
+// Keys a = -0.5 weights of the taps at -1, 0, 1, 2 (runtime/sampling/cubic_weights.h).
+vec4 cubic_weights(float f) {
+  float f2 = f * f;
+  float f3 = f2 * f;
+  return vec4(-0.5 * f3 + f2 - 0.5 * f, 1.5 * f3 - 2.5 * f2 + 1.0, -1.5 * f3 + 2.0 * f2 + 0.5 * f,
+              0.5 * f3 - 0.5 * f2);
+}
+
+int round_to_int(float v) {
+  return int(v + (v >= 0.0 ? 0.5 : -0.5));  // truncation toward zero, as the CPU's cast
+}
+
+// The kernels' cubic_weights_fixed(): 14 bits, summing to exactly 1 << 14.
+ivec4 cubic_weights_fixed(float f) {
+  float f2 = f * f;
+  float f3 = f2 * f;
+  const float s = 16384.0;
+  int w0 = round_to_int((-0.5 * f3 + f2 - 0.5 * f) * s);
+  int w2 = round_to_int((-1.5 * f3 + 2.0 * f2 + 0.5 * f) * s);
+  int w3 = round_to_int((0.5 * f3 - 0.5 * f2) * s);
+  return ivec4(w0, 16384 - w0 - w2 - w3, w2, w3);
+}
+
+// 4x4x4 taps around p0 (clamped to the volume), weights per axis.
+vec4 cubic(ivec3 p0, vec3 f, bool kernel) {
+  ivec3 last = u_size - 1;
+  vec4 wy = cubic_weights(f.y);
+  vec4 wt = cubic_weights(f.z);
+  int xs[4];
+  int ys[4];
+  int layers[4];
+  for (int k = 0; k < 4; ++k) {
+    xs[k] = clamp(p0.x - 1 + k, 0, last.x);
+    ys[k] = clamp(p0.y - 1 + k, 0, last.y);
+    layers[k] = layer_of(clamp(p0.z - 1 + k, 0, last.z));
+  }
+  if (kernel) {
+    ivec4 wx = cubic_weights_fixed(f.x);
+    vec4 s[4];
+    for (int kt = 0; kt < 4; ++kt) {
+      vec4 r[4];
+      for (int ky = 0; ky < 4; ++ky) {
+        ivec4 line = ivec4(texelFetch(u_volume, ivec3(xs[0], ys[ky], layers[kt]), 0)) * wx.x +
+                     ivec4(texelFetch(u_volume, ivec3(xs[1], ys[ky], layers[kt]), 0)) * wx.y +
+                     ivec4(texelFetch(u_volume, ivec3(xs[2], ys[ky], layers[kt]), 0)) * wx.z +
+                     ivec4(texelFetch(u_volume, ivec3(xs[3], ys[ky], layers[kt]), 0)) * wx.w;
+        r[ky] = vec4(line) * wy[ky];
+      }
+      s[kt] = ((r[0] + r[1]) + (r[2] + r[3])) * wt[kt];
+    }
+    return ((s[0] + s[1]) + (s[2] + s[3])) * (1.0 / 16384.0);
+  }
+  vec4 wx = cubic_weights(f.x);
+  vec4 sum = vec4(0.0);
+  for (int kt = 0; kt < 4; ++kt) {
+    vec4 plane_sum = vec4(0.0);
+    for (int ky = 0; ky < 4; ++ky) {
+      vec4 line = voxel(xs[0], ys[ky], layers[kt]) * wx.x + voxel(xs[1], ys[ky], layers[kt]) * wx.y +
+                  voxel(xs[2], ys[ky], layers[kt]) * wx.z + voxel(xs[3], ys[ky], layers[kt]) * wx.w;
+      plane_sum += line * wy[ky];
+    }
+    sum += plane_sum * wt[kt];
+  }
+  return sum;
+}
+
 void main() {
   ivec2 pixel = ivec2(gl_FragCoord.xy);  // (i, j); row j of the framebuffer is output row j
   ivec4 plan = ivec4(texelFetch(u_rows, ivec2(0, pixel.y), 0));  // first, last, a, b
@@ -77,7 +148,11 @@ void main() {
 
   ivec3 last = u_size - 1;
   vec4 value;
-  if (!u_linear) {
+  if (u_cubic) {
+    ivec3 p0 = ivec3(whole(px), whole(py), whole(pt));
+    vec3 f = vec3(fraction(px), fraction(py), fraction(pt));
+    value = clamp(floor(cubic(p0, f, base == 3) + 0.5), 0.0, 255.0);
+  } else if (!u_linear) {
     const uvec2 half_voxel = uvec2(0x80000000u, 0u);  // floor(p + 0.5)
     ivec3 n = clamp(ivec3(whole(add64(px, half_voxel)), whole(add64(py, half_voxel)), whole(add64(pt, half_voxel))),
                     ivec3(0), last);

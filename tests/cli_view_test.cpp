@@ -1,10 +1,13 @@
-// stfx view end to end: a PNG of --size from the bundled clip, the front
-// plane image, --force, and bad options exiting 2 with one line.
+// stfx view end to end: a PNG of --size from the bundled clip (through
+// `--renderer auto`: gles where EGL works), the front plane image, --force,
+// gles against software, and bad options exiting 2 with one line.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "frame_helpers.h"
+#include "gles/gles_renderer.h"
 #include "io/format.h"
 #include "test_support.h"
 
@@ -78,7 +81,6 @@ TEST(CliView, BadOptionsExitTwo) {
                        "--size 0x10",
                        "--zoom -1",
                        "--renderer vulkan",
-                       "--renderer gles",
                        "--frames 5:5",
                        "--step 0",
                        "--no-such-option",
@@ -91,8 +93,42 @@ TEST(CliView, BadOptionsExitTwo) {
     EXPECT_NE(result.output.find("stfx: "), std::string::npos) << option;
     EXPECT_FALSE(fs::exists(out)) << option;
   }
-  const auto gles = test::run_stfx(view_args(out, "--renderer gles"));
-  EXPECT_NE(gles.output.find("volume views are software-only for now"), std::string::npos) << gles.output;
+}
+
+// Where EGL works, `--renderer gles` renders what `--renderer software` does
+// (within 35 dB: float rays on the GPU, double setup on the CPU; the overlays
+// are drawn by the same CPU code); elsewhere it fails with the reason.
+TEST(CliView, GlesViewsMatchSoftware) {
+  test::ScratchDir dir;
+  const bool have_gles = static_cast<bool>(open_gles_renderer());
+  for (const char* mode : {"composite", "mip", "iso"}) {
+    SCOPED_TRACE(mode);
+    const std::string options =
+        std::string("--size 96x64 --azimuth 30 --elevation 20 --outline --color --mode ") + mode;
+    const std::string gles_png = dir.file(std::string("gles-") + mode + ".png");
+    const auto gles = test::run_stfx(view_args(gles_png, options + " --renderer gles"));
+    if (!have_gles) {
+      EXPECT_NE(gles.exit_code, 0) << gles.output;
+      EXPECT_NE(gles.output.find("stfx: "), std::string::npos) << gles.output;
+      continue;
+    }
+    ASSERT_EQ(gles.exit_code, 0) << gles.output;
+    const std::string software_png = dir.file(std::string("software-") + mode + ".png");
+    const auto software = test::run_stfx(view_args(software_png, options + " --renderer software"));
+    ASSERT_EQ(software.exit_code, 0) << software.output;
+    const Frame a = read_png(gles_png);
+    const Frame b = read_png(software_png);
+    ASSERT_EQ(a.format, b.format);
+    double sum = 0;
+    const auto& pa = a.planes[0].pixels;
+    const auto& pb = b.planes[0].pixels;
+    for (std::size_t k = 0; k < pa.size(); ++k) {
+      const double d = static_cast<double>(pa[k]) - static_cast<double>(pb[k]);
+      sum += d * d;
+    }
+    const double mse = sum / static_cast<double>(pa.size());
+    EXPECT_TRUE(mse == 0 || 10 * std::log10(255.0 * 255.0 / mse) >= 35) << "mse " << mse;
+  }
 }
 
 }  // namespace

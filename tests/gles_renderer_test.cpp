@@ -118,7 +118,9 @@ class GlesRendererTest : public ::testing::Test {
   // Both renderers on one plane: nearest identical, linear within 1,
   // background identical. Returns the linear pixels that differ.
   std::size_t expect_match(const Case& c, Interpolation interpolation) {
-    SCOPED_TRACE(c.name + (interpolation == Interpolation::Nearest ? ", nearest" : ", linear"));
+    SCOPED_TRACE(c.name + (interpolation == Interpolation::Nearest  ? ", nearest"
+                           : interpolation == Interpolation::Linear ? ", linear"
+                                                                    : ", cubic"));
     SampleSettings settings;
     settings.interpolation = interpolation;
     settings.background = {17, 34, 51, 68};
@@ -283,16 +285,56 @@ TEST_F(GlesRendererTest, TooBigVolumeNamesTheLimit) {
   EXPECT_NE(size.error().message.find("GL_MAX_TEXTURE_SIZE"), std::string::npos) << size.error().message;
 }
 
-TEST_F(GlesRendererTest, CubicIsSoftwareOnly) {
-  allocate({16, 16, 3}, 4);
-  push(pattern(layout_, 0).data());
-  SampleSettings settings;
-  settings.interpolation = Interpolation::Cubic;
-  Image out;
-  out.allocate(layout_);
-  auto done = gpu_->resample(plane_from_axes({-0.5, -0.5, 0}, {1, 0, 0}, {0, 1, 0}), settings, out);
-  ASSERT_FALSE(done);
-  EXPECT_NE(done.error().message.find("cubic is software-only"), std::string::npos) << done.error().message;
+// Cubic (64 taps in the shader, the CPU's weights per part of the row):
+// within one level of the software renderer everywhere, background identical.
+TEST_F(GlesRendererTest, CubicMatchesSoftwareWithinOne) {
+  std::size_t differing = 0;
+  std::size_t values = 0;
+  for (const int channels : {3, 1, 4, 2}) {
+    SCOPED_TRACE(std::to_string(channels) + " channels");
+    allocate({64, 48, channels}, 40);
+    for (int t = 0; t < 40; ++t) push(pattern(layout_, t).data());
+    for (const Case& c : planes_for(layout_.width, layout_.height, cpu_->depth())) {
+      differing += expect_match(c, Interpolation::Cubic);
+      values += static_cast<std::size_t>(c.width) * c.height * channels;
+    }
+  }
+  // A wrapped ring, random planes.
+  allocate({64, 48, 3}, 16);
+  for (int t = 0; t < 37; ++t) push(pattern(layout_, t).data());
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> origin(-8.0, 40.0);
+  std::uniform_real_distribution<double> step(-1.5, 1.5);
+  for (int k = 0; k < 20; ++k) {
+    const Case c{"random plane " + std::to_string(k),
+                 plane_from_axes({origin(random), origin(random), origin(random) * 0.3},
+                                 {step(random), step(random), step(random) * 0.2},
+                                 {step(random), step(random), step(random) * 0.2}),
+                 80, 60};
+    differing += expect_match(c, Interpolation::Cubic);
+    values += 80 * 60 * 3;
+  }
+  std::printf("[ measure  ] cubic: %zu of %zu channel values differ (by one)\n", differing, values);
+}
+
+TEST_F(GlesRendererTest, CubicMatchesSoftwareOnARealClip) {
+  auto reader = open_reader(STFX_SOURCE_DIR "/tests/data/media/car-detection.mp4", {});
+  ASSERT_TRUE(reader) << reader.error().message;
+  const FrameFormat format = (*reader)->info().format;
+  allocate(format.plane(0), 12);
+  Frame frame;
+  frame.allocate(format);
+  for (int t = 0; t < 12; ++t) {
+    auto got = (*reader)->read(frame);
+    ASSERT_TRUE(got && *got) << "frame " << t;
+    push(frame.planes[0].pixels.data());
+  }
+  const auto cases = planes_for(layout_.width, layout_.height, cpu_->depth());
+  std::size_t differing = 0;
+  for (const Case& c : {cases[1], cases[3], cases[4], cases[5], cases[7]}) {
+    differing += expect_match(c, Interpolation::Cubic);
+  }
+  std::printf("[ measure  ] cubic on the clip: %zu channel values differ (by one)\n", differing);
 }
 
 TEST_F(GlesRendererTest, EmptyVolumeIsBackgroundAndPushNeedsAllocate) {

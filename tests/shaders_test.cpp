@@ -38,5 +38,22 @@ TEST(Shaders, EveryShaderCompilesWithGlslang) {
   }
 }
 
+// The programs the GLES backend links: each present here (so the glslang
+// check above covers it) and embedded by backends/CMakeLists.txt.
+TEST(Shaders, EveryProgramsShaderIsPresentAndEmbedded) {
+  const std::string cmake = test::read_file(STFX_SOURCE_DIR "/backends/CMakeLists.txt");
+  const auto files = shader_files();
+  for (const char* name : {"resample.vert", "resample.frag", "delay.frag", "view.frag"}) {
+    SCOPED_TRACE(name);
+    EXPECT_TRUE(std::any_of(files.begin(), files.end(), [&](const auto& f) { return f.filename() == name; }));
+    EXPECT_NE(cmake.find(std::string("${PROJECT_SOURCE_DIR}/shaders/") + name), std::string::npos)
+        << "not in STFX_SHADERS (backends/CMakeLists.txt)";
+  }
+  for (const auto& file : files) {
+    EXPECT_NE(cmake.find("/shaders/" + file.filename().string()), std::string::npos)
+        << file.filename().string() << " is not embedded (STFX_SHADERS in backends/CMakeLists.txt)";
+  }
+}
+
 }  // namespace
 }  // namespace stfx

@@ -5,10 +5,13 @@
 // resample.frag) walks it in the same 32.32 fixed point and fetches voxels
 // with texelFetch at exact integer coordinates. Linear weights keep 24 bits
 // where the CPU kernels quantise x to 14, so linear may differ by one level.
-// Cubic is software-only for now (a 64-tap shader is future work).
+// Cubic runs the 64 taps in the shader with the CPU's weights per part of the
+// row (14-bit x weights where the CPU's SIMD kernel runs): within one level.
 // sample_delays (time map, Liquid Time) runs shaders/delay.frag, the CPU
 // delay sampler's fixed point and integer blend, identical where the GPU
 // rounds float products as the CPU does (at worst one level at a q tie).
+// render_view (volume views) runs shaders/view.frag (gles/gles_view.h), the
+// software ray caster's semantics in float; overlays are drawn on the CPU.
 // No tiling: a volume must fit one 2D array texture (limits checked).
 #include "gles/gles_renderer.h"
 
@@ -23,91 +26,18 @@
 #include <vector>
 
 #include "gles/egl_context.h"
+#include "gles/gl_util.h"
+#include "gles/gles_view.h"
 #include "gles/row_plan.h"
 #include "gles/shaders.h"  // generated from shaders/ by embed_shaders.cmake
 
 namespace stfx {
 namespace {
 
-std::string gl_error_name(GLenum code) {
-  switch (code) {
-    case GL_INVALID_ENUM:
-      return "GL_INVALID_ENUM";
-    case GL_INVALID_VALUE:
-      return "GL_INVALID_VALUE";
-    case GL_INVALID_OPERATION:
-      return "GL_INVALID_OPERATION";
-    case GL_INVALID_FRAMEBUFFER_OPERATION:
-      return "GL_INVALID_FRAMEBUFFER_OPERATION";
-    case GL_OUT_OF_MEMORY:
-      return "GL_OUT_OF_MEMORY";
-    default:
-      return "GL error " + std::to_string(code);
-  }
-}
-
-// The first pending GL error (all are drained, so the next check starts clean).
-Result<void> gl_check(const char* what) {
-  const GLenum first = glGetError();
-  if (first == GL_NO_ERROR) return {};
-  while (glGetError() != GL_NO_ERROR) {
-  }
-  return internal_error(std::string("gles renderer: ") + what + ": " + gl_error_name(first));
-}
-
-// Info logs are multi-line; errors are one line.
-std::string one_line(std::string text) {
-  std::replace(text.begin(), text.end(), '\n', ' ');
-  while (!text.empty() && text.back() == ' ') text.pop_back();
-  return text;
-}
-
-Result<GLuint> compile(GLenum stage, const char* source, const char* name) {
-  const GLuint shader = glCreateShader(stage);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
-  GLint ok = GL_FALSE;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (ok == GL_TRUE) return shader;
-  std::string log(4096, '\0');
-  GLsizei length = 0;
-  glGetShaderInfoLog(shader, static_cast<GLsizei>(log.size()), &length, log.data());
-  log.resize(static_cast<std::size_t>(length));
-  glDeleteShader(shader);
-  return internal_error(std::string("gles renderer: ") + name + " does not compile: " + one_line(log));
-}
-
-// The shared full-screen triangle with one fragment shader.
-Result<GLuint> link_program(const char* frag_source, const char* frag_name, const char* program_name) {
-  auto vert = compile(GL_VERTEX_SHADER, gles::shaders::kResampleVert, "shaders/resample.vert");
-  if (!vert) return vert.error();
-  auto frag = compile(GL_FRAGMENT_SHADER, frag_source, frag_name);
-  if (!frag) {
-    glDeleteShader(vert.value());
-    return frag.error();
-  }
-  const GLuint program = glCreateProgram();
-  glAttachShader(program, vert.value());
-  glAttachShader(program, frag.value());
-  glLinkProgram(program);
-  glDeleteShader(vert.value());  // flagged; freed with the program
-  glDeleteShader(frag.value());
-  GLint ok = GL_FALSE;
-  glGetProgramiv(program, GL_LINK_STATUS, &ok);
-  if (ok == GL_TRUE) return program;
-  std::string log(4096, '\0');
-  GLsizei length = 0;
-  glGetProgramInfoLog(program, static_cast<GLsizei>(log.size()), &length, log.data());
-  log.resize(static_cast<std::size_t>(length));
-  glDeleteProgram(program);
-  return internal_error(std::string("gles renderer: the ") + program_name + " program does not link: " + one_line(log));
-}
-
-GLint get_int(GLenum what) {
-  GLint value = 0;
-  glGetIntegerv(what, &value);
-  return value;
-}
+using gles::get_int;
+using gles::gl_check;
+using gles::gl_error_name;
+using gles::link_program;
 
 // Texture formats per channel count: unsigned-integer textures, so texelFetch
 // returns the stored bytes as exact integers (no normalisation round trip).
@@ -151,6 +81,7 @@ class GlesRenderer final : public Renderer {
     glDeleteProgram(program_);
     glDeleteTextures(1, &map_);
     glDeleteProgram(delay_program_);
+    view_.release();
   }
 
   Result<void> init() {
@@ -171,6 +102,7 @@ class GlesRenderer final : public Renderer {
     loc_capacity_ = glGetUniformLocation(program_, "u_capacity");
     loc_head_ = glGetUniformLocation(program_, "u_head");
     loc_linear_ = glGetUniformLocation(program_, "u_linear");
+    loc_cubic_ = glGetUniformLocation(program_, "u_cubic");
     loc_background_ = glGetUniformLocation(program_, "u_background");
     auto delay_program = link_program(gles::shaders::kDelayFrag, "shaders/delay.frag", "delay");
     if (!delay_program) return delay_program.error();
@@ -186,6 +118,7 @@ class GlesRenderer final : public Renderer {
     delay_loc_capacity_ = glGetUniformLocation(delay_program_, "u_capacity");
     delay_loc_head_ = glGetUniformLocation(delay_program_, "u_head");
     delay_loc_shutter_ = glGetUniformLocation(delay_program_, "u_shutter");
+    STFX_TRY(view_.init());
     glGenVertexArrays(1, &vertex_array_);  // empty: the triangle comes from gl_VertexID
     glGenFramebuffers(1, &framebuffer_);
     glGenBuffers(1, &pack_buffer_);
@@ -268,17 +201,10 @@ class GlesRenderer final : public Renderer {
     if (out.layout.channels != layout_.channels) {
       return internal_error("gles renderer: output channels differ from the volume's");
     }
-    if (settings.interpolation == Interpolation::Cubic) {
-      return bad_input("gles renderer: cubic is software-only for now (use --renderer software or linear)");
-    }
     const int width = out.layout.width;
     const int height = out.layout.height;
     if (width < 1 || height < 1) return {};
-    if (width > max_output_[0] || height > max_output_[1]) {
-      return bad_input("gles renderer: an output of " + std::to_string(width) + "x" + std::to_string(height) +
-                       " exceeds GL_MAX_TEXTURE_SIZE/GL_MAX_VIEWPORT_DIMS " + std::to_string(max_output_[0]) + "x" +
-                       std::to_string(max_output_[1]) + " (no tiling yet)");
-    }
+    STFX_TRY(check_output("an output", width, height));
     if (depth_ == 0) {  // as the CPU: nothing held, everything is background
       for (std::size_t p = 0; p < out.pixels.size(); ++p) out.pixels[p] = settings.background[p % layout_.channels];
       return {};
@@ -299,6 +225,7 @@ class GlesRenderer final : public Renderer {
     glUniform1i(loc_capacity_, capacity_);
     glUniform1i(loc_head_, head_);
     glUniform1i(loc_linear_, settings.interpolation == Interpolation::Linear ? 1 : 0);
+    glUniform1i(loc_cubic_, settings.interpolation == Interpolation::Cubic ? 1 : 0);
     glUniform4f(loc_background_, settings.background[0], settings.background[1], settings.background[2],
                 settings.background[3]);
     glActiveTexture(GL_TEXTURE0);
@@ -360,10 +287,43 @@ class GlesRenderer final : public Renderer {
     return read_back(width, height, out);
   }
 
+  // Volume views (gles/gles_view.h, shaders/view.frag): one draw casts every
+  // ray, the same read-back as resample(), then the overlays on the CPU.
+  Result<void> render_view(const ViewSettings& settings, Image& out) override {
+    STFX_TRY(check_view_settings(settings));
+    if (depth_ == 0) return bad_input("gles renderer: a volume view needs at least one frame");
+    const int width = settings.width > 0 ? settings.width : layout_.width;
+    const int height = settings.height > 0 ? settings.height : layout_.height;
+    STFX_TRY(check_output("a view", width, height));
+    STFX_TRY(egl_->make_current());
+    STFX_TRY(prepare_target(width, height));
+    out.allocate({width, height, 3});
+    const ViewGeometry geometry = view_geometry(settings.camera, layout_.width, layout_.height, depth_, width, height);
+    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+    glViewport(0, 0, width, height);
+    glBindVertexArray(vertex_array_);
+    const gles::RingTexture ring{volume_, layout_.width, layout_.height, layout_.channels, depth_, capacity_, head_};
+    Result<void> drawn = view_.draw(settings, ring, geometry);
+    if (!drawn) {
+      glBindFramebuffer(GL_FRAMEBUFFER, 0);
+      return drawn;
+    }
+    STFX_TRY(read_back(width, height, out));
+    draw_view_segments(geometry, view_segments(settings, layout_.width, layout_.height, depth_), out);
+    return {};
+  }
+
  private:
   static constexpr GLint kMapUnit = 2;  // texture unit of the delay map (0: volume, 1: row plans)
   static constexpr GLenum kMapTexture = GL_TEXTURE2;
   static constexpr int kMaxShutter = 64;  // config's limit; delay.frag's loop bound
+
+  Result<void> check_output(const char* what, int width, int height) const {
+    if (width <= max_output_[0] && height <= max_output_[1]) return {};
+    return bad_input(std::string("gles renderer: ") + what + " of " + std::to_string(width) + "x" +
+                     std::to_string(height) + " exceeds GL_MAX_TEXTURE_SIZE/GL_MAX_VIEWPORT_DIMS " +
+                     std::to_string(max_output_[0]) + "x" + std::to_string(max_output_[1]) + " (no tiling yet)");
+  }
 
   // The framebuffer into `out`, through a pack buffer: the copy out of the
   // framebuffer is the GPU's, and mapping waits only for this draw.
@@ -468,8 +428,8 @@ class GlesRenderer final : public Renderer {
   }
 
   // RGBA read-back to the output's channels (rows of both are packed).
-  void convert(const std::uint8_t* rgba, Image& out) const {
-    const int channels = layout_.channels;
+  static void convert(const std::uint8_t* rgba, Image& out) {
+    const int channels = out.layout.channels;
     if (channels == 4) {
       std::memcpy(out.pixels.data(), rgba, out.pixels.size());
       return;
@@ -487,7 +447,7 @@ class GlesRenderer final : public Renderer {
   std::array<GLint, 2> max_output_{0, 0};
   GLuint program_ = 0;
   GLint loc_step_lo_ = -1, loc_step_hi_ = -1, loc_size_ = -1, loc_capacity_ = -1, loc_head_ = -1, loc_linear_ = -1,
-        loc_background_ = -1;
+        loc_cubic_ = -1, loc_background_ = -1;
   GLuint vertex_array_ = 0;
   GLuint framebuffer_ = 0;
   GLuint pack_buffer_ = 0;
@@ -499,6 +459,7 @@ class GlesRenderer final : public Renderer {
         delay_loc_capacity_ = -1, delay_loc_head_ = -1, delay_loc_shutter_ = -1;
   GLuint map_ = 0;
   std::array<int, 2> map_size_{0, 0};
+  gles::ViewProgram view_;
 
   GLuint volume_ = 0;
   PlaneLayout layout_;

@@ -1,7 +1,8 @@
 // The GLES renderer: EGL (surfaceless or pbuffer when headless) + OpenGL ES 3.
 // The STV lives in a 2D array texture used as a ring: a new frame is one
 // glTexSubImage3D of one layer. Resampling runs in a fragment shader
-// (shaders/resample.frag) into a framebuffer, read back for file output.
+// (shaders/resample.frag) into a framebuffer, read back for file output;
+// time maps in shaders/delay.frag, volume views in shaders/view.frag.
 #pragma once
 
 #include <memory>
