@@ -8,7 +8,20 @@ add_library(stfx_backends STATIC
   gles/gles_renderer.cpp
   gles/egl_context.cpp
   gles/row_plan.cpp
+  gles/gl_util.cpp
+  gles/gles_view.cpp
+  volumepro/board.cpp
+  volumepro/encode.cpp
+  volumepro/shear_warp.cpp
+  volumepro/composite.cpp
+  volumepro/extremum.cpp
+  volumepro/volumepro_renderer.cpp
 )
+# The board model's inner loops (volumepro/): -O3 lets GCC vectorise them for
+# baseline x86-64 (extremum.cpp adds an AVX2 clone of its inner loop, picked
+# at run time).
+set_source_files_properties(volumepro/composite.cpp volumepro/extremum.cpp volumepro/shear_warp.cpp
+                            volumepro/encode.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 target_include_directories(stfx_backends PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stfx_backends PUBLIC stfx_live stfx_core)
 stfx_warnings(stfx_backends)
@@ -22,6 +35,7 @@ set(STFX_SHADERS
   ${PROJECT_SOURCE_DIR}/shaders/resample.vert
   ${PROJECT_SOURCE_DIR}/shaders/resample.frag
   ${PROJECT_SOURCE_DIR}/shaders/delay.frag
+  ${PROJECT_SOURCE_DIR}/shaders/view.frag
 )
 set(STFX_SHADER_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/gles/shaders.h)
 add_custom_command(

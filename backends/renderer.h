@@ -16,10 +16,16 @@
 namespace stfx {
 
 struct RendererEntry {
-  const char* name;         // "software", "gles", "null"
+  const char* name;         // "software", "gles", "volumepro", "null"
   const char* description;  // one line for `stfx backends`
   // Opens it, or fails with the reason it is not available here.
   std::function<Result<std::unique_ptr<Renderer>>()> open;
+  // Opens it with options, the part after '?' of the name given to
+  // open_renderer ("volumepro?capacity=256x256x256&downsample=1"); null: the
+  // entry takes no options.
+  std::function<Result<std::unique_ptr<Renderer>>(const std::string& options)> open_with;
+  // More lines for `stfx backends` (a device model's capacity and features), or null.
+  const char* details;
 };
 
 // The explicit, ordered table: `auto` tries these in order.
@@ -32,8 +38,9 @@ struct RendererChoice {
   std::vector<std::string> passed_over;
 };
 
-// `name` is a table entry or "auto" (the first that opens; quiet until all
-// fail, then one error listing every reason).
+// `name` is a table entry, optionally with options ("volumepro?capacity=
+// 256x256x256", for the entries that take them), or "auto" (the first that
+// opens; quiet until all fail, then one error listing every reason).
 Result<RendererChoice> open_renderer(const std::string& name);
 
 }  // namespace stfx

@@ -16,12 +16,13 @@
 namespace stfx {
 namespace {
 
-TEST(RendererTable, ListsGlesThenSoftwareThenNull) {
+TEST(RendererTable, ListsGlesThenSoftwareThenVolumeProThenNull) {
   const auto& table = renderer_table();
-  ASSERT_EQ(table.size(), 3U);
+  ASSERT_EQ(table.size(), 4U);
   EXPECT_STREQ(table[0].name, "gles");
   EXPECT_STREQ(table[1].name, "software");
-  EXPECT_STREQ(table[2].name, "null");
+  EXPECT_STREQ(table[2].name, "volumepro");  // after software, which always opens: never chosen by auto
+  EXPECT_STREQ(table[3].name, "null");
 }
 
 TEST(RendererTable, AutoPicksTheFirstThatOpensAndSaysWhyTheOthersDidNot) {
@@ -43,7 +44,7 @@ TEST(RendererTable, AutoPicksTheFirstThatOpensAndSaysWhyTheOthersDidNot) {
 TEST(RendererTable, UnknownAndUnavailableNamesAreClearErrors) {
   auto unknown = open_renderer("vulkan");
   ASSERT_FALSE(unknown);
-  EXPECT_EQ(unknown.error().message, "unknown renderer \"vulkan\" (expected auto, gles, software, null)");
+  EXPECT_EQ(unknown.error().message, "unknown renderer \"vulkan\" (expected auto, gles, software, volumepro, null)");
   if (auto gles = renderer_table()[0].open(); !gles) {
     auto named = open_renderer("gles");
     ASSERT_FALSE(named);

@@ -17,6 +17,12 @@ Command add_backends_command(CLI::App& app) {
               auto opened = entry.open();
               const std::string state = opened ? "available" : "not available: " + opened.error().message;
               std::printf("  %-9s %s\n            %s\n", entry.name, state.c_str(), entry.description);
+              // A device model's capacity and features, one indented line each.
+              for (std::string rest = entry.details != nullptr ? entry.details : ""; !rest.empty();) {
+                const std::size_t end = rest.find('\n');
+                std::printf("            %s\n", rest.substr(0, end).c_str());
+                rest = end == std::string::npos ? "" : rest.substr(end + 1);
+              }
             }
             std::printf("presenters: offscreen (files) available; window arrives with the preview\n");
             return kExitOk;
