@@ -2,13 +2,21 @@
 //
 //   file:PATH[?loop=1&fps=25&format=qcif&yuv=176x144&size=WxH]
 //   virtual:NAME[?size=640x360&fps=30&seed=1]     NAME: shapes | walker | noise
+//   v4l2:/dev/videoN[?size=WxH&fps=F&format=yuyv|nv12|mjpeg|rgb24|bgr24|grey&buffers=N]
+//   libcamera:ID[?size=WxH&fps=F&format=...]       (when built with libcamera)
+//   faulty:INNER[?drop=P&delay-ms=D&error-every=K&unplug-at=F&replug-after=S&cycles=N&fault-seed=N]
 //
 // A spec without a scheme is a file path. `size=` scales any source to that
-// size (so a fallback matches its primary). Later issues add v4l2: and
-// libcamera:. Every error is BadInput naming the spec and the problem.
+// size (so a fallback matches its primary). Every error is BadInput naming
+// the spec and the problem.
+//
+// A camera (v4l2:, libcamera:) and anything under faulty: is live; `stfx run`
+// opens a live spec through open_supervised_source(), which survives the
+// camera stalling or going away (supervisor.h).
 //
 // Ownership: every factory returns a unique_ptr the caller owns; a wrapper
-// (make_fallback_source) takes ownership of the sources given to it.
+// (make_fallback_source, the supervisor) takes ownership of the sources given
+// to it. A Clock given in SourceOpenOptions must outlive what is opened.
 #pragma once
 
 #include <memory>
@@ -23,10 +31,12 @@
 
 namespace stfx {
 
+class Clock;
+
 struct SourceSpec {
-  std::string text;                                         // as given, for messages
-  std::string scheme;                                       // "file", "virtual"
-  std::string target;                                       // the path or the scene name
+  std::string text;    // as given, for messages
+  std::string scheme;  // "file", "virtual", "v4l2", "libcamera", "faulty"
+  std::string target;  // the path, the scene name, the camera; faulty: the inner spec
   std::vector<std::pair<std::string, std::string>> params;  // in order given
 
   [[nodiscard]] const std::string* param(const std::string& key) const;
@@ -38,6 +48,10 @@ struct SourceOpenOptions {
   // Deliver frames of exactly this size (scaled), e.g. a fallback matching its
   // primary; nullopt: the source's own size (or its spec's size=).
   std::optional<std::pair<int, int>> size;
+  // The time base of live sources, the fault wrapper's delays and unplug
+  // times, and the supervisor; nullptr: real time (a steady clock). Tests
+  // give a VirtualClock so that hours of outages take milliseconds.
+  Clock* clock = nullptr;
 };
 
 Result<std::unique_ptr<FrameSource>> open_source(const std::string& spec, const SourceOpenOptions& options = {});
@@ -47,5 +61,32 @@ Result<std::unique_ptr<FrameSource>> open_source(const std::string& spec, const 
 // strictly increasing across the switch.
 std::unique_ptr<FrameSource> make_fallback_source(std::unique_ptr<FrameSource> primary,
                                                   std::unique_ptr<FrameSource> fallback);
+
+// Whether a spec is live (v4l2:, libcamera:, faulty:), i.e. opened under the
+// supervisor by open_supervised_source. False for a spec that does not parse.
+bool is_live_spec(const std::string& spec);
+
+// The supervisor's timing; the defaults are the behaviour specified for the
+// galleries (docs/config.md), tests shorten nothing but the clock.
+struct SupervisorTiming {
+  double stall = 1.0;           // no frame for this long: show the fallback
+  double silent_reopen = 5.0;   // no frame for this long: close the camera and reopen it
+  double backoff_min = 1.0;     // first wait before reopening a camera that went away
+  double backoff_max = 60.0;    // the wait doubles up to this
+  double presence_check = 1.0;  // how often a missing device's node is looked for (a stat)
+};
+
+// What `stfx run` opens for [source]: for a file or virtual spec, the source
+// (with make_fallback_source when `fallback` is not empty), as before; for a
+// live spec, the supervisor: the camera while it delivers, the fallback
+// (opened at the camera's size; no fallback: the last frame held) within
+// `timing.stall` of it stopping, and the camera again once it is back, with
+// reopening backed off from backoff_min to backoff_max and reset when the
+// device node reappears. A camera that is absent at start is waited for
+// (the frame size then comes from size=, else the fallback's); one that is
+// there but cannot do what the spec asks is an error.
+Result<std::unique_ptr<FrameSource>> open_supervised_source(const std::string& spec, const std::string& fallback,
+                                                            const SourceOpenOptions& options = {},
+                                                            const SupervisorTiming& timing = {});
 
 }  // namespace stfx

@@ -161,8 +161,8 @@ TEST(SourceSpec, EveryErrorNamesTheSpecAndTheProblem) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"", "source \"\": empty source (expected file:PATH or virtual:NAME)"},
       {"rtsp:cam",
-       "source \"rtsp:cam\": unknown scheme 'rtsp:' (known: file:, virtual:; write a path containing "
-       "':' as file:PATH)"},
+       "source \"rtsp:cam\": unknown scheme 'rtsp:' (known: file:, virtual:, v4l2:, libcamera:, faulty:; write a "
+       "path containing ':' as file:PATH)"},
       {"file:", "source \"file:\": no path after 'file:'"},
       {"virtual:?fps=2", "source \"virtual:?fps=2\": no scene after 'virtual:'"},
       {"virtual:cube", "source \"virtual:cube\": unknown scene 'cube' (known: shapes, walker, noise)"},

@@ -1,0 +1,247 @@
+// Internal latency of `stfx run`: from a frame entering the runtime (the
+// moment the source's next() returns it) to its output frame leaving the
+// renderer (handed to the sink), at 1280x720 on the software renderer,
+// through the real run loop (run_piece: the config stat, ingest into a
+// 240-frame rolling buffer, presence, the effect, the crossfade logic).
+//
+// The source is paced like a camera: frames of a virtual scene made ahead and
+// released at their real time (so making them costs nothing here),
+// and the loop runs on the real clock, dropping frames when late, as in a
+// gallery. The effect's own delay (the past a time map shows) is content, not
+// latency: it is not in these numbers. Target: <= 5 ms.
+//
+//   latency_bench [--frames N] [--fps F] [--threads T] [--unpaced]
+//
+// Prints the median, p90, p99 and max per piece over N output frames (the
+// first 30 left out as warm-up: the prefill of the buffer, first touches),
+// the frames dropped after the warm-up, and the median split into the
+// buffer's ingest, the effect's render and the loop's own share (from the
+// same piece stepped by hand).
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "control/config.h"
+#include "control/controller.h"
+#include "control/piece.h"
+#include "control/run_loop.h"
+#include "live/clock.h"
+#include "sources.h"
+
+namespace {
+
+using namespace stfx;
+using Steady = std::chrono::steady_clock;
+
+constexpr int kWarmUp = 30;
+
+// A camera: 64 frames of `inner` made up front (so making them costs nothing
+// while measuring), cycled, each released at its timestamp; notes when
+// next() returned.
+class PacedSource final : public FrameSource {
+ public:
+  PacedSource(std::unique_ptr<FrameSource> inner, bool paced) : paced_(paced) {
+    info_ = inner->info();
+    info_.live = true;
+    for (int k = 0; k < 64; ++k) {
+      Frame frame;
+      frame.allocate(info_.format);
+      double ignored = 0.0;
+      auto more = inner->next(frame, ignored);
+      if (!more || !*more) break;
+      frames_.push_back(std::move(frame));
+    }
+  }
+  [[nodiscard]] const SourceInfo& info() const override { return info_; }
+  [[nodiscard]] std::int64_t delivered() const { return index_; }
+  Result<bool> next(Frame& frame, double& timestamp) override {
+    if (frames_.empty()) return false;
+    const Frame& from = frames_[static_cast<std::size_t>(index_) % frames_.size()];
+    for (int p = 0; p < from.format.plane_count(); ++p) {
+      const auto& src = from.planes[static_cast<std::size_t>(p)].pixels;
+      std::memcpy(frame.planes[static_cast<std::size_t>(p)].pixels.data(), src.data(), src.size());
+    }
+    timestamp = static_cast<double>(index_++) / info_.fps;
+    if (paced_) {
+      if (index_ == 1) start_ = Steady::now();
+      std::this_thread::sleep_until(start_ + std::chrono::duration_cast<Steady::duration>(
+                                                 std::chrono::duration<double>(timestamp)));
+    }
+    returned_at = Steady::now();
+    return true;
+  }
+  Steady::time_point returned_at;
+
+ private:
+  SourceInfo info_;
+  std::vector<Frame> frames_;
+  bool paced_ = true;
+  std::int64_t index_ = 0;
+  Steady::time_point start_;
+};
+
+class TimingSink final : public FrameSink {
+ public:
+  explicit TimingSink(const PacedSource& source, std::size_t frames) : source_(source) { latencies.reserve(frames); }
+  Result<void> write(const Frame& /*frame*/) override {
+    latencies.push_back(std::chrono::duration<double, std::milli>(Steady::now() - source_.returned_at).count());
+    if (latencies.size() == static_cast<std::size_t>(kWarmUp)) warm_input = source_.delivered();
+    return {};
+  }
+  std::int64_t warm_input = 0;  // frames the source had delivered when the warm-up ended
+  Result<void> finish() override { return {}; }
+  std::vector<double> latencies;
+
+ private:
+  const PacedSource& source_;
+};
+
+Result<std::unique_ptr<PresenceProvider>> no_presence(const Config& /*config*/) {
+  return std::unique_ptr<PresenceProvider>(std::make_unique<NoPresence>());
+}
+
+double percentile(std::vector<double> sorted, double p) {
+  if (sorted.empty()) return 0.0;
+  const auto k = static_cast<std::size_t>(p * static_cast<double>(sorted.size() - 1) + 0.5);
+  return sorted[std::min(k, sorted.size() - 1)];
+}
+
+struct BenchPiece {
+  const char* name;
+  const char* toml;
+};
+
+int measure(const BenchPiece& piece, int frames, double fps, int threads, bool paced) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "stfx-latency-bench";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / (std::string(piece.name) + ".toml")).string();
+  std::ofstream(path) << piece.toml;
+  auto config = load_config(path);
+  if (!config) {
+    std::fprintf(stderr, "latency_bench: %s\n", config.error().message.c_str());
+    return 1;
+  }
+  config->render.threads = threads;
+  char spec[128];
+  std::snprintf(spec, sizeof spec, "virtual:shapes?size=1280x720&fps=%g", fps);
+  auto inner = open_source(spec);
+  if (!inner) {
+    std::fprintf(stderr, "latency_bench: %s\n", inner.error().message.c_str());
+    return 1;
+  }
+  PacedSource source(std::move(inner.value()), paced);
+  TimingSink sink(source, static_cast<std::size_t>(frames + kWarmUp));
+  RunOptions options;
+  options.max_frames = frames + kWarmUp;
+  options.quiet = true;
+  SteadyClock steady;
+  VirtualClock unpaced;
+  Clock& clock = paced ? static_cast<Clock&>(steady) : static_cast<Clock&>(unpaced);
+  auto stats = run_piece(*config, source, sink, clock, no_presence, options);
+  if (!stats) {
+    std::fprintf(stderr, "latency_bench: %s\n", stats.error().message.c_str());
+    return 1;
+  }
+  std::vector<double> kept(sink.latencies.begin() + std::min<std::ptrdiff_t>(kWarmUp, std::ssize(sink.latencies)),
+                           sink.latencies.end());
+  std::sort(kept.begin(), kept.end());
+  // Dropped after the warm-up (the start drops a few: the first frame fills
+  // the whole buffer, hundreds of MB, while the camera goes on).
+  const std::int64_t dropped =
+      source.delivered() - sink.warm_input - static_cast<std::int64_t>(kept.size());
+
+  // The same piece stepped by hand, for the split: ingest into the buffer and
+  // the effect's render; the rest of the latency is the loop's own.
+  std::vector<double> ingest_ms;
+  std::vector<double> render_ms;
+  {
+    auto made = stfx::Piece::create(*config, source.info().format);
+    if (!made) {
+      std::fprintf(stderr, "latency_bench: %s\n", made.error().message.c_str());
+      return 1;
+    }
+    stfx::Piece& direct = *made.value();
+    PacedSource replay(std::move(open_source(spec).value()), false);
+    Frame in;
+    in.allocate(replay.info().format);
+    Frame out;
+    out.allocate(replay.info().format);
+    PresenceSnapshot none;
+    double ts = 0.0;
+    for (int k = 0; k < 300; ++k) {
+      (void)replay.next(in, ts);
+      const auto a = Steady::now();
+      if (!direct.ingest(in)) return 1;
+      const auto b = Steady::now();
+      (void)direct.render(ts, 1.0 / fps, LocalTime{0, 43200.0 + ts}, none, out);
+      const auto c = Steady::now();
+      if (k < kWarmUp) continue;
+      ingest_ms.push_back(std::chrono::duration<double, std::milli>(b - a).count());
+      render_ms.push_back(std::chrono::duration<double, std::milli>(c - b).count());
+    }
+    std::sort(ingest_ms.begin(), ingest_ms.end());
+    std::sort(render_ms.begin(), render_ms.end());
+  }
+  std::printf(
+      "%-12s %5zu frames  median %6.2f ms  p90 %6.2f  p99 %6.2f  max %6.2f  dropped %lld | "
+      "median split (stepped apart, approximate): ingest %.2f + render %.2f, rest %.2f ms\n",
+      piece.name, kept.size(), percentile(kept, 0.5), percentile(kept, 0.9), percentile(kept, 0.99),
+      kept.empty() ? 0.0 : kept.back(), static_cast<long long>(dropped), percentile(ingest_ms, 0.5),
+      percentile(render_ms, 0.5),
+      std::max(0.0, percentile(kept, 0.5) - percentile(ingest_ms, 0.5) - percentile(render_ms, 0.5)));
+  std::fflush(stdout);
+  std::filesystem::remove(path);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 1200;
+  double fps = 30.0;
+  int threads = 0;
+  bool paced = true;
+  for (int k = 1; k < argc; ++k) {
+    const std::string arg = argv[k];
+    auto value = [&]() -> const char* { return k + 1 < argc ? argv[++k] : ""; };
+    if (arg == "--frames") {
+      frames = std::max(1, std::atoi(value()));
+    } else if (arg == "--fps") {
+      fps = std::atof(value());
+    } else if (arg == "--threads") {
+      threads = std::max(0, std::atoi(value()));
+    } else if (arg == "--unpaced") {
+      paced = false;
+    } else {
+      std::fprintf(stderr, "usage: latency_bench [--frames N] [--fps F] [--threads T] [--unpaced]\n");
+      return 2;
+    }
+  }
+  if (!(fps > 0.0)) fps = 30.0;
+  const BenchPiece pieces[] = {
+      {"passthrough", "[buffer]\nframes = 240\n[[scene]]\nname = \"pass\"\nduration = \"1h\"\n"},
+      {"time-map",
+       "[buffer]\nframes = 240\n[[scene]]\nname = \"radial\"\neffect = \"time-map\"\nduration = \"1h\"\n"
+       "[scene.time_map]\ngenerator = \"radial\"\n"},
+      {"time-map-30",
+       "[buffer]\nframes = 240\n[[scene]]\nname = \"ramp\"\neffect = \"time-map\"\nduration = \"1h\"\n"
+       "[scene.time_map]\ngenerator = \"horizontal\"\ndepth = 30\n"},
+      {"liquid-time",
+       "[buffer]\nframes = 240\n[[scene]]\nname = \"pond\"\neffect = \"liquid-time\"\nduration = \"1h\"\n"},
+  };
+  std::printf("latency_bench: 1280x720 RGB, software renderer, %s at %g fps, threads %d (0 = every core: %u)\n",
+              paced ? "paced like a camera" : "unpaced", fps, threads, std::thread::hardware_concurrency());
+  for (const BenchPiece& piece : pieces) {
+    if (measure(piece, frames, fps, threads, paced) != 0) return 1;
+  }
+  return 0;
+}

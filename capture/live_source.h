@@ -1,0 +1,108 @@
+// Live sources (cameras, and the fault wrapper that rehearses their failures):
+// a FrameSource whose reads have a deadline and whose failures say what kind
+// they are, so the supervisor (supervisor.h) can tell a stall from a device
+// that is gone.
+//
+// Ownership: as for every FrameSource; the DMABUF descriptors a DmabufSource
+// hands out stay the source's (the caller dup()s one it wants to keep).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "live/clock.h"
+#include "live/frame_source.h"
+#include "sources.h"
+
+namespace stfx::capture {
+
+enum class ReadStatus {
+  Frame,      // `frame` and `timestamp` were filled
+  Timeout,    // no frame within the deadline (a stalled camera)
+  Transient,  // a failed frame (EIO, a corrupt buffer, a bad JPEG): the next may work
+  Gone,       // the device went away (ENODEV) or stopped for good: close and reopen
+};
+
+const char* to_string(ReadStatus status);
+
+// The steady clock live sources use when SourceOpenOptions gives none.
+Clock& real_clock();
+
+// The deadline of FrameSource::next() on a live source: no frame within a
+// second is a stall.
+inline constexpr double kLiveReadTimeout = 1.0;
+
+class LiveSource : public FrameSource {
+ public:
+  // Waits at most `timeout` seconds (0: only what is ready now) for the next
+  // frame. On anything but Frame, `why` says what happened in one line;
+  // `frame` may then hold a frame that was dropped (the fault wrapper) or a
+  // partly decoded one (a broken JPEG), never a wrong size.
+  virtual ReadStatus read(Frame& frame, double& timestamp, double timeout, std::string& why) = 0;
+
+  // read() with kLiveReadTimeout; transient failures are retried within that
+  // second; a stall or a vanished device is an Internal error.
+  Result<bool> next(Frame& frame, double& timestamp) final;
+
+ protected:
+  // For next()'s retry loop: seconds on the source's time base.
+  [[nodiscard]] virtual double now() const = 0;
+};
+
+// How the supervisor (re)opens a live source: the spec, parsed once, and a
+// cheap presence check it makes while the device is away.
+class LiveOpener {
+ public:
+  virtual ~LiveOpener() = default;
+  // Opens the source; on failure `absent` says whether the device is simply
+  // not there (unplugged, not yet plugged in: worth waiting for) rather than
+  // unusable as asked (a format it does not offer, no permission).
+  // `options.size`: frames of that size (the supervisor's, fixed at start).
+  virtual Result<std::unique_ptr<LiveSource>> open(const SourceOpenOptions& options, bool& absent) = 0;
+  // Whether the device is there now, without opening it; nullopt when that
+  // cannot be told.
+  virtual std::optional<bool> present() = 0;
+  [[nodiscard]] virtual const std::string& spec() const = 0;
+};
+
+// The opener of a live spec (v4l2:, libcamera:, faulty:), on `clock` (which
+// must outlive it); an error for any other scheme.
+Result<std::unique_ptr<LiveOpener>> make_live_opener(const SourceSpec& spec, Clock& clock);
+
+// The frame a DmabufSource delivered last, as DMABUF descriptors an EGL
+// importer takes (EGL_EXT_image_dma_buf_import: DRM fourcc, per-plane fd,
+// offset and pitch).
+struct DmabufPlane {
+  int fd = -1;
+  std::uint32_t offset = 0;
+  std::uint32_t pitch = 0;
+};
+struct DmabufFrame {
+  std::uint32_t drm_fourcc = 0;  // DRM_FORMAT_YUYV, _NV12, _R8, _BGR888 (V4L2 RGB24)
+  int width = 0;
+  int height = 0;
+  int plane_count = 0;
+  std::array<DmabufPlane, 3> planes{};
+};
+
+// Optional second face of a live source (find it with dynamic_cast): the
+// camera's buffers as DMABUF, so a GPU backend can import a frame without a
+// CPU copy. next() still fills the RGB frame: this is an addition, never a
+// replacement, and every consumer works without it.
+class DmabufSource {
+ public:
+  virtual ~DmabufSource() = default;
+  // Exports the buffers (once). False, with the reason, when the driver or
+  // the pixel format cannot (MJPEG is compressed; EXPBUF unsupported): the
+  // consumer then uses the copied RGB frame, the copy fallback.
+  virtual bool enable_dmabuf(std::string& why) = 0;
+  // The buffer behind the frame last delivered, held (not requeued) until the
+  // next read; nullptr when export is off or that frame did not come from the
+  // camera (a fallback frame).
+  [[nodiscard]] virtual const DmabufFrame* current_dmabuf() const = 0;
+};
+
+}  // namespace stfx::capture
