@@ -258,7 +258,7 @@ TEST(ConfigErrors, UnknownKeysAnywhere) {
             "piece.toml:3:1: buffer.frmes: unknown key (expected one of frames, step or prefill)");
   EXPECT_EQ(error_of("colour = 1\n"),
             "piece.toml:1:1: colour: unknown key (expected one of source, buffer, render, output, presence, scene, "
-            "playlist, schedule or clock)");
+            "playlist, schedule, clock or status)");
   EXPECT_EQ(error_of("[[scene]]\n[scene.planes]\nfront = { age = 3, tilt = 2 }\n"),
             "piece.toml:3:20: scene[0].planes.front.tilt: unknown key (expected one of age, tilt_x, tilt_y, "
             "origin, u or v)");
@@ -382,6 +382,21 @@ TEST(ConfigErrors, TomlSyntax) {
   EXPECT_EQ(string_error.rfind("dir/x.toml:2:", 0), 0U) << string_error;
 }
 
+// Found by fuzz/config_fuzz: a TOML escape ("\n", "\u0001") in a string or a
+// quoted key, or a raw '\r' in a syntax error, came out raw inside the
+// message, breaking the one-line rule: they are spelled back as escapes.
+TEST(ConfigErrors, ControlCharactersInUserTextStayEscaped) {
+  EXPECT_EQ(error_of("[schedule]\nopen = [\"10:00-2\\n\\t\\u0001\\\\\"]\n"),
+            "piece.toml:2:9: schedule.open[0]: \"10:00-2\\n\\t\\u0001\\\\\" is not an opening time (expected "
+            "\"HH:MM-HH:MM\", e.g. \"10:00-18:00\")");
+  EXPECT_EQ(error_of("[buffer]\n\"fr\\nmes\" = 3\n"),
+            "piece.toml:2:1: buffer.\"fr\\nmes\": unknown key (expected one of frames, step or prefill)");
+  EXPECT_EQ(error_of("[[scene]]\neffect = \"time\\rmap\"\n").find('\r'), std::string::npos);
+  // And in what toml++ quotes back from a syntax error (a raw carriage return).
+  EXPECT_EQ(error_of("[playlist]\nloop = fa\rse\n"),
+            "piece.toml:2:10: TOML syntax error: expected 'false', saw 'fa\\r' (while parsing boolean)");
+}
+
 // ---- dump --------------------------------------------------------------------
 
 void expect_round_trip(const std::string& text, const std::string& name) {
@@ -434,6 +449,17 @@ TEST(ConfigDump, RoundTrips) {
   expect_round_trip("[buffer]\nframes = 10\n[[scene]]\neffect = \"liquid-time\"\nduration = 0.25\n", "rel/p.toml");
 }
 
+// Found by fuzz/config_fuzz: with no [[scene]] and a buffer under 61 frames
+// the implicit scene kept the 60-frame liquid depth, so the dump (every
+// default written out) was refused as out of range when read again.
+TEST(ConfigDump, TheImplicitSceneOfAShortBufferRoundTrips) {
+  const Config c = parse_ok("[buffer]\nframes = 45\n");
+  ASSERT_EQ(c.scenes.size(), 1U);
+  EXPECT_DOUBLE_EQ(c.scenes[0].liquid.depth, 44.0);
+  expect_round_trip("[buffer]\nframes = 45\n", "piece.toml");
+  expect_round_trip("[buffer]\nframes = 2\n", "piece.toml");
+}
+
 TEST(ConfigDump, WritesEveryDefaultInAStableOrder) {
   const std::string text = dump_config(parse_ok(""));
   const char* keys[] = {"[source]",
@@ -457,7 +483,9 @@ TEST(ConfigDump, WritesEveryDefaultInAStableOrder) {
                         "[schedule]",
                         "open = []",
                         "idle = \"black\"",
-                        "[clock]"};
+                        "[clock]",
+                        "[status]",
+                        "listen = \"\""};
   std::size_t at = 0;
   for (const char* key : keys) {
     const std::size_t found = text.find(key, at);
@@ -465,6 +493,24 @@ TEST(ConfigDump, WritesEveryDefaultInAStableOrder) {
     at = found;
   }
   EXPECT_EQ(dump_config(parse_ok("")), text);
+}
+
+TEST(ConfigDump, StatusPageRoundTrips) {
+  expect_round_trip("[status]\nlisten = \"127.0.0.1:8088\"\n", "piece.toml");
+  expect_round_trip("[status]\nlisten = \"*:8088\"\ntoken = \"abcdefghijklmnop-_.~0123\"\n", "piece.toml");
+  const Config c = parse_ok("[status]\nlisten = \"[::1]:0\"\n");
+  EXPECT_EQ(c.status.listen, "[::1]:0");
+  EXPECT_NE(dump_config(c).find("[status]\nlisten = \"[::1]:0\"\ntoken = \"\"\n"), std::string::npos);
+}
+
+TEST(ConfigErrors, StatusPage) {
+  EXPECT_EQ(error_of("[status]\nlisten = \"0.0.0.0:80\"\n"),
+               "piece.toml:1:1: status.token: missing (expected a token of at least 16 characters: \"0.0.0.0:80\" "
+               "opens the status page beyond this machine)");
+  EXPECT_EQ(error_of("[status]\nlisten = 8088\n"), "piece.toml:2:10: status.listen: got an integer (expected a string)");
+  EXPECT_EQ(error_of("[status]\nlisten = \"127.0.0.1:99999\"\n"),
+               "piece.toml:2:10: status.listen: \"127.0.0.1:99999\" has no port 0..65535 (expected \"PORT\", "
+               "\"HOST:PORT\" or \"[IPV6]:PORT\", e.g. \"127.0.0.1:8088\")");
 }
 
 TEST(ConfigDump, FullFormPlanesStayFull) {

@@ -1,29 +1,51 @@
-// stfx run CONFIG: runs a gallery piece (see runtime/control/run_loop.h).
+// stfx run CONFIG: runs a gallery piece (see runtime/control/run_loop.h), and
+// as a systemd service (config/systemd/stfx.service, docs/installation.md):
+// sd_notify READY/WATCHDOG/STATUS/RELOADING/STOPPING, logs to the journal
+// (rate limited), the status page of [status], SIGHUP reloads the config,
+// SIGTERM and SIGINT stop within 2 s.
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <string>
+
+#include <spdlog/spdlog.h>
 
 #include "cli_common.h"
 #include "commands.h"
 #include "control/config.h"
 #include "control/run_loop.h"
+#include "control/status_board.h"
 #include "io/format.h"
 #include "osc/osc_presence.h"
 #include "presence/scripted_presence.h"
 #include "presence/tracker.h"
 #include "presenters/presenter.h"
+#include "logging.h"
 #include "renderer.h"
+#include "sd_notifier.h"
 #include "sources.h"
+#include "status_server.h"
+#include "stop_guard.h"
 
 namespace stfx::cli {
 namespace {
 
 std::atomic<bool> g_stop{false};
+std::atomic<bool> g_reload{false};
+
+// A stop that the loop has not finished by then (a source blocked in next())
+// ends the process at once: SIGTERM never waits for systemd's SIGKILL.
+constexpr std::chrono::milliseconds kStopGrace{1700};
 
 extern "C" void on_stop_signal(int /*signal*/) {
   g_stop.store(true);
+}
+
+extern "C" void on_reload_signal(int /*signal*/) {
+  g_reload.store(true);
 }
 
 struct RunArguments {
@@ -108,18 +130,23 @@ Result<std::unique_ptr<PresenceProvider>> make_presence(const Config& config) {
 
 Result<std::unique_ptr<FrameSource>> open_sources(const Config& config, const std::string& override_spec) {
   const std::string& spec = override_spec.empty() ? config.source.spec : override_spec;
-  auto primary = open_source(spec);
-  if (!primary) return primary.error();
-  if (config.source.fallback.empty()) return std::move(primary.value());
-  const FrameFormat& format = primary.value()->info().format;
-  auto fallback = open_source(config.source.fallback, {std::make_pair(format.width, format.height)});
-  if (!fallback) return fallback.error();
-  return make_fallback_source(std::move(primary.value()), std::move(fallback.value()));
+  // A camera (v4l2:, libcamera:, faulty:) runs under the supervisor: the
+  // fallback while it is stalled or away, the camera again when it is back.
+  return open_supervised_source(spec, config.source.fallback);
 }
 
 int run_command(const RunArguments& args) {
   auto config = load_config(args.config);
   if (!config) return report(config.error());
+  // Logging first: under systemd to the journal, rate limited, the last
+  // warning or error kept for the status page. -q keeps warnings and errors.
+  const bool journal = stderr_is_journal();
+  auto board = std::make_shared<StatusBoard>();
+  LoggingOptions logging;
+  logging.journal = journal;
+  logging.board = board;
+  logging.level = args.quiet ? spdlog::level::warn : spdlog::level::info;
+  install_service_logging(logging);
   if (args.threads >= 0) config->render.threads = args.threads;
   if (!args.presence.empty()) {
     if (args.presence == "script" && config->presence.script.empty()) {
@@ -131,6 +158,9 @@ int run_command(const RunArguments& args) {
   options.max_frames = args.frames;
   options.print_hashes = args.hashes;
   options.quiet = args.quiet;
+  // In the journal the status line would be a line a second for months: it
+  // goes to systemctl status (STATUS=) and the status page instead.
+  options.status_to_stderr = !journal;
   if (!args.duration.empty()) {
     auto seconds = parse_duration(args.duration);
     if (!seconds) return report(seconds.error());
@@ -171,8 +201,8 @@ int run_command(const RunArguments& args) {
   if (args.renderer == "auto") {
     std::string passed;
     for (const std::string& reason : choice->passed_over) passed += "; " + reason;
-    std::fprintf(stderr, "stfx: renderer %s chosen%s\n", choice->renderer->name(),
-                 passed.empty() ? "" : (" (passed over: " + passed.substr(2) + ")").c_str());
+    spdlog::info("renderer {} chosen{}", choice->renderer->name(),
+                 passed.empty() ? "" : " (passed over: " + passed.substr(2) + ")");
   }
   // The software renderer is the CPU path itself: effects sample the rolling
   // buffer directly, no mirror.
@@ -180,21 +210,47 @@ int run_command(const RunArguments& args) {
   if (std::string(choice->renderer->name()) != "software") device = std::move(choice->renderer);
   options.device = device.get();
 
+  // systemd: READY after the first shown frame, WATCHDOG while frames are shown.
+  std::unique_ptr<ServiceNotifier> notifier = make_systemd_notifier();
+  options.notifier = notifier.get();
+  options.board = board.get();
+  options.reload = &g_reload;
+
+  std::unique_ptr<StatusServer> status_page;
+  if (!config->status.listen.empty()) {
+    // config check accepted the address; a port in use is logged and the
+    // piece plays on without its page.
+    auto address = parse_listen_address(config->status.listen);
+    auto server = address ? StatusServer::start(*address, config->status.token, *board)
+                          : Result<std::unique_ptr<StatusServer>>(address.error());
+    if (server) {
+      status_page = std::move(server.value());
+      spdlog::info("status page on {}", status_page->url());
+    } else {
+      spdlog::error("{}; running without the status page", server.error().message);
+    }
+  }
+
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
+  std::signal(SIGHUP, on_reload_signal);
   options.stop = &g_stop;
-  if (!args.quiet) std::fprintf(stderr, "stfx: running %s on %s\n", args.config.c_str(), info.description.c_str());
+  spdlog::info("running {} on {}", args.config, info.description);
   VirtualClock virtual_clock;
   SteadyClock steady_clock;
   Clock& clock = args.virtual_clock ? static_cast<Clock&>(virtual_clock) : static_cast<Clock&>(steady_clock);
+  StopGuard guard(g_stop, kStopGrace, [&notifier] {
+    spdlog::error("stop: the run did not end within {} ms (a source blocked?); exiting without finishing the output",
+                  kStopGrace.count());
+    spdlog::default_logger()->flush();
+    if (notifier) notifier->stopping();
+    std::_Exit(kExitInternal);
+  });
   auto stats = run_piece(*config, *source.value(), *sink, clock, make_presence, options);
+  guard.finished();
   if (!stats) return report(stats.error());
-  if (!args.quiet) {
-    std::fprintf(stderr, "stfx: %lld frames in, %lld out, %lld dropped, %lld reloads%s%s\n",
-                 static_cast<long long>(stats->frames_in), static_cast<long long>(stats->frames_out),
-                 static_cast<long long>(stats->dropped), static_cast<long long>(stats->reloads),
-                 args.output.empty() ? "" : ", written to ", args.output.c_str());
-  }
+  spdlog::info("{} frames in, {} out, {} dropped, {} reloads{}{}", stats->frames_in, stats->frames_out, stats->dropped,
+               stats->reloads, args.output.empty() ? "" : ", written to ", args.output);
   return kExitOk;
 }
 
@@ -214,7 +270,7 @@ Command add_run_command(CLI::App& app) {
   cmd->add_option("-o,--output", args->output, "Write the output frames (image sequence or video); default: none");
   cmd->add_flag("--force", args->force, "Overwrite an existing output");
   cmd->add_flag("--hash", args->hashes, "Print a hash of every output frame on stdout");
-  cmd->add_flag("-q,--quiet", args->quiet, "No status line");
+  cmd->add_flag("-q,--quiet", args->quiet, "No status line; only warnings and errors are logged");
   cmd->add_option("--renderer", args->renderer, "software (default) | gles | auto (the first that works here)");
   cmd->add_option("--present", args->present, "offscreen (default: no window) | window (an SDL2 window; Esc/q quits)")
       ->check(CLI::IsMember({"offscreen", "window"}));

@@ -172,6 +172,29 @@ struct ClockConfig {
   std::string virtual_start;
 };
 
+// ---- the technicians' status page -----------------------------------------
+
+struct StatusConfig {
+  // "HOST:PORT", "[IPV6]:PORT" or "PORT" (on 127.0.0.1); HOST may be
+  // "localhost" or "*" (every interface); port 0: any free one (logged).
+  // Empty: no status page.
+  std::string listen;
+  // Asked of every request as ?token=... or "Authorization: Bearer ...";
+  // required when `listen` is not a loopback address. Empty: none (loopback only).
+  std::string token;
+};
+
+// A parsed `listen`: a numeric host (IPv4 dotted or IPv6) and a port.
+struct ListenAddress {
+  std::string host;  // "127.0.0.1", "0.0.0.0", "::1", ...
+  int port = 0;      // 0..65535
+  bool ipv6 = false;
+  bool loopback = true;  // 127.0.0.0/8 or ::1
+};
+// BadInput with the problem (no file position) for a malformed one.
+Result<ListenAddress> parse_listen_address(const std::string& text);
+inline constexpr std::size_t kMinStatusTokenLength = 16;
+
 struct Config {
   std::string path;  // the file it came from (for messages and hot reload)
   SourceConfig source;
@@ -183,6 +206,7 @@ struct Config {
   PlaylistConfig playlist;
   ScheduleConfig schedule;
   ClockConfig clock;
+  StatusConfig status;
 };
 
 // Parameters an EaseTrack may name, per effect (config_parse checks them).

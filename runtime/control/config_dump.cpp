@@ -245,6 +245,10 @@ std::string dump_config(const Config& config) {
 
   w.header("clock");
   w.value("virtual_start", config.clock.virtual_start);
+
+  w.header("status");
+  w.value("listen", config.status.listen);
+  w.value("token", config.status.token);
   return w.text();
 }
 

@@ -3,6 +3,9 @@
 // BadInput line "FILE:LINE:COLUMN: KEY.PATH: problem (expected ...)".
 // toml++ reports syntax errors as toml::parse_error; they are caught here and
 // nothing else escapes.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -30,6 +33,45 @@ std::vector<std::string> animatable_params(const std::string& effect) {
   if (effect == "time-map") return {"gain", "offset", "depth"};
   if (effect == "liquid-time") return {"depth", "radius", "attack", "relax"};
   return {};
+}
+
+Result<ListenAddress> parse_listen_address(const std::string& text) {
+  auto bad = [&text](const std::string& why) {
+    return bad_input(config_detail::in_quotes(text) + " " + why +
+                     R"( (expected "PORT", "HOST:PORT" or "[IPV6]:PORT", e.g. "127.0.0.1:8088"))");
+  };
+  ListenAddress address;
+  std::string host = "127.0.0.1";
+  std::string port = text;
+  if (!text.empty() && text.front() == '[') {
+    const std::size_t close = text.find(']');
+    if (close == std::string::npos || close + 1 >= text.size() || text[close + 1] != ':')
+      return bad("has no \"]:PORT\" after the IPv6 address");
+    host = text.substr(1, close - 1);
+    port = text.substr(close + 2);
+    address.ipv6 = true;
+  } else if (const std::size_t colon = text.rfind(':'); colon != std::string::npos) {
+    host = text.substr(0, colon);
+    port = text.substr(colon + 1);
+  }
+  if (port.empty() || port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos ||
+      std::stol(port) > 65535)
+    return bad("has no port 0..65535");
+  address.port = static_cast<int>(std::stol(port));
+  if (address.ipv6) {
+    in6_addr bytes{};
+    if (::inet_pton(AF_INET6, host.c_str(), &bytes) != 1) return bad("has no valid IPv6 address");
+    address.loopback = IN6_IS_ADDR_LOOPBACK(&bytes) != 0;
+  } else {
+    if (host == "localhost") host = "127.0.0.1";
+    if (host == "*") host = "0.0.0.0";
+    in_addr bytes{};
+    // inet_pton takes exactly the dotted quad (no "1", no "0x7f.1").
+    if (::inet_pton(AF_INET, host.c_str(), &bytes) != 1) return bad("has no valid host (a numeric IPv4 address, localhost or *)");
+    address.loopback = (ntohl(bytes.s_addr) >> 24) == 127;
+  }
+  address.host = host;
+  return address;
 }
 
 namespace config_detail {
@@ -87,6 +129,30 @@ Result<void> read_render(const TableReader& t, RenderConfig& render) {
 Result<void> read_output(const TableReader& t, OutputConfig& output) {
   STFX_TRY(t.allow_only({"status_file"}));
   STFX_TRY(t.get_path("status_file", output.status_file));
+  return {};
+}
+
+Result<void> read_status(const TableReader& t, StatusConfig& status) {
+  STFX_TRY(t.allow_only({"listen", "token"}));
+  STFX_TRY(t.get("listen", status.listen));
+  STFX_TRY(t.get("token", status.token));
+  if (!status.token.empty()) {
+    // Never echoed in a message: it is a secret.
+    if (status.token.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-._~") !=
+        std::string::npos)
+      return t.error_at_key("token", "has a character that is not URL-safe (expected letters, digits, '-', '.', '_' "
+                                     "or '~')");
+    if (status.token.size() < kMinStatusTokenLength)
+      return t.error_at_key("token", "is " + std::to_string(status.token.size()) + " characters long (expected at least " +
+                                         std::to_string(kMinStatusTokenLength) + ")");
+  }
+  if (status.listen.empty()) return {};
+  auto address = parse_listen_address(status.listen);
+  if (!address) return t.error_at_key("listen", address.error().message);
+  if (!address->loopback && status.token.empty())
+    return t.error(t.sub("token"), "missing (expected a token of at least " + std::to_string(kMinStatusTokenLength) +
+                                       " characters: " + in_quotes(status.listen) +
+                                       " opens the status page beyond this machine)");
   return {};
 }
 
@@ -280,6 +346,9 @@ Result<void> read_scenes(const TableReader& root, int buffer_frames, std::vector
     SceneConfig scene;
     scene.name = "passthrough";
     scene.effect = "passthrough";
+    // The same clamp as a written [[scene]] gets (read_scene): without it the
+    // dump of a short buffer's config did not parse (found by fuzz/config_fuzz).
+    scene.liquid.depth = std::min(scene.liquid.depth, static_cast<double>(buffer_frames - 1));
     scenes.push_back(scene);
     return {};
   }
@@ -311,7 +380,8 @@ Result<Config> read_config(const Context& ctx, const toml::table& document) {
   Config config;
   const TableReader root(ctx, document, "");
   STFX_TRY(
-      root.allow_only({"source", "buffer", "render", "output", "presence", "scene", "playlist", "schedule", "clock"}));
+      root.allow_only({"source", "buffer", "render", "output", "presence", "scene", "playlist", "schedule", "clock",
+                       "status"}));
   STFX_TRY(section(root, "source", config.source, read_source));
   STFX_TRY(section(root, "buffer", config.buffer, read_buffer));
   STFX_TRY(section(root, "render", config.render, read_render));
@@ -321,6 +391,7 @@ Result<Config> read_config(const Context& ctx, const toml::table& document) {
   STFX_TRY(section(root, "playlist", config.playlist, read_playlist));
   STFX_TRY(section(root, "schedule", config.schedule, read_schedule));
   STFX_TRY(section(root, "clock", config.clock, read_clock));
+  STFX_TRY(section(root, "status", config.status, read_status));
 
   const std::string& idle = config.schedule.idle;
   const bool idle_ok = idle == "black" || std::any_of(config.scenes.begin(), config.scenes.end(),
@@ -338,8 +409,24 @@ Result<Config> read_config(const Context& ctx, const toml::table& document) {
 
 // "Error while parsing key-value pair: expected '='" -> "expected '=' (while parsing key-value pair)"
 std::string syntax_problem(std::string_view description) {
-  std::string text(description);
-  std::replace(text.begin(), text.end(), '\n', ' ');
+  // toml++ quotes what it saw as is: a stray '\r' (found by fuzz/config_fuzz)
+  // or another control character must not break the one-line error.
+  std::string text;
+  for (const char c : description) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (c == '\n') {
+      text += ' ';
+    } else if (c == '\r') {
+      text += "\\r";
+    } else if ((byte < 0x20 && c != '\t') || byte == 0x7f) {
+      constexpr char kHex[] = "0123456789ABCDEF";
+      text += "\\u00";
+      text += kHex[byte >> 4];
+      text += kHex[byte & 15];
+    } else {
+      text += c;
+    }
+  }
   const std::string lead = "Error while parsing ";
   const std::size_t colon = text.find(": ");
   if (text.rfind(lead, 0) == 0 && colon != std::string::npos)

@@ -63,10 +63,28 @@ std::string type_name(const toml::node& node) {
 }
 
 std::string in_quotes(std::string_view text) {
+  // Spelled as a TOML basic string: a "\n" in the user's string must not
+  // become a line break in the one-line error (found by fuzz/config_fuzz).
   std::string out = "\"";
   for (const char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
+    const auto byte = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (byte < 0x20 || byte == 0x7f) {
+      constexpr char kHex[] = "0123456789ABCDEF";
+      out += "\\u00";
+      out += kHex[byte >> 4];
+      out += kHex[byte & 15];
+    } else {
+      out += c;
+    }
   }
   return out + "\"";
 }
@@ -235,7 +253,14 @@ Result<void> TableReader::allow_only(std::initializer_list<std::string_view> key
   }
   if (first == nullptr) return {};
   const std::string expected = keys.size() == 0 ? "no keys here" : "one of " + one_of(keys);
-  return error_at(ctx_, first->source(), sub(first->str()), "unknown key (expected " + expected + ")");
+  // The user's key can be any string ("a\nb" = 1): quoted as TOML would
+  // unless it is a bare key, so the message stays one line.
+  const std::string_view name = first->str();
+  const bool bare = !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+  });
+  return error_at(ctx_, first->source(), sub(bare ? std::string(name) : in_quotes(name)),
+                  "unknown key (expected " + expected + ")");
 }
 
 Result<void> TableReader::get(std::string_view key, int& out, long long lo, long long hi) const {

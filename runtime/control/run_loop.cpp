@@ -2,12 +2,15 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <string>
+
+#include <spdlog/spdlog.h>
 
 #include "control/piece.h"
 
@@ -86,14 +89,24 @@ bool same_presence(const PresenceConfig& a, const PresenceConfig& b) {
          a.osc.address == b.osc.address && a.osc.timeout == b.osc.timeout && same_script(a.script, b.script);
 }
 
+// Once a wall-clock second: the fps over that second and one status line,
+// written to stderr or output.status_file (unless quiet), handed to the
+// service notifier and published on the status board.
 class StatusLine {
  public:
-  explicit StatusLine(const Config& config, bool quiet) : path_(config.output.status_file), quiet_(quiet) {}
+  StatusLine(const Config& config, const RunOptions& options)
+      : path_(config.output.status_file),
+        quiet_(options.quiet),
+        to_stderr_(options.status_to_stderr),
+        notifier_(options.notifier),
+        board_(options.board) {}
   void set_path(const std::string& path) { path_ = path; }
 
-  void maybe_print(const RunStats& stats, const Piece& piece, const FrameReport& report) {
+  // Called after every input frame (shown or dropped).
+  void tick(const RunStats& stats, const Piece& piece, const FrameReport& report, StatusSnapshot& live) {
+    if (quiet_ && notifier_ == nullptr && board_ == nullptr) return;
     const auto now = std::chrono::steady_clock::now();
-    if (quiet_ || now < next_) return;
+    if (now < next_) return;
     const double wall = std::chrono::duration<double>(now - last_).count();
     const double fps = wall > 0.0 ? static_cast<double>(stats.frames_out - last_frames_) / wall : 0.0;
     char line[256];
@@ -101,29 +114,78 @@ class StatusLine {
                   stats.seconds, fps, stats.dropped, piece.buffer().size(), piece.buffer().capacity(),
                   report.scene != nullptr ? report.scene->c_str() : "-", report.next != nullptr ? " -> " : "",
                   report.next != nullptr ? report.next->c_str() : "");
-    if (path_.empty()) {
-      std::fprintf(stderr, "stfx: %s\n", line);
-    } else {
-      // Whole-file rewrite through a temporary: a reader never sees half a line.
-      const std::string tmp = path_ + ".tmp";
-      if (std::FILE* f = std::fopen(tmp.c_str(), "w")) {
-        std::fprintf(f, "%s\n", line);
-        std::fclose(f);
-        std::rename(tmp.c_str(), path_.c_str());
+    if (!quiet_) {
+      if (!path_.empty()) {
+        // Whole-file rewrite through a temporary: a reader never sees half a line.
+        const std::string tmp = path_ + ".tmp";
+        if (std::FILE* f = std::fopen(tmp.c_str(), "w")) {
+          std::fprintf(f, "%s\n", line);
+          std::fclose(f);
+          std::rename(tmp.c_str(), path_.c_str());
+        }
+      } else if (to_stderr_) {
+        std::fprintf(stderr, "stfx: %s\n", line);
       }
     }
+    if (notifier_ != nullptr) notifier_->status(line);
+    live.fps = fps;
+    publish(stats, piece, report, live);
     last_ = now;
     last_frames_ = stats.frames_out;
     next_ = now + std::chrono::seconds(1);
   }
 
+  // The numbers to the status board now (at the milestones, and from tick()).
+  void publish(const RunStats& stats, const Piece& piece, const FrameReport& report, StatusSnapshot& live) const {
+    if (board_ == nullptr) return;
+    live.run_seconds = stats.seconds;
+    live.frames_in = stats.frames_in;
+    live.frames_out = stats.frames_out;
+    live.dropped = stats.dropped;
+    live.reloads = stats.reloads;
+    live.rejected_reloads = stats.rejected_reloads;
+    live.buffer_fill = piece.buffer().size();
+    live.buffer_capacity = piece.buffer().capacity();
+    if (report.scene != nullptr) live.scene.assign(*report.scene);
+    if (report.next != nullptr) {
+      live.next_scene.assign(*report.next);
+    } else {
+      live.next_scene.clear();
+    }
+    live.open = report.open;
+    board_->publish(live);
+  }
+
  private:
   std::string path_;
   bool quiet_ = false;
+  bool to_stderr_ = true;
+  ServiceNotifier* notifier_ = nullptr;
+  StatusBoard* board_ = nullptr;
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point next_ = last_ + std::chrono::seconds(1);
   std::int64_t last_frames_ = 0;
 };
+
+// STOPPING to the notifier exactly once, also when the loop returns an error.
+class StoppingGuard {
+ public:
+  explicit StoppingGuard(ServiceNotifier* notifier) : notifier_(notifier) {}
+  ~StoppingGuard() { now(); }
+  StoppingGuard(const StoppingGuard&) = delete;
+  StoppingGuard& operator=(const StoppingGuard&) = delete;
+  void now() {
+    if (notifier_ != nullptr) notifier_->stopping();
+    notifier_ = nullptr;
+  }
+
+ private:
+  ServiceNotifier* notifier_ = nullptr;
+};
+
+bool same_status(const StatusConfig& a, const StatusConfig& b) {
+  return a.listen == b.listen && a.token == b.token;
+}
 
 }  // namespace
 
@@ -154,37 +216,65 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
   output.allocate(format);
   PresenceSnapshot snapshot;
   RunStats stats;
-  StatusLine status(config, options.quiet);
+  StatusLine status(config, options);
+  StatusSnapshot live;  // what the status board is told
+  live.config = config.path;
+  live.source = source.info().description;
+  if (options.device != nullptr) live.renderer = options.device->name();
   FrameReport report;
   const double epoch = local_epoch(config);
   const double frame_interval = 1.0 / source.info().fps;
   FileStamp stamp = options.watch_config ? stamp_of(config.path) : FileStamp{};
   FileStamp rejected;
   double first_timestamp = -1.0;
+  // The real clock's time when the first frame arrived: frames are due
+  // relative to it, not to the clock's start, so the piece's set-up (the
+  // buffer's allocation, a camera warming up) is not a lateness that a live
+  // source could never make up (every frame dropped).
+  double clock_base = 0.0;
   double previous = 0.0;
+  ServiceNotifier* const notifier = options.notifier;
+  StoppingGuard stopping(notifier);
+  const double watchdog_interval = notifier != nullptr ? notifier->watchdog_interval() : 0.0;
+  bool ready = false;
+  auto last_ping = std::chrono::steady_clock::now();
+  auto stop_asked = [&options] { return options.stop != nullptr && options.stop->load(); };
+  status.publish(stats, *running, report, live);
 
   while (options.max_frames < 0 || stats.frames_out < options.max_frames) {
-    if (options.stop != nullptr && options.stop->load()) break;
+    if (stop_asked()) break;
     double timestamp = 0.0;
     auto more = source.next(input, timestamp);
     if (!more) return more.error();
     if (!*more) break;
-    if (first_timestamp < 0.0) first_timestamp = timestamp;
+    if (first_timestamp < 0.0) {
+      first_timestamp = timestamp;
+      if (!clock.is_virtual()) clock_base = clock.now();
+    }
     const double t = timestamp - first_timestamp;
     if (options.max_seconds >= 0.0 && t >= options.max_seconds) break;
     ++stats.frames_in;
-    clock.wait_until(t);
+    const double due = clock_base + t;
+    if (clock.is_virtual() || options.stop == nullptr) {
+      clock.wait_until(due);
+    } else {
+      // In slices, so a stop asked for during a long wait (a slow source) is prompt.
+      while (!stop_asked() && clock.now() < due) clock.wait_until(std::min(due, clock.now() + 0.05));
+      if (stop_asked()) break;
+    }
     stats.seconds = t;
 
-    if (options.watch_config) {
+    const bool forced = options.reload != nullptr && options.reload->exchange(false);
+    if (options.watch_config || forced) {
       const FileStamp now = stamp_of(config.path);
       // Each rejected edit is logged once: its stamp is remembered.
       auto reject = [&](const char* what, const std::string& why) {
-        std::fprintf(stderr, "stfx: reload %s, keeping the running config: %s\n", what, why.c_str());
+        spdlog::warn("reload {}, keeping the running config: {}", what, why);
         rejected = now;
         ++stats.rejected_reloads;
       };
-      if (!(now == stamp) && !(now == rejected)) {
+      if (forced || (!(now == stamp) && !(now == rejected))) {
+        if (forced && notifier != nullptr) notifier->reloading();
         if (now.size == 0) {
           // An editor that saves by truncating, then writing: an empty file
           // is a valid piece (all defaults) but almost surely a save in
@@ -201,21 +291,27 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
             if (made) {
               visitors = std::move(made.value());
             } else {
-              std::fprintf(stderr, "stfx: reload: presence: %s; running without presence\n",
-                           made.error().message.c_str());
+              spdlog::error("reload: presence: {}; running without presence", made.error().message);
               visitors = std::make_unique<NoPresence>();
             }
           }
           next_piece.value()->adopt_buffer(*running);
+          report = FrameReport{};  // its names pointed into the old piece
           running = std::move(next_piece.value());
           status.set_path(reloaded->output.status_file);
           stamp = now;
           ++stats.reloads;
           if (reloaded->source.spec != config.source.spec) {
-            std::fprintf(stderr, "stfx: reload: the source stays %s until a restart\n", config.source.spec.c_str());
+            spdlog::warn("reload: the source stays {} until a restart", config.source.spec);
           }
-          std::fprintf(stderr, "stfx: reloaded %s\n", config.path.c_str());
+          if (!same_status(reloaded->status, config.status)) {
+            spdlog::warn("reload: [status] changes take effect at the next start");
+          }
+          spdlog::info("reloaded {}", config.path);
         }
+        // A forced reload ends with READY, applied or not (systemd waits for it).
+        if (forced && notifier != nullptr) notifier->ready();
+        status.publish(stats, *running, report, live);
       }
     }
 
@@ -223,8 +319,9 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
     visitors->on_frame(input, t);
     // Real time: more than a frame late, the output frame is dropped (the
     // buffer and the presence still saw the input).
-    if (!clock.is_virtual() && clock.now() > t + frame_interval) {
+    if (!clock.is_virtual() && clock.now() > due + frame_interval) {
       ++stats.dropped;
+      status.tick(stats, *running, report, live);
       continue;
     }
     visitors->current(t, snapshot);
@@ -237,9 +334,26 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
       std::printf("frame %" PRId64 " %016" PRIx64 "\n", stats.frames_out, frame_hash(output));
     }
     ++stats.frames_out;
-    status.maybe_print(stats, *running, report);
+    // The frame was presented: the service is up (once), and alive.
+    if (!ready) {
+      live.state = "running";
+      status.publish(stats, *running, report, live);
+      if (notifier != nullptr) notifier->ready();
+      ready = true;
+    }
+    if (watchdog_interval > 0.0) {
+      const auto shown_at = std::chrono::steady_clock::now();
+      if (stats.frames_out == 1 || std::chrono::duration<double>(shown_at - last_ping).count() >= watchdog_interval) {
+        notifier->watchdog();
+        last_ping = shown_at;
+      }
+    }
+    status.tick(stats, *running, report, live);
     if (options.after_frame) options.after_frame(stats.frames_out - 1);
   }
+  live.state = "stopping";
+  status.publish(stats, *running, report, live);
+  stopping.now();
   STFX_TRY(sink.finish());
   if (options.print_hashes) std::fflush(stdout);
   return stats;

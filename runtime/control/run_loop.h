@@ -9,9 +9,18 @@
 //  - Hot reload: the file is checked at every frame boundary (one stat()); a
 //    valid new config replaces the piece before the next frame, keeping the
 //    source and (when its shape is unchanged) the rolling buffer; an invalid
-//    one is logged once and the running piece kept.
+//    one is logged once and the running piece kept. RunOptions::reload (set
+//    by SIGHUP) forces a reload at the next frame boundary even when the file
+//    looks unchanged.
 //  - Status: once a wall-clock second, one line (fps, dropped, buffer fill,
-//    scene) on stderr or into output.status_file.
+//    scene) on stderr or into output.status_file, the same line to the
+//    service notifier (systemd's STATUS=) and the numbers to the status board.
+//  - Service: the notifier hears READY after the first presented frame,
+//    WATCHDOG only right after presented frames, RELOADING/READY around a
+//    forced reload and STOPPING at the end (control/service_notifier.h).
+//  - Stopping: RunOptions::stop is looked at before each frame and while the
+//    real clock waits for one (in slices of 50 ms), so a stop is prompt.
+//  - Messages (rejected reloads, ...) go to spdlog's default logger.
 //
 // Ownership: every reference is borrowed for the call; the piece and the
 // presence provider are owned by the loop.
@@ -23,6 +32,8 @@
 #include <memory>
 
 #include "control/config.h"
+#include "control/service_notifier.h"
+#include "control/status_board.h"
 #include "core/result.h"
 #include "live/clock.h"
 #include "live/frame_source.h"
@@ -55,7 +66,16 @@ struct RunOptions {
   bool print_hashes = false;                // "frame N HASH" per output frame on stdout (FNV-1a 64 of the pixels)
   bool watch_config = true;                 // hot reload from Config::path
   bool quiet = false;                       // no status line
+  bool status_to_stderr = true;             // false: the status line only into output.status_file (under journald)
   const std::atomic<bool>* stop = nullptr;  // set by a signal handler: finish cleanly
+  // Set by SIGHUP: reload the config at the next frame boundary even if the
+  // file did not change; the loop clears it.
+  std::atomic<bool>* reload = nullptr;
+  // systemd's side (READY, WATCHDOG, STATUS, RELOADING, STOPPING), borrowed;
+  // nullptr: none.
+  ServiceNotifier* notifier = nullptr;
+  // Where the status page reads the run's numbers, borrowed; nullptr: none.
+  StatusBoard* board = nullptr;
   // A device renderer the effects sample through (GLES), borrowed for the
   // run; nullptr: the CPU.
   Renderer* device = nullptr;

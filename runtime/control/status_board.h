@@ -1,0 +1,57 @@
+// The status of a running piece, shared between the frame loop (which
+// publishes it once a wall-clock second and at its milestones) and readers on
+// other threads: the technicians' status page (service/status_server.h) and
+// the log sink that keeps the last error. A mutex guards a plain snapshot;
+// each side holds it only to copy strings, so the frame loop never waits on
+// a reader for longer than that copy.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <mutex>
+#include <string>
+#include <string_view>
+
+namespace stfx {
+
+struct StatusSnapshot {
+  std::string state = "starting";  // starting (no frame shown yet) | running | stopping
+  std::string config;              // the config file
+  std::string source;              // the source's description
+  std::string renderer = "software";
+  std::string scene;       // what is showing; empty before the first frame
+  std::string next_scene;  // fading in; empty: none
+  bool open = true;        // inside the opening hours
+  double fps = 0.0;        // output frames per wall second, over the last second
+  double run_seconds = 0.0;  // the piece's time (the source's timestamps)
+  std::int64_t frames_in = 0;
+  std::int64_t frames_out = 0;
+  std::int64_t dropped = 0;
+  std::int64_t reloads = 0;
+  std::int64_t rejected_reloads = 0;
+  int buffer_fill = 0;
+  int buffer_capacity = 0;
+  std::string last_error;           // the last warning or error logged; empty: none so far
+  double last_error_uptime = -1.0;  // uptime() when it was logged; < 0: none
+};
+
+class StatusBoard {
+ public:
+  StatusBoard() : start_(std::chrono::steady_clock::now()) {}
+
+  // Everything but the last error, from the frame loop. The board's strings
+  // keep their capacity: in steady state a publish allocates nothing.
+  void publish(const StatusSnapshot& from_loop);
+  void note_error(std::string_view message);
+
+  [[nodiscard]] StatusSnapshot read() const;
+  // Wall seconds since the board was made (the process's start, in practice).
+  [[nodiscard]] double uptime() const;
+
+ private:
+  mutable std::mutex mutex_;
+  StatusSnapshot snapshot_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace stfx
