@@ -14,11 +14,13 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(STFX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(STFX_BUILD_TESTS "Build the tests" ON)
 option(STFX_BUILD_BENCH "Build the benchmarks" ON)
+option(STFX_FUZZ "Build only the libFuzzer harnesses in fuzz/ and the libraries they need (clang)" OFF)
 
 include(cmake/Warnings.cmake)
 
 find_package(PkgConfig REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(Threads REQUIRED)
 find_package(glm REQUIRED)
 find_package(OpenImageIO REQUIRED)
 find_package(spdlog REQUIRED)
@@ -34,9 +36,22 @@ if(STFX_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(STFX_FUZZ)
+  # scripts/run.sh fuzz: a second build with clang, the parsers' libraries
+  # instrumented for coverage and the sanitizers; nothing else is built.
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "STFX_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++): libFuzzer is part of clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_subdirectory(runtime)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 add_subdirectory(runtime)
 add_subdirectory(backends)
 add_subdirectory(capture)
+add_subdirectory(service)
 add_subdirectory(apps)
 
 if(STFX_BUILD_TESTS)

@@ -12,3 +12,19 @@ stfx_warnings(live_bench)
 add_executable(view_bench view_bench.cpp)
 target_link_libraries(view_bench PRIVATE stfx_backends stfx_core benchmark::benchmark)
 stfx_warnings(view_bench)
+
+# Internal latency of the run loop (source -> sink), 1280x720, software renderer.
+add_executable(latency_bench latency_bench.cpp)
+target_link_libraries(latency_bench PRIVATE stfx_control stfx_capture stfx_live stfx_core)
+stfx_warnings(latency_bench)
+
+# The VolumePro-style board model (shear-warp) against the software ray caster,
+# 256^3 -> 512x512, composite, MIP and the rolling case (bench/volumepro_compare.sh).
+add_executable(volumepro_bench volumepro_bench.cpp)
+target_link_libraries(volumepro_bench PRIVATE stfx_backends stfx_core benchmark::benchmark)
+stfx_warnings(volumepro_bench)
+
+# The camera capture path at 1280x720 per pixel format (V4L2 source over the fake device).
+add_executable(capture_bench capture_bench.cpp)
+target_link_libraries(capture_bench PRIVATE stfx_capture stfx_live stfx_core benchmark::benchmark)
+stfx_warnings(capture_bench)

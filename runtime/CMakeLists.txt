@@ -62,8 +62,9 @@ target_sources(stfx_control PRIVATE
   control/controller.cpp
   control/piece.cpp
   control/run_loop.cpp
+  control/status_board.cpp
 )
-target_link_libraries(stfx_control PUBLIC stfx_live stfx_io stfx_core PRIVATE PkgConfig::TOMLPP OpenMP::OpenMP_CXX)
+target_link_libraries(stfx_control PUBLIC stfx_live stfx_io stfx_core PRIVATE PkgConfig::TOMLPP OpenMP::OpenMP_CXX spdlog::spdlog)
 stfx_warnings(stfx_control)
 
 # stfx_presence: where visitors are (scripted tracks, the OpenCV tracker).

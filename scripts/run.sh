@@ -8,6 +8,7 @@
 #   scripts/run.sh bench      resampling speed against VTK, then the live runtime's per-frame costs
 #   scripts/run.sh sanitize   build with ASan+UBSan into build-asan/ and run the tests there
 #   scripts/run.sh docs       re-render the pictures of docs/effects.md
+#   scripts/run.sh fuzz [S]   build the libFuzzer harnesses (clang) into build-fuzz/, run each S seconds (60); CI: 20
 #   scripts/run.sh deps       install the Debian packages only
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,17 +18,21 @@ root=$(pwd)
 # libopencv-core-dev: OpenImageIO's CMake config names /usr/include/opencv4.
 # libopencv-video-dev/imgproc: the presence tracker; liblo-dev: OSC presence.
 # libturbojpeg0-dev: MJPEG from V4L2 cameras; libcamera-dev: libcamera sources;
-# libsystemd-dev: sd_notify and journald; clang + libclang-rt-14-dev: libFuzzer.
+# libsystemd-dev: sd_notify and journald; clang + libclang-rt-14-dev: libFuzzer
+# (scripts/run.sh fuzz), libomp-14-dev: OpenMP for the runtime built with clang there.
+# openimageio-tools, python3-imath: Debian 12's OpenImageIO and Imath CMake configs
+# name /usr/bin/iconvert and libPyImath as imported targets and fail without them
+# (not pulled in with --no-install-recommends).
 packages=(
   build-essential cmake ninja-build pkg-config git
-  libopenimageio-dev libopencv-core-dev libopencv-imgproc-dev libopencv-video-dev liblo-dev
+  libopenimageio-dev openimageio-tools python3-imath libopencv-core-dev libopencv-imgproc-dev libopencv-video-dev liblo-dev
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev
   libglm-dev libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   ffmpeg python3 python3-numpy python3-vtk9 glslang-tools xvfb xauth
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
   libsdl2-dev xdotool
-  libturbojpeg0-dev libcamera-dev libsystemd-dev libv4l-dev clang libclang-rt-14-dev
+  libturbojpeg0-dev libcamera-dev libsystemd-dev libv4l-dev clang libclang-rt-14-dev libomp-14-dev
 )
 
 deps() {
@@ -93,6 +98,51 @@ demo() {
   ls -1 "$out" | sed 's/^/  /'
 }
 
+# The parsers of the user's files (plane, .id, y4m, QCIF/YUV, config) under
+# libFuzzer with ASan+UBSan: each harness (fuzz/NAME_fuzz.cpp) runs for
+# $1 seconds on a scratch copy of fuzz/corpus/NAME/ (the repository's seeds
+# stay as they are). Any crash, sanitizer report, leak, hang or broken
+# property fails the run and prints the reproducer.
+fuzz() {
+  local seconds=$1
+  if ! [[ "$seconds" =~ ^[1-9][0-9]*$ ]]; then
+    echo "run.sh: fuzz SECONDS: '$seconds' is not a whole number of seconds" >&2
+    exit 2
+  fi
+  deps
+  cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DSTFX_FUZZ=ON \
+    -DSTFX_BUILD_TESTS=OFF -DSTFX_BUILD_BENCH=OFF >/dev/null
+  cmake --build build-fuzz --target stfx_fuzzers -j "$(jobs)"
+  local work="$root/build-fuzz/runs" failed=() name dir dict
+  rm -rf "$work"
+  for seeds in fuzz/corpus/*/; do
+    name=$(basename "$seeds")
+    dir="$work/$name"
+    mkdir -p "$dir/corpus" "$dir/crashes"
+    cp "$seeds"* "$dir/corpus/"
+    dict=()
+    [ -f "fuzz/$name.dict" ] && dict=(-dict="fuzz/$name.dict")
+    echo "run.sh: fuzzing $name for ${seconds}s" >&2
+    if "build-fuzz/bin/${name}_fuzz" "${dict[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+      -print_final_stats=1 -artifact_prefix="$dir/crashes/" "$dir/corpus" >"$dir/log" 2>&1; then
+      grep -E '^stat::(number_of_executed_units|new_units_added)' "$dir/log" | sed "s/^/  $name /" >&2 || true
+    else
+      tail -n 40 "$dir/log" >&2
+      for found in "$dir/crashes/"*; do
+        [ -f "$found" ] || continue
+        echo "run.sh: fuzz: $name: reproducer $found; replay: build-fuzz/bin/${name}_fuzz $found" >&2
+        echo "run.sh: fuzz: its bytes (base64): $(head -c 4096 "$found" | base64 -w0)" >&2
+      done
+      failed+=("$name")
+    fi
+  done
+  if [ ${#failed[@]} -gt 0 ]; then
+    echo "run.sh: fuzz: findings in ${failed[*]} (logs in $work/NAME/log)" >&2
+    exit 1
+  fi
+  echo "run.sh: fuzz: no findings in ${seconds}s per harness" >&2
+}
+
 case "${1:-}" in
   deps) deps ;;
   build) build ;;
@@ -110,5 +160,6 @@ case "${1:-}" in
     ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 LSAN_OPTIONS="suppressions=$root/tests/sanitizer/lsan.supp" \
       run_tests build-asan ;;
   docs) scripts/make_docs_images.sh ;;
-  *) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; [ -n "${1:-}" ] && exit 2; exit 0 ;;
+  fuzz) fuzz "${2:-60}" ;;
+  *) sed -n '2,/^[^#]/{/^#/p}' "$0" | sed 's/^# \{0,1\}//'; [ -n "${1:-}" ] && exit 2; exit 0 ;;
 esac
