@@ -18,7 +18,8 @@ root=$(pwd)
 # libopencv-core-dev: OpenImageIO's CMake config names /usr/include/opencv4.
 # libopencv-video-dev/imgproc: the presence tracker; liblo-dev: OSC presence.
 # libturbojpeg0-dev: MJPEG from V4L2 cameras; libcamera-dev: libcamera sources;
-# libsystemd-dev: sd_notify and journald; clang + libclang-rt-14-dev: libFuzzer
+# libsystemd-dev: sd_notify and journald; libmicrohttpd-dev: the status page's
+# HTTP server; clang + libclang-rt-14-dev: libFuzzer
 # (scripts/run.sh fuzz), libomp-14-dev: OpenMP for the runtime built with clang there.
 # openimageio-tools, python3-imath: Debian 12's OpenImageIO and Imath CMake configs
 # name /usr/bin/iconvert and libPyImath as imported targets and fail without them
@@ -32,7 +33,7 @@ packages=(
   ffmpeg python3 python3-numpy python3-vtk9 glslang-tools xvfb xauth
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
   libsdl2-dev xdotool
-  libturbojpeg0-dev libcamera-dev libsystemd-dev libv4l-dev clang libclang-rt-14-dev libomp-14-dev
+  libturbojpeg0-dev libcamera-dev libsystemd-dev libmicrohttpd-dev libv4l-dev clang libclang-rt-14-dev libomp-14-dev
 )
 
 deps() {

@@ -28,9 +28,9 @@ class SystemdNotifier final : public ServiceNotifier {
     timespec now{};
     ::clock_gettime(CLOCK_MONOTONIC, &now);
     char message[96];
-    std::snprintf(message, sizeof message, "RELOADING=1\nMONOTONIC_USEC=%llu",
-                  static_cast<unsigned long long>(now.tv_sec) * 1000000ULL +
-                      static_cast<unsigned long long>(now.tv_nsec / 1000));
+    std::snprintf(
+        message, sizeof message, "RELOADING=1\nMONOTONIC_USEC=%llu",
+        static_cast<unsigned long long>(now.tv_sec) * 1000000ULL + static_cast<unsigned long long>(now.tv_nsec / 1000));
     send(message);
   }
   void stopping() override { send("STOPPING=1"); }

@@ -1,27 +1,31 @@
 #include "status_server.h"
 
 #include <arpa/inet.h>
-#include <fcntl.h>
+#include <microhttpd.h>
 #include <netinet/in.h>
-#include <poll.h>
 #include <sys/socket.h>
-#include <unistd.h>
 
-#include <cerrno>
-#include <chrono>
-#include <cinttypes>
+#include <cstdarg>
+#include <cstdint>
 #include <cstdio>
-#include <cstring>
-#include <string_view>
+#include <mutex>
 #include <utility>
 
 #include <spdlog/spdlog.h>
 
 namespace stfx {
-namespace {
 
-constexpr std::size_t kMaxRequest = 8192;
-constexpr int kDeadlineMs = 2000;
+// What libmicrohttpd's callbacks see. `board` is borrowed (see start()).
+struct StatusServer::State {
+  State(std::string token_, const StatusBoard& board_) : token(std::move(token_)), board(board_) {}
+  const std::string token;
+  const StatusBoard& board;
+  std::mutex mutex;  // for the two below: start() and the server's thread both log
+  bool starting = true;
+  std::string start_errors;  // what libmicrohttpd said while starting, for the error
+};
+
+namespace {
 
 std::string json_string(std::string_view text) {
   std::string out = "\"";
@@ -45,12 +49,23 @@ std::string html_escape(std::string_view text) {
   std::string out;
   for (const char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += static_cast<unsigned char>(c) < 0x20 ? '?' : c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += static_cast<unsigned char>(c) < 0x20 ? '?' : c;
     }
   }
   return out;
@@ -89,30 +104,6 @@ bool same_token(std::string_view given, std::string_view expected) {
   return diff == 0;
 }
 
-int hex_digit(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
-
-std::string percent_decode(std::string_view text) {
-  std::string out;
-  for (std::size_t k = 0; k < text.size(); ++k) {
-    if (text[k] == '%' && k + 2 < text.size()) {
-      const int hi = hex_digit(text[k + 1]);
-      const int lo = hex_digit(text[k + 2]);
-      if (hi >= 0 && lo >= 0) {
-        out += static_cast<char>(hi * 16 + lo);
-        k += 2;
-        continue;
-      }
-    }
-    out += text[k] == '+' ? ' ' : text[k];
-  }
-  return out;
-}
-
 std::string lower(std::string_view text) {
   std::string out(text);
   for (char& c : out)
@@ -126,50 +117,53 @@ std::string_view trim(std::string_view text) {
   return text;
 }
 
-std::string response(int code, const char* reason, const char* type, const std::string& body, bool head,
-                     const char* extra_headers = "") {
-  std::string out = "HTTP/1.0 " + std::to_string(code) + " " + reason + "\r\n";
-  out += std::string("Content-Type: ") + type + "\r\n";
-  out += "Content-Length: " + std::to_string(body.size()) + "\r\n";
-  out += "Cache-Control: no-store\r\nConnection: close\r\nX-Content-Type-Options: nosniff\r\n";
-  out += extra_headers;
-  out += "\r\n";
-  if (!head) out += body;
-  return out;
-}
-
-std::string plain(int code, const char* reason, bool head = false, const char* extra_headers = "") {
-  return response(code, reason, "text/plain; charset=utf-8", std::to_string(code) + " " + reason + "\n", head,
-                  extra_headers);
-}
-
-// The end of the request's header block, or npos.
-std::size_t header_end(const std::string& request) {
-  const std::size_t crlf = request.find("\r\n\r\n");
-  if (crlf != std::string::npos) return crlf + 4;
-  const std::size_t lf = request.find("\n\n");
-  return lf == std::string::npos ? std::string::npos : lf + 2;
-}
-
-bool send_all(int fd, const std::string& data, std::chrono::steady_clock::time_point deadline) {
-  std::size_t sent = 0;
-  while (sent < data.size()) {
-    const ssize_t n = ::send(fd, data.data() + sent, data.size() - sent, MSG_NOSIGNAL);
-    if (n > 0) {
-      sent += static_cast<std::size_t>(n);
-      continue;
-    }
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-      if (left.count() <= 0) return false;
-      pollfd p{fd, POLLOUT, 0};
-      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) return false;
-      continue;
-    }
-    return false;
+// libmicrohttpd's messages: kept for start()'s error while it starts, then
+// to the debug log (a hostile client must not flood the journal).
+void log_message(void* cls, const char* format, va_list args) {
+  char text[512];
+  std::vsnprintf(text, sizeof text, format, args);
+  std::string_view message = text;
+  while (!message.empty() && (message.back() == '\n' || message.back() == '\r')) message.remove_suffix(1);
+  auto& state = *static_cast<StatusServer::State*>(cls);
+  const std::lock_guard<std::mutex> lock(state.mutex);
+  if (!state.starting) {
+    spdlog::debug("status page: {}", message);
+    return;
   }
-  return true;
+  if (!state.start_errors.empty()) state.start_errors += "; ";
+  state.start_errors += message;
+}
+
+// One request, answered at its first call: the routes read no request body.
+MHD_Result answer(void* cls, MHD_Connection* connection, const char* url, const char* method, const char* /*version*/,
+                  const char* /*upload_data*/, std::size_t* /*upload_data_size*/, void** /*request_state*/) {
+  const auto& state = *static_cast<const StatusServer::State*>(cls);
+  std::optional<std::string_view> query_token;
+  const char* value = nullptr;
+  std::size_t size = 0;
+  if (MHD_lookup_connection_value_n(connection, MHD_GET_ARGUMENT_KIND, "token", 5, &value, &size) == MHD_YES)
+    query_token = value == nullptr ? std::string_view{} : std::string_view(value, size);
+  const char* authorization = MHD_lookup_connection_value(connection, MHD_HEADER_KIND, MHD_HTTP_HEADER_AUTHORIZATION);
+  const StatusReply reply =
+      status_route(method, url, query_token, authorization == nullptr ? "" : authorization, state.token, state.board);
+  // MUST_COPY: libmicrohttpd keeps its own copy; it leaves the body out for HEAD.
+  MHD_Response* response =
+      MHD_create_response_from_buffer(reply.body.size(), const_cast<char*>(reply.body.data()), MHD_RESPMEM_MUST_COPY);
+  if (response == nullptr) return MHD_NO;
+  bool added = MHD_add_response_header(response, MHD_HTTP_HEADER_CONTENT_TYPE, reply.content_type.c_str()) == MHD_YES;
+  added = added && MHD_add_response_header(response, MHD_HTTP_HEADER_CACHE_CONTROL, "no-store") == MHD_YES;
+  added = added && MHD_add_response_header(response, "X-Content-Type-Options", "nosniff") == MHD_YES;
+  added = added && MHD_add_response_header(response, MHD_HTTP_HEADER_CONNECTION, "close") == MHD_YES;
+  for (const auto& [name, header_value] : reply.headers)
+    added = added && MHD_add_response_header(response, name.c_str(), header_value.c_str()) == MHD_YES;
+  const MHD_Result queued =
+      added ? MHD_queue_response(connection, static_cast<unsigned>(reply.code), response) : MHD_NO;
+  MHD_destroy_response(response);
+  return queued;
+}
+
+StatusReply plain(int code, const char* reason) {
+  return {code, "text/plain; charset=utf-8", std::to_string(code) + " " + reason + "\n", {}};
 }
 
 }  // namespace
@@ -218,202 +212,105 @@ std::string status_html(const StatusSnapshot& s, double uptime, const std::strin
   out += row("source", html_escape(s.source));
   out += row("scene", scene);
   out += row("uptime", duration_text(uptime));
-  out += row("frames", integer(s.frames_out) + " shown, " + integer(s.frames_in) + " in, " + integer(s.dropped) +
-                           " dropped");
+  out += row("frames",
+             integer(s.frames_out) + " shown, " + integer(s.frames_in) + " in, " + integer(s.dropped) + " dropped");
   out += row("buffer", integer(s.buffer_fill) + " / " + integer(s.buffer_capacity));
   out += row("reloads", integer(s.reloads) + " applied, " + integer(s.rejected_reloads) + " rejected");
   out += row("renderer", html_escape(s.renderer));
   out += row("config", html_escape(s.config));
-  out += row("last error", s.last_error_uptime >= 0.0 ? "<span class=\"err\">" + html_escape(s.last_error) +
-                                                            "</span> (" + duration_text(uptime - s.last_error_uptime) +
-                                                            " ago)"
-                                                      : std::string("none"));
+  out +=
+      row("last error", s.last_error_uptime >= 0.0 ? "<span class=\"err\">" + html_escape(s.last_error) + "</span> (" +
+                                                         duration_text(uptime - s.last_error_uptime) + " ago)"
+                                                   : std::string("none"));
   out += "</table>\n<p>JSON: <a href=\"" + html_escape(json_link) + "\">/status</a></p>\n</body></html>\n";
   return out;
 }
 
-std::string status_response(const std::string& request, const std::string& token, const StatusBoard& board) {
-  const std::size_t line_end = request.find('\n');
-  if (line_end == std::string::npos) return plain(400, "Bad Request");
-  const std::string_view line = trim(std::string_view(request).substr(0, line_end));
-  const std::size_t sp1 = line.find(' ');
-  const std::size_t sp2 = sp1 == std::string_view::npos ? sp1 : line.find(' ', sp1 + 1);
-  if (sp1 == std::string_view::npos || sp2 == std::string_view::npos || line.find(' ', sp2 + 1) != std::string_view::npos)
-    return plain(400, "Bad Request");
-  const std::string_view method = line.substr(0, sp1);
-  const std::string_view target = line.substr(sp1 + 1, sp2 - sp1 - 1);
-  const std::string_view version = line.substr(sp2 + 1);
-  if (version.substr(0, 5) != "HTTP/" || target.empty() || target.front() != '/') return plain(400, "Bad Request");
-  const bool head = method == "HEAD";
-  if (method != "GET" && !head) return plain(405, "Method Not Allowed", false, "Allow: GET, HEAD\r\n");
-
-  const std::size_t question = target.find('?');
-  const std::string_view path = target.substr(0, question);
-  const std::string_view query = question == std::string_view::npos ? std::string_view{} : target.substr(question + 1);
-
+StatusReply status_route(std::string_view method, std::string_view path, std::optional<std::string_view> query_token,
+                         std::string_view authorization, const std::string& token, const StatusBoard& board) {
+  if (method != "GET" && method != "HEAD") {
+    StatusReply reply = plain(405, "Method Not Allowed");
+    reply.headers.emplace_back("Allow", "GET, HEAD");
+    return reply;
+  }
   bool by_query = false;
   if (!token.empty()) {
-    bool allowed = false;
-    // ?token=...
-    std::size_t at = 0;
-    while (at <= query.size() && !query.empty()) {
-      const std::size_t amp = query.find('&', at);
-      const std::string_view pair = query.substr(at, amp == std::string_view::npos ? amp : amp - at);
-      if (pair.substr(0, 6) == "token=" && same_token(percent_decode(pair.substr(6)), token)) allowed = by_query = true;
-      if (amp == std::string_view::npos) break;
-      at = amp + 1;
+    by_query = query_token && same_token(*query_token, token);
+    const std::string_view value = trim(authorization);
+    const bool by_header = lower(value.substr(0, 7)) == "bearer " && same_token(trim(value.substr(7)), token);
+    if (!by_query && !by_header) {
+      StatusReply reply = plain(401, "Unauthorized");
+      reply.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"stfx\"");
+      return reply;
     }
-    // Authorization: Bearer ...
-    std::size_t from = line_end + 1;
-    while (from < request.size()) {
-      std::size_t next = request.find('\n', from);
-      if (next == std::string::npos) next = request.size();
-      const std::string_view header = std::string_view(request).substr(from, next - from);
-      const std::size_t colon = header.find(':');
-      if (colon != std::string_view::npos && lower(trim(header.substr(0, colon))) == "authorization") {
-        const std::string_view value = trim(header.substr(colon + 1));
-        if (lower(value.substr(0, 7)) == "bearer " && same_token(trim(value.substr(7)), token)) allowed = true;
-      }
-      from = next + 1;
-    }
-    if (!allowed) return plain(401, "Unauthorized", head, "WWW-Authenticate: Bearer realm=\"stfx\"\r\n");
   }
-
-  if (path == "/status" || path == "/status.json") {
-    return response(200, "OK", "application/json", status_json(board.read(), board.uptime()), head);
-  }
+  if (path == "/status" || path == "/status.json")
+    return {200, "application/json", status_json(board.read(), board.uptime()), {}};
   if (path == "/" || path == "/index.html") {
     // The link keeps the token a browser came with.
     const std::string link = by_query ? "status?token=" + token : "status";
-    return response(200, "OK", "text/html; charset=utf-8", status_html(board.read(), board.uptime(), link), head);
+    return {200, "text/html; charset=utf-8", status_html(board.read(), board.uptime(), link), {}};
   }
-  return plain(404, "Not Found", head);
+  return plain(404, "Not Found");
 }
 
 Result<std::unique_ptr<StatusServer>> StatusServer::start(const ListenAddress& address, std::string token,
                                                           const StatusBoard& board) {
-  const std::string where = (address.ipv6 ? "[" + address.host + "]" : address.host) + ":" + std::to_string(address.port);
-  auto fail = [&where](const char* what) {
-    return internal_error("status page on " + where + ": " + what + ": " + std::strerror(errno));
-  };
-  const int family = address.ipv6 ? AF_INET6 : AF_INET;
-  const int fd = ::socket(family, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (fd < 0) return fail("socket");
-  const int on = 1;
-  ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &on, sizeof on);
+  const std::string host = address.ipv6 ? "[" + address.host + "]" : address.host;
+  const std::string where = host + ":" + std::to_string(address.port);
   sockaddr_storage storage{};
-  socklen_t length = 0;
+  bool parsed = false;
   if (address.ipv6) {
     auto* a = reinterpret_cast<sockaddr_in6*>(&storage);
     a->sin6_family = AF_INET6;
     a->sin6_port = htons(static_cast<std::uint16_t>(address.port));
-    ::inet_pton(AF_INET6, address.host.c_str(), &a->sin6_addr);
-    length = sizeof *a;
+    parsed = ::inet_pton(AF_INET6, address.host.c_str(), &a->sin6_addr) == 1;
   } else {
     auto* a = reinterpret_cast<sockaddr_in*>(&storage);
     a->sin_family = AF_INET;
     a->sin_port = htons(static_cast<std::uint16_t>(address.port));
-    ::inet_pton(AF_INET, address.host.c_str(), &a->sin_addr);
-    length = sizeof *a;
+    parsed = ::inet_pton(AF_INET, address.host.c_str(), &a->sin_addr) == 1;
   }
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&storage), length) != 0) {
-    auto error = fail("bind");
-    ::close(fd);
-    return error;
+  if (!parsed) return internal_error("status page on " + where + ": not a numeric address");
+
+  auto state = std::make_unique<State>(std::move(token), board);
+  // [::] is every interface, IPv4 included, as the system's default would have it.
+  // The logger goes first, else libmicrohttpd prints what comes before it.
+  const unsigned flags = MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_AUTO | MHD_USE_ERROR_LOG |
+                         (address.ipv6 ? static_cast<unsigned>(MHD_USE_DUAL_STACK) : 0U);
+  MHD_Daemon* daemon =
+      MHD_start_daemon(flags, static_cast<std::uint16_t>(address.port), nullptr, nullptr, &answer, state.get(),  //
+                       MHD_OPTION_EXTERNAL_LOGGER, &log_message, state.get(),                                    //
+                       MHD_OPTION_SOCK_ADDR, reinterpret_cast<sockaddr*>(&storage),                              //
+                       MHD_OPTION_CONNECTION_LIMIT, kConnectionLimit,                                            //
+                       MHD_OPTION_PER_IP_CONNECTION_LIMIT, kConnectionsPerAddress,                               //
+                       MHD_OPTION_CONNECTION_TIMEOUT, kTimeoutSeconds,                                           //
+                       MHD_OPTION_CONNECTION_MEMORY_LIMIT, kMemoryLimit,                                         //
+                       MHD_OPTION_END);
+  {
+    const std::lock_guard<std::mutex> lock(state->mutex);
+    state->starting = false;
+    if (daemon == nullptr)
+      return internal_error("status page on " + where + ": " +
+                            (state->start_errors.empty() ? std::string("cannot listen") : state->start_errors));
   }
-  if (::listen(fd, 8) != 0) {
-    auto error = fail("listen");
-    ::close(fd);
-    return error;
-  }
-  sockaddr_storage bound{};
-  socklen_t bound_length = sizeof bound;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&bound), &bound_length);
-  const int port = address.ipv6 ? ntohs(reinterpret_cast<sockaddr_in6*>(&bound)->sin6_port)
-                                : ntohs(reinterpret_cast<sockaddr_in*>(&bound)->sin_port);
-  int wake[2] = {-1, -1};
-  if (::pipe2(wake, O_CLOEXEC | O_NONBLOCK) != 0) {
-    auto error = fail("pipe");
-    ::close(fd);
-    return error;
-  }
-  return std::unique_ptr<StatusServer>(
-      new StatusServer(fd, wake[0], wake[1], port, address.ipv6 ? "[" + address.host + "]" : address.host,
-                       std::move(token), board));
+  const MHD_DaemonInfo* info = MHD_get_daemon_info(daemon, MHD_DAEMON_INFO_BIND_PORT);
+  auto server = std::unique_ptr<StatusServer>(new StatusServer(std::move(state), host));
+  server->daemon_ = daemon;
+  server->port_ = info != nullptr && info->port != 0 ? info->port : address.port;
+  return server;
 }
 
-StatusServer::StatusServer(int listen_fd, int wake_read, int wake_write, int port, std::string host, std::string token,
-                           const StatusBoard& board)
-    : listen_fd_(listen_fd),
-      wake_read_(wake_read),
-      wake_write_(wake_write),
-      port_(port),
-      host_(std::move(host)),
-      token_(std::move(token)),
-      board_(board) {
-  thread_ = std::thread([this] { serve(); });
-}
+StatusServer::StatusServer(std::unique_ptr<State> state, std::string host)
+    : state_(std::move(state)), host_(std::move(host)) {}
 
 StatusServer::~StatusServer() {
-  const char byte = 1;
-  (void)!::write(wake_write_, &byte, 1);
-  if (thread_.joinable()) thread_.join();
-  ::close(listen_fd_);
-  ::close(wake_read_);
-  ::close(wake_write_);
+  // Closes the socket and every connection, and joins libmicrohttpd's thread.
+  if (daemon_ != nullptr) MHD_stop_daemon(daemon_);
 }
 
 std::string StatusServer::url() const {
   return "http://" + host_ + ":" + std::to_string(port_) + "/";
-}
-
-void StatusServer::serve() {
-  while (true) {
-    pollfd fds[2] = {{listen_fd_, POLLIN, 0}, {wake_read_, POLLIN, 0}};
-    const int ready = ::poll(fds, 2, -1);
-    if (ready < 0 && errno == EINTR) continue;
-    if (ready < 0 || (fds[1].revents & POLLIN) != 0) return;
-    if ((fds[0].revents & POLLIN) == 0) continue;
-    const int client = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
-    if (client < 0) continue;  // EAGAIN, a client gone, out of descriptors: try again later
-    handle(client);
-    ::close(client);
-  }
-}
-
-void StatusServer::handle(int fd) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(kDeadlineMs);
-  std::string request;
-  char chunk[1024];
-  while (header_end(request) == std::string::npos) {
-    if (request.size() > kMaxRequest) {
-      send_all(fd, plain(431, "Request Header Fields Too Large"), deadline);
-      return;
-    }
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) {
-      send_all(fd, plain(408, "Request Timeout"), deadline + std::chrono::milliseconds(200));
-      return;
-    }
-    pollfd fds[2] = {{fd, POLLIN, 0}, {wake_read_, POLLIN, 0}};
-    const int ready = ::poll(fds, 2, static_cast<int>(left.count()));
-    if (ready < 0 && errno != EINTR) return;
-    if ((fds[1].revents & POLLIN) != 0) return;  // shutting down
-    if (ready <= 0) continue;
-    const ssize_t n = ::recv(fd, chunk, sizeof chunk, 0);
-    if (n == 0) {
-      // The client closed its side: an HTTP/0.9-ish request line alone is still answered.
-      if (request.find('\n') == std::string::npos) return;
-      break;
-    }
-    if (n < 0) {
-      if (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK) continue;
-      return;
-    }
-    request.append(chunk, static_cast<std::size_t>(n));
-  }
-  send_all(fd, status_response(request, token_, board_), deadline + std::chrono::milliseconds(500));
-  ::shutdown(fd, SHUT_WR);
 }
 
 }  // namespace stfx

@@ -1,6 +1,5 @@
-// The technicians' status page: a tiny HTTP/1.0 server on plain POSIX sockets
-// in its own thread (Debian packages no small embeddable C++ HTTP server, and
-// this needs two read-only routes):
+// The technicians' status page, served by GNU libmicrohttpd (Debian's
+// libmicrohttpd-dev) from its own internal polling thread; two read-only routes:
 //
 //   GET /         a small HTML page (refreshes itself every 2 s)
 //   GET /status   the same as JSON: state, fps, source, scene, uptime,
@@ -9,25 +8,37 @@
 // Bound where [status] listen says (127.0.0.1 unless the config opens it;
 // config check refuses an open address without a token). With a token every
 // request must carry it as ?token=... or "Authorization: Bearer ...", else
-// 401. One connection at a time, non-blocking, with a 2 s deadline and an
-// 8 KiB limit per request: a slow or malformed client is answered (400, 408,
-// 431) or dropped and never holds up the frame loop, which only ever
-// publishes to the StatusBoard.
+// 401. libmicrohttpd parses the requests; its limits keep clients small and
+// short: a few connections (fewer per client address), 2 s of inactivity and
+// 16 KiB of memory per connection. A slow, oversized or malformed client is
+// answered (400, 414, 431, ...) or dropped and never holds up the frame loop,
+// which only ever publishes to the StatusBoard.
 #pragma once
 
-#include <atomic>
+#include <cstddef>
 #include <memory>
+#include <optional>
 #include <string>
-#include <thread>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 #include "control/config.h"
 #include "control/status_board.h"
 #include "core/result.h"
 
+struct MHD_Daemon;
+
 namespace stfx {
 
 class StatusServer {
  public:
+  // The limits given to libmicrohttpd.
+  static constexpr unsigned kConnectionLimit = 16;
+  static constexpr unsigned kConnectionsPerAddress = 4;
+  static constexpr unsigned kTimeoutSeconds = 2;      // without any progress: the connection is closed
+  static constexpr std::size_t kMemoryLimit = 16384;  // per connection: the request and its headers
+
   // Binds and listens before it returns (an Internal error naming the address
   // when that fails), then serves from its own thread until destroyed.
   // `board` is borrowed and must outlive the server.
@@ -42,20 +53,16 @@ class StatusServer {
   // "http://127.0.0.1:8088/"
   [[nodiscard]] std::string url() const;
 
- private:
-  StatusServer(int listen_fd, int wake_read, int wake_write, int port, std::string host, std::string token,
-               const StatusBoard& board);
-  void serve();
-  void handle(int fd);
+  // What libmicrohttpd's callbacks see: the token, the board, the log (the .cpp's).
+  struct State;
 
-  int listen_fd_ = -1;
-  int wake_read_ = -1;  // the destructor writes to wake_write_: the thread ends
-  int wake_write_ = -1;
+ private:
+  StatusServer(std::unique_ptr<State> state, std::string host);
+
+  std::unique_ptr<State> state_;
+  MHD_Daemon* daemon_ = nullptr;
   int port_ = 0;
   std::string host_;
-  std::string token_;
-  const StatusBoard& board_;
-  std::thread thread_;
 };
 
 // The bodies, for tests and for the server. `uptime`: seconds.
@@ -63,8 +70,18 @@ std::string status_json(const StatusSnapshot& status, double uptime);
 // `json_link`: where the page links to the JSON ("status", "status?token=...").
 std::string status_html(const StatusSnapshot& status, double uptime, const std::string& json_link = "status");
 
-// What the server answers to one raw request (status line, headers, body),
-// without any socket: the parser and the routes, for tests.
-std::string status_response(const std::string& request, const std::string& token, const StatusBoard& board);
+// What the server answers to one parsed request, without any socket: the
+// routes and the token check, for tests and for the server.
+struct StatusReply {
+  int code = 200;
+  std::string content_type;
+  std::string body;
+  std::vector<std::pair<std::string, std::string>> headers;  // besides Content-Type
+};
+// `query_token`: the (decoded) ?token= argument, if any; `authorization`: the
+// Authorization header, empty if none; `token`: the one configured, empty:
+// none asked for.
+StatusReply status_route(std::string_view method, std::string_view path, std::optional<std::string_view> query_token,
+                         std::string_view authorization, const std::string& token, const StatusBoard& board);
 
 }  // namespace stfx

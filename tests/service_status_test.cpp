@@ -1,12 +1,13 @@
 // The technicians' status page (service/status_server.h) and its config:
 //  - [status] listen/token: accepted forms, an open address refused without
 //    a token (also by `stfx config check`), dump round trip;
-//  - the request parser and routes without sockets: JSON and HTML, 401
-//    without the token (query or Bearer header), 400/404/405 for what is not
-//    a request we serve;
-//  - the real server on 127.0.0.1 at an ephemeral port: the fields, the
-//    token, malformed and slow clients answered or dropped without stopping
-//    it, and the frame loop's publishing never waiting on a client;
+//  - the routes without sockets (status_route): JSON and HTML, 401 without
+//    the token (query or Bearer header), 404/405 for what we do not serve;
+//  - the real server (libmicrohttpd) on 127.0.0.1 at an ephemeral port: the
+//    fields and headers, the token in the query (decoded) or the header,
+//    malformed, oversized and slow clients answered or dropped without
+//    stopping it, the connection limit per address, and the frame loop's
+//    publishing never waiting on a client;
 //  - end to end: `stfx run` with [status] listen, read over HTTP while it plays.
 #include <gtest/gtest.h>
 
@@ -16,10 +17,14 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
+#include <optional>
 #include <regex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "control/config.h"
 #include "control/status_board.h"
@@ -110,7 +115,8 @@ TEST(StatusConfig, DumpRoundTrips) {
   auto again = parse_config(dumped, "piece.toml");
   ASSERT_TRUE(again) << again.error().message;
   EXPECT_EQ(dump_config(*again), dumped);
-  EXPECT_NE(dump_config(*parse_config("", "p.toml")).find("[status]\nlisten = \"\"\ntoken = \"\"\n"), std::string::npos);
+  EXPECT_NE(dump_config(*parse_config("", "p.toml")).find("[status]\nlisten = \"\"\ntoken = \"\"\n"),
+            std::string::npos);
 }
 
 TEST(StatusConfig, ConfigCheckRefusesAnOpenPageWithoutAToken) {
@@ -140,8 +146,9 @@ StatusSnapshot sample() {
   return s;
 }
 
+// libmicrohttpd answers as HTTP/1.1; what the routes return is the same either way.
 int status_code(const std::string& response) {
-  if (response.rfind("HTTP/1.0 ", 0) != 0 || response.size() < 12) return -1;
+  if ((response.rfind("HTTP/1.0 ", 0) != 0 && response.rfind("HTTP/1.1 ", 0) != 0) || response.size() < 12) return -1;
   return std::stoi(response.substr(9, 3));
 }
 
@@ -150,15 +157,25 @@ std::string body_of(const std::string& response) {
   return end == std::string::npos ? "" : response.substr(end + 4);
 }
 
+std::string header_of(const StatusReply& reply, const std::string& name) {
+  for (const auto& [key, value] : reply.headers)
+    if (key == name) return value;
+  return "";
+}
+
+// A GET with no token in the query and no Authorization header.
+StatusReply get(const std::string& path, const std::string& token, const StatusBoard& board) {
+  return status_route("GET", path, std::nullopt, "", token, board);
+}
+
 TEST(StatusRoutes, JsonCarriesEveryField) {
   StatusBoard board;
   board.publish(sample());
   board.note_error("reload rejected: p.toml:1:1: x\ny");
-  const std::string response = status_response("GET /status HTTP/1.1\r\nHost: x\r\n\r\n", "", board);
-  EXPECT_EQ(status_code(response), 200) << response;
-  EXPECT_NE(response.find("Content-Type: application/json\r\n"), std::string::npos);
-  const std::string body = body_of(response);
-  EXPECT_NE(response.find("Content-Length: " + std::to_string(body.size()) + "\r\n"), std::string::npos);
+  const StatusReply reply = get("/status", "", board);
+  EXPECT_EQ(reply.code, 200) << reply.body;
+  EXPECT_EQ(reply.content_type, "application/json");
+  const std::string& body = reply.body;
   for (const char* field :
        {"\"state\":\"running\"", "\"fps\":29.97", "\"source\":\"virtual:walker 640x360 at 30 fps\"",
         "\"scene\":\"pond \\\"1\\\" <b>\"", "\"frames_in\":1200", "\"frames_out\":1190", "\"dropped\":10",
@@ -167,60 +184,70 @@ TEST(StatusRoutes, JsonCarriesEveryField) {
     EXPECT_NE(body.find(field), std::string::npos) << field << " in " << body;
   }
   StatusBoard fresh;
-  EXPECT_NE(body_of(status_response("GET /status HTTP/1.0\r\n\r\n", "", fresh)).find("\"last_error\":null"),
-            std::string::npos);
+  EXPECT_NE(get("/status", "", fresh).body.find("\"last_error\":null"), std::string::npos);
 }
 
 TEST(StatusRoutes, HtmlPageEscapesAndRefreshes) {
   StatusBoard board;
   board.publish(sample());
-  const std::string response = status_response("GET / HTTP/1.0\r\n\r\n", "", board);
-  EXPECT_EQ(status_code(response), 200);
-  EXPECT_NE(response.find("text/html"), std::string::npos);
-  const std::string body = body_of(response);
+  const StatusReply reply = get("/", "", board);
+  EXPECT_EQ(reply.code, 200);
+  EXPECT_EQ(reply.content_type, "text/html; charset=utf-8");
+  const std::string& body = reply.body;
   EXPECT_NE(body.find("http-equiv=\"refresh\""), std::string::npos);
   EXPECT_NE(body.find("pond &quot;1&quot; &lt;b&gt;"), std::string::npos) << body;
   EXPECT_EQ(body.find("<b>"), std::string::npos);
   EXPECT_NE(body.find("30.0"), std::string::npos) << "fps";
   EXPECT_NE(body.find("virtual:walker"), std::string::npos);
+  EXPECT_NE(body.find("<a href=\"status\">"), std::string::npos) << body;
 }
 
 TEST(StatusRoutes, TheTokenIsAskedForWhenSet) {
   StatusBoard board;
   const std::string t = kToken;
-  EXPECT_EQ(status_code(status_response("GET /status HTTP/1.0\r\n\r\n", t, board)), 401);
-  EXPECT_NE(status_response("GET / HTTP/1.0\r\n\r\n", t, board).find("WWW-Authenticate: Bearer"), std::string::npos);
-  EXPECT_EQ(status_code(status_response("GET /status?token=wrong HTTP/1.0\r\n\r\n", t, board)), 401);
-  EXPECT_EQ(status_code(status_response("GET /status?token=" + t + "x HTTP/1.0\r\n\r\n", t, board)), 401);
-  EXPECT_EQ(status_code(status_response("GET /status?token= HTTP/1.0\r\n\r\n", t, board)), 401);
-  EXPECT_EQ(status_code(status_response("GET /status?token=" + t + " HTTP/1.0\r\n\r\n", t, board)), 200);
-  EXPECT_EQ(status_code(status_response("GET /?a=1&token=" + t + "&b HTTP/1.0\r\n\r\n", t, board)), 200);
-  EXPECT_EQ(status_code(status_response("GET /status HTTP/1.1\r\nauthorization: bearer " + t + "\r\n\r\n", t, board)),
-            200);
-  EXPECT_EQ(status_code(status_response("GET /status HTTP/1.1\r\nAuthorization: Basic " + t + "\r\n\r\n", t, board)),
-            401);
+  auto with_query = [&](std::string_view given) { return status_route("GET", "/status", given, "", t, board); };
+  auto with_header = [&](std::string_view given) {
+    return status_route("GET", "/status", std::nullopt, given, t, board);
+  };
+  EXPECT_EQ(get("/status", t, board).code, 401);
+  EXPECT_EQ(header_of(get("/", t, board), "WWW-Authenticate"), "Bearer realm=\"stfx\"");
+  EXPECT_EQ(with_query("wrong").code, 401);
+  EXPECT_EQ(with_query(t + "x").code, 401);
+  EXPECT_EQ(with_query(t.substr(0, t.size() - 1)).code, 401);
+  EXPECT_EQ(with_query("").code, 401);
+  EXPECT_EQ(with_query(std::string(t.size(), 'x')).code, 401) << "same length, other token";
+  EXPECT_EQ(with_query(t).code, 200);
+  EXPECT_EQ(with_header("bearer " + t).code, 200);
+  EXPECT_EQ(with_header("Bearer   " + t + " ").code, 200);
+  EXPECT_EQ(with_header("Basic " + t).code, 401);
+  EXPECT_EQ(with_header("Bearer " + t + "x").code, 401);
+  EXPECT_EQ(with_header(t).code, 401);
+  EXPECT_EQ(status_route("GET", "/status", "wrong", "Bearer " + t, t, board).code, 200) << "either one will do";
+  // The page's link keeps a token that came in the query, and only then.
+  EXPECT_NE(status_route("GET", "/", t, "", t, board).body.find("href=\"status?token=" + t + "\""), std::string::npos);
+  EXPECT_NE(status_route("GET", "/", std::nullopt, "Bearer " + t, t, board).body.find("href=\"status\""),
+            std::string::npos);
   // Without a token configured (loopback), anything goes.
-  EXPECT_EQ(status_code(status_response("GET /status HTTP/1.0\r\n\r\n", "", board)), 200);
+  EXPECT_EQ(get("/status", "", board).code, 200);
+  EXPECT_EQ(status_route("GET", "/status", "whatever", "Basic x", "", board).code, 200);
   // The 401 says nothing about the status.
-  EXPECT_EQ(status_response("GET /status HTTP/1.0\r\n\r\n", t, board).find("fps"), std::string::npos);
+  EXPECT_EQ(get("/status", t, board).body.find("fps"), std::string::npos);
 }
 
-TEST(StatusRoutes, WhatIsNotARequestWeServe) {
+TEST(StatusRoutes, WhatWeDoNotServe) {
   StatusBoard board;
-  EXPECT_EQ(status_code(status_response("", "", board)), 400);
-  EXPECT_EQ(status_code(status_response("\r\n\r\n", "", board)), 400);
-  EXPECT_EQ(status_code(status_response("GET\r\n\r\n", "", board)), 400);
-  EXPECT_EQ(status_code(status_response("GET /status\r\n\r\n", "", board)), 400);
-  EXPECT_EQ(status_code(status_response("GET status HTTP/1.0\r\n\r\n", "", board)), 400);
-  EXPECT_EQ(status_code(status_response("GET /status SPDY/3\r\n\r\n", "", board)), 400);
-  EXPECT_EQ(status_code(status_response("GET  /status HTTP/1.0\r\n\r\n", "", board)), 400);
-  EXPECT_EQ(status_code(status_response(std::string("\0\xff\x01 / HTTP/1.0\r\n\r\n", 18), "", board)), 405);
-  EXPECT_EQ(status_code(status_response("POST /status HTTP/1.0\r\n\r\n", "", board)), 405);
-  EXPECT_EQ(status_code(status_response("GET /etc/passwd HTTP/1.0\r\n\r\n", "", board)), 404);
-  EXPECT_EQ(status_code(status_response("GET /../status HTTP/1.0\r\n\r\n", "", board)), 404);
-  const std::string head = status_response("HEAD /status HTTP/1.0\r\n\r\n", "", board);
-  EXPECT_EQ(status_code(head), 200);
-  EXPECT_EQ(body_of(head), "") << "HEAD: headers only";
+  const StatusReply post = status_route("POST", "/status", std::nullopt, "", "", board);
+  EXPECT_EQ(post.code, 405);
+  EXPECT_EQ(header_of(post, "Allow"), "GET, HEAD");
+  EXPECT_EQ(status_route(std::string("\0\xff\x01", 3), "/", std::nullopt, "", "", board).code, 405);
+  EXPECT_EQ(status_route("POST", "/status", std::nullopt, "", kToken, board).code, 405) << "before the token";
+  EXPECT_EQ(get("/etc/passwd", "", board).code, 404);
+  EXPECT_EQ(get("/../status", "", board).code, 404);
+  EXPECT_EQ(get("status", "", board).code, 404);
+  EXPECT_EQ(get("", "", board).code, 404);
+  EXPECT_EQ(get("/status/", "", board).code, 404);
+  EXPECT_EQ(get("/etc/passwd", kToken, board).code, 401) << "without the token nothing, not even what exists";
+  EXPECT_EQ(status_route("HEAD", "/status", std::nullopt, "", "", board).code, 200);
 }
 
 // ---- the real server ---------------------------------------------------------------
@@ -274,27 +301,74 @@ TEST_F(StatusServerTest, ServesTheStatusOverHttp) {
   start("");
   const std::string response = http(server_->port(), "GET /status HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
   EXPECT_EQ(status_code(response), 200) << response;
-  EXPECT_NE(body_of(response).find("\"frames_out\":1190"), std::string::npos) << response;
+  const std::string body = body_of(response);
+  EXPECT_NE(body.find("\"frames_out\":1190"), std::string::npos) << response;
+  for (const std::string& header : std::vector<std::string>{"Content-Type: application/json", "Cache-Control: no-store",
+                                                            "X-Content-Type-Options: nosniff", "Connection: close",
+                                                            "Content-Length: " + std::to_string(body.size())}) {
+    EXPECT_NE(response.find("\r\n" + header + "\r\n"), std::string::npos) << header << " in " << response;
+  }
   // The board changes, the page follows.
   StatusSnapshot later = sample();
   later.frames_out = 1250;
   board_.publish(later);
   EXPECT_NE(http(server_->port(), "GET /status HTTP/1.0\r\n\r\n").find("\"frames_out\":1250"), std::string::npos);
-  EXPECT_EQ(status_code(http(server_->port(), "GET / HTTP/1.0\n\n")), 200) << "bare LF line ends too";
+  const std::string page = http(server_->port(), "GET / HTTP/1.0\n\n");
+  EXPECT_EQ(status_code(page), 200) << "bare LF line ends too: " << page;
+  EXPECT_NE(page.find("pond &quot;1&quot; &lt;b&gt;"), std::string::npos) << page;
+  const std::string head = http(server_->port(), "HEAD /status HTTP/1.0\r\n\r\n");
+  EXPECT_EQ(status_code(head), 200) << head;
+  EXPECT_NE(head.find("Content-Type: application/json\r\n"), std::string::npos) << head;
+  EXPECT_EQ(body_of(head), "") << "HEAD: headers only";
+  EXPECT_EQ(status_code(http(server_->port(), "GET /etc/passwd HTTP/1.0\r\n\r\n")), 404);
+  const std::string post = http(server_->port(), "POST /status HTTP/1.1\r\nHost: x\r\nContent-Length: 5\r\n\r\nabcde");
+  EXPECT_EQ(status_code(post), 405) << post;
+  EXPECT_NE(post.find("\r\nAllow: GET, HEAD\r\n"), std::string::npos) << post;
 }
 
 TEST_F(StatusServerTest, AnsweresOnlyWithTheToken) {
   start(kToken);
-  EXPECT_EQ(status_code(http(server_->port(), "GET /status HTTP/1.0\r\n\r\n")), 401);
+  const std::string refused = http(server_->port(), "GET /status HTTP/1.0\r\n\r\n");
+  EXPECT_EQ(status_code(refused), 401);
+  EXPECT_NE(refused.find("\r\nWWW-Authenticate: Bearer realm=\"stfx\"\r\n"), std::string::npos) << refused;
+  EXPECT_EQ(body_of(refused).find("fps"), std::string::npos);
+  EXPECT_EQ(status_code(http(server_->port(), "GET /status?token=wrong HTTP/1.0\r\n\r\n")), 401);
+  EXPECT_EQ(status_code(http(server_->port(), "GET /status?token=" + kToken + "%00 HTTP/1.0\r\n\r\n")), 401)
+      << "the whole decoded value counts";
   EXPECT_EQ(status_code(http(server_->port(), "GET /status?token=" + kToken + " HTTP/1.0\r\n\r\n")), 200);
+  EXPECT_EQ(status_code(http(server_->port(), "GET /?a=1&token=" + kToken + "&b HTTP/1.0\r\n\r\n")), 200);
+  EXPECT_EQ(status_code(http(server_->port(), "GET /status?token=%73" + kToken.substr(1) + " HTTP/1.0\r\n\r\n")), 200)
+      << "percent-decoded";
   EXPECT_EQ(status_code(http(server_->port(), "GET /status HTTP/1.0\r\nAuthorization: Bearer " + kToken + "\r\n\r\n")),
             200);
+  EXPECT_EQ(status_code(http(server_->port(), "GET /status HTTP/1.0\r\nauthorization: bearer " + kToken + "\r\n\r\n")),
+            200);
+  EXPECT_EQ(status_code(http(server_->port(), "GET /status HTTP/1.0\r\nAuthorization: Basic " + kToken + "\r\n\r\n")),
+            401);
 }
 
 TEST_F(StatusServerTest, MalformedAndHostileClientsDoNotStopIt) {
   start("");
-  EXPECT_EQ(status_code(http(server_->port(), "garbage\r\n\r\n")), 400);
-  EXPECT_EQ(status_code(http(server_->port(), std::string(20000, 'A'))), 431) << "an endless header";
+  // Each is answered with an error or dropped, within the 2 s timeout (the
+  // client would wait 4 s), never served.
+  auto refused = [this](const std::string& request, int expected_code) {
+    const auto began = test::Steady::now();
+    const std::string response = http(server_->port(), request, 4000);
+    EXPECT_LT(test::seconds_since(began), 3.0) << "not cut off: " << request;
+    EXPECT_EQ(status_code(response), expected_code) << request << " -> " << response;
+  };
+  refused("garbage\r\n\r\n", -1);
+  refused("GET\r\n\r\n", -1);
+  refused("GET /status\r\n\r\n", 400);
+  refused("GET /status SPDY/3\r\n\r\n", 400);
+  refused("GET status HTTP/1.0\r\n\r\n", 404);
+  refused("\r\n\r\n", -1);
+  refused(std::string("\0\xff\x01 / HTTP/1.0\r\n\r\n", 18), -1);
+  refused(std::string(20000, 'A'), 414);  // an endless request line
+  refused("GET / HTTP/1.0\r\nX-Long: " + std::string(20000, 'A') + "\r\n\r\n", 431);
+  std::string headers;
+  for (int k = 0; k < 2000; ++k) headers += "X-" + std::to_string(k) + ": y\r\n";
+  refused("GET / HTTP/1.0\r\n" + headers + "\r\n", 431);  // endless headers
   EXPECT_EQ(http(server_->port(), ""), "") << "connect and close at once: nothing to answer";
   // Binary noise.
   std::string noise;
@@ -309,8 +383,12 @@ TEST_F(StatusServerTest, ASlowClientIsCutOffAndNeverHoldsUpThePublisher) {
   // A client that sends half a request and then nothing.
   const auto began = test::Steady::now();
   std::thread slow([this] {
+    const auto t = test::Steady::now();
     const std::string response = http(server_->port(), "GET /sta", 5000, /*half_close=*/false);
-    EXPECT_EQ(status_code(response), 408) << response;
+    const double cut_after = test::seconds_since(t);
+    EXPECT_EQ(response, "") << "closed without an answer";
+    EXPECT_GT(cut_after, 1.5) << "the timeout is 2 s";
+    EXPECT_LT(cut_after, 3.5) << "the client would have waited 5 s";
   });
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   // Meanwhile the frame loop publishes as always, without waiting.
@@ -324,11 +402,45 @@ TEST_F(StatusServerTest, ASlowClientIsCutOffAndNeverHoldsUpThePublisher) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   EXPECT_LT(worst, 0.05);
-  // The next client is answered once the slow one is cut off (2 s).
+  // Another client is answered at once, the slow one connected or not.
+  const auto asked = test::Steady::now();
   const std::string after = http(server_->port(), "GET /status HTTP/1.0\r\n\r\n", 5000);
   EXPECT_EQ(status_code(after), 200);
-  EXPECT_LT(test::seconds_since(began), 4.0);
+  EXPECT_NE(after.find("\"frames_out\":199"), std::string::npos) << after;
+  EXPECT_LT(test::seconds_since(asked), 1.0);
   slow.join();
+  EXPECT_LT(test::seconds_since(began), 4.0);
+}
+
+// An idle TCP connection to 127.0.0.1:port (-1 if refused).
+int idle_connection(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0) return fd;
+  ::close(fd);
+  return -1;
+}
+
+TEST_F(StatusServerTest, OneAddressHoldsOnlySoManyConnections) {
+  start("");
+  std::vector<int> idle;
+  for (unsigned k = 0; k < StatusServer::kConnectionsPerAddress; ++k) idle.push_back(idle_connection(server_->port()));
+  for (const int fd : idle) ASSERT_GE(fd, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // all accepted
+  const auto began = test::Steady::now();
+  EXPECT_EQ(http(server_->port(), "GET /status HTTP/1.0\r\n\r\n", 4000), "") << "one more: closed at once";
+  EXPECT_LT(test::seconds_since(began), 1.0);
+  for (const int fd : idle) ::close(fd);
+  // Once they are gone there is room again.
+  std::string response;
+  for (int k = 0; k < 20 && status_code(response) != 200; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    response = http(server_->port(), "GET /status HTTP/1.0\r\n\r\n");
+  }
+  EXPECT_EQ(status_code(response), 200) << response;
 }
 
 TEST_F(StatusServerTest, AnAddressInUseIsAnError) {
@@ -337,9 +449,29 @@ TEST_F(StatusServerTest, AnAddressInUseIsAnError) {
   ASSERT_TRUE(address);
   auto second = StatusServer::start(*address, "", board_);
   ASSERT_FALSE(second);
-  EXPECT_NE(second.error().message.find("status page on 127.0.0.1:" + std::to_string(server_->port()) + ": bind"),
-            std::string::npos)
-      << second.error().message;
+  const std::string& message = second.error().message;
+  EXPECT_EQ(message.rfind("status page on 127.0.0.1:" + std::to_string(server_->port()) + ": ", 0), 0U) << message;
+  EXPECT_NE(message.find(std::strerror(EADDRINUSE)), std::string::npos) << message;
+  EXPECT_EQ(message.find("MHD_OPTION"), std::string::npos) << "only what went wrong: " << message;
+  // The first one serves on.
+  EXPECT_EQ(status_code(http(server_->port(), "GET /status HTTP/1.0\r\n\r\n")), 200);
+}
+
+TEST(StatusServer, StopsPromptlyWithClientsConnected) {
+  StatusBoard board;
+  auto address = parse_listen_address("127.0.0.1:0");
+  ASSERT_TRUE(address);
+  auto server = StatusServer::start(*address, "", board);
+  ASSERT_TRUE(server) << server.error().message;
+  const int port = (*server)->port();
+  const int idle = idle_connection(port);
+  ASSERT_GE(idle, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const auto began = test::Steady::now();
+  server->reset();
+  EXPECT_LT(test::seconds_since(began), 0.5);
+  EXPECT_EQ(idle_connection(port), -1) << "nothing listens any more";
+  ::close(idle);
 }
 
 // ---- end to end -------------------------------------------------------------------
@@ -347,9 +479,11 @@ TEST_F(StatusServerTest, AnAddressInUseIsAnError) {
 TEST(StatusEndToEnd, StfxRunServesItsStatusWhilePlaying) {
   test::ScratchDir dir;
   const std::string config = dir.file("piece.toml");
-  test::write_file(config, "[source]\nspec = \"virtual:walker?size=64x48&fps=30\"\n[buffer]\nframes = 8\n"
-                           "[[scene]]\nname = \"walk\"\nduration = 60\n"
-                           "[status]\nlisten = \"127.0.0.1:0\"\ntoken = \"" + kToken + "\"\n");
+  test::write_file(config,
+                   "[source]\nspec = \"virtual:walker?size=64x48&fps=30\"\n[buffer]\nframes = 8\n"
+                   "[[scene]]\nname = \"walk\"\nduration = 60\n"
+                   "[status]\nlisten = \"127.0.0.1:0\"\ntoken = \"" +
+                       kToken + "\"\n");
   test::Child child({STFX_CLI, "run", config}, {});
   ASSERT_TRUE(child.wait_for_output("status page on http://127.0.0.1:", 10.0)) << child.output();
   ASSERT_TRUE(child.wait_for_output(" fps | dropped", 10.0)) << child.output();  // a second in
