@@ -73,8 +73,8 @@ class PacedSource final : public FrameSource {
     timestamp = static_cast<double>(index_++) / info_.fps;
     if (paced_) {
       if (index_ == 1) start_ = Steady::now();
-      std::this_thread::sleep_until(start_ + std::chrono::duration_cast<Steady::duration>(
-                                                 std::chrono::duration<double>(timestamp)));
+      std::this_thread::sleep_until(
+          start_ + std::chrono::duration_cast<Steady::duration>(std::chrono::duration<double>(timestamp)));
     }
     returned_at = Steady::now();
     return true;
@@ -156,8 +156,7 @@ int measure(const BenchPiece& piece, int frames, double fps, int threads, bool p
   std::sort(kept.begin(), kept.end());
   // Dropped after the warm-up (the start drops a few: the first frame fills
   // the whole buffer, hundreds of MB, while the camera goes on).
-  const std::int64_t dropped =
-      source.delivered() - sink.warm_input - static_cast<std::int64_t>(kept.size());
+  const std::int64_t dropped = source.delivered() - sink.warm_input - static_cast<std::int64_t>(kept.size());
 
   // The same piece stepped by hand, for the split: ingest into the buffer and
   // the effect's render; the rest of the latency is the loop's own.

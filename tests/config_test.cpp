@@ -505,12 +505,13 @@ TEST(ConfigDump, StatusPageRoundTrips) {
 
 TEST(ConfigErrors, StatusPage) {
   EXPECT_EQ(error_of("[status]\nlisten = \"0.0.0.0:80\"\n"),
-               "piece.toml:1:1: status.token: missing (expected a token of at least 16 characters: \"0.0.0.0:80\" "
-               "opens the status page beyond this machine)");
-  EXPECT_EQ(error_of("[status]\nlisten = 8088\n"), "piece.toml:2:10: status.listen: got an integer (expected a string)");
+            "piece.toml:1:1: status.token: missing (expected a token of at least 16 characters: \"0.0.0.0:80\" "
+            "opens the status page beyond this machine)");
+  EXPECT_EQ(error_of("[status]\nlisten = 8088\n"),
+            "piece.toml:2:10: status.listen: got an integer (expected a string)");
   EXPECT_EQ(error_of("[status]\nlisten = \"127.0.0.1:99999\"\n"),
-               "piece.toml:2:10: status.listen: \"127.0.0.1:99999\" has no port 0..65535 (expected \"PORT\", "
-               "\"HOST:PORT\" or \"[IPV6]:PORT\", e.g. \"127.0.0.1:8088\")");
+            "piece.toml:2:10: status.listen: \"127.0.0.1:99999\" has no port 0..65535 (expected \"PORT\", "
+            "\"HOST:PORT\" or \"[IPV6]:PORT\", e.g. \"127.0.0.1:8088\")");
 }
 
 TEST(ConfigDump, FullFormPlanesStayFull) {

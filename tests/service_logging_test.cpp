@@ -63,7 +63,8 @@ TEST_F(RateLimit, TheSameMessagePassesBurstTimesPerIntervalThenASummary) {
 }
 
 TEST_F(RateLimit, DigitsDoNotMakeAMessageNew) {
-  for (int k = 0; k < 50; ++k) log(k * 0.1, "frame " + std::to_string(1000 + k) + " late by " + std::to_string(k) + " ms");
+  for (int k = 0; k < 50; ++k)
+    log(k * 0.1, "frame " + std::to_string(1000 + k) + " late by " + std::to_string(k) + " ms");
   ASSERT_EQ(target_->lines.size(), 2U);
   EXPECT_EQ(target_->lines[1], "warning|frame 1001 late by 1 ms");
   log(11.0, "something else");
@@ -109,7 +110,9 @@ TEST_F(RateLimit, ATimeGoingBackwardsStartsANewWindow) {
 TEST_F(RateLimit, ManyDistinctMessagesStayBounded) {
   // More distinct messages than are tracked: all pass (none is lost), the
   // memory stays bounded.
-  for (int k = 0; k < 3000; ++k) log(0.001 * k, "distinct message " + std::string(1, static_cast<char>('a' + k % 26)) + std::string(static_cast<std::size_t>(k / 26 + 1), 'z'));
+  for (int k = 0; k < 3000; ++k)
+    log(0.001 * k, "distinct message " + std::string(1, static_cast<char>('a' + k % 26)) +
+                       std::string(static_cast<std::size_t>(k / 26 + 1), 'z'));
   EXPECT_EQ(target_->lines.size(), 3000U);
 }
 

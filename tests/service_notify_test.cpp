@@ -343,8 +343,7 @@ TEST(ServiceNotify, StfxRunSpeaksTheNotifyProtocol) {
   test::NotifySocket socket(dir.file("notify"));
   ASSERT_TRUE(socket.bound());
   const auto start = test::Steady::now();
-  test::Child child({STFX_CLI, "run", config, "-q"},
-                    {"NOTIFY_SOCKET=" + dir.file("notify"), "WATCHDOG_USEC=400000"});
+  test::Child child({STFX_CLI, "run", config, "-q"}, {"NOTIFY_SOCKET=" + dir.file("notify"), "WATCHDOG_USEC=400000"});
   // Until a status line came and the pings have run for a while (the start
   // itself may take seconds on a loaded machine).
   std::vector<test::NotifySocket::Message> got;
@@ -373,7 +372,8 @@ TEST(ServiceNotify, StfxRunSpeaksTheNotifyProtocol) {
   for (const auto& m : got)
     if (m.text == "READY=1") ready_at = m.at;
   EXPECT_LE(static_cast<double>(ping_times.size()), 3.0 + (test::seconds_since(start) - ready_at + 0.5) / 0.1);
-  const auto status = std::find_if(all.begin(), all.end(), [](const std::string& t) { return t.rfind("STATUS=", 0) == 0; });
+  const auto status =
+      std::find_if(all.begin(), all.end(), [](const std::string& t) { return t.rfind("STATUS=", 0) == 0; });
   ASSERT_NE(status, all.end());
   EXPECT_NE(status->find(" fps"), std::string::npos) << *status;
   EXPECT_NE(status->find("scene ramp"), std::string::npos) << *status;

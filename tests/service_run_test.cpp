@@ -114,7 +114,8 @@ TEST(ServiceStop, TheGuardFiresOnlyWhenTheRunOverstaysTheGrace) {
     EXPECT_EQ(fired.load(), 0) << "not armed before the stop";
     const auto asked = test::Steady::now();
     stop.store(true);
-    while (fired.load() == 0 && test::seconds_since(asked) < 2.0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    while (fired.load() == 0 && test::seconds_since(asked) < 2.0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
     EXPECT_EQ(fired.load(), 1);
     EXPECT_GE(test::seconds_since(asked), 0.19);
     EXPECT_LT(test::seconds_since(asked), 0.5);

@@ -83,7 +83,8 @@ TEST(ServiceUnit, SystemdReadsItWithoutAComplaint) {
   text.replace(text.find(installed), installed.size(), STFX_CLI);
   const std::string copy = dir.file("stfx.service");
   test::write_file(copy, text);
-  const auto result = test::run_command("cd '" + dir.path().string() + "' && systemd-analyze verify --man=no '" + copy + "'");
+  const auto result =
+      test::run_command("cd '" + dir.path().string() + "' && systemd-analyze verify --man=no '" + copy + "'");
   if (result.output.find("Failed to connect") != std::string::npos ||
       result.output.find("System has not been booted with systemd") != std::string::npos) {
     GTEST_SKIP() << "systemd-analyze cannot verify here: " << result.output;

@@ -24,7 +24,11 @@ Command add_backends_command(CLI::App& app) {
                 rest = end == std::string::npos ? "" : rest.substr(end + 1);
               }
             }
-            std::printf("presenters: offscreen (files) available; window arrives with the preview\n");
+            // Not probed: probing a window would open one on the gallery's display.
+            std::printf(
+                "presenters:\n  offscreen available\n            files (-o), no display\n"
+                "  window    not probed (opened by --present window and stfx preview)\n"
+                "            SDL2 with a GLES context: X11 or Wayland on a desktop, KMSDRM on a kiosk\n");
             return kExitOk;
           }};
 }

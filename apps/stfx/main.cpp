@@ -22,10 +22,9 @@ int run(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "stfx 0.1.0");
 
-  const std::vector<Command> commands = {add_info_command(app),   add_render_command(app), add_planes_command(app),
-                                         add_config_command(app), add_run_command(app),    add_backends_command(app),
-                                         add_view_command(app),   add_preview_command(app),
-                                         add_devices_command(app)};
+  const std::vector<Command> commands = {add_info_command(app),   add_render_command(app),  add_planes_command(app),
+                                         add_config_command(app), add_run_command(app),     add_backends_command(app),
+                                         add_view_command(app),   add_preview_command(app), add_devices_command(app)};
 
   try {
     app.parse(argc, argv);

@@ -67,7 +67,8 @@ Result<ListenAddress> parse_listen_address(const std::string& text) {
     if (host == "*") host = "0.0.0.0";
     in_addr bytes{};
     // inet_pton takes exactly the dotted quad (no "1", no "0x7f.1").
-    if (::inet_pton(AF_INET, host.c_str(), &bytes) != 1) return bad("has no valid host (a numeric IPv4 address, localhost or *)");
+    if (::inet_pton(AF_INET, host.c_str(), &bytes) != 1)
+      return bad("has no valid host (a numeric IPv4 address, localhost or *)");
     address.loopback = (ntohl(bytes.s_addr) >> 24) == 127;
   }
   address.host = host;
@@ -140,10 +141,12 @@ Result<void> read_status(const TableReader& t, StatusConfig& status) {
     // Never echoed in a message: it is a secret.
     if (status.token.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-._~") !=
         std::string::npos)
-      return t.error_at_key("token", "has a character that is not URL-safe (expected letters, digits, '-', '.', '_' "
-                                     "or '~')");
+      return t.error_at_key("token",
+                            "has a character that is not URL-safe (expected letters, digits, '-', '.', '_' "
+                            "or '~')");
     if (status.token.size() < kMinStatusTokenLength)
-      return t.error_at_key("token", "is " + std::to_string(status.token.size()) + " characters long (expected at least " +
+      return t.error_at_key("token", "is " + std::to_string(status.token.size()) +
+                                         " characters long (expected at least " +
                                          std::to_string(kMinStatusTokenLength) + ")");
   }
   if (status.listen.empty()) return {};
@@ -379,9 +382,8 @@ Result<void> read_scenes(const TableReader& root, int buffer_frames, std::vector
 Result<Config> read_config(const Context& ctx, const toml::table& document) {
   Config config;
   const TableReader root(ctx, document, "");
-  STFX_TRY(
-      root.allow_only({"source", "buffer", "render", "output", "presence", "scene", "playlist", "schedule", "clock",
-                       "status"}));
+  STFX_TRY(root.allow_only(
+      {"source", "buffer", "render", "output", "presence", "scene", "playlist", "schedule", "clock", "status"}));
   STFX_TRY(section(root, "source", config.source, read_source));
   STFX_TRY(section(root, "buffer", config.buffer, read_buffer));
   STFX_TRY(section(root, "render", config.render, read_render));
