@@ -13,6 +13,7 @@ endif()
 add_library(stfx_capture STATIC
   sources.cpp
   spec_params.cpp
+  camera_request.cpp
   scaler.cpp
   fallback_source.cpp
   live_source.cpp

@@ -19,6 +19,7 @@
 #include <optional>
 #include <string>
 
+#include "camera_request.h"
 #include "core/result.h"
 #include "io/format.h"
 #include "sources.h"
@@ -26,11 +27,8 @@
 
 namespace stfx::capture {
 
-struct LibcameraOptions {
+struct LibcameraOptions : CameraRequest {
   std::string id;
-  std::optional<Size2> size;
-  std::optional<double> fps;
-  std::optional<PixelCode> format;
 };
 
 Result<LibcameraOptions> libcamera_source_options(const SourceSpec& spec);

@@ -458,17 +458,9 @@ Result<void> LibcameraSource::start(const LibcameraOptions& options, const Sourc
     requests_.push_back(std::move(request));
   }
 
-  int out_width = width;
-  int out_height = height;
-  if (open_options.size) {
-    out_width = open_options.size->first;
-    out_height = open_options.size->second;
-  } else if (options.size) {
-    out_width = options.size->width;
-    out_height = options.size->height;
-  }
+  const Size2 out = delivered_size(options, open_options, width, height);
   auto converter =
-      PixelConverter::create(PixelLayout{code_, width, height, stream.stride}, out_width, out_height, what_);
+      PixelConverter::create(PixelLayout{code_, width, height, stream.stride}, out.width, out.height, what_);
   if (!converter) return converter.error();
   converter_.emplace(std::move(*converter));
 

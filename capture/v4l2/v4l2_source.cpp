@@ -12,7 +12,6 @@
 #include <cstring>
 #include <utility>
 
-#include "io/binary_file.h"
 #include "spec_params.h"
 
 namespace stfx::capture {
@@ -316,17 +315,9 @@ Result<void> V4l2Source::start(const V4l2Options& options, const SourceOpenOptio
   if (adjusted) negotiation += ")";
 
   // ---- the frames delivered ---------------------------------------------
-  int out_width = width_;
-  int out_height = height_;
-  if (open_options.size) {
-    out_width = open_options.size->first;
-    out_height = open_options.size->second;
-  } else if (options.size) {
-    out_width = options.size->width;
-    out_height = options.size->height;
-  }
+  const Size2 out = delivered_size(options, open_options, width_, height_);
   auto converter =
-      PixelConverter::create(PixelLayout{code_, width_, height_, bytes_per_line_}, out_width, out_height, what());
+      PixelConverter::create(PixelLayout{code_, width_, height_, bytes_per_line_}, out.width, out.height, what());
   if (!converter) return converter.error();
   converter_.emplace(std::move(*converter));
   if (code_ != PixelCode::Mjpeg && pix.sizeimage != 0 && pix.sizeimage < converter_->frame_bytes()) {
@@ -365,8 +356,8 @@ Result<void> V4l2Source::start(const V4l2Options& options, const SourceOpenOptio
   info_.fps = fps;
   info_.live = true;
   info_.description = what() + " \"" + card + "\" " + format_text(pix.pixelformat, width_, height_, fps);
-  if (out_width != width_ || out_height != height_)
-    info_.description += ", scaled to " + size_text(out_width, out_height);
+  if (out.width != width_ || out.height != height_)
+    info_.description += ", scaled to " + size_text(out.width, out.height);
   return {};
 }
 
@@ -589,19 +580,7 @@ Result<V4l2Options> v4l2_source_options(const SourceSpec& spec) {
   if (options.path.rfind("/dev/", 0) != 0 && options.path.find('/') == std::string::npos) {
     options.path = "/dev/" + options.path;  // v4l2:video0
   }
-  auto size = size_param(spec, "size");
-  if (!size) return size.error();
-  options.size = *size;
-  auto fps = number_param(spec, "fps", kMinFps, kMaxFps);
-  if (!fps) return fps.error();
-  options.fps = *fps;
-  if (const std::string* format = spec.param("format")) {
-    options.format = pixel_code_named(*format);
-    if (!options.format) {
-      return spec_error(spec,
-                        "format=" + io::printable(*format) + " is not one of yuyv, nv12, mjpeg, rgb24, bgr24, grey");
-    }
-  }
+  STFX_TRY(read_camera_request(spec, options));
   auto buffers = count_param(spec, "buffers");
   if (!buffers) return buffers.error();
   if (*buffers) {

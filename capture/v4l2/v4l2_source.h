@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "camera_request.h"
 #include "core/result.h"
 #include "io/format.h"
 #include "live_source.h"
@@ -35,11 +36,8 @@
 
 namespace stfx::capture {
 
-struct V4l2Options {
+struct V4l2Options : CameraRequest {
   std::string path;
-  std::optional<Size2> size;
-  std::optional<double> fps;
-  std::optional<PixelCode> format;
   unsigned buffers = 4;
 };
 
