@@ -264,8 +264,12 @@ class SupervisorImpl final : public Supervisor {
         }
         held_valid_ = true;
       }
-      for (std::size_t p = 0; p < frame.planes.size(); ++p) {
-        std::memcpy(frame.planes[p].pixels.data(), held_.planes[p].pixels.data(), held_.planes[p].pixels.size());
+      // Only the planes the format uses are filled (an RGB frame's others are
+      // empty: memcpy must not see their null data).
+      for (std::size_t p = 0; p < frame.planes.size() && p < held_.planes.size(); ++p) {
+        auto& to = frame.planes[p].pixels;
+        const auto& from = held_.planes[p].pixels;
+        if (!from.empty() && to.size() == from.size()) std::memcpy(to.data(), from.data(), from.size());
       }
     }
     // Paced at the fallback's rate, but never behind the clock (a consumer
