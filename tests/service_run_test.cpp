@@ -212,9 +212,11 @@ class ServiceWritesTraced : public ServiceWrites {
       return {};
     }
     const std::string trace = dir_.file("trace.txt");
+    // LeakSanitizer cannot run under ptrace (sanitizer builds): this run's
+    // leaks are the untraced tests' to find.
     std::string command = "cd " + cwd_.path().string() + " && env HOME=" + home_.path().string() +
-                          " TMPDIR=" + tmp_.path().string() + " " + extra_env + " strace -f -qq -o " + trace +
-                          " -e trace=%file " STFX_CLI;
+                          " TMPDIR=" + tmp_.path().string() + " ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:detect_leaks=0\" " +
+                          extra_env + " strace -f -qq -o " + trace + " -e trace=%file " STFX_CLI;
     for (const std::string& a : args()) command += " '" + a + "'";
     command += " " + extra_args;
     const auto run = test::run_command(command);
