@@ -7,7 +7,6 @@
 #include <array>
 #include <bit>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <type_traits>
 
@@ -18,6 +17,12 @@ namespace stfx {
 namespace {
 
 using namespace ray;  // NOLINT(google-build-using-namespace): the kernels are this file's own
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define STFX_RAY_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define STFX_RAY_CLONES
+#endif
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMargin = 1e-3;  // brick tests are conservative by this much (float rounding)
@@ -58,9 +63,20 @@ class Caster {
                static_cast<std::uint64_t>(volume.row_bytes) * static_cast<std::uint64_t>(volume.height) < (1ULL << 31);
   }
 
+  // Pixels [i0, i1) x [j0, j1) of `out`. The march is inlined here, so the
+  // AVX2 clone runs all of it with AVX2's instructions (the same values: no
+  // FMA, the file is built with -ffp-contract=off).
   template <bool kRgb>
-  void render_row(int j, std::uint8_t* row) const {
-    for (int i = 0; i < geometry_.width; ++i) {
+  STFX_RAY_CLONES void render_tile(int i0, int i1, int j0, int j1, Image& out) const {
+    for (int j = j0; j < j1; ++j) render_span<kRgb>(j, i0, i1, out.row(j));
+  }
+
+  [[nodiscard]] const ViewGeometry& geometry() const { return geometry_; }
+
+ private:
+  template <bool kRgb>
+  [[gnu::always_inline]] void render_span(int j, int i0, int i1, std::uint8_t* row) const {
+    for (int i = i0; i < i1; ++i) {
       std::uint8_t* px = row + 3 * static_cast<std::size_t>(i);
       px[0] = s_.background[0];
       px[1] = s_.background[1];
@@ -84,9 +100,6 @@ class Caster {
     }
   }
 
-  [[nodiscard]] const ViewGeometry& geometry() const { return geometry_; }
-
- private:
   void build_tables() {
     const TransferFunction& tf = s_.transfer;
     int nonzero = 0;
@@ -104,6 +117,7 @@ class Caster {
         ramp_[static_cast<std::size_t>(v)][c] =
             static_cast<float>(tf.color_low[c] + (tf.color_high[c] - tf.color_low[c]) * v / 255.0);
       }
+      ramp_[static_cast<std::size_t>(v)][3] = 1;
     }
   }
 
@@ -162,17 +176,6 @@ class Caster {
 
   [[nodiscard]] glm::dvec3 point(const Ray& ray, int k) const { return ray.o + ray.param(k, s_.step) * ray.d; }
 
-  // Sample k of a ray lies at base + k * delta, in float (see locate's float
-  // form): every decision of the march (brick, cell, fast path) reads these
-  // same positions, so skipping and the fast path never change a sample.
-  struct Track {
-    std::array<float, 3> base{};
-    std::array<float, 3> delta{};
-    [[nodiscard]] float at(int axis, int k) const {
-      return base[static_cast<std::size_t>(axis)] + static_cast<float>(k) * delta[static_cast<std::size_t>(axis)];
-    }
-  };
-
   [[nodiscard]] Track track(const Ray& ray) const {
     const glm::dvec3 base = ray.o + ray.anchor * ray.d;
     const glm::dvec3 delta = s_.step * ray.d;
@@ -196,7 +199,7 @@ class Caster {
   // estimate can safely go: on each axis the last sample before the brick's
   // face minus a margin far above float's error (positions are monotonic in
   // k). The march steps on from there one sample at a time.
-  [[nodiscard]] int brick_jump(const Ray& ray, const Track& tr, int k) const {
+  [[nodiscard]] STFX_RAY_CLONES int brick_jump(const Ray& ray, const Track& tr, int k) const {
     const int sizes[3] = {grid_.w, grid_.h, grid_.d};
     const int counts[3] = {bricks_->count_x(), bricks_->count_y(), bricks_->count_t()};
     double jump = ray.k1 + 1;
@@ -227,82 +230,36 @@ class Caster {
            y < static_cast<float>(grid_.h - 1) && t < static_cast<float>(grid_.d - 1);
   }
 
-  // Four consecutive interior samples of a grey volume, k .. k + 3: each lane
-  // runs sample<false>'s and Track::at's operations in their order, so every
-  // value is the scalar one bit for bit.
+  // Four consecutive interior samples of a grey volume, k .. k + 3 (each
+  // lane the scalar value bit for bit, see sample_four_interior), and their
+  // bricks.
   struct Four {
     Floats4 lum;
     Ints4 brick;
   };
   [[nodiscard]] [[gnu::always_inline]] inline Four sample_four(const Track& tr, int k) const {
-    const auto kf = __builtin_convertvector((Ints4{0, 1, 2, 3} + k), Floats4);
-    const Floats4 x = tr.base[0] + kf * tr.delta[0];
-    const Floats4 y = tr.base[1] + kf * tr.delta[1];
-    const Floats4 t = tr.base[2] + kf * tr.delta[2];
-    const Ints4 xi = __builtin_convertvector(x, Ints4);
-    const Ints4 yi = __builtin_convertvector(y, Ints4);
-    const Ints4 ti = __builtin_convertvector(t, Ints4);
-    const Floats4 fx = x - __builtin_convertvector(xi, Floats4);
-    const Floats4 fy = y - __builtin_convertvector(yi, Floats4);
-    const Floats4 ft = t - __builtin_convertvector(ti, Floats4);
-    const Ints4 offset = yi * static_cast<std::int32_t>(grid_.row) + xi;  // one frame < 2 GiB (four_ok_)
-    std::int32_t frame[4];
-    std::int32_t at[4];
-    std::memcpy(frame, &ti, sizeof frame);
-    std::memcpy(at, &offset, sizeof at);
-    const std::size_t row = grid_.row;
-    const std::uint8_t* p0[4];
-    const std::uint8_t* p1[4];
-    for (int i = 0; i < 4; ++i) {
-      p0[i] = grid_.frames[frame[i]] + at[i];
-      p1[i] = grid_.frames[frame[i] + 1] + at[i];
-    }
-    // Voxels x0 and x0 + 1 as one 16-bit lane value (x0 in the low byte).
-    const auto pair = [](const std::uint8_t* p) -> std::int32_t {
-      if constexpr (std::endian::native == std::endian::little) {
-        std::uint16_t v = 0;
-        std::memcpy(&v, p, sizeof v);
-        return v;
-      } else {
-        return static_cast<std::int32_t>(p[0]) | (static_cast<std::int32_t>(p[1]) << 8);
-      }
-    };
-    const Ints4 y0t0 = {pair(p0[0]), pair(p0[1]), pair(p0[2]), pair(p0[3])};
-    const Ints4 y1t0 = {pair(p0[0] + row), pair(p0[1] + row), pair(p0[2] + row), pair(p0[3] + row)};
-    const Ints4 y0t1 = {pair(p1[0]), pair(p1[1]), pair(p1[2]), pair(p1[3])};
-    const Ints4 y1t1 = {pair(p1[0] + row), pair(p1[1] + row), pair(p1[2] + row), pair(p1[3] + row)};
-    const auto x_lerp = [&](Ints4 pairs) {
-      const Floats4 a = __builtin_convertvector(pairs & 255, Floats4);
-      const Floats4 b = __builtin_convertvector(pairs >> 8, Floats4);
-      return a + (b - a) * fx;
-    };
-    const Floats4 r00 = x_lerp(y0t0), r10 = x_lerp(y1t0), r01 = x_lerp(y0t1), r11 = x_lerp(y1t1);
-    const Floats4 f0 = r00 + (r10 - r00) * fy;
-    const Floats4 f1 = r01 + (r11 - r01) * fy;
+    const FourCells cells = four_cells(tr, k);
     Four four;
-    four.lum = f0 + (f1 - f0) * ft;
+    four.lum = sample_four_interior(grid_, cells);
     if (bricks_ != nullptr) {
-      four.brick = ((ti >> BrickMap::kShift) * bricks_->count_y() + (yi >> BrickMap::kShift)) * bricks_->count_x() +
-                   (xi >> BrickMap::kShift);
+      four.brick = ((cells.t >> BrickMap::kShift) * bricks_->count_y() + (cells.y >> BrickMap::kShift)) *
+                       bricks_->count_x() +
+                   (cells.x >> BrickMap::kShift);
     }
     return four;
   }
 
-  static bool all_equal(Ints4 values, std::int32_t value) {
-    const Ints4 equal = values == value;
-    std::uint64_t halves[2];
-    std::memcpy(halves, &equal, sizeof halves);
-    return (halves[0] & halves[1]) == ~std::uint64_t{0};
-  }
-
   // Walks the samples of `ray`: skip(b) says brick b may be jumped over
-  // (asked when the ray enters it), visit(k, sample) returns false to stop.
+  // (asked when the ray enters it), visit(k, sample) returns false to stop;
+  // visit_four(k, lums, first, end) visits grey samples k + first .. k + end - 1
+  // (lanes of lums) of one walked brick at once, in their order as visit()
+  // would (a mode may vectorise it).
   // Positions are monotonic in k on each axis, so the interior samples are
   // one run [first, last]: it takes the unclamped paths (the same values, bit
   // for bit; grey volumes four samples at a time), the ends near the box's
   // faces the clamped one.
-  template <bool kRgb, class Skip, class Visit>
-  void march(const Ray& ray, Skip&& skip, Visit&& visit) const {
+  template <bool kRgb, class Skip, class Visit, class VisitFour>
+  [[gnu::always_inline]] void march(const Ray& ray, Skip&& skip, Visit&& visit, VisitFour&& visit_four) const {
     const Track tr = track(ray);
     int first = ray.k0;
     while (first <= ray.k1 && !interior(tr, first)) ++first;
@@ -312,7 +269,7 @@ class Caster {
     bool skipping = false;  // whether its samples are jumped over
     // Whether sample k (in brick b) is visited; moves k past the samples of
     // a brick that is jumped over.
-    const auto enter = [&](int b, int& k) {
+    const auto enter = [&](int b, int& k) __attribute__((always_inline)) {
       if (b != current) {
         current = b;
         skipping = static_skip_[static_cast<std::size_t>(b)] != 0 || skip(b);
@@ -322,26 +279,38 @@ class Caster {
       return !skipping;
     };
     // Samples [k, end) on one path; returns false when visit() stopped the ray.
-    const auto run = [&]<bool kInterior>(int& k, int end) {
+    const auto run = [&]<bool kInterior>(int& k, int end) __attribute__((always_inline)) {
       if constexpr (kInterior && !kRgb) {
         if (four_ok_) {
           while (k + 4 <= end) {
+            // While a brick is jumped over, only the brick of sample k
+            // matters (the cell interior() promises, untouched by clamps).
+            if (skipping) {
+              const int b = bricks_->index(static_cast<int>(tr.at(0, k)), static_cast<int>(tr.at(1, k)),
+                                           static_cast<int>(tr.at(2, k)));
+              if (!enter(b, k)) continue;
+            }
             const Four four = sample_four(tr, k);
             // The common case, all four in the brick being walked, tests once.
-            const bool same = bricks_ == nullptr || (!skipping && all_equal(four.brick, current));
-            int i = 0;
-            for (; i < 4; ++i) {
-              int at = k + i;
-              if (!same && !enter(four.brick[i], at)) {
-                k = at;
+            if (bricks_ == nullptr || all_equal(four.brick, current)) {
+              if (!visit_four(k, four.lum, 0, 4)) return false;
+              k += 4;
+              continue;
+            }
+            // Else lane by lane into each brick, then its lanes together.
+            int next = k + 4;  // where the march goes on
+            for (int lane = 0; lane < 4;) {
+              int at = k + lane;
+              if (!enter(four.brick[lane], at)) {
+                next = at;  // past samples jumped over
                 break;
               }
-              Sample v;
-              v.lum = four.lum[i];
-              v.rgb = {v.lum, v.lum, v.lum};
-              if (!visit(at, v)) return false;
+              int end_lane = lane + 1;
+              while (end_lane < 4 && four.brick[end_lane] == current) ++end_lane;
+              if (!visit_four(k, four.lum, lane, end_lane)) return false;
+              lane = end_lane;
             }
-            if (i == 4) k += 4;
+            k = next;
           }
         }
       }
@@ -373,69 +342,110 @@ class Caster {
     run.template operator()<false>(k, ray.k1 + 1);
   }
 
-  static int lut_index(float lum) { return std::clamp(static_cast<int>(std::lrint(lum)), 0, 255); }
+  // visit_four for a visit with no vector form: the four one by one.
+  template <class Visit>
+  static auto one_by_one(Visit& visit) {
+    return [&visit](int k, Floats4 lums, int first, int end) __attribute__((always_inline)) {
+      for (int i = first; i < end; ++i) {
+        Sample v;
+        v.lum = lums[i];
+        v.rgb = {v.lum, v.lum, v.lum};
+        if (!visit(k + i, v)) return false;
+      }
+      return true;
+    };
+  }
 
   template <bool kRgb>
-  void composite(const Ray& ray, std::uint8_t* px) const {
-    std::array<float, 3> acc{0, 0, 0};
-    float acc_a = 0;
+  [[gnu::always_inline]] void composite(const Ray& ray, std::uint8_t* px) const {
+    Floats4 acc{0, 0, 0, 0};  // colour, alpha
     const bool own_colour = kRgb && s_.color;
-    march<kRgb>(
-        ray, [](int) { return false; },
-        [&](int, const Sample& v) {
-          if (!passes(v.lum)) return true;
-          const std::size_t idx = static_cast<std::size_t>(lut_index(v.lum));
-          const float a = alpha_[idx];
-          if (a <= 0) return true;
-          const float weight = (1 - acc_a) * a;
-          for (std::size_t c = 0; c < 3; ++c) acc[c] += weight * (own_colour ? v.rgb[c] : ramp_[idx][c]);
-          acc_a += weight;
-          return acc_a < kOpaque;
-        });
-    for (std::size_t c = 0; c < 3; ++c) px[c] = to_byte(acc[c] + (1 - acc_a) * s_.background[c]);
+    const auto visit = [&](int, const Sample& v) __attribute__((always_inline)) {
+      if (!passes(v.lum)) return true;
+      const std::size_t idx = static_cast<std::size_t>(lut_index(v.lum));
+      const float a = alpha_[idx];
+      if (a <= 0) return true;
+      const float weight = (1 - acc[3]) * a;
+      // Alpha's lane adds weight * 1, exactly weight.
+      acc += weight * (own_colour ? Floats4{v.rgb[0], v.rgb[1], v.rgb[2], 1} : ramp_[idx]);
+      return acc[3] < kOpaque;
+    };
+    // The same for grey samples: the window and the tables' lookups as
+    // vectors, then the lanes that add opacity in order, as visit() adds them.
+    const auto visit_four = [&](int, Floats4 lums, int first, int end) __attribute__((always_inline)) {
+      const Ints4 lane{0, 1, 2, 3};
+      const Ints4 idx = lut_indices(lums);
+      const Floats4 alpha{alpha_[idx[0]], alpha_[idx[1]], alpha_[idx[2]], alpha_[idx[3]]};
+      const Ints4 adds = (lums >= low_) & (lums <= high_) & (alpha > 0) & (lane >= first) & (lane < end);
+      for (unsigned left = lane_bits(adds); left != 0; left &= left - 1) {
+        const int i = std::countr_zero(left);
+        const float weight = (1 - acc[3]) * alpha[i];
+        acc += weight * ramp_[static_cast<std::size_t>(idx[i])];
+        if (!(acc[3] < kOpaque)) return false;
+      }
+      return true;
+    };
+    march<kRgb>(ray, [](int) { return false; }, visit, visit_four);
+    for (std::size_t c = 0; c < 3; ++c) px[c] = to_byte(acc[c] + (1 - acc[3]) * s_.background[c]);
   }
 
   template <bool kRgb, bool kMax>
-  void extremum(const Ray& ray, std::uint8_t* px) const {
+  [[gnu::always_inline]] void extremum(const Ray& ray, std::uint8_t* px) const {
     const bool per_channel = kRgb && s_.color;
+    // Beyond every luminance: a lane still at `start` has seen no sample.
     const float start = kMax ? -1.0f : 256.0f;
     std::array<float, 3> best{start, start, start};
-    float best_lum = start;
-    bool found = false;
+    bool found = false;  // per channel
+    // The extremum of the luminances seen, per lane (the scalar path uses
+    // lane 0): max / min do not depend on the order, so this is the scalar one.
+    Floats4 best_lum = Floats4{} + start;
+    const auto extreme = [](Floats4 a, Floats4 b) { return kMax ? (a < b ? b : a) : (b < a ? b : a); };
+    const auto overall = [&] {
+      const Floats4 halves = extreme(best_lum, __builtin_shufflevector(best_lum, best_lum, 2, 3, 0, 1));
+      return extreme(halves, __builtin_shufflevector(halves, halves, 1, 0, 3, 2))[0];
+    };
     march<kRgb>(
         ray,
-        [&](int b) {
-          if (!found || per_channel) return false;
+        [&](int b) __attribute__((always_inline)) {
+          if (per_channel) return false;
+          const float so_far = overall();
+          if (so_far == start) return false;
           // The pixel is lround(best): a brick whose samples cannot pass the
           // rounding boundary beyond the current byte cannot change it.
-          const double shown = static_cast<int>(static_cast<double>(best_lum) + 0.5);  // best >= 0 here
+          const double shown = static_cast<int>(static_cast<double>(so_far) + 0.5);  // best >= 0 here
           return kMax ? bricks_->max(b) + kMargin < shown + 0.5 : bricks_->min(b) - kMargin >= shown - 0.5;
         },
-        [&](int, const Sample& v) {
+        [&](int, const Sample& v) __attribute__((always_inline)) {
           if (!passes(v.lum)) return true;
-          found = true;
           if (per_channel) {
+            found = true;
             for (std::size_t c = 0; c < 3; ++c)
               best[c] = kMax ? std::max(best[c], v.rgb[c]) : std::min(best[c], v.rgb[c]);
           } else {
-            best_lum = kMax ? std::max(best_lum, v.lum) : std::min(best_lum, v.lum);
+            best_lum[0] = kMax ? std::max(best_lum[0], v.lum) : std::min(best_lum[0], v.lum);
           }
           return true;
+        },
+        [&](int, Floats4 lums, int first, int end) __attribute__((always_inline)) {
+          const Ints4 lane = Ints4{0, 1, 2, 3};
+          const Ints4 pass = (lums >= low_) & (lums <= high_) & (lane >= first) & (lane < end);
+          best_lum = extreme(best_lum, pass ? lums : Floats4{} + start);
+          return true;
         });
-    if (!found) return;
-    for (std::size_t c = 0; c < 3; ++c) px[c] = to_byte(per_channel ? best[c] : best_lum);
+    const float lum = overall();
+    if (per_channel ? !found : lum == start) return;
+    for (std::size_t c = 0; c < 3; ++c) px[c] = to_byte(per_channel ? best[c] : lum);
   }
 
   template <bool kRgb>
   void iso(const Ray& ray, std::uint8_t* px) const {
     int hit = ray.k1 + 1;
-    march<kRgb>(
-        ray, [](int) { return false; },
-        [&](int k, const Sample& v) {
-          if (v.lum < s_.iso || !passes(v.lum)) return true;
-          hit = k;
-          return false;
-        });
+    const auto visit = [&](int k, const Sample& v) __attribute__((always_inline)) {
+      if (v.lum < s_.iso || !passes(v.lum)) return true;
+      hit = k;
+      return false;
+    };
+    march<kRgb>(ray, [](int) { return false; }, visit, one_by_one(visit));
     if (hit > ray.k1) return;
     // Refine between the previous sample (recomputed: skipping must not matter) and the hit.
     double s = ray.param(hit, s_.step);
@@ -474,7 +484,7 @@ class Caster {
   glm::dvec3 hi_{0};
   std::array<float, 256> alpha_{};
   std::array<int, 257> prefix_{};  // nonzero alphas below each index
-  std::array<std::array<float, 3>, 256> ramp_{};
+  std::array<Floats4, 256> ramp_{};  // colour, 1 (composite() adds alpha in lane 3)
   std::vector<std::uint8_t> static_skip_;
   bool four_ok_ = false;  // frames small enough for sample_four's 32-bit offsets
 };
@@ -492,12 +502,21 @@ Result<void> render_impl(const VolumeView& volume, const BrickMap* bricks, const
   out.allocate({width, height, 3});
   const Caster caster(volume, bricks, settings, width, height);
   const bool rgb = volume.channels >= 3;
+  // Square tiles, not rows: a tile's rays share most of their voxels while
+  // they are in cache (a row of rays sweeps a whole slab of the volume).
+  constexpr int kTile = 16;
+  const int tiles_x = (width + kTile - 1) / kTile;
+  const int tiles = tiles_x * ((height + kTile - 1) / kTile);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(thread_count(settings.threads))
-  for (int j = 0; j < height; ++j) {
+  for (int tile = 0; tile < tiles; ++tile) {
+    const int i0 = tile % tiles_x * kTile;
+    const int j0 = tile / tiles_x * kTile;
+    const int i1 = std::min(i0 + kTile, width);
+    const int j1 = std::min(j0 + kTile, height);
     if (rgb) {
-      caster.render_row<true>(j, out.row(j));
+      caster.render_tile<true>(i0, i1, j0, j1, out);
     } else {
-      caster.render_row<false>(j, out.row(j));
+      caster.render_tile<false>(i0, i1, j0, j1, out);
     }
   }
   draw_view_segments(caster.geometry(), view_segments(settings, volume.width, volume.height, volume.depth), out);

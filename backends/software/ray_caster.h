@@ -1,7 +1,9 @@
 // The software backend's volume view (runtime/view/view.h): a CPU ray caster.
-// Rays (one per pixel, rows spread over threads) are clipped to the volume's
-// box and sampled trilinearly at `step` voxels, at parameters anchored on the
-// voxel grid so that the default camera samples exactly at voxel centres.
+// Rays (one per pixel, square tiles of pixels spread over threads; on CPUs
+// with AVX2 a clone of the march built for it, the same image bit for bit)
+// are clipped to the volume's box and sampled trilinearly at `step` voxels,
+// at parameters anchored on the voxel grid so that the default camera
+// samples exactly at voxel centres.
 // Composite runs front to back and stops at alpha >= 0.99; MIP / MinIP keep
 // the maximum / minimum; Iso stops at the first sample with luminance >= iso
 // and shades it (central-difference gradient, Lambert + Phong, headlight).

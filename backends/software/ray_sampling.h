@@ -1,12 +1,22 @@
 // The ray caster's sampling kernels (backends/software/ray_caster.cpp): the
 // trilinear sample of a volume at a point, clamped to the voxel centres'
-// range, and its unclamped interior form. Internal to the software backend.
+// range, its unclamped interior form, the same for four samples of a ray at
+// once, and the small vector helpers of the march. Internal to the software
+// backend.
 #pragma once
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstddef>
+#include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <utility>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include <glm/vec3.hpp>
 
@@ -129,6 +139,145 @@ template <bool kRgb, bool kInterior>
   } else {
     return sample<kRgb>(g, c);
   }
+}
+
+// Sample k of a ray lies at base + k * delta, in float (see locate's float
+// form): every decision of the march (brick, cell, fast path) reads these
+// same positions, so skipping and the fast path never change a sample.
+struct Track {
+  std::array<float, 3> base{};
+  std::array<float, 3> delta{};
+  [[nodiscard]] float at(int axis, int k) const {
+    return base[static_cast<std::size_t>(axis)] + static_cast<float>(k) * delta[static_cast<std::size_t>(axis)];
+  }
+};
+
+// The cells of four consecutive interior samples k .. k + 3 (each lane runs
+// Track::at's and the interior cell's operations in their order).
+struct FourCells {
+  Ints4 x, y, t;     // the near corner
+  Floats4 fx, fy, ft;  // the fractions
+};
+
+[[gnu::always_inline]] inline FourCells four_cells(const Track& tr, int k) {
+  const auto kf = __builtin_convertvector((Ints4{0, 1, 2, 3} + k), Floats4);
+  const Floats4 x = tr.base[0] + kf * tr.delta[0];
+  const Floats4 y = tr.base[1] + kf * tr.delta[1];
+  const Floats4 t = tr.base[2] + kf * tr.delta[2];
+  FourCells c;
+  c.x = __builtin_convertvector(x, Ints4);
+  c.y = __builtin_convertvector(y, Ints4);
+  c.t = __builtin_convertvector(t, Ints4);
+  c.fx = x - __builtin_convertvector(c.x, Floats4);
+  c.fy = y - __builtin_convertvector(c.y, Floats4);
+  c.ft = t - __builtin_convertvector(c.t, Floats4);
+  return c;
+}
+
+// Voxels x0 and x0 + 1 as one 16-bit value, x0 in the low byte.
+[[gnu::always_inline]] inline std::uint16_t voxel_pair(const std::uint8_t* p) {
+  if constexpr (std::endian::native == std::endian::little) {
+    std::uint16_t v = 0;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  } else {
+    return static_cast<std::uint16_t>(p[0] | (p[1] << 8));
+  }
+}
+
+// Eight lanes: grey interpolation runs four cells' two frames side by side
+// (on AVX2 one instruction per step, else two).
+using Floats8 = float __attribute__((vector_size(32)));
+using Ints8 = std::int32_t __attribute__((vector_size(32)));
+
+#if defined(__x86_64__)
+// The voxel pairs at at[0..7] + skip as the 16-bit lanes of one register:
+// each a pinsrw from memory, the fewest instructions that gather them
+// without reading past them.
+template <int... kLane>
+[[gnu::always_inline]] inline __m128i gather_pairs(const std::uint8_t* const (&at)[8], std::size_t skip,
+                                                   std::integer_sequence<int, kLane...>) {
+  __m128i pairs = _mm_setzero_si128();
+  ((pairs = _mm_insert_epi16(pairs, voxel_pair(at[kLane] + skip), kLane)), ...);
+  return pairs;
+}
+#endif
+
+// The voxel pairs at at[0..7] + skip, one a lane (an out parameter: a
+// 32-byte vector returned by value would change the ABI without AVX).
+[[gnu::always_inline]] inline void voxel_pairs(const std::uint8_t* const (&at)[8], std::size_t skip, Ints8& pairs) {
+#if defined(__x86_64__)
+  using Pairs8 = std::uint16_t __attribute__((vector_size(16)));
+  const __m128i gathered = gather_pairs(at, skip, std::make_integer_sequence<int, 8>{});
+  pairs = __builtin_convertvector(reinterpret_cast<Pairs8>(gathered), Ints8);
+#else
+  for (int i = 0; i < 8; ++i) pairs[i] = voxel_pair(at[i] + skip);
+#endif
+}
+
+// sample_grey_interior for four cells at once (a frame under 2 GiB: 32-bit
+// offsets), the same value bit for bit in each lane: each lane runs the same
+// operations in the same order, two steps at a time side by side.
+[[gnu::always_inline]] inline Floats4 sample_four_interior(const Grid& g, const FourCells& c) {
+  const Ints4 offset = c.y * static_cast<std::int32_t>(g.row) + c.x;
+  const std::uint8_t* rows[8];  // the cells' rows y0: in frame t0, then in frame t0 + 1
+  for (int i = 0; i < 4; ++i) {
+    rows[i] = g.frames[c.t[i]] + offset[i];
+    rows[i + 4] = g.frames[c.t[i] + 1] + offset[i];
+  }
+  const Floats8 fx = __builtin_shufflevector(c.fx, c.fx, 0, 1, 2, 3, 0, 1, 2, 3);
+  const Floats8 fy = __builtin_shufflevector(c.fy, c.fy, 0, 1, 2, 3, 0, 1, 2, 3);
+  Ints8 pairs_y0, pairs_y1;
+  voxel_pairs(rows, 0, pairs_y0);
+  voxel_pairs(rows, g.row, pairs_y1);
+  const Floats8 a0 = __builtin_convertvector(pairs_y0 & 255, Floats8);
+  const Floats8 b0 = __builtin_convertvector(pairs_y0 >> 8, Floats8);
+  const Floats8 a1 = __builtin_convertvector(pairs_y1 & 255, Floats8);
+  const Floats8 b1 = __builtin_convertvector(pairs_y1 >> 8, Floats8);
+  const Floats8 y0 = a0 + (b0 - a0) * fx;  // rows y0 of frames t0 | t1
+  const Floats8 y1 = a1 + (b1 - a1) * fx;  // rows y1
+  const Floats8 frames = y0 + (y1 - y0) * fy;
+  const Floats4 f0 = __builtin_shufflevector(frames, frames, 0, 1, 2, 3);
+  const Floats4 f1 = __builtin_shufflevector(frames, frames, 4, 5, 6, 7);
+  return f0 + (f1 - f0) * c.ft;
+}
+
+// Whether every lane equals `value`.
+inline bool all_equal(Ints4 values, std::int32_t value) {
+  const Ints4 equal = values == value;
+  std::uint64_t halves[2];
+  std::memcpy(halves, &equal, sizeof halves);
+  return (halves[0] & halves[1]) == ~std::uint64_t{0};
+}
+
+// The composite tables' index of a luminance: lrint, clamped to a byte.
+inline int lut_index(float lum) {
+#if defined(__x86_64__)
+  const int rounded = _mm_cvtss_si32(_mm_set_ss(lum));  // lrint (the default rounding), without a libm call
+#else
+  const int rounded = static_cast<int>(std::lrint(lum));
+#endif
+  return std::clamp(rounded, 0, 255);
+}
+
+// lut_index of four luminances.
+inline Ints4 lut_indices(Floats4 lums) {
+#if defined(__x86_64__)
+  const Ints4 rounded = reinterpret_cast<Ints4>(_mm_cvtps_epi32(reinterpret_cast<__m128>(lums)));
+  const Ints4 low = rounded < 0 ? Ints4{} : rounded;
+  return low > 255 ? Ints4{} + 255 : low;
+#else
+  return Ints4{lut_index(lums[0]), lut_index(lums[1]), lut_index(lums[2]), lut_index(lums[3])};
+#endif
+}
+
+// Bit i set where lane i of a comparison's result is true.
+inline unsigned lane_bits(Ints4 lanes) {
+#if defined(__x86_64__)
+  return static_cast<unsigned>(_mm_movemask_ps(reinterpret_cast<__m128>(lanes)));
+#else
+  return (lanes[0] & 1U) | (lanes[1] & 2U) | (lanes[2] & 4U) | (lanes[3] & 8U);
+#endif
 }
 
 }  // namespace stfx::ray
