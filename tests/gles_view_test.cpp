@@ -26,6 +26,7 @@
 #include "software/software_renderer.h"
 #include "test_support.h"
 #include "view/view.h"
+#include "voxel_volumes.h"
 
 namespace stfx {
 namespace {
@@ -38,7 +39,8 @@ struct Frames {
   std::vector<std::vector<std::uint8_t>> frames;
 };
 
-using VoxelFn = std::function<std::uint8_t(int x, int y, int t, int c)>;
+using test::noise;
+using test::VoxelFn;
 
 Frames make_frames(int w, int h, int n, int channels, const VoxelFn& f) {
   Frames v{{w, h, channels}, {}};
@@ -51,15 +53,6 @@ Frames make_frames(int w, int h, int n, int channels, const VoxelFn& f) {
     v.frames.push_back(std::move(frame));
   }
   return v;
-}
-
-std::uint8_t noise(int x, int y, int t, int c) {
-  auto v = static_cast<std::uint32_t>(x) * 73856093u ^ static_cast<std::uint32_t>(y) * 19349663u ^
-           static_cast<std::uint32_t>(t) * 83492791u ^ static_cast<std::uint32_t>(c) * 2654435761u;
-  v ^= v >> 13;
-  v *= 0x5bd1e995u;
-  v ^= v >> 15;
-  return static_cast<std::uint8_t>(v & 255u);
 }
 
 // Smooth structure (soft balls of different brightness and colour, a moving
