@@ -5,7 +5,8 @@
 #   scripts/run.sh demo       replay config/liquid-time.toml on bundled footage, render the thesis effects: demo-out/
 #   scripts/run.sh test       build and run every test (ctest); CI runs exactly this
 #   scripts/run.sh build      configure and build only
-#   scripts/run.sh bench      resampling speed against VTK, then the live runtime's per-frame costs
+#   scripts/run.sh bench      resampling and volume views against VTK, the board model against the ray caster,
+#                             the live runtime's per-frame costs, its latency and the capture path's cost
 #   scripts/run.sh sanitize   build with ASan+UBSan into build-asan/ and run the tests there
 #   scripts/run.sh docs       re-render the pictures of docs/effects.md
 #   scripts/run.sh fuzz [S]   build the libFuzzer harnesses (clang) into build-fuzz/, run each S seconds (60); CI: 20
@@ -153,7 +154,10 @@ case "${1:-}" in
     build
     bench/compare_vtk.sh build "${2:-3}"
     build/bin/live_bench --benchmark_min_time=0.3 --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
-    bench/compare_view_vtk.sh build "${2:-3}" ;;
+    bench/compare_view_vtk.sh build "${2:-3}"
+    bench/volumepro_compare.sh build
+    build/bin/latency_bench
+    build/bin/capture_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true ;;
   sanitize)
     deps
     cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSTFX_SANITIZE=ON -DSTFX_BUILD_BENCH=OFF >/dev/null
