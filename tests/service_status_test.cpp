@@ -496,7 +496,15 @@ TEST(StatusEndToEnd, StfxRunServesItsStatusWhilePlaying) {
   ASSERT_EQ(port.size(), 2U) << child.output();
   const int p = std::stoi(port[1]);
   EXPECT_EQ(status_code(http(p, "GET /status HTTP/1.0\r\n\r\n")), 401);
-  const std::string body = body_of(http(p, "GET /status?token=" + kToken + " HTTP/1.0\r\n\r\n"));
+  // The fps of the last wall second: on a loaded machine the first frame can
+  // come more than a second after the start, and the first second then
+  // truthfully says 0. Asked again until a second full of frames is in.
+  std::string body;
+  for (const auto asked = test::Steady::now(); test::seconds_since(asked) < 10.0;) {
+    body = body_of(http(p, "GET /status?token=" + kToken + " HTTP/1.0\r\n\r\n"));
+    if (body.find("\"fps\":0.00") == std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
   for (const char* field : {"\"state\":\"running\"", "\"source\":\"virtual:walker 64x48 at 30 fps\"",
                             "\"scene\":\"walk\"", "\"last_error\":null", "\"renderer\":\"software\""}) {
     EXPECT_NE(body.find(field), std::string::npos) << field << " in " << body;
