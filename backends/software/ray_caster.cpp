@@ -1,4 +1,5 @@
 #include "software/ray_caster.h"
+#include "software/ray_bricks.h"
 #include "software/ray_sampling.h"
 
 #include <omp.h>
@@ -53,7 +54,13 @@ class Caster {
         bricks_(bricks),
         window_(threshold_window(settings)),
         geometry_(view_geometry(settings.camera, volume.width, volume.height, volume.depth, width, height)) {
-    grid_ = {volume.frames, volume.row_bytes, volume.channels, volume.width, volume.height, volume.depth};
+    grid_ = {volume.frames,
+             volume.row_bytes,
+             volume.channels,
+             volume.width,
+             volume.height,
+             volume.depth,
+             even_pitch(volume.frames, volume.row_bytes, volume.height, volume.depth)};
     lo_ = glm::dvec3(-0.5);
     hi_ = glm::dvec3(volume.width, volume.height, volume.depth) - 0.5;
     build_tables();
@@ -151,6 +158,7 @@ class Caster {
       }
       static_skip_[b] = skip ? 1 : 0;
     }
+    blocks_ = BrickBlocks(*bricks_, static_skip_);
   }
 
   bool make_ray(int i, int j, Ray& ray) const {
@@ -187,14 +195,6 @@ class Caster {
     return tr;
   }
 
-  // The brick column of sample k along one axis (the cell locate() picks, >> kShift).
-  [[nodiscard]] static int brick_coordinate(const Track& tr, int axis, int k, int size) {
-    int i0 = 0, i1 = 0;
-    float f = 0;
-    axis_cell(tr.at(axis, k), size, i0, i1, f);
-    return i0 >> BrickMap::kShift;
-  }
-
   // A sample at or after k that is still in k's brick, as far along as an
   // estimate can safely go: on each axis the last sample before the brick's
   // face minus a margin far above float's error (positions are monotonic in
@@ -205,7 +205,10 @@ class Caster {
     double jump = ray.k1 + 1;
     for (int a = 0; a < 3; ++a) {
       const double d = tr.delta[static_cast<std::size_t>(a)];
-      const int column = brick_coordinate(tr, a, k, sizes[a]);
+      int i0 = 0, i1 = 0;  // the cell locate() picks for sample k; its brick column
+      float f = 0;
+      axis_cell(tr.at(a, k), sizes[a], i0, i1, f);
+      const int column = i0 >> BrickMap::kShift;
       double face = 0;
       if (d > 0 && column + 1 < counts[a]) {
         face = (column + 1) * BrickMap::kSize - kMargin;
@@ -242,14 +245,15 @@ class Caster {
     Four four;
     four.lum = sample_four_interior(grid_, cells);
     if (bricks_ != nullptr) {
-      four.brick = ((cells.t >> BrickMap::kShift) * bricks_->count_y() + (cells.y >> BrickMap::kShift)) *
-                       bricks_->count_x() +
-                   (cells.x >> BrickMap::kShift);
+      four.brick =
+          ((cells.t >> BrickMap::kShift) * bricks_->count_y() + (cells.y >> BrickMap::kShift)) * bricks_->count_x() +
+          (cells.x >> BrickMap::kShift);
     }
     return four;
   }
 
-  // Walks the samples of `ray`: skip(b) says brick b may be jumped over
+  // Walks the samples of `ray`: skip(lo, hi) says a brick (or block of
+  // bricks) whose samples lie in [lo, hi] may be jumped over
   // (asked when the ray enters it), visit(k, sample) returns false to stop;
   // visit_four(k, lums, first, end) visits grey samples k + first .. k + end - 1
   // (lanes of lums) of one walked brick at once, in their order as visit()
@@ -272,10 +276,28 @@ class Caster {
     const auto enter = [&](int b, int& k) __attribute__((always_inline)) {
       if (b != current) {
         current = b;
-        skipping = static_skip_[static_cast<std::size_t>(b)] != 0 || skip(b);
+        skipping = static_skip_[static_cast<std::size_t>(b)] != 0 || skip(bricks_->min(b), bricks_->max(b));
         if (skipping) k = brick_jump(ray, tr, k);
       }
       if (skipping) ++k;
+      return !skipping;
+    };
+    // enter() for the interior run's fours [k, end): a skipped brick is left
+    // in one jump, to its end solved exactly (column_end), and with it its
+    // block where the whole block is skipped.
+    const BrickFaces faces = brick_faces(tr);
+    const auto enter_interior = [&](int b, int& k, int end) __attribute__((always_inline)) {
+      if (b != current) {
+        current = b;
+        skipping = static_skip_[static_cast<std::size_t>(b)] != 0 || skip(bricks_->min(b), bricks_->max(b));
+      }
+      if (skipping) {  // past the brick or its block: to a brick other than b either way
+        const Ints4 columns = brick_columns(faces, Ints4{} + k);
+        const std::size_t block = blocks_.index(columns >> 1);
+        k = blocks_.static_skip[block] != 0 || skip(blocks_.min[block], blocks_.max[block])
+                ? column_end<BrickMap::kShift + 1>(faces, columns >> 1, k, end)
+                : column_end<BrickMap::kShift>(faces, columns, k, end);
+      }
       return !skipping;
     };
     // Samples [k, end) on one path; returns false when visit() stopped the ray.
@@ -288,7 +310,7 @@ class Caster {
             if (skipping) {
               const int b = bricks_->index(static_cast<int>(tr.at(0, k)), static_cast<int>(tr.at(1, k)),
                                            static_cast<int>(tr.at(2, k)));
-              if (!enter(b, k)) continue;
+              if (!enter_interior(b, k, end)) continue;
             }
             const Four four = sample_four(tr, k);
             // The common case, all four in the brick being walked, tests once.
@@ -301,7 +323,7 @@ class Caster {
             int next = k + 4;  // where the march goes on
             for (int lane = 0; lane < 4;) {
               int at = k + lane;
-              if (!enter(four.brick[lane], at)) {
+              if (!enter_interior(four.brick[lane], at, end)) {
                 next = at;  // past samples jumped over
                 break;
               }
@@ -385,7 +407,8 @@ class Caster {
       }
       return true;
     };
-    march<kRgb>(ray, [](int) { return false; }, visit, visit_four);
+    march<kRgb>(
+        ray, [](float, float) { return false; }, visit, visit_four);
     for (std::size_t c = 0; c < 3; ++c) px[c] = to_byte(acc[c] + (1 - acc[3]) * s_.background[c]);
   }
 
@@ -406,14 +429,14 @@ class Caster {
     };
     march<kRgb>(
         ray,
-        [&](int b) __attribute__((always_inline)) {
+        [&](float lo, float hi) __attribute__((always_inline)) {
           if (per_channel) return false;
           const float so_far = overall();
           if (so_far == start) return false;
           // The pixel is lround(best): a brick whose samples cannot pass the
           // rounding boundary beyond the current byte cannot change it.
           const double shown = static_cast<int>(static_cast<double>(so_far) + 0.5);  // best >= 0 here
-          return kMax ? bricks_->max(b) + kMargin < shown + 0.5 : bricks_->min(b) - kMargin >= shown - 0.5;
+          return kMax ? hi + kMargin < shown + 0.5 : lo - kMargin >= shown - 0.5;
         },
         [&](int, const Sample& v) __attribute__((always_inline)) {
           if (!passes(v.lum)) return true;
@@ -445,7 +468,8 @@ class Caster {
       hit = k;
       return false;
     };
-    march<kRgb>(ray, [](int) { return false; }, visit, one_by_one(visit));
+    march<kRgb>(
+        ray, [](float, float) { return false; }, visit, one_by_one(visit));
     if (hit > ray.k1) return;
     // Refine between the previous sample (recomputed: skipping must not matter) and the hit.
     double s = ray.param(hit, s_.step);
@@ -483,9 +507,10 @@ class Caster {
   glm::dvec3 lo_{0};
   glm::dvec3 hi_{0};
   std::array<float, 256> alpha_{};
-  std::array<int, 257> prefix_{};  // nonzero alphas below each index
+  std::array<int, 257> prefix_{};    // nonzero alphas below each index
   std::array<Floats4, 256> ramp_{};  // colour, 1 (composite() adds alpha in lane 3)
   std::vector<std::uint8_t> static_skip_;
+  BrickBlocks blocks_;    // of static_skip_ and the brick map
   bool four_ok_ = false;  // frames small enough for sample_four's 32-bit offsets
 };
 

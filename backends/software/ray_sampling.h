@@ -8,8 +8,8 @@
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <cstddef>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <utility>
@@ -29,7 +29,26 @@ struct Grid {
   int w = 0;
   int h = 0;
   int d = 0;
+  // Where frames lie evenly spaced (stfx::Volume's one allocation, not
+  // wrapped round its ring), frame t is frames[0] + t * pitch: the four-sample
+  // path then addresses voxels from frames[0] in 32-bit vector arithmetic
+  // instead of reading two frame pointers a sample. 0: not so spaced, or the
+  // volume spans 2 GiB or more.
+  std::int32_t pitch = 0;
 };
+
+// Grid::pitch of a volume's frames.
+inline std::int32_t even_pitch(const std::uint8_t* const* frames, std::size_t row, int height, int depth) {
+  if (depth < 2) return 0;
+  const auto address = [&](int t) { return reinterpret_cast<std::uintptr_t>(frames[t]); };
+  if (address(1) <= address(0)) return 0;
+  const std::uintptr_t pitch = address(1) - address(0);
+  for (int t = 2; t < depth; ++t) {
+    if (address(t) != address(0) + static_cast<std::uintptr_t>(t) * pitch) return 0;
+  }
+  const std::uint64_t span = static_cast<std::uint64_t>(depth - 1) * pitch + static_cast<std::uint64_t>(height) * row;
+  return span < (1ULL << 31) ? static_cast<std::int32_t>(pitch) : 0;
+}
 
 // The trilinear cell of a point (clamped to the voxel centres' range).
 struct Cell {
@@ -155,7 +174,7 @@ struct Track {
 // The cells of four consecutive interior samples k .. k + 3 (each lane runs
 // Track::at's and the interior cell's operations in their order).
 struct FourCells {
-  Ints4 x, y, t;     // the near corner
+  Ints4 x, y, t;       // the near corner
   Floats4 fx, fy, ft;  // the fractions
 };
 
@@ -201,6 +220,27 @@ template <int... kLane>
   ((pairs = _mm_insert_epi16(pairs, voxel_pair(at[kLane] + skip), kLane)), ...);
   return pairs;
 }
+
+// The voxel pairs of four cells' rows y0 and y1 in frames t0 | t0 + 1, for
+// evenly spaced frames (Grid::pitch): each lane's four addresses are its
+// offset from frames[0] plus row, pitch and both, so each load is one pinsrw
+// addressing [cell + register] and no pointer is read or stored.
+template <int... kLane>
+[[gnu::always_inline]] inline void strided_pairs(const std::uint8_t* first, Ints4 offset, std::ptrdiff_t row,
+                                                 std::ptrdiff_t pitch, __m128i& y0, __m128i& y1,
+                                                 std::integer_sequence<int, kLane...>) {
+  const std::ptrdiff_t both = row + pitch;
+  y0 = _mm_setzero_si128();
+  y1 = _mm_setzero_si128();
+  const auto lane = [&]<int kI>(std::integral_constant<int, kI>) __attribute__((always_inline)) {
+    const std::uint8_t* cell = first + static_cast<std::uint32_t>(offset[kI]);
+    y0 = _mm_insert_epi16(y0, voxel_pair(cell), kI);
+    y0 = _mm_insert_epi16(y0, voxel_pair(cell + pitch), kI + 4);
+    y1 = _mm_insert_epi16(y1, voxel_pair(cell + row), kI);
+    y1 = _mm_insert_epi16(y1, voxel_pair(cell + both), kI + 4);
+  };
+  (lane(std::integral_constant<int, kLane>{}), ...);
+}
 #endif
 
 // The voxel pairs at at[0..7] + skip, one a lane (an out parameter: a
@@ -219,17 +259,30 @@ template <int... kLane>
 // offsets), the same value bit for bit in each lane: each lane runs the same
 // operations in the same order, two steps at a time side by side.
 [[gnu::always_inline]] inline Floats4 sample_four_interior(const Grid& g, const FourCells& c) {
-  const Ints4 offset = c.y * static_cast<std::int32_t>(g.row) + c.x;
-  const std::uint8_t* rows[8];  // the cells' rows y0: in frame t0, then in frame t0 + 1
-  for (int i = 0; i < 4; ++i) {
-    rows[i] = g.frames[c.t[i]] + offset[i];
-    rows[i + 4] = g.frames[c.t[i] + 1] + offset[i];
+  Ints8 pairs_y0, pairs_y1;
+#if defined(__x86_64__)
+  if (g.pitch != 0) {
+    using Pairs8 = std::uint16_t __attribute__((vector_size(16)));
+    const Ints4 offset = c.t * g.pitch + c.y * static_cast<std::int32_t>(g.row) + c.x;
+    __m128i y0, y1;
+    strided_pairs(g.frames[0], offset, static_cast<std::ptrdiff_t>(g.row), g.pitch, y0, y1,
+                  std::make_integer_sequence<int, 4>{});
+    pairs_y0 = __builtin_convertvector(reinterpret_cast<Pairs8>(y0), Ints8);
+    pairs_y1 = __builtin_convertvector(reinterpret_cast<Pairs8>(y1), Ints8);
+  } else
+#endif
+  {
+    const Ints4 offset = c.y * static_cast<std::int32_t>(g.row) + c.x;
+    const std::uint8_t* rows[8];  // the cells' rows y0: in frame t0, then in frame t0 + 1
+    for (int i = 0; i < 4; ++i) {
+      rows[i] = g.frames[c.t[i]] + offset[i];
+      rows[i + 4] = g.frames[c.t[i] + 1] + offset[i];
+    }
+    voxel_pairs(rows, 0, pairs_y0);
+    voxel_pairs(rows, g.row, pairs_y1);
   }
   const Floats8 fx = __builtin_shufflevector(c.fx, c.fx, 0, 1, 2, 3, 0, 1, 2, 3);
   const Floats8 fy = __builtin_shufflevector(c.fy, c.fy, 0, 1, 2, 3, 0, 1, 2, 3);
-  Ints8 pairs_y0, pairs_y1;
-  voxel_pairs(rows, 0, pairs_y0);
-  voxel_pairs(rows, g.row, pairs_y1);
   const Floats8 a0 = __builtin_convertvector(pairs_y0 & 255, Floats8);
   const Floats8 b0 = __builtin_convertvector(pairs_y0 >> 8, Floats8);
   const Floats8 a1 = __builtin_convertvector(pairs_y1 & 255, Floats8);
