@@ -70,7 +70,10 @@ struct BrickBlocks {
 
   // The block of brick columns >> 1 (lanes x, y, t).
   [[nodiscard]] std::size_t index(Ints4 block) const {
-    return static_cast<std::size_t>((block[2] * count_y + block[1]) * count_x + block[0]);
+    const auto x = static_cast<std::size_t>(block[0]);
+    const auto y = static_cast<std::size_t>(block[1]);
+    const auto t = static_cast<std::size_t>(block[2]);
+    return (t * static_cast<std::size_t>(count_y) + y) * static_cast<std::size_t>(count_x) + x;
   }
 };
 

@@ -435,7 +435,9 @@ class Caster {
           if (so_far == start) return false;
           // The pixel is lround(best): a brick whose samples cannot pass the
           // rounding boundary beyond the current byte cannot change it.
-          const double shown = static_cast<int>(static_cast<double>(so_far) + 0.5);  // best >= 0 here
+          // best >= 0 here, so the truncation rounds half up as to_byte's lround does.
+          const double shown =
+              static_cast<int>(static_cast<double>(so_far) + 0.5);  // NOLINT(bugprone-incorrect-roundings)
           return kMax ? hi + kMargin < shown + 0.5 : lo - kMargin >= shown - 0.5;
         },
         [&](int, const Sample& v) __attribute__((always_inline)) {

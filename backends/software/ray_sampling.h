@@ -142,8 +142,9 @@ using Ints4 = std::int32_t __attribute__((vector_size(16)));
   const Floats4 a = __builtin_convertvector(near, Floats4);
   const Floats4 b = __builtin_convertvector(far, Floats4);
   const Floats4 rows = a + (b - a) * c.fx;  // (y0, t0), (y1, t0), (y0, t1), (y1, t1)
-  const Floats4 even = __builtin_shuffle(rows, Ints4{0, 2, 0, 2});
-  const Floats4 odd = __builtin_shuffle(rows, Ints4{1, 3, 1, 3});
+  // __builtin_shufflevector: GCC 12 and clang (clang-tidy) both have it.
+  const Floats4 even = __builtin_shufflevector(rows, rows, 0, 2, 0, 2);
+  const Floats4 odd = __builtin_shufflevector(rows, rows, 1, 3, 1, 3);
   const Floats4 frames = even + (odd - even) * c.fy;  // t0, t1, t0, t1
   return lerp(frames[0], frames[1], c.ft);
 }
