@@ -21,6 +21,7 @@
 namespace stfx {
 namespace {
 
+using test::expect_column_reduction;
 using test::make_volume;
 using test::noise;
 using test::VoxelFn;
@@ -34,26 +35,6 @@ Image view(const Volume& volume, const ViewSettings& settings) {
 
 std::uint8_t px(const Image& image, int x, int y, int c) {
   return image.row(y)[3 * x + c];
-}
-
-// The oracle: reduce the column (x, y, *) of channel c (or luminance).
-template <class Reduce>
-void expect_column_reduction(const Volume& volume, const Image& image, bool per_channel, Reduce reduce, float start) {
-  const PlaneLayout& l = volume.layout();
-  ASSERT_EQ(image.layout.width, l.width);
-  ASSERT_EQ(image.layout.height, l.height);
-  for (int y = 0; y < l.height; ++y) {
-    for (int x = 0; x < l.width; ++x) {
-      for (int c = 0; c < 3; ++c) {
-        float best = start;
-        for (std::size_t t = 0; t < volume.size(); ++t) {
-          const std::uint8_t* voxel = volume.frame_at(t) + l.row_bytes() * y + static_cast<std::size_t>(x) * l.channels;
-          best = reduce(best, per_channel ? static_cast<float>(voxel[c]) : voxel_luminance(voxel, l.channels));
-        }
-        ASSERT_EQ(px(image, x, y, c), static_cast<std::uint8_t>(std::lround(best))) << x << "," << y << " c" << c;
-      }
-    }
-  }
 }
 
 const auto kMax = [](float a, float b) { return std::max(a, b); };

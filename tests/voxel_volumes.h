@@ -2,13 +2,18 @@
 // VolumePro-style board): a voxel function and a volume filled from it.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <utility>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "core/memory_budget.h"
+#include "stv/frame.h"
 #include "stv/volume.h"
+#include "view/view.h"
 
 namespace stfx::test {
 
@@ -37,6 +42,28 @@ inline std::uint8_t noise(int x, int y, int t, int c) {
   v *= 0x5bd1e995u;
   v ^= v >> 15;
   return static_cast<std::uint8_t>(v & 255u);
+}
+
+// The oracle of the default orthographic MIP / MinIP: every pixel of
+// `image` (RGB) is the column (x, y, *) of `volume` reduced by `reduce` from
+// `start`, per channel or on the luminance, rounded.
+template <class Reduce>
+void expect_column_reduction(const Volume& volume, const Image& image, bool per_channel, Reduce reduce, float start) {
+  const PlaneLayout& l = volume.layout();
+  ASSERT_EQ(image.layout.width, l.width);
+  ASSERT_EQ(image.layout.height, l.height);
+  for (int y = 0; y < l.height; ++y) {
+    for (int x = 0; x < l.width; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        float best = start;
+        for (std::size_t t = 0; t < volume.size(); ++t) {
+          const std::uint8_t* voxel = volume.frame_at(t) + l.row_bytes() * y + static_cast<std::size_t>(x) * l.channels;
+          best = reduce(best, per_channel ? static_cast<float>(voxel[c]) : voxel_luminance(voxel, l.channels));
+        }
+        ASSERT_EQ(image.row(y)[3 * x + c], static_cast<std::uint8_t>(std::lround(best))) << x << "," << y << " c" << c;
+      }
+    }
+  }
 }
 
 }  // namespace stfx::test
