@@ -49,6 +49,12 @@ std::string xvfb_run(int slot, const char* screen = "800x600") {
   return "ASAN_OPTIONS=detect_leaks=0 xvfb-run -n " + std::to_string(base) + " -a -s '-screen 0 " + screen + "x24' ";
 }
 
+// xvfb-run returns once Xvfb has started, but on a loaded machine the server
+// may not take the first client yet (SDL then says "x11 not available"): the
+// scripts first wait, up to 10 s, until the display answers.
+constexpr const char* kWaitForDisplay =
+    "i=0; until xdotool getdisplaygeometry >/dev/null 2>&1 || [ $i -ge 50 ]; do sleep 0.2; i=$((i + 1)); done\n";
+
 std::string run_args(const std::string& extra) {
   return std::string(STFX_CLI) + " run " + test::source_path("config/slit-scan.toml") + " --source " + kShapes +
          " -q " + extra;
@@ -107,7 +113,7 @@ TEST(WindowPresenter, EscapeInTheWindowEndsTheRunCleanly) {
   // typical; a loaded CI machine starts slower) and Escape
   // (typed through XTEST after focusing it) must end stfx within 3 s.
   const std::string script = dir.file("escape.sh");
-  test::write_file(script, run_args("--frames 100000 --present window") + R"( & pid=$!
+  test::write_file(script, kWaitForDisplay + run_args("--frames 100000 --present window") + R"( & pid=$!
 sleep 1.5
 id=""
 i=0
@@ -139,7 +145,7 @@ TEST(Preview, KeysMoveTheFrontPlaneAndPSavesIt) {
   const std::string saved = dir.file("saved.plane");
   ASSERT_TRUE(write_plane_file(start, {plane_from_axes({-0.5, -0.5, 5}, {1, 0, 0}, {0, 1, 0})}, false));
   const std::string script = dir.file("preview.sh");
-  test::write_file(script, std::string(STFX_CLI) + " preview " +
+  test::write_file(script, std::string(kWaitForDisplay) + STFX_CLI + " preview " +
                                test::source_path("tests/data/media/car-detection.mp4") + " --frames 0:40 --planes " +
                                start + " --save-planes " + saved + R"( & pid=$!
 id=""
