@@ -10,6 +10,8 @@ add_library(stfx_backends STATIC
   gles/row_plan.cpp
   gles/gl_util.cpp
   gles/gles_view.cpp
+  gles/import_pass.cpp
+  gles/egl_dmabuf_importer.cpp
   volumepro/board.cpp
   volumepro/encode.cpp
   volumepro/shear_warp.cpp
@@ -36,6 +38,7 @@ set(STFX_SHADERS
   ${PROJECT_SOURCE_DIR}/shaders/resample.frag
   ${PROJECT_SOURCE_DIR}/shaders/delay.frag
   ${PROJECT_SOURCE_DIR}/shaders/view.frag
+  ${PROJECT_SOURCE_DIR}/shaders/import.frag
 )
 set(STFX_SHADER_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/gles/shaders.h)
 add_custom_command(

@@ -72,37 +72,9 @@ class LiveOpener {
 // must outlive it); an error for any other scheme.
 Result<std::unique_ptr<LiveOpener>> make_live_opener(const SourceSpec& spec, Clock& clock);
 
-// The frame a DmabufSource delivered last, as DMABUF descriptors an EGL
-// importer takes (EGL_EXT_image_dma_buf_import: DRM fourcc, per-plane fd,
-// offset and pitch).
-struct DmabufPlane {
-  int fd = -1;
-  std::uint32_t offset = 0;
-  std::uint32_t pitch = 0;
-};
-struct DmabufFrame {
-  std::uint32_t drm_fourcc = 0;  // DRM_FORMAT_YUYV, _NV12, _R8, _BGR888 (V4L2 RGB24)
-  int width = 0;
-  int height = 0;
-  int plane_count = 0;
-  std::array<DmabufPlane, 3> planes{};
-};
-
-// Optional second face of a live source (find it with dynamic_cast): the
-// camera's buffers as DMABUF, so a GPU backend can import a frame without a
-// CPU copy. next() still fills the RGB frame: this is an addition, never a
-// replacement, and every consumer works without it.
-class DmabufSource {
- public:
-  virtual ~DmabufSource() = default;
-  // Exports the buffers (once). False, with the reason, when the driver or
-  // the pixel format cannot (MJPEG is compressed; EXPBUF unsupported): the
-  // consumer then uses the copied RGB frame, the copy fallback.
-  virtual bool enable_dmabuf(std::string& why) = 0;
-  // The buffer behind the frame last delivered, held (not requeued) until the
-  // next read; nullptr when export is off or that frame did not come from the
-  // camera (a fallback frame).
-  [[nodiscard]] virtual const DmabufFrame* current_dmabuf() const = 0;
-};
+// The camera's buffers as DMABUF: DmabufSource (live/frame_source.h).
+using stfx::DmabufFrame;
+using stfx::DmabufPlane;
+using stfx::DmabufSource;
 
 }  // namespace stfx::capture

@@ -4,6 +4,7 @@ add_library(stfx_core STATIC
   core/memory_budget.cpp
   stv/frame.cpp
   stv/volume.cpp
+  stv/dmabuf_frame.cpp
   geometry/plane.cpp
   geometry/plane_file.cpp
   geometry/slicing.cpp

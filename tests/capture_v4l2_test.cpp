@@ -368,8 +368,10 @@ TEST(V4l2Dmabuf, WithoutExportTheCopyIsUsedAndTheReasonGiven) {
   EXPECT_TRUE(jpeg->next(frame, timestamp));  // the copy path works regardless
 }
 
-// The GLES backend would import the exported buffer with
-// EGL_EXT_image_dma_buf_import. Where the EGL here lacks it (Mesa's llvmpipe
+// The GLES backend imports the exported buffer with
+// EGL_EXT_image_dma_buf_import (backends/gles/egl_dmabuf_importer.cpp; its
+// import pass is tested with a stand-in for the driver in
+// gles_dmabuf_test.cpp). Where the EGL here lacks it (Mesa's llvmpipe
 // without a DRM device), the copied RGB frame is what it uploads.
 TEST(V4l2Dmabuf, EglImportWhereTheDriverAllowsIt) {
   void* egl = dlopen("libEGL.so.1", RTLD_NOW | RTLD_LOCAL);
@@ -392,7 +394,8 @@ TEST(V4l2Dmabuf, EglImportWhereTheDriverAllowsIt) {
   if ((" " + extensions + " ").find(" EGL_EXT_image_dma_buf_import ") == std::string::npos) {
     GTEST_SKIP() << "EGL (" << vendor << ", surfaceless) has no EGL_EXT_image_dma_buf_import here: "
                  << "a frame cannot be imported without a copy, so the GLES backend uploads the RGB frame "
-                    "(the copy fallback, which every test here exercises)";
+                    "(the copy fallback, which every test here exercises; the import pass itself is tested "
+                    "with a stand-in for the driver in gles_dmabuf_test)";
   }
   // A driver that imports: the fake's buffers are memfds, not DMABUFs, so only
   // a real camera's export can be imported; the extension's presence is what

@@ -43,7 +43,7 @@ TEST(Shaders, EveryShaderCompilesWithGlslang) {
 TEST(Shaders, EveryProgramsShaderIsPresentAndEmbedded) {
   const std::string cmake = test::read_file(STFX_SOURCE_DIR "/backends/CMakeLists.txt");
   const auto files = shader_files();
-  for (const char* name : {"resample.vert", "resample.frag", "delay.frag", "view.frag"}) {
+  for (const char* name : {"resample.vert", "resample.frag", "delay.frag", "view.frag", "import.frag"}) {
     SCOPED_TRACE(name);
     EXPECT_TRUE(std::any_of(files.begin(), files.end(), [&](const auto& f) { return f.filename() == name; }));
     EXPECT_NE(cmake.find(std::string("${PROJECT_SOURCE_DIR}/shaders/") + name), std::string::npos)

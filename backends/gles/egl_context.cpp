@@ -8,7 +8,8 @@
 #include <GLES3/gl3.h>
 
 #include <cstring>
-#include <string_view>
+
+#include "gles/gl_util.h"
 
 namespace stfx::gles {
 
@@ -59,20 +60,6 @@ std::string egl_error_name(EGLint code) {
 
 std::string last_egl_error() {
   return egl_error_name(eglGetError());
-}
-
-// Whole-word search in a space-separated extension list (a plain substring
-// test would take EGL_FOO for EGL_FOO_bar).
-bool has_extension(const char* list, std::string_view name) {
-  if (list == nullptr) return false;
-  std::string_view rest(list);
-  while (!rest.empty()) {
-    const std::size_t end = rest.find(' ');
-    if (rest.substr(0, end) == name) return true;
-    if (end == std::string_view::npos) break;
-    rest.remove_prefix(end + 1);
-  }
-  return false;
 }
 
 // An initialised display, `surfaceless` telling which path gave it.

@@ -6,6 +6,7 @@
 #include <GLES3/gl3.h>
 
 #include <string>
+#include <string_view>
 
 #include "core/result.h"
 
@@ -21,5 +22,9 @@ Result<void> gl_check(const char* what);
 Result<GLuint> link_program(const char* frag_source, const char* frag_name, const char* program_name);
 
 GLint get_int(GLenum what);
+
+// Whole-word search in a space-separated extension list (a plain substring
+// test would take EGL_FOO for EGL_FOO_bar); false for a null list.
+bool has_extension(const char* list, std::string_view name);
 
 }  // namespace stfx::gles

@@ -12,6 +12,8 @@
 // rounds float products as the CPU does (at worst one level at a q tie).
 // render_view (volume views) runs shaders/view.frag (gles/gles_view.h), the
 // software ray caster's semantics in float; overlays are drawn on the CPU.
+// push_dmabuf draws a camera's imported buffer into the ring layer
+// (gles/import_pass.h, shaders/import.frag) where EGL can import DMABUF.
 // No tiling: a volume must fit one 2D array texture (limits checked).
 #include "gles/gles_renderer.h"
 
@@ -28,6 +30,7 @@
 #include "gles/egl_context.h"
 #include "gles/gl_util.h"
 #include "gles/gles_view.h"
+#include "gles/import_pass.h"
 #include "gles/row_plan.h"
 #include "gles/shaders.h"  // generated from shaders/ by embed_shaders.cmake
 
@@ -65,7 +68,8 @@ constexpr double kMaxCoordinate = 1073741824.0;  // 2^30 voxels
 
 class GlesRenderer final : public Renderer {
  public:
-  explicit GlesRenderer(std::unique_ptr<gles::EglContext> egl) : egl_(std::move(egl)) {}
+  GlesRenderer(std::unique_ptr<gles::EglContext> egl, gles::DmabufImporterFactory importer)
+      : egl_(std::move(egl)), open_importer_(std::move(importer)) {}
 
   GlesRenderer(const GlesRenderer&) = delete;
   GlesRenderer& operator=(const GlesRenderer&) = delete;
@@ -82,6 +86,8 @@ class GlesRenderer final : public Renderer {
     glDeleteTextures(1, &map_);
     glDeleteProgram(delay_program_);
     view_.release();
+    importer_.reset();
+    import_pass_.reset();
   }
 
   Result<void> init() {
@@ -190,6 +196,43 @@ class GlesRenderer final : public Renderer {
     glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, head_, layout_.width, layout_.height, 1, texel.format,
                     GL_UNSIGNED_BYTE, upload);
     STFX_TRY(gl_check("frame upload"));
+    head_ = (head_ + 1) % capacity_;
+    depth_ = std::min(depth_ + 1, capacity_);
+    return {};
+  }
+
+  // Opens the importer the first time it is asked (so a renderer that is
+  // never fed a camera never links the import program), then remembers.
+  bool accepts_dmabuf(std::string& why) override {
+    if (!import_tried_) {
+      import_tried_ = true;
+      import_why_ = open_import();
+    }
+    why = import_why_;
+    return importer_ != nullptr;
+  }
+
+  Result<void> push_dmabuf(const DmabufFrame& frame) override {
+    std::string why;
+    if (!accepts_dmabuf(why)) return bad_input(why);
+    if (volume_ == 0) return internal_error("gles renderer: push before allocate");
+    if (layout_.channels != 3) return bad_input("gles renderer: camera frames import into RGB volumes only");
+    if (frame.width != layout_.width || frame.height != layout_.height) {
+      return bad_input("gles renderer: the camera's " + std::to_string(frame.width) + "x" +
+                       std::to_string(frame.height) + " buffers differ from the volume's " +
+                       std::to_string(layout_.width) + "x" + std::to_string(layout_.height) +
+                       " frames (scaled on the CPU, so they are copied)");
+    }
+    if (frame.drm_fourcc != kDrmYuyv && frame.drm_fourcc != kDrmNv12 && frame.drm_fourcc != kDrmR8 &&
+        frame.drm_fourcc != kDrmBgr888 && frame.drm_fourcc != kDrmRgb888) {
+      return bad_input("gles renderer: DMABUF frames of DRM format " + std::to_string(frame.drm_fourcc) +
+                       " are not imported");
+    }
+    STFX_TRY(egl_->make_current());
+    auto texture = importer_->texture_for(frame);
+    if (!texture) return texture.error();
+    STFX_TRY(
+        import_pass_->draw(texture.value(), frame.drm_fourcc == kDrmR8, layout_.width, layout_.height, volume_, head_));
     head_ = (head_ + 1) % capacity_;
     depth_ = std::min(depth_ + 1, capacity_);
     return {};
@@ -314,6 +357,19 @@ class GlesRenderer final : public Renderer {
   }
 
  private:
+  // Why DMABUF frames cannot be taken, or how they are once the importer is open.
+  std::string open_import() {
+    if (!open_importer_) return "gles renderer: no DMABUF importer";
+    if (auto current = egl_->make_current(); !current) return current.error().message;
+    auto importer = open_importer_();
+    if (!importer) return "gles renderer: no DMABUF import: " + importer.error().message;
+    auto pass = std::make_unique<gles::ImportPass>();
+    if (auto linked = pass->init(); !linked) return "gles renderer: no DMABUF import: " + linked.error().message;
+    importer_ = std::move(importer.value());
+    import_pass_ = std::move(pass);
+    return std::string("gles renderer: camera frames are imported with ") + importer_->name() + " (no CPU copy)";
+  }
+
   static constexpr GLint kMapUnit = 2;  // texture unit of the delay map (0: volume, 1: row plans)
   static constexpr GLenum kMapTexture = GL_TEXTURE2;
   static constexpr int kMaxShutter = 64;  // config's limit; delay.frag's loop bound
@@ -460,6 +516,11 @@ class GlesRenderer final : public Renderer {
   GLuint map_ = 0;
   std::array<int, 2> map_size_{0, 0};
   gles::ViewProgram view_;
+  gles::DmabufImporterFactory open_importer_;
+  std::unique_ptr<gles::DmabufImporter> importer_;
+  std::unique_ptr<gles::ImportPass> import_pass_;
+  bool import_tried_ = false;
+  std::string import_why_;
 
   GLuint volume_ = 0;
   PlaneLayout layout_;
@@ -472,10 +533,11 @@ class GlesRenderer final : public Renderer {
 
 }  // namespace
 
-Result<std::unique_ptr<Renderer>> open_gles_renderer() {
+Result<std::unique_ptr<Renderer>> open_gles_renderer(gles::DmabufImporterFactory importer) {
   auto egl = gles::EglContext::open();
   if (!egl) return egl.error();
-  auto renderer = std::make_unique<GlesRenderer>(std::move(egl.value()));
+  if (!importer) importer = gles::open_egl_dmabuf_importer;
+  auto renderer = std::make_unique<GlesRenderer>(std::move(egl.value()), std::move(importer));
   STFX_TRY(renderer->init());
   return std::unique_ptr<Renderer>(std::move(renderer));
 }

@@ -8,12 +8,14 @@
 #include <memory>
 
 #include "core/result.h"
+#include "gles/dmabuf_importer.h"
 #include "renderer.h"
 
 namespace stfx {
 
 // Fails with the reason (no EGL display, no GLES 3 context, ...) when this
-// machine cannot run it.
-Result<std::unique_ptr<Renderer>> open_gles_renderer();
+// machine cannot run it. `importer` makes the DMABUF importer push_dmabuf()
+// uses (empty: EGL_EXT_image_dma_buf_import); tests pass a stand-in.
+Result<std::unique_ptr<Renderer>> open_gles_renderer(gles::DmabufImporterFactory importer = {});
 
 }  // namespace stfx

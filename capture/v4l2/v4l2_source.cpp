@@ -21,15 +21,6 @@ namespace {
 using v4l2::DeviceLayer;
 using v4l2::errno_text;
 
-// Fourcc codes of the DMABUF importer (drm_fourcc.h), spelt out so that no
-// libdrm header is needed.
-constexpr std::uint32_t drm_fourcc(char a, char b, char c, char d) {
-  return static_cast<std::uint32_t>(static_cast<unsigned char>(a)) |
-         (static_cast<std::uint32_t>(static_cast<unsigned char>(b)) << 8) |
-         (static_cast<std::uint32_t>(static_cast<unsigned char>(c)) << 16) |
-         (static_cast<std::uint32_t>(static_cast<unsigned char>(d)) << 24);
-}
-
 // Formats tried when the spec names none, in this order: no conversion,
 // cheap conversions, the decoder, and grey last (it loses the colour).
 constexpr std::array<PixelCode, 6> kPreference{PixelCode::Rgb24, PixelCode::Yuyv,  PixelCode::Nv12,
@@ -87,6 +78,7 @@ class V4l2Source final : public LiveSource, public DmabufSource {
     void* address = nullptr;
     std::size_t length = 0;
     int dmabuf = -1;
+    std::uint64_t dmabuf_id = 0;  // DmabufFrame::buffer_id of its export
   };
 
   std::string what() const { return "v4l2:" + path_; }
@@ -425,6 +417,7 @@ ReadStatus V4l2Source::read(Frame& frame, double& timestamp, double timeout, std
         held_ = static_cast<int>(buffer.index);
         current_.planes[0].fd = mapped.dmabuf;
         if (current_.plane_count > 1) current_.planes[1].fd = mapped.dmabuf;
+        current_.buffer_id = mapped.dmabuf_id;
       } else if (!queue(buffer.index) && gone_errno(errno)) {
         spdlog::debug("{}: VIDIOC_QBUF: {}", what(), errno_text(errno));  // the next read finds it gone
       }
@@ -470,20 +463,20 @@ bool V4l2Source::enable_dmabuf(std::string& why) {
   int planes = 1;
   switch (code_) {
     case PixelCode::Yuyv:
-      fourcc = drm_fourcc('Y', 'U', 'Y', 'V');
+      fourcc = kDrmYuyv;
       break;
     case PixelCode::Nv12:
-      fourcc = drm_fourcc('N', 'V', '1', '2');
+      fourcc = kDrmNv12;
       planes = 2;
       break;
     case PixelCode::Grey:
-      fourcc = drm_fourcc('R', '8', ' ', ' ');
+      fourcc = kDrmR8;
       break;
     case PixelCode::Rgb24:
-      fourcc = drm_fourcc('B', 'G', '2', '4');  // DRM_FORMAT_BGR888: R, G, B in memory, as V4L2's RGB3
+      fourcc = kDrmBgr888;  // DRM_FORMAT_BGR888: R, G, B in memory, as V4L2's RGB3
       break;
     case PixelCode::Bgr24:
-      fourcc = drm_fourcc('R', 'G', '2', '4');
+      fourcc = kDrmRgb888;
       break;
     case PixelCode::Mjpeg:
       why = what() + ": MJPEG frames are compressed: there is nothing a GPU can import (decoded RGB is used)";
@@ -503,6 +496,7 @@ bool V4l2Source::enable_dmabuf(std::string& why) {
       return false;
     }
     buffers_[index].dmabuf = exported.fd;
+    buffers_[index].dmabuf_id = next_dmabuf_buffer_id();
   }
   current_.drm_fourcc = fourcc;
   current_.width = width_;

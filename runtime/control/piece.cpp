@@ -1,6 +1,7 @@
 #include "control/piece.h"
 
 #include <omp.h>
+#include <spdlog/spdlog.h>
 
 #include "core/memory_budget.h"
 #include "io/map_image.h"
@@ -104,7 +105,7 @@ bool Piece::adopt_buffer(Piece& previous) {
   return true;
 }
 
-Result<void> Piece::ingest(const Frame& frame) {
+Result<void> Piece::ingest(const Frame& frame, const DmabufFrame* camera) {
   const bool kept = buffer_.offer(frame);
   if (device_ == nullptr) return {};
   if (device_stale_) {
@@ -115,8 +116,17 @@ Result<void> Piece::ingest(const Frame& frame) {
     device_stale_ = false;
     return {};
   }
-  if (kept) STFX_TRY(device_->push(buffer_.frame_by_age(0)));
-  return {};
+  if (!kept) return {};
+  if (camera != nullptr && !import_failed_) {
+    auto imported = device_->push_dmabuf(*camera);
+    if (imported) {
+      ++imported_frames_;
+      return {};
+    }
+    spdlog::warn("{}: camera frames are copied from now on: {}", device_->name(), imported.error().message);
+    import_failed_ = true;
+  }
+  return device_->push(buffer_.frame_by_age(0));
 }
 
 Result<void> Piece::render_scene(SceneRuntime& scene, double scene_time, std::int64_t instance, double dt,

@@ -41,8 +41,13 @@ class Piece {
                                                Renderer* device = nullptr);
 
   // One input frame into the rolling buffer (kept or skipped by buffer.step),
-  // mirrored to the device renderer: one slice per kept frame.
-  Result<void> ingest(const Frame& frame);
+  // mirrored to the device renderer: one slice per kept frame. `camera`: the
+  // same frame as the camera's DMABUF (or nullptr): a device that takes them
+  // imports it instead of the copy; once an import fails (logged once), this
+  // piece copies every frame, that one included.
+  Result<void> ingest(const Frame& frame, const DmabufFrame* camera = nullptr);
+  // Frames the device took as DMABUF (the rest were copied).
+  [[nodiscard]] std::int64_t imported_frames() const { return imported_frames_; }
   // The output frame at `seconds` of run time; `dt` since the previous one.
   // Requires at least one ingest(). `out` must be allocated to the format.
   FrameReport render(double seconds, double dt, const LocalTime& when, const PresenceSnapshot& presence, Frame& out);
@@ -82,6 +87,8 @@ class Piece {
   Frame incoming_;  // the scene fading in
   Renderer* device_ = nullptr;
   bool device_stale_ = true;  // the device does not hold this buffer's frames yet
+  bool import_failed_ = false;
+  std::int64_t imported_frames_ = 0;
   std::string black_ = "black";
 };
 

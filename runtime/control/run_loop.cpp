@@ -187,6 +187,27 @@ bool same_status(const StatusConfig& a, const StatusConfig& b) {
   return a.listen == b.listen && a.token == b.token;
 }
 
+// The camera whose buffers the device imports (DMABUF, no CPU copy), or
+// nullptr: frames are then copied, as they always can be. Says which, once.
+DmabufSource* zero_copy_camera(FrameSource& source, Renderer* device) {
+  auto* camera = dynamic_cast<DmabufSource*>(&source);
+  if (device == nullptr || camera == nullptr) return nullptr;
+  std::string how;
+  if (!device->accepts_dmabuf(how)) {
+    spdlog::info("camera frames are copied: {}", how);
+    return nullptr;
+  }
+  std::string why;
+  if (camera->enable_dmabuf(why)) {
+    spdlog::info("{}", how);
+  } else {
+    // A camera that is away now exports when it is back (the supervisor
+    // remembers): current_dmabuf() tells frame by frame.
+    spdlog::info("camera frames are copied for now: {}", why);
+  }
+  return camera;
+}
+
 }  // namespace
 
 std::uint64_t frame_hash(const Frame& frame) {
@@ -221,6 +242,7 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
   live.config = config.path;
   live.source = source.info().description;
   if (options.device != nullptr) live.renderer = options.device->name();
+  DmabufSource* const camera = zero_copy_camera(source, options.device);
   FrameReport report;
   const double epoch = local_epoch(config);
   const double frame_interval = 1.0 / source.info().fps;
@@ -315,7 +337,9 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
       }
     }
 
-    STFX_TRY(running->ingest(input));
+    const std::int64_t imported_before = running->imported_frames();
+    STFX_TRY(running->ingest(input, camera != nullptr ? camera->current_dmabuf() : nullptr));
+    stats.imported += running->imported_frames() - imported_before;
     visitors->on_frame(input, t);
     // Real time: more than a frame late, the output frame is dropped (the
     // buffer and the presence still saw the input).

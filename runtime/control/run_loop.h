@@ -89,6 +89,7 @@ struct RunStats {
   std::int64_t dropped = 0;
   std::int64_t reloads = 0;           // configs applied after the first
   std::int64_t rejected_reloads = 0;  // invalid edits kept out
+  std::int64_t imported = 0;          // input frames the device took as DMABUF (no CPU copy)
   double seconds = 0.0;               // run time reached
 };
 

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/result.h"
+#include "stv/dmabuf_frame.h"
 #include "stv/frame.h"
 
 namespace stfx {
@@ -32,6 +33,23 @@ class FrameSource {
   // increasing, also across loops and fallbacks). Returns false at the end of
   // the stream; a failure is an Error value, never an exception.
   virtual Result<bool> next(Frame& frame, double& timestamp) = 0;
+};
+
+// Optional second face of a FrameSource (find it with dynamic_cast): the
+// camera's buffers as DMABUF, so a GPU backend can import a frame without a
+// CPU copy. next() still fills the RGB frame: this is an addition, never a
+// replacement, and every consumer works without it.
+class DmabufSource {
+ public:
+  virtual ~DmabufSource() = default;
+  // Exports the buffers (once). False, with the reason, when the driver or
+  // the pixel format cannot (MJPEG is compressed; EXPBUF unsupported): the
+  // consumer then uses the copied RGB frame, the copy fallback.
+  virtual bool enable_dmabuf(std::string& why) = 0;
+  // The buffer behind the frame last delivered, held (not requeued) until the
+  // next read; nullptr when export is off or that frame did not come from the
+  // camera (a fallback frame).
+  [[nodiscard]] virtual const DmabufFrame* current_dmabuf() const = 0;
 };
 
 }  // namespace stfx

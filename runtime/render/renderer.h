@@ -18,6 +18,7 @@
 #include "core/result.h"
 #include "geometry/plane.h"
 #include "sampling/resampler.h"
+#include "stv/dmabuf_frame.h"
 #include "stv/frame.h"
 #include "view/view.h"
 
@@ -41,6 +42,15 @@ class Renderer {
   // The newest frame (layout.bytes() bytes, rows packed) replaces the oldest
   // once the volume is full: one slice uploaded.
   virtual Result<void> push(const std::uint8_t* pixels) = 0;
+  // Zero-copy input: whether push_dmabuf() can take a camera's buffers;
+  // `why` says how it does, or why it cannot (the default: this renderer
+  // reads frames from memory).
+  virtual bool accepts_dmabuf(std::string& why);
+  // The same as push() of the frame's RGB pixels, read straight from the
+  // camera's buffer (stv/dmabuf_frame.h) with no CPU copy. An error leaves
+  // the volume as it was: the caller then push()es the copied frame, so
+  // nothing is lost.
+  virtual Result<void> push_dmabuf(const DmabufFrame& frame);
   // Frames held (grows to capacity, then stays).
   [[nodiscard]] virtual int depth() const = 0;
   // Samples the volume on `plane` into `out` (allocated by the caller, its
