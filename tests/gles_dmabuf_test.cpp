@@ -21,6 +21,7 @@
 #include "capture_fake_support.h"
 #include "control/config.h"
 #include "control/run_loop.h"
+#include "counting_new.h"
 #include "fake_dmabuf_importer.h"
 #include "geometry/plane.h"
 #include "gles/gles_renderer.h"
@@ -122,6 +123,40 @@ INSTANTIATE_TEST_SUITE_P(
       return std::string(param_info.param.name) +
              (param_info.param.row_padding != 0 ? "_padded" + std::to_string(param_info.param.row_padding) : "");
     });
+
+// Once each camera buffer is imported, a frame costs the renderer no heap
+// allocation (the import cache is a fixed array; counted with a replaced
+// operator new, so the C driver's own mallocs are not in the count).
+TEST(GlesDmabufSteadyState, PushingImportedFramesAllocatesNothing) {
+  std::string why;
+  auto gles = open_or_skip(test::FakeDmabufImporter::factory(), why);
+  if (!gles) GTEST_SKIP() << "no GLES renderer here: " << why;
+  test::FakeRig rig;
+  auto source = open_source("v4l2:/dev/video0?size=160x120&format=yuyv");
+  ASSERT_TRUE(source);
+  auto& exporting = dynamic_cast<DmabufSource&>(*source.value());
+  ASSERT_TRUE(exporting.enable_dmabuf(why)) << why;
+  ASSERT_TRUE(gles->allocate({160, 120, 3}, 6));
+  Frame frame;
+  double timestamp = 0;
+  for (int k = 0; k < 4; ++k) {  // every buffer once: the imports
+    ASSERT_TRUE(source.value()->next(frame, timestamp));
+    ASSERT_TRUE(gles->push_dmabuf(*exporting.current_dmabuf()));
+  }
+  std::vector<DmabufFrame> buffers;  // the four buffers' descriptors, replayed below
+  buffers.reserve(4);
+  for (int k = 0; k < 4; ++k) {
+    ASSERT_TRUE(source.value()->next(frame, timestamp));
+    buffers.push_back(*exporting.current_dmabuf());
+  }
+  const long before = g_allocations.load();
+  bool all_pushed = true;
+  for (int k = 0; k < 24; ++k) all_pushed = gles->push_dmabuf(buffers[static_cast<std::size_t>(k % 4)]) && all_pushed;
+  const long allocated = g_allocations.load() - before;
+  EXPECT_TRUE(all_pushed);
+  EXPECT_EQ(allocated, 0);
+  EXPECT_EQ(gles->depth(), 6);
+}
 
 TEST(GlesDmabufRefusal, WhatCannotBeImportedLeavesTheVolumeAlone) {
   std::string why;

@@ -204,17 +204,14 @@ class GlesRenderer final : public Renderer {
   // Opens the importer the first time it is asked (so a renderer that is
   // never fed a camera never links the import program), then remembers.
   bool accepts_dmabuf(std::string& why) override {
-    if (!import_tried_) {
-      import_tried_ = true;
-      import_why_ = open_import();
-    }
-    why = import_why_;
+    why = try_import();
     return importer_ != nullptr;
   }
 
+  // Per frame: allocates nothing once the camera's buffers are imported.
   Result<void> push_dmabuf(const DmabufFrame& frame) override {
-    std::string why;
-    if (!accepts_dmabuf(why)) return bad_input(why);
+    const std::string& why = try_import();
+    if (importer_ == nullptr) return bad_input(why);
     if (volume_ == 0) return internal_error("gles renderer: push before allocate");
     if (layout_.channels != 3) return bad_input("gles renderer: camera frames import into RGB volumes only");
     if (frame.width != layout_.width || frame.height != layout_.height) {
@@ -357,6 +354,16 @@ class GlesRenderer final : public Renderer {
   }
 
  private:
+  // Why DMABUF frames cannot be taken, or how they are: the importer is
+  // opened on the first ask.
+  const std::string& try_import() {
+    if (!import_tried_) {
+      import_tried_ = true;
+      import_why_ = open_import();
+    }
+    return import_why_;
+  }
+
   // Why DMABUF frames cannot be taken, or how they are once the importer is open.
   std::string open_import() {
     if (!open_importer_) return "gles renderer: no DMABUF importer";
