@@ -97,6 +97,17 @@ TEST(RendererCli, BackendsListsEveryRendererWithItsState) {
   EXPECT_EQ(result.exit_code, 0) << result.output;
   for (const char* name : {"gles", "software", "null"}) EXPECT_NE(result.output.find(name), std::string::npos);
   EXPECT_NE(result.output.find("software  available"), std::string::npos) << result.output;
+  // Each available renderer says how camera frames reach it.
+  EXPECT_NE(result.output.find("camera frames: copied (renderer software reads frames from memory"), std::string::npos)
+      << result.output;
+  if (result.output.find("gles      available") != std::string::npos) {
+    const bool copied =
+        result.output.find("camera frames: copied (gles renderer: no DMABUF import: ") != std::string::npos;
+    const bool imported = result.output.find(
+                              "camera frames: imported as DMABUF (gles renderer: camera frames are "
+                              "imported with EGL_EXT_image_dma_buf_import") != std::string::npos;
+    EXPECT_TRUE(copied || imported) << result.output;
+  }
 }
 
 TEST(RendererCli, AutoRendersLikeSoftwareAndNullRendersTheBackground) {

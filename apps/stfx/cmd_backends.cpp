@@ -17,6 +17,14 @@ Command add_backends_command(CLI::App& app) {
               auto opened = entry.open();
               const std::string state = opened ? "available" : "not available: " + opened.error().message;
               std::printf("  %-9s %s\n            %s\n", entry.name, state.c_str(), entry.description);
+              // Zero-copy camera input: what a technician checks on a new
+              // gallery machine (the GPU driver decides it).
+              if (opened) {
+                std::string how;
+                const bool imports = opened.value()->accepts_dmabuf(how);
+                std::printf("            camera frames: %s (%s)\n", imports ? "imported as DMABUF" : "copied",
+                            how.c_str());
+              }
               // A device model's capacity and features, one indented line each.
               for (std::string rest = entry.details != nullptr ? entry.details : ""; !rest.empty();) {
                 const std::size_t end = rest.find('\n');
