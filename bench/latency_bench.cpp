@@ -10,13 +10,19 @@
 // gallery. The effect's own delay (the past a time map shows) is content, not
 // latency: it is not in these numbers. Target: <= 5 ms.
 //
-//   latency_bench [--frames N] [--fps F] [--threads T] [--unpaced]
+//   latency_bench [--frames N] [--fps F] [--threads T] [--prewarm MS] [--unpaced] [--piece NAME]...
 //
 // Prints the median, p90, p99 and max per piece over N output frames (the
 // first 30 left out as warm-up: the prefill of the buffer, first touches),
-// the frames dropped after the warm-up, and the median split into the
-// buffer's ingest, the effect's render and the loop's own share (from the
-// same piece stepped by hand).
+// the frames dropped after the warm-up, the process's CPU time (all threads,
+// getrusage) per output frame after the warm-up and as a share of one core,
+// how many waits found the team spinning (render.prewarm, --prewarm: the
+// config's default when not given, 0: off), and the median split into the
+// buffer's ingest, the effect's render (and its p99) and the loop's own share
+// (from the same piece stepped by hand, back to back: the team never sleeps).
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -89,16 +95,38 @@ class PacedSource final : public FrameSource {
   Steady::time_point start_;
 };
 
+// CPU seconds of the whole process (every thread), and the wall clock.
+struct Usage {
+  double cpu = 0.0;
+  Steady::time_point wall;
+  static Usage now() {
+    rusage r{};
+    getrusage(RUSAGE_SELF, &r);
+    auto seconds = [](const timeval& tv) {
+      return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec);
+    };
+    return {seconds(r.ru_utime) + seconds(r.ru_stime), Steady::now()};
+  }
+};
+
 class TimingSink final : public FrameSink {
  public:
   explicit TimingSink(const PacedSource& source, std::size_t frames) : source_(source) { latencies.reserve(frames); }
   Result<void> write(const Frame& /*frame*/) override {
     latencies.push_back(std::chrono::duration<double, std::milli>(Steady::now() - source_.returned_at).count());
-    if (latencies.size() == static_cast<std::size_t>(kWarmUp)) warm_input = source_.delivered();
+    if (latencies.size() == static_cast<std::size_t>(kWarmUp)) {
+      warm_input = source_.delivered();
+      warm_usage = Usage::now();
+    }
     return {};
   }
   std::int64_t warm_input = 0;  // frames the source had delivered when the warm-up ended
-  Result<void> finish() override { return {}; }
+  Usage warm_usage;             // and the CPU time then
+  Usage end_usage;
+  Result<void> finish() override {
+    end_usage = Usage::now();
+    return {};
+  }
   std::vector<double> latencies;
 
  private:
@@ -120,8 +148,11 @@ struct BenchPiece {
   const char* toml;
 };
 
-int measure(const BenchPiece& piece, int frames, double fps, int threads, bool paced) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "stfx-latency-bench";
+int measure(const BenchPiece& piece, int frames, double fps, int threads, double prewarm_ms, bool paced) {
+  // One folder per process: the loop watches the file, and another bench's
+  // rewrite of a shared one would reload the piece with the file's settings.
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("stfx-latency-bench-" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / (std::string(piece.name) + ".toml")).string();
   std::ofstream(path) << piece.toml;
@@ -131,6 +162,7 @@ int measure(const BenchPiece& piece, int frames, double fps, int threads, bool p
     return 1;
   }
   config->render.threads = threads;
+  if (prewarm_ms >= 0.0) config->render.prewarm = prewarm_ms / 1000.0;
   char spec[128];
   std::snprintf(spec, sizeof spec, "virtual:shapes?size=1280x720&fps=%g", fps);
   auto inner = open_source(spec);
@@ -143,6 +175,8 @@ int measure(const BenchPiece& piece, int frames, double fps, int threads, bool p
   RunOptions options;
   options.max_frames = frames + kWarmUp;
   options.quiet = true;
+  WarmCounters warm;
+  options.warm = &warm;
   SteadyClock steady;
   VirtualClock unpaced;
   Clock& clock = paced ? static_cast<Clock&>(steady) : static_cast<Clock&>(unpaced);
@@ -157,6 +191,9 @@ int measure(const BenchPiece& piece, int frames, double fps, int threads, bool p
   // Dropped after the warm-up (the start drops a few: the first frame fills
   // the whole buffer, hundreds of MB, while the camera goes on).
   const std::int64_t dropped = source.delivered() - sink.warm_input - static_cast<std::int64_t>(kept.size());
+  const double cpu = sink.end_usage.cpu - sink.warm_usage.cpu;
+  const double wall = std::chrono::duration<double>(sink.end_usage.wall - sink.warm_usage.wall).count();
+  const double cpu_ms_per_frame = kept.empty() ? 0.0 : 1000.0 * cpu / static_cast<double>(kept.size());
 
   // The same piece stepped by hand, for the split: ingest into the buffer and
   // the effect's render; the rest of the latency is the loop's own.
@@ -192,13 +229,18 @@ int measure(const BenchPiece& piece, int frames, double fps, int threads, bool p
   }
   std::printf(
       "%-12s %5zu frames  median %6.2f ms  p90 %6.2f  p99 %6.2f  max %6.2f  dropped %lld | "
-      "median split (stepped apart, approximate): ingest %.2f + render %.2f, rest %.2f ms\n",
+      "cpu %.2f ms/frame (%.0f%% of a core) | warm %lld/%lld | "
+      "median split (stepped apart, approximate): ingest %.2f + render %.2f (p99 %.2f), rest %.2f ms\n",
       piece.name, kept.size(), percentile(kept, 0.5), percentile(kept, 0.9), percentile(kept, 0.99),
-      kept.empty() ? 0.0 : kept.back(), static_cast<long long>(dropped), percentile(ingest_ms, 0.5),
-      percentile(render_ms, 0.5),
+      kept.empty() ? 0.0 : kept.back(), static_cast<long long>(dropped), cpu_ms_per_frame,
+      wall > 0.0 ? 100.0 * cpu / wall : 0.0, static_cast<long long>(warm.warm.load()),
+      static_cast<long long>(warm.waits.load()), percentile(ingest_ms, 0.5), percentile(render_ms, 0.5),
+      percentile(render_ms, 0.99),
       std::max(0.0, percentile(kept, 0.5) - percentile(ingest_ms, 0.5) - percentile(render_ms, 0.5)));
   std::fflush(stdout);
   std::filesystem::remove(path);
+  std::error_code ignored;
+  std::filesystem::remove(dir, ignored);  // when empty
   return 0;
 }
 
@@ -208,7 +250,9 @@ int main(int argc, char** argv) {
   int frames = 1200;
   double fps = 30.0;
   int threads = 0;
+  double prewarm_ms = -1.0;  // < 0: the config's default
   bool paced = true;
+  std::vector<std::string> only;  // --piece: these pieces only
   for (int k = 1; k < argc; ++k) {
     const std::string arg = argv[k];
     auto value = [&]() -> const char* { return k + 1 < argc ? argv[++k] : ""; };
@@ -218,10 +262,16 @@ int main(int argc, char** argv) {
       fps = std::atof(value());
     } else if (arg == "--threads") {
       threads = std::max(0, std::atoi(value()));
+    } else if (arg == "--prewarm") {
+      prewarm_ms = std::max(0.0, std::atof(value()));
     } else if (arg == "--unpaced") {
       paced = false;
+    } else if (arg == "--piece") {
+      only.emplace_back(value());
     } else {
-      std::fprintf(stderr, "usage: latency_bench [--frames N] [--fps F] [--threads T] [--unpaced]\n");
+      std::fprintf(
+          stderr,
+          "usage: latency_bench [--frames N] [--fps F] [--threads T] [--prewarm MS] [--unpaced] [--piece NAME]...\n");
       return 2;
     }
   }
@@ -237,10 +287,14 @@ int main(int argc, char** argv) {
       {"liquid-time",
        "[buffer]\nframes = 240\n[[scene]]\nname = \"pond\"\neffect = \"liquid-time\"\nduration = \"1h\"\n"},
   };
-  std::printf("latency_bench: 1280x720 RGB, software renderer, %s at %g fps, threads %d (0 = every core: %u)\n",
-              paced ? "paced like a camera" : "unpaced", fps, threads, std::thread::hardware_concurrency());
+  char prewarm[32];
+  std::snprintf(prewarm, sizeof prewarm, prewarm_ms < 0.0 ? "default" : "%g ms", prewarm_ms);
+  std::printf(
+      "latency_bench: 1280x720 RGB, software renderer, %s at %g fps, threads %d (0 = every core: %u), prewarm %s\n",
+      paced ? "paced like a camera" : "unpaced", fps, threads, std::thread::hardware_concurrency(), prewarm);
   for (const BenchPiece& piece : pieces) {
-    if (measure(piece, frames, fps, threads, paced) != 0) return 1;
+    if (!only.empty() && std::find(only.begin(), only.end(), piece.name) == only.end()) continue;
+    if (measure(piece, frames, fps, threads, prewarm_ms, paced) != 0) return 1;
   }
   return 0;
 }

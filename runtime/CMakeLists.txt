@@ -64,6 +64,7 @@ target_sources(stfx_control PRIVATE
   control/piece.cpp
   control/run_loop.cpp
   control/status_board.cpp
+  control/team_warmer.cpp
 )
 target_link_libraries(stfx_control PUBLIC stfx_live stfx_io stfx_core PRIVATE PkgConfig::TOMLPP OpenMP::OpenMP_CXX spdlog::spdlog)
 stfx_warnings(stfx_control)

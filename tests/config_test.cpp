@@ -157,6 +157,13 @@ TEST(Config, DurationsAcceptUnits) {
   EXPECT_DOUBLE_EQ(c.scenes[1].transition, 2.5);
 }
 
+TEST(Config, RenderPrewarmIsADurationUpTo100ms) {
+  EXPECT_DOUBLE_EQ(parse_ok("").render.prewarm, 0.002);
+  EXPECT_DOUBLE_EQ(parse_ok("[render]\nprewarm = \"3ms\"\n").render.prewarm, 0.003);
+  EXPECT_DOUBLE_EQ(parse_ok("[render]\nprewarm = 0\n").render.prewarm, 0.0);
+  EXPECT_NE(error_of("[render]\nprewarm = \"1s\"\n").find("render.prewarm"), std::string::npos);
+}
+
 TEST(Config, RelativePathsResolveAgainstTheConfigFolder) {
   const Config c = parse_ok(
       "[source]\nspec = \"file:clips/a.mp4?loop=1&fps=25\"\nfallback = \"b.mp4\"\n"
@@ -427,7 +434,7 @@ TEST(ConfigDump, RoundTrips) {
   expect_round_trip(
       "[source]\nspec = \"file:clip \\\"1\\\".mp4?loop=1\"\nfallback = \"virtual:noise?seed=4\"\n"
       "[buffer]\nframes = 300\nstep = 2\nprefill = false\n"
-      "[render]\nthreads = 4\ninterpolation = \"cubic\"\n"
+      "[render]\nthreads = 4\ninterpolation = \"cubic\"\nprewarm = \"1ms\"\n"
       "[output]\nstatus_file = \"status.txt\"\n"
       "[presence]\nmode = \"script\"\n[presence.tracker]\nscale = 0.1\n[presence.osc]\nport = 9000\ntimeout = \"3s\"\n"
       "[[presence.script]]\nkeys = [[0, 0.1, 0.2], [1.5, 0.3, 0.4], [3, 0.5, 0.6], [4, 0.7, 0.8], [5, 0.9, 1]]\n"

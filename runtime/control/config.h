@@ -34,6 +34,10 @@ struct BufferConfig {
 struct RenderConfig {
   int threads = 0;                       // 0: every core
   std::string interpolation = "linear";  // nearest | linear | cubic (planes)
+  // Seconds before a frame is expected that the worker threads are woken to
+  // wait for it spinning (and after which they give up), 0..0.1; 0: off.
+  // Only with the real clock and more than one thread (control/team_warmer.h).
+  double prewarm = 0.002;
 };
 
 struct OutputConfig {

@@ -226,6 +226,7 @@ std::string dump_config(const Config& config) {
   w.header("render");
   w.value("threads", config.render.threads);
   w.value("interpolation", config.render.interpolation);
+  w.value("prewarm", config.render.prewarm);
 
   w.header("output");
   w.value("status_file", config.output.status_file);

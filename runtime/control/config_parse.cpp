@@ -121,9 +121,10 @@ Result<void> read_buffer(const TableReader& t, BufferConfig& buffer) {
 }
 
 Result<void> read_render(const TableReader& t, RenderConfig& render) {
-  STFX_TRY(t.allow_only({"threads", "interpolation"}));
+  STFX_TRY(t.allow_only({"threads", "interpolation", "prewarm"}));
   STFX_TRY(t.get("threads", render.threads, 0, 1024));
   STFX_TRY(t.get_enum("interpolation", render.interpolation, {"nearest", "linear", "cubic"}));
+  STFX_TRY(t.get_duration("prewarm", render.prewarm, Range{0.0, 0.1}));
   return {};
 }
 

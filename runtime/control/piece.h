@@ -57,6 +57,8 @@ class Piece {
 
   [[nodiscard]] const Config& config() const { return config_; }
   [[nodiscard]] const LiveVolume& buffer() const { return buffer_; }
+  // The render's team size (render.threads, 0 resolved to every core).
+  [[nodiscard]] int threads() const { return threads_; }
   // The effect of scene `index` (tests reach into Liquid Time's field).
   [[nodiscard]] Effect* effect(std::size_t index) { return scenes_[index].effect.get(); }
 

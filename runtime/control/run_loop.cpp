@@ -13,6 +13,7 @@
 #include <spdlog/spdlog.h>
 
 #include "control/piece.h"
+#include "control/team_warmer.h"
 
 namespace stfx {
 namespace {
@@ -263,27 +264,50 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
   auto stop_asked = [&options] { return options.stop != nullptr && options.stop->load(); };
   status.publish(stats, *running, report, live);
 
+  // The real clock: the render's threads are kept awake around each frame's
+  // expected arrival (render.prewarm). The virtual clock never waits.
+  WarmCounters own_counters;
+  TeamWarmer warmer(clock.is_virtual() ? 0.0 : config.render.prewarm, frame_interval,
+                    options.warm != nullptr ? *options.warm : own_counters);
+  enum class Waited { Frame, End, Stop };
+  Result<bool> more = false;
+
   while (options.max_frames < 0 || stats.frames_out < options.max_frames) {
     if (stop_asked()) break;
     double timestamp = 0.0;
-    auto more = source.next(input, timestamp);
+    double t = 0.0;
+    // The source's next frame, and (real clock) until it is due.
+    const Waited waited = warmer.run(running->threads(), [&]() -> Waited {
+      more = source.next(input, timestamp);
+      if (!more || !*more) return Waited::End;
+      if (first_timestamp < 0.0) {
+        first_timestamp = timestamp;
+        if (!clock.is_virtual()) clock_base = clock.now();
+      }
+      t = timestamp - first_timestamp;
+      if (options.max_seconds >= 0.0 && t >= options.max_seconds) return Waited::End;
+      ++stats.frames_in;
+      const double due = clock_base + t;
+      if (!clock.is_virtual() && warmer.enabled()) {
+        const double ahead = due - clock.now();
+        if (ahead > 0.0) {
+          warmer.expect(
+              std::chrono::steady_clock::now() +
+              std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(ahead)));
+        }
+      }
+      if (clock.is_virtual() || options.stop == nullptr) {
+        clock.wait_until(due);
+      } else {
+        // In slices, so a stop asked for during a long wait (a slow source) is prompt.
+        while (!stop_asked() && clock.now() < due) clock.wait_until(std::min(due, clock.now() + 0.05));
+        if (stop_asked()) return Waited::Stop;
+      }
+      return Waited::Frame;
+    });
     if (!more) return more.error();
-    if (!*more) break;
-    if (first_timestamp < 0.0) {
-      first_timestamp = timestamp;
-      if (!clock.is_virtual()) clock_base = clock.now();
-    }
-    const double t = timestamp - first_timestamp;
-    if (options.max_seconds >= 0.0 && t >= options.max_seconds) break;
-    ++stats.frames_in;
+    if (waited != Waited::Frame) break;
     const double due = clock_base + t;
-    if (clock.is_virtual() || options.stop == nullptr) {
-      clock.wait_until(due);
-    } else {
-      // In slices, so a stop asked for during a long wait (a slow source) is prompt.
-      while (!stop_asked() && clock.now() < due) clock.wait_until(std::min(due, clock.now() + 0.05));
-      if (stop_asked()) break;
-    }
     stats.seconds = t;
 
     const bool forced = options.reload != nullptr && options.reload->exchange(false);
@@ -321,6 +345,7 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
           report = FrameReport{};  // its names pointed into the old piece
           running = std::move(next_piece.value());
           status.set_path(reloaded->output.status_file);
+          if (!clock.is_virtual()) warmer.set_lead(reloaded->render.prewarm);
           stamp = now;
           ++stats.reloads;
           if (reloaded->source.spec != config.source.spec) {

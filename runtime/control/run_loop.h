@@ -20,6 +20,12 @@
 //    forced reload and STOPPING at the end (control/service_notifier.h).
 //  - Stopping: RunOptions::stop is looked at before each frame and while the
 //    real clock waits for one (in slices of 50 ms), so a stop is prompt.
+//  - Pre-warm: with the real clock and more than one render thread, the wait
+//    for each frame (the source's next() and the pacing) runs as thread 0 of
+//    an OpenMP region whose other threads sleep until render.prewarm before
+//    the frame is expected, then spin until it came (or as long again after),
+//    so the render finds them awake (control/team_warmer.h). Frames and
+//    output are the same with it or without.
 //  - Messages (rejected reloads, ...) go to spdlog's default logger.
 //
 // Ownership: every reference is borrowed for the call; the piece and the
@@ -34,6 +40,7 @@
 #include "control/config.h"
 #include "control/service_notifier.h"
 #include "control/status_board.h"
+#include "control/team_warmer.h"
 #include "core/result.h"
 #include "live/clock.h"
 #include "live/frame_source.h"
@@ -81,6 +88,8 @@ struct RunOptions {
   Renderer* device = nullptr;
   // Called after every output frame with its index (tests edit the config here).
   std::function<void(std::int64_t)> after_frame;
+  // The pre-warm's counters (control/team_warmer.h), borrowed; nullptr: none.
+  WarmCounters* warm = nullptr;
 };
 
 struct RunStats {
