@@ -61,6 +61,34 @@ std::vector<std::uint8_t> layer(Renderer& renderer, int width, int height, int t
   return out.pixels;
 }
 
+// A fake camera (the fake V4L2 device under the real source) streaming with
+// DMABUF export on.
+struct ExportingCamera {
+  explicit ExportingCamera(const std::string& spec = "v4l2:/dev/video0?size=160x120&format=yuyv",
+                           FakeCamera camera = {})
+      : rig(std::move(camera)) {
+    auto opened = open_source(spec);
+    EXPECT_TRUE(opened) << spec << ": " << opened.error().message;
+    if (!opened) return;
+    source = std::move(opened.value());
+    exporting = dynamic_cast<DmabufSource*>(source.get());
+    std::string why;
+    EXPECT_TRUE(exporting != nullptr && exporting->enable_dmabuf(why)) << why;
+  }
+  [[nodiscard]] bool ready() const { return exporting != nullptr; }
+  // Reads the next frame (into `frame`); its buffer's descriptors, or nullptr.
+  const DmabufFrame* next() {
+    double timestamp = 0;
+    auto more = source->next(frame, timestamp);
+    return more && *more ? exporting->current_dmabuf() : nullptr;
+  }
+
+  test::FakeRig rig;
+  std::unique_ptr<FrameSource> source;
+  DmabufSource* exporting = nullptr;
+  Frame frame;
+};
+
 struct FormatCase {
   const char* name;
   std::uint32_t row_padding;
@@ -84,28 +112,22 @@ TEST_P(GlesDmabuf, ImportedCameraFramesEqualTheCopiedOnes) {
   EXPECT_FALSE(copied->accepts_dmabuf(why));
   EXPECT_NE(why.find("the test wants the copy path"), std::string::npos) << why;
 
-  FakeCamera camera;
-  camera.row_padding = GetParam().row_padding;
-  test::FakeRig rig(camera);
-  auto source = open_source(std::string("v4l2:/dev/video0?size=160x120&format=") + GetParam().name);
-  ASSERT_TRUE(source) << source.error().message;
-  auto& exporting = dynamic_cast<DmabufSource&>(*source.value());
-  ASSERT_TRUE(exporting.enable_dmabuf(why)) << why;
+  FakeCamera fake;
+  fake.row_padding = GetParam().row_padding;
+  ExportingCamera camera(std::string("v4l2:/dev/video0?size=160x120&format=") + GetParam().name, fake);
+  ASSERT_TRUE(camera.ready());
 
   const int w = 160, h = 120, capacity = 5;
   ASSERT_TRUE(imported->allocate({w, h, 3}, capacity));
   ASSERT_TRUE(copied->allocate({w, h, 3}, capacity));
-  Frame frame;
-  double timestamp = 0;
   // 11 frames: the ring (5) wraps twice, the camera's 4 buffers come round
   // again with new pictures (the pattern has 8), so a stale import would show.
   for (int k = 0; k < 11; ++k) {
-    ASSERT_TRUE(source.value()->next(frame, timestamp));
-    const DmabufFrame* dmabuf = exporting.current_dmabuf();
+    const DmabufFrame* dmabuf = camera.next();
     ASSERT_NE(dmabuf, nullptr);
     auto pushed = imported->push_dmabuf(*dmabuf);
     ASSERT_TRUE(pushed) << pushed.error().message;
-    ASSERT_TRUE(copied->push(frame.planes[0].pixels.data()));
+    ASSERT_TRUE(copied->push(camera.frame.planes[0].pixels.data()));
     ASSERT_EQ(imported->depth(), copied->depth());
     for (int t = 0; t < imported->depth(); ++t) {
       ASSERT_EQ(layer(*imported, w, h, t), layer(*copied, w, h, t)) << "after frame " << k << ", layer " << t;
@@ -131,23 +153,20 @@ TEST(GlesDmabufSteadyState, PushingImportedFramesAllocatesNothing) {
   std::string why;
   auto gles = open_or_skip(test::FakeDmabufImporter::factory(), why);
   if (!gles) GTEST_SKIP() << "no GLES renderer here: " << why;
-  test::FakeRig rig;
-  auto source = open_source("v4l2:/dev/video0?size=160x120&format=yuyv");
-  ASSERT_TRUE(source);
-  auto& exporting = dynamic_cast<DmabufSource&>(*source.value());
-  ASSERT_TRUE(exporting.enable_dmabuf(why)) << why;
+  ExportingCamera camera;
+  ASSERT_TRUE(camera.ready());
   ASSERT_TRUE(gles->allocate({160, 120, 3}, 6));
-  Frame frame;
-  double timestamp = 0;
   for (int k = 0; k < 4; ++k) {  // every buffer once: the imports
-    ASSERT_TRUE(source.value()->next(frame, timestamp));
-    ASSERT_TRUE(gles->push_dmabuf(*exporting.current_dmabuf()));
+    const DmabufFrame* dmabuf = camera.next();
+    ASSERT_NE(dmabuf, nullptr);
+    ASSERT_TRUE(gles->push_dmabuf(*dmabuf));
   }
   std::vector<DmabufFrame> buffers;  // the four buffers' descriptors, replayed below
   buffers.reserve(4);
   for (int k = 0; k < 4; ++k) {
-    ASSERT_TRUE(source.value()->next(frame, timestamp));
-    buffers.push_back(*exporting.current_dmabuf());
+    const DmabufFrame* dmabuf = camera.next();
+    ASSERT_NE(dmabuf, nullptr);
+    buffers.push_back(*dmabuf);
   }
   const long before = g_allocations.load();
   bool all_pushed = true;
@@ -162,15 +181,11 @@ TEST(GlesDmabufRefusal, WhatCannotBeImportedLeavesTheVolumeAlone) {
   std::string why;
   auto gles = open_or_skip(test::FakeDmabufImporter::factory(), why);
   if (!gles) GTEST_SKIP() << "no GLES renderer here: " << why;
-  test::FakeRig rig;
-  auto source = open_source("v4l2:/dev/video0?size=160x120&format=yuyv");
-  ASSERT_TRUE(source);
-  auto& exporting = dynamic_cast<DmabufSource&>(*source.value());
-  ASSERT_TRUE(exporting.enable_dmabuf(why)) << why;
-  Frame frame;
-  double timestamp = 0;
-  ASSERT_TRUE(source.value()->next(frame, timestamp));
-  const DmabufFrame dmabuf = *exporting.current_dmabuf();
+  ExportingCamera camera;
+  ASSERT_TRUE(camera.ready());
+  const DmabufFrame* first = camera.next();
+  ASSERT_NE(first, nullptr);
+  const DmabufFrame dmabuf = *first;
 
   EXPECT_FALSE(gles->push_dmabuf(dmabuf));  // before allocate
   ASSERT_TRUE(gles->allocate({80, 60, 3}, 4));
@@ -204,16 +219,12 @@ TEST(GlesDmabufRefusal, TheEglImporterSaysWhyOrRefusesANonDmabuf) {
         << why;
     return;
   }
-  test::FakeRig rig;
-  auto source = open_source("v4l2:/dev/video0?size=160x120&format=yuyv");
-  ASSERT_TRUE(source);
-  auto& exporting = dynamic_cast<DmabufSource&>(*source.value());
-  ASSERT_TRUE(exporting.enable_dmabuf(why)) << why;
-  Frame frame;
-  double timestamp = 0;
-  ASSERT_TRUE(source.value()->next(frame, timestamp));
+  ExportingCamera camera;
+  ASSERT_TRUE(camera.ready());
+  const DmabufFrame* dmabuf = camera.next();
+  ASSERT_NE(dmabuf, nullptr);
   ASSERT_TRUE(gles->allocate({160, 120, 3}, 4));
-  EXPECT_FALSE(gles->push_dmabuf(*exporting.current_dmabuf()));
+  EXPECT_FALSE(gles->push_dmabuf(*dmabuf));
   EXPECT_EQ(gles->depth(), 0);
 }
 
