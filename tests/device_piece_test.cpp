@@ -11,6 +11,7 @@
 #include "control/config.h"
 #include "control/run_loop.h"
 #include "live/clock.h"
+#include "run_support.h"
 #include "software/software_renderer.h"
 #include "sources.h"
 #include "test_support.h"
@@ -18,35 +19,20 @@
 namespace stfx {
 namespace {
 
-class HashSink final : public FrameSink {
- public:
-  Result<void> write(const Frame& frame) override {
-    hashes.push_back(frame_hash(frame));
-    return {};
-  }
-  Result<void> finish() override { return {}; }
-  std::vector<std::uint64_t> hashes;
-};
-
 std::vector<std::uint64_t> run(const std::string& toml, Renderer* device, int frames = 60) {
   auto config = parse_config(toml, "piece.toml");
   EXPECT_TRUE(config) << config.error().message;
   if (!config) return {};
   auto source = open_source("virtual:shapes?size=96x64&fps=30");
   EXPECT_TRUE(source);
-  HashSink sink;
+  test::HashSink sink;
   VirtualClock clock;
   RunOptions options;
   options.max_frames = frames;
   options.watch_config = false;
   options.quiet = true;
   options.device = device;
-  auto stats = run_piece(
-      *config, *source.value(), sink, clock,
-      [](const Config&) -> Result<std::unique_ptr<PresenceProvider>> {
-        return std::unique_ptr<PresenceProvider>(std::make_unique<NoPresence>());
-      },
-      options);
+  auto stats = run_piece(*config, *source.value(), sink, clock, test::no_presence, options);
   EXPECT_TRUE(stats) << stats.error().message;
   return sink.hashes;
 }

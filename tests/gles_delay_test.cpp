@@ -26,6 +26,7 @@
 #include "live/clock.h"
 #include "presence/scripted_presence.h"
 #include "renderer.h"
+#include "run_support.h"
 #include "software/software_renderer.h"
 #include "sources.h"
 
@@ -361,16 +362,6 @@ TEST_F(GlesDelayTest, AllocatesNothingPerCall) {
 
 // ---- whole pieces: run_piece with the GLES renderer as the device ---------
 
-class FrameSinkCopy final : public FrameSink {
- public:
-  Result<void> write(const Frame& frame) override {
-    frames.push_back(frame.planes[0].pixels);
-    return {};
-  }
-  Result<void> finish() override { return {}; }
-  std::vector<std::vector<std::uint8_t>> frames;
-};
-
 std::vector<std::vector<std::uint8_t>> run(const std::string& toml, Renderer* device, int frames = 60) {
   auto config = parse_config(toml, "piece.toml");
   EXPECT_TRUE(config) << config.error().message;
@@ -378,7 +369,7 @@ std::vector<std::vector<std::uint8_t>> run(const std::string& toml, Renderer* de
   auto source = open_source("virtual:shapes?size=96x64&fps=30");
   EXPECT_TRUE(source);
   if (!source) return {};
-  FrameSinkCopy sink;
+  test::CopySink sink;
   VirtualClock clock;
   RunOptions options;
   options.max_frames = frames;

@@ -27,6 +27,7 @@
 #include "gles/gles_renderer.h"
 #include "live/clock.h"
 #include "renderer.h"
+#include "run_support.h"
 #include "sources.h"
 #include "test_support.h"
 
@@ -230,16 +231,6 @@ TEST(GlesDmabufRefusal, TheEglImporterSaysWhyOrRefusesANonDmabuf) {
 
 // ---- the run loop -------------------------------------------------------
 
-class CopySink final : public FrameSink {
- public:
-  Result<void> write(const Frame& frame) override {
-    frames.push_back(frame.planes[0].pixels);
-    return {};
-  }
-  Result<void> finish() override { return {}; }
-  std::vector<std::vector<std::uint8_t>> frames;
-};
-
 struct LoopResult {
   std::vector<std::vector<std::uint8_t>> frames;
   RunStats stats;
@@ -269,7 +260,7 @@ depth = 11
   auto source = open_supervised_source("v4l2:/dev/video0?size=160x120&format=nv12", "virtual:noise", open_options);
   EXPECT_TRUE(source) << source.error().message;
   if (!source) return result;
-  CopySink sink;
+  test::CopySink sink;
   RunOptions options;
   options.max_frames = frames;
   options.watch_config = false;
@@ -279,12 +270,7 @@ depth = 11
     if (index + 1 == unplug_at) rig.device->unplug("/dev/video0");
     if (index + 1 == replug_at) rig.device->replug("/dev/video0");
   };
-  auto stats = run_piece(
-      *config, *source.value(), sink, rig.clock,
-      [](const Config&) -> Result<std::unique_ptr<PresenceProvider>> {
-        return std::unique_ptr<PresenceProvider>(std::make_unique<NoPresence>());
-      },
-      options);
+  auto stats = run_piece(*config, *source.value(), sink, rig.clock, test::no_presence, options);
   EXPECT_TRUE(stats) << stats.error().message;
   if (stats) result.stats = *stats;
   result.frames = std::move(sink.frames);

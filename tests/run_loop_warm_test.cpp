@@ -25,6 +25,7 @@
 #include "control/run_loop.h"
 #include "control/team_warmer.h"
 #include "live/clock.h"
+#include "run_support.h"
 #include "sources.h"
 
 namespace stfx {
@@ -165,20 +166,6 @@ class CameraLike final : public FrameSource {
   int delivered_ = 0;
 };
 
-class HashSink final : public FrameSink {
- public:
-  Result<void> write(const Frame& frame) override {
-    hashes.push_back(frame_hash(frame));
-    return {};
-  }
-  Result<void> finish() override { return {}; }
-  std::vector<std::uint64_t> hashes;
-};
-
-Result<std::unique_ptr<PresenceProvider>> no_presence(const Config& /*config*/) {
-  return std::unique_ptr<PresenceProvider>(std::make_unique<NoPresence>());
-}
-
 Config piece(const char* toml, int threads, double prewarm) {
   auto config = parse_config(toml, "piece.toml");
   EXPECT_TRUE(config) << config.error().message;
@@ -228,8 +215,8 @@ struct Outcome {
 
 Outcome run(const Config& config, Clock& clock, WarmCounters& counters, std::int64_t n = 40) {
   CameraLike source(kCamera);
-  HashSink sink;
-  auto stats = run_piece(config, source, sink, clock, no_presence, frames(n, counters));
+  test::HashSink sink;
+  auto stats = run_piece(config, source, sink, clock, test::no_presence, frames(n, counters));
   EXPECT_TRUE(stats) << stats.error().message;
   return {stats ? *stats : RunStats{}, sink.hashes};
 }
@@ -275,9 +262,9 @@ TEST(RunLoopWarm, ACameraThatStopsDeliveringLeavesNoThreadSpinning) {
   CameraLike source(kCamera);
   source.stall_at = 5;
   source.resume = [&counters] { return counters.parked.load() >= 1 && counters.spinning.load() == 0; };
-  HashSink sink;
+  test::HashSink sink;
   SteppedClock clock;
-  auto stats = run_piece(piece(kLiquid, 2, 0.002), source, sink, clock, no_presence, frames(8, counters));
+  auto stats = run_piece(piece(kLiquid, 2, 0.002), source, sink, clock, test::no_presence, frames(8, counters));
   ASSERT_TRUE(stats) << stats.error().message;
   EXPECT_TRUE(source.stall_seen) << "parked " << counters.parked.load() << ", spinning " << counters.spinning.load();
   EXPECT_EQ(stats->frames_out, 8);
@@ -289,7 +276,7 @@ TEST(RunLoopWarm, AStopDuringALongWaitEndsTheRun) {
   WarmCounters counters;
   CameraLike source("virtual:shapes?size=64x48&fps=10");  // a late frame is unlikely to be dropped
   source.gap_at = 3;                                      // due an hour later: the real clock waits for it
-  HashSink sink;
+  test::HashSink sink;
   SteadyClock clock;
   std::atomic<bool> stop{false};
   RunOptions options = frames(-1, counters);
@@ -298,7 +285,7 @@ TEST(RunLoopWarm, AStopDuringALongWaitEndsTheRun) {
     (void)eventually([&] { return source.delivered.load() >= 4; });
     stop.store(true);
   });
-  auto stats = run_piece(piece(kTimeMap, 2, 0.002), source, sink, clock, no_presence, options);
+  auto stats = run_piece(piece(kTimeMap, 2, 0.002), source, sink, clock, test::no_presence, options);
   stopper.join();
   ASSERT_TRUE(stats) << stats.error().message;
   EXPECT_EQ(stats->frames_in, 4);
