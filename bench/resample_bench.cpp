@@ -19,8 +19,16 @@ constexpr int kW = 1280;
 constexpr int kH = 720;
 constexpr int kN = 256;
 
+// The volume in the order `stfx render` loads it (fastest_voxel_order()).
 const Volume& shared_volume() {
-  static const Volume volume = bench::synthetic_volume(kW, kH, kN, 3);
+  static const Volume volume = bench::synthetic_volume(kW, kH, kN, 3, fastest_voxel_order());
+  return volume;
+}
+
+// The same data in row order, to show what the strips are worth. Built on
+// first use only, so a filtered run does not pay for it.
+const Volume& rows_volume() {
+  static const Volume volume = bench::synthetic_volume(kW, kH, kN, 3, VoxelOrder::Rows);
   return volume;
 }
 
@@ -31,8 +39,8 @@ const Plane kOblique = plane_from_axes({-100.5, -50.5, 20}, {0.95, 0.05, 0.15}, 
 // cache misses of jumping between frames.
 const Plane kFlat = plane_from_axes({-0.5, -0.5, 20.5}, {1, 0, 0}, {0, 1, 0});
 
-void run_resample(benchmark::State& state, Interpolation interpolation, const Plane& plane) {
-  const Volume& volume = shared_volume();
+void run_resample(benchmark::State& state, Interpolation interpolation, const Plane& plane,
+                  const Volume& volume = shared_volume()) {
   Image out;
   out.allocate({kW, kH, 3});
   SampleSettings settings;
@@ -49,6 +57,31 @@ void run_resample(benchmark::State& state, Interpolation interpolation, const Pl
 
 void BM_Resample(benchmark::State& state, Interpolation interpolation) {
   run_resample(state, interpolation, kOblique);
+}
+// The oblique plane's instructions on a volume whose frames all alias one
+// frame: what the kernel costs once the misses of frame jumps are gone.
+void run_hot(benchmark::State& state, Interpolation interpolation, const Volume& volume) {
+  VolumeView view = volume.view();
+  const std::vector<const std::uint8_t*> aliases(static_cast<std::size_t>(view.depth), view.frames[0]);
+  view.frames = aliases.data();
+  Image out;
+  out.allocate({kW, kH, 3});
+  SampleSettings settings;
+  settings.interpolation = interpolation;
+  settings.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    resample(view, kOblique, out, settings);
+    benchmark::DoNotOptimize(out.pixels.data());
+  }
+}
+void BM_ResampleHot(benchmark::State& state, Interpolation interpolation) {
+  run_hot(state, interpolation, shared_volume());
+}
+void BM_ResampleHotRows(benchmark::State& state, Interpolation interpolation) {
+  run_hot(state, interpolation, rows_volume());
+}
+void BM_ResampleRows(benchmark::State& state, Interpolation interpolation) {
+  run_resample(state, interpolation, kOblique, rows_volume());
 }
 void BM_ResampleFlat(benchmark::State& state, Interpolation interpolation) {
   run_resample(state, interpolation, kFlat);
@@ -81,7 +114,27 @@ BENCHMARK_CAPTURE(BM_Resample, cubic, Interpolation::Cubic)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleRows, nearest, Interpolation::Nearest)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleRows, linear, Interpolation::Linear)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleRows, cubic, Interpolation::Cubic)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_ResampleFlat, linear, Interpolation::Linear)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleHot, nearest, Interpolation::Nearest)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleHot, linear, Interpolation::Linear)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleHotRows, linear, Interpolation::Linear)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_MemcpyFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

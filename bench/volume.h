@@ -10,9 +10,9 @@
 
 namespace stfx::bench {
 
-inline Volume synthetic_volume(int w, int h, int n, int c) {
+inline Volume synthetic_volume(int w, int h, int n, int c, VoxelOrder order = VoxelOrder::Rows) {
   MemoryBudget budget = MemoryBudget::from_physical_ram(0.9);
-  Volume volume = std::move(Volume::create({w, h, c}, static_cast<std::size_t>(n), budget, "bench").value());
+  Volume volume = std::move(Volume::create({w, h, c}, static_cast<std::size_t>(n), budget, "bench", order).value());
   std::vector<std::uint8_t> frame(static_cast<std::size_t>(w) * h * c);
   for (int t = 0; t < n; ++t) {
     std::size_t k = 0;

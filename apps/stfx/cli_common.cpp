@@ -139,7 +139,7 @@ Result<Volume> rgb_volume(const Clip& clip, MemoryBudget& budget) {
   for (std::size_t t = 0; t < static_cast<std::size_t>(clip.depth()); ++t) {
     for (std::size_t p = 0; p < clip.components.size(); ++p) {
       const Volume& component = clip.components[p];
-      std::memcpy(yuv.planes[p].pixels.data(), component.frame_at(t), component.layout().bytes());
+      component.copy_rows_at(t, yuv.planes[p].pixels.data());
     }
     convert_frame(yuv, rgb);
     volume.push(rgb.planes[0].pixels.data());

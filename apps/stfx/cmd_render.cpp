@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <memory>
 #include <thread>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -115,7 +116,15 @@ Result<void> render_on_device(Renderer& device, const Clip& clip, const std::vec
   }
   const Volume& volume = clip.components[0];
   STFX_TRY(device.allocate(volume.layout(), clip.depth()));
-  for (int t = 0; t < clip.depth(); ++t) STFX_TRY(device.push(volume.frame_at(static_cast<std::size_t>(t))));
+  if (volume.order() == VoxelOrder::Rows) {
+    for (int t = 0; t < clip.depth(); ++t) STFX_TRY(device.push(volume.frame_at(static_cast<std::size_t>(t))));
+  } else {
+    std::vector<std::uint8_t> rows(volume.layout().bytes());
+    for (int t = 0; t < clip.depth(); ++t) {
+      volume.copy_rows_at(static_cast<std::size_t>(t), rows.data());
+      STFX_TRY(device.push(rows.data()));
+    }
+  }
   SampleSettings settings;
   settings.interpolation = interpolation;
   settings.background.fill(static_cast<std::uint8_t>(background));
@@ -204,8 +213,10 @@ int run_render(const RenderArguments& args) {
   {
     const std::size_t frames = info.frame_count ? frames_selected(range, *info.frame_count) : 0;
     Progress progress("loading", frames, show);
-    auto loaded =
-        load_clip(**reader, args.input, range, *budget, [&](std::size_t done, std::size_t) { progress.update(done); });
+    // The software renderer samples strips fastest; a device copies rows out.
+    auto loaded = load_clip(
+        **reader, args.input, range, *budget, [&](std::size_t done, std::size_t) { progress.update(done); },
+        fastest_voxel_order());
     if (!loaded) return report(loaded.error());
     clip = std::move(loaded.value());
   }

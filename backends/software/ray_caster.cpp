@@ -524,6 +524,7 @@ Result<void> render_impl(const VolumeView& volume, const BrickMap* bricks, const
   if (volume.channels < 1 || volume.channels > 4) {
     return bad_input("volume view: volumes of 1 to 4 channels only (got " + std::to_string(volume.channels) + ")");
   }
+  if (!volume.rows()) return internal_error("volume view: the ray caster reads volumes in row order");
   const int width = settings.width > 0 ? settings.width : volume.width;
   const int height = settings.height > 0 ? settings.height : volume.height;
   out.allocate({width, height, 3});

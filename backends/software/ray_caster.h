@@ -31,7 +31,7 @@ class BrickMap {
   static constexpr int kSize = 1 << kShift;
 
   BrickMap() = default;
-  // `threads` 0: all cores.
+  // `threads` 0: all cores. `volume` in row order, as render() requires.
   BrickMap(const VolumeView& volume, int threads);
 
   [[nodiscard]] int count_x() const { return nx_; }
@@ -53,7 +53,8 @@ class BrickMap {
 };
 
 // Views of one volume; the brick map is built once, here. The volume is
-// borrowed: it must outlive the viewer and not change.
+// borrowed: it must outlive the viewer and not change. Volumes in row order
+// only (VoxelOrder::Rows); a Strips view is refused by render().
 class SoftwareVolumeViewer {
  public:
   explicit SoftwareVolumeViewer(const VolumeView& volume, int threads = 0);

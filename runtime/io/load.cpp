@@ -63,7 +63,7 @@ std::optional<std::uint64_t> clip_bytes(const StreamInfo& info, const FrameRange
 }
 
 Result<Clip> load_clip(FrameReader& reader, const std::string& name, const FrameRange& range, MemoryBudget& budget,
-                       const std::function<void(std::size_t, std::size_t)>& progress) {
+                       const std::function<void(std::size_t, std::size_t)>& progress, VoxelOrder order) {
   const StreamInfo& info = reader.info();
   if (!info.frame_count) return bad_input(name + ": cannot tell how many frames it has");
   const std::size_t frames = frames_selected(range, *info.frame_count);
@@ -82,7 +82,7 @@ Result<Clip> load_clip(FrameReader& reader, const std::string& name, const Frame
   clip.source = name;
   const char* plane_names[] = {"", " (U)", " (V)"};
   for (int p = 0; p < info.format.plane_count(); ++p) {
-    auto volume = Volume::create(info.format.plane(p), frames, budget, name + plane_names[p]);
+    auto volume = Volume::create(info.format.plane(p), frames, budget, name + plane_names[p], order);
     if (!volume) return volume.error();
     clip.components.push_back(std::move(volume.value()));
   }

@@ -25,7 +25,10 @@ inline constexpr int kAheadBlocks = 6;
 
 // The byte offsets are 32-bit lanes: a frame must stay under 2 GiB.
 inline bool fits_block_offsets(const RowGeometry& g) {
-  return static_cast<double>(g.row_bytes) * g.h < static_cast<double>(std::numeric_limits<std::int32_t>::max());
+  const double bytes = g.strip_bytes == 0
+                           ? static_cast<double>(g.row_bytes) * g.h
+                           : static_cast<double>(g.strip_bytes) * static_cast<double>((g.w + g.mask) >> g.shift);
+  return bytes < static_cast<double>(std::numeric_limits<std::int32_t>::max());
 }
 
 // What the kernels need of eight consecutive pixels.
@@ -35,7 +38,16 @@ struct alignas(32) Block {
   std::int32_t wx[8];      // linear: (w1 << 16) | w0, 14-bit x weights
   float fy[8];             // linear: y and t fractions
   float ft[8];
+  std::int32_t column[8];  // the first voxel's column inside its strip
+  int straddle;            // bit p: pixel p's x taps run into the next strip (never in row order)
 };
+
+// What a voxel's address gains when its column runs past the end of the
+// strip: column mask + 1 of a strip is column 0 of the next.
+template <int C>
+inline std::size_t strip_jump(const RowGeometry& g) {
+  return g.strip_bytes - static_cast<std::size_t>(g.mask + 1) * C;
+}
 
 // Eight pixels' 32.32 coordinates as two vectors of four 64-bit lanes per
 // axis, pixels {0, 1, 4, 5} and {2, 3, 6, 7}: the 32-bit halves of the pair
@@ -80,17 +92,25 @@ STFX_AVX2 inline __m256 unit8(__m256i fraction) {  // 0.32 fixed -> float in [0,
   return _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(fraction, 8)), _mm256_set1_ps(1.0f / 16777216.0f));
 }
 
-// Offsets and frames of a block, frames clamped to [0, max_frame].
+// Offsets and frames of a block, frames clamped to [0, max_frame]; `taps`
+// voxels along x from the first, which may straddle two strips.
 template <int C>
-STFX_AVX2 inline void block_offsets(const RowGeometry& g, const Walk8& w, int max_frame, Block& b) {
+STFX_AVX2 inline void block_offsets(const RowGeometry& g, const Walk8& w, int max_frame, int taps, Block& b) {
   const __m256i ix = whole8(w.xa, w.xb);
   const __m256i iy = whole8(w.ya, w.yb);
   const __m256i it = whole8(w.ta, w.tb);
-  const __m256i offset = _mm256_add_epi32(_mm256_mullo_epi32(iy, _mm256_set1_epi32(static_cast<int>(g.row_bytes))),
-                                          _mm256_mullo_epi32(ix, _mm256_set1_epi32(C)));
+  const __m256i column = _mm256_and_si256(ix, _mm256_set1_epi32(g.mask));
+  const __m256i strip = _mm256_srl_epi32(ix, _mm_cvtsi32_si128(g.shift));
+  const __m256i in_frame = _mm256_add_epi32(_mm256_mullo_epi32(iy, _mm256_set1_epi32(static_cast<int>(g.row_bytes))),
+                                            _mm256_mullo_epi32(column, _mm256_set1_epi32(C)));
+  const __m256i offset =
+      _mm256_add_epi32(in_frame, _mm256_mullo_epi32(strip, _mm256_set1_epi32(static_cast<int>(g.strip_bytes))));
   const __m256i frame = _mm256_min_epi32(_mm256_max_epi32(it, _mm256_setzero_si256()), _mm256_set1_epi32(max_frame));
   _mm256_store_si256(reinterpret_cast<__m256i*>(b.offset), offset);
   _mm256_store_si256(reinterpret_cast<__m256i*>(b.frame), frame);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(b.column), column);
+  const __m256i last_fitting = _mm256_set1_epi32(g.mask - (taps - 1));
+  b.straddle = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(column, last_fitting)));
 }
 
 // Nearest: the walk is biased by half a voxel, so flooring rounds; the caller
@@ -103,12 +123,12 @@ STFX_AVX2 void nearest_run_avx2(const RowGeometry& g, FixedWalk w, int first, in
   const int count = last - first + 1;
   const int blocks = (count + 7) / 8;
   const std::uint8_t* const* frames = g.frames;
-  for (int k = 0; k < ahead; ++k, walk.advance()) block_offsets<C>(g, walk, g.d - 1, ring[k]);
+  for (int k = 0; k < ahead; ++k, walk.advance()) block_offsets<C>(g, walk, g.d - 1, 1, ring[k]);
   std::uint8_t* out = row + static_cast<std::size_t>(first) * C;
   for (int k = 0; k < blocks; ++k) {
     // Two blocks ahead: one frame change of an oblique plane is a few pixels.
     Block& next = ring[(k + ahead) & 15];
-    block_offsets<C>(g, walk, g.d - 1, next);
+    block_offsets<C>(g, walk, g.d - 1, 1, next);
     walk.advance();
     // Every other pixel: a pixel's voxel lies between its neighbours' (in
     // address, on the same row and frame), so the lines are still covered.
@@ -129,7 +149,7 @@ STFX_AVX2 void nearest_run_avx2(const RowGeometry& g, FixedWalk w, int first, in
 // Linear: the block also carries the weights.
 template <int C>
 STFX_AVX2 inline void linear_block(const RowGeometry& g, const Walk8& w, Block& b) {
-  block_offsets<C>(g, w, g.d - 2, b);
+  block_offsets<C>(g, w, g.d - 2, 2, b);
   const __m256i w1 = _mm256_srli_epi32(fraction8(w.xa, w.xb), 32 - kWeightBits);
   const __m256i w0 = _mm256_sub_epi32(_mm256_set1_epi32(1 << kWeightBits), w1);
   _mm256_store_si256(reinterpret_cast<__m256i*>(b.wx), _mm256_or_si256(_mm256_slli_epi32(w1, 16), w0));
@@ -148,22 +168,19 @@ STFX_AVX2 inline __m256 linear_x2(const std::uint8_t* a, const std::uint8_t* b, 
   return _mm256_cvtepi32_ps(_mm256_madd_epi16(_mm256_shuffle_epi8(taps, mask), wx));
 }
 
+// The four tap rows (y, y + 1 of frames t, t + 1) of pixels p and q.
+struct PairRows {
+  const std::uint8_t* p[4];
+  const std::uint8_t* q[4];
+};
+
 // Pixels p (lanes 0-3) and q (lanes 4-7) of a block; returns their bytes in
 // the low dword of each 128-bit lane.
-template <int C>
-STFX_AVX2 inline __m256i linear_pair(const Block& b, int p, int q, __m256i pick, const std::uint8_t* const* frames,
-                                     std::size_t rb, __m256i mask) {
-  const __m256i wx = _mm256_permutevar8x32_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wx)), pick);
-  const __m256 fy = _mm256_permutevar8x32_ps(_mm256_load_ps(b.fy), pick);
-  const __m256 ft = _mm256_permutevar8x32_ps(_mm256_load_ps(b.ft), pick);
-  const std::uint8_t* a0 = frames[b.frame[p]] + b.offset[p];
-  const std::uint8_t* a1 = frames[b.frame[p] + 1] + b.offset[p];
-  const std::uint8_t* b0 = frames[b.frame[q]] + b.offset[q];
-  const std::uint8_t* b1 = frames[b.frame[q] + 1] + b.offset[q];
-  const __m256 t0y0 = linear_x2(a0, b0, mask, wx);
-  const __m256 t0y1 = linear_x2(a0 + rb, b0 + rb, mask, wx);
-  const __m256 t1y0 = linear_x2(a1, b1, mask, wx);
-  const __m256 t1y1 = linear_x2(a1 + rb, b1 + rb, mask, wx);
+STFX_AVX2 inline __m256i linear_filter(const PairRows& r, __m256i wx, __m256 fy, __m256 ft, __m256i mask) {
+  const __m256 t0y0 = linear_x2(r.p[0], r.q[0], mask, wx);
+  const __m256 t0y1 = linear_x2(r.p[1], r.q[1], mask, wx);
+  const __m256 t1y0 = linear_x2(r.p[2], r.q[2], mask, wx);
+  const __m256 t1y1 = linear_x2(r.p[3], r.q[3], mask, wx);
   const __m256 near = _mm256_fmadd_ps(_mm256_sub_ps(t0y1, t0y0), fy, t0y0);
   const __m256 far = _mm256_fmadd_ps(_mm256_sub_ps(t1y1, t1y0), fy, t1y0);
   // Scaled from 14-bit weights and offset by 0.5 in one FMA: the value is
@@ -172,6 +189,44 @@ STFX_AVX2 inline __m256i linear_pair(const Block& b, int p, int q, __m256i pick,
                                        _mm256_set1_ps(kWeightScale), _mm256_set1_ps(0.5f));
   const __m256i rounded = _mm256_cvttps_epi32(value);
   return _mm256_packus_epi16(_mm256_packs_epi32(rounded, rounded), rounded);
+}
+
+// A pixel whose x neighbours lie in two strips (1 in 64 or fewer): its tap
+// rows copied together, so the same filter (and the same result) follows.
+template <int C>
+__attribute__((noinline)) STFX_AVX2 __m256i linear_straddling(PairRows r, bool p_straddles, bool q_straddles,
+                                                              std::size_t jump, __m256i wx, __m256 fy, __m256 ft,
+                                                              __m256i mask) {
+  alignas(16) std::uint8_t taps[8][16] = {};
+  const auto gather = [&](const std::uint8_t** rows, std::uint8_t(*into)[16]) {
+    for (int k = 0; k < 4; ++k) {
+      std::memcpy(into[k], rows[k], C);
+      std::memcpy(into[k] + C, rows[k] + C + jump, C);
+      rows[k] = into[k];
+    }
+  };
+  if (p_straddles) gather(r.p, taps);
+  if (q_straddles) gather(r.q, taps + 4);
+  return linear_filter(r, wx, fy, ft, mask);
+}
+
+template <int C>
+STFX_AVX2 inline __m256i linear_pair(const Block& b, int p, int q, __m256i pick, const std::uint8_t* const* frames,
+                                     std::size_t rb, std::size_t jump, __m256i mask) {
+  const __m256i wx = _mm256_permutevar8x32_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wx)), pick);
+  const __m256 fy = _mm256_permutevar8x32_ps(_mm256_load_ps(b.fy), pick);
+  const __m256 ft = _mm256_permutevar8x32_ps(_mm256_load_ps(b.ft), pick);
+  const std::uint8_t* a0 = frames[b.frame[p]] + b.offset[p];
+  const std::uint8_t* a1 = frames[b.frame[p] + 1] + b.offset[p];
+  const std::uint8_t* b0 = frames[b.frame[q]] + b.offset[q];
+  const std::uint8_t* b1 = frames[b.frame[q] + 1] + b.offset[q];
+  const PairRows rows{{a0, a0 + rb, a1, a1 + rb}, {b0, b0 + rb, b1, b1 + rb}};
+  const bool p_straddles = ((b.straddle >> p) & 1) != 0;
+  const bool q_straddles = ((b.straddle >> q) & 1) != 0;
+  if (__builtin_expect(p_straddles || q_straddles, 0)) {
+    return linear_straddling<C>(rows, p_straddles, q_straddles, jump, wx, fy, ft, mask);
+  }
+  return linear_filter(rows, wx, fy, ft, mask);
 }
 
 template <int C>
@@ -192,6 +247,7 @@ STFX_AVX2 void linear_run_avx2(const RowGeometry& g, FixedWalk w, int first, int
   const int blocks = (count + 7) / 8;
   const std::uint8_t* const* frames = g.frames;
   const std::size_t rb = g.row_bytes;
+  const std::size_t jump = strip_jump<C>(g);
   const __m256i mask = _mm256_broadcastsi128_si256(pair_mask<C>(0));
   for (int k = 0; k < ahead; ++k, walk.advance()) linear_block<C>(g, walk, ring[k]);
   std::uint8_t* out = row + static_cast<std::size_t>(first) * C;
@@ -209,13 +265,13 @@ STFX_AVX2 void linear_run_avx2(const RowGeometry& g, FixedWalk w, int first, int
     }
     const Block& b = ring[k & 15];
     if (k < full) {
-      store_pair<C>(out, linear_pair<C>(b, 0, 1, _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1), frames, rb, mask));
+      store_pair<C>(out, linear_pair<C>(b, 0, 1, _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1), frames, rb, jump, mask));
       store_pair<C>(out + std::ptrdiff_t{2} * C,
-                    linear_pair<C>(b, 2, 3, _mm256_setr_epi32(2, 2, 2, 2, 3, 3, 3, 3), frames, rb, mask));
+                    linear_pair<C>(b, 2, 3, _mm256_setr_epi32(2, 2, 2, 2, 3, 3, 3, 3), frames, rb, jump, mask));
       store_pair<C>(out + std::ptrdiff_t{4} * C,
-                    linear_pair<C>(b, 4, 5, _mm256_setr_epi32(4, 4, 4, 4, 5, 5, 5, 5), frames, rb, mask));
+                    linear_pair<C>(b, 4, 5, _mm256_setr_epi32(4, 4, 4, 4, 5, 5, 5, 5), frames, rb, jump, mask));
       store_pair<C>(out + std::ptrdiff_t{6} * C,
-                    linear_pair<C>(b, 6, 7, _mm256_setr_epi32(6, 6, 6, 6, 7, 7, 7, 7), frames, rb, mask));
+                    linear_pair<C>(b, 6, 7, _mm256_setr_epi32(6, 6, 6, 6, 7, 7, 7, 7), frames, rb, jump, mask));
       continue;
     }
     // The last block: a lone last pixel pairs with itself, and the row's last
@@ -223,7 +279,7 @@ STFX_AVX2 void linear_run_avx2(const RowGeometry& g, FixedWalk w, int first, int
     const int n = count - 8 * k;
     for (int p = 0; p < n; p += 2) {
       const int q = p + 1 < n ? p + 1 : p;
-      const __m256i bytes = linear_pair<C>(b, p, q, _mm256_setr_epi32(p, p, p, p, q, q, q, q), frames, rb, mask);
+      const __m256i bytes = linear_pair<C>(b, p, q, _mm256_setr_epi32(p, p, p, p, q, q, q, q), frames, rb, jump, mask);
       const int pa = _mm256_cvtsi256_si32(bytes);
       const int pb = _mm_cvtsi128_si32(_mm256_extracti128_si256(bytes, 1));
       if (q == p) {
@@ -281,7 +337,7 @@ STFX_AVX2 inline void store_rows(float (*rows)[4], __m256 w0, __m256 w1, __m256 
 
 template <int C>
 STFX_AVX2 inline void cubic_block(const RowGeometry& g, const Walk8& w, CubicBlock& b) {
-  block_offsets<C>(g, w, g.d - 4, b.corner);  // the walk is biased by -1 voxel
+  block_offsets<C>(g, w, g.d - 4, 4, b.corner);  // the walk is biased by -1 voxel
   __m256 w0, w1, w2, w3;
   keys8(unit8(fraction8(w.xa, w.xb)), w0, w1, w2, w3);
   const __m256 s = _mm256_set1_ps(1 << kWeightBits);
@@ -301,27 +357,59 @@ STFX_AVX2 inline void cubic_block(const RowGeometry& g, const Walk8& w, CubicBlo
   store_rows(b.wt, w0, w1, w2, w3);
 }
 
+// Pixel p of a block from the first tap of its four frames (rows rb apart).
 template <int C>
-STFX_AVX2 inline __m128 cubic_pixel(const CubicBlock& b, int p, const std::uint8_t* const* frames, std::size_t rb,
-                                    __m256i mask_a, __m256i mask_b) {
+STFX_AVX2 inline __m128 cubic_taps(const CubicBlock& b, int p, const std::uint8_t* const (&f)[4], std::size_t rb,
+                                   __m256i mask_a, __m256i mask_b) {
   const __m256i wa = _mm256_set1_epi32(b.wa[p]);
   const __m256i wb = _mm256_set1_epi32(b.wb[p]);
   const __m256 wy = _mm256_broadcast_ps(reinterpret_cast<const __m128*>(b.wy[p]));
   const __m256 wy01 = _mm256_permutevar8x32_ps(wy, _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1));
   const __m256 wy23 = _mm256_permutevar8x32_ps(wy, _mm256_setr_epi32(2, 2, 2, 2, 3, 3, 3, 3));
-  const std::uint8_t* const* f = frames + b.corner.frame[p];
-  const std::size_t base = static_cast<std::size_t>(b.corner.offset[p]);
-  __m256 sum = _mm256_mul_ps(cubic_plane2(f[0] + base, rb, mask_a, mask_b, wa, wb, wy01, wy23),
-                             _mm256_broadcast_ss(&b.wt[p][0]));
-  sum = _mm256_fmadd_ps(cubic_plane2(f[1] + base, rb, mask_a, mask_b, wa, wb, wy01, wy23),
-                        _mm256_broadcast_ss(&b.wt[p][1]), sum);
-  sum = _mm256_fmadd_ps(cubic_plane2(f[2] + base, rb, mask_a, mask_b, wa, wb, wy01, wy23),
-                        _mm256_broadcast_ss(&b.wt[p][2]), sum);
-  sum = _mm256_fmadd_ps(cubic_plane2(f[3] + base, rb, mask_a, mask_b, wa, wb, wy01, wy23),
-                        _mm256_broadcast_ss(&b.wt[p][3]), sum);
+  __m256 sum =
+      _mm256_mul_ps(cubic_plane2(f[0], rb, mask_a, mask_b, wa, wb, wy01, wy23), _mm256_broadcast_ss(&b.wt[p][0]));
+  sum = _mm256_fmadd_ps(cubic_plane2(f[1], rb, mask_a, mask_b, wa, wb, wy01, wy23), _mm256_broadcast_ss(&b.wt[p][1]),
+                        sum);
+  sum = _mm256_fmadd_ps(cubic_plane2(f[2], rb, mask_a, mask_b, wa, wb, wy01, wy23), _mm256_broadcast_ss(&b.wt[p][2]),
+                        sum);
+  sum = _mm256_fmadd_ps(cubic_plane2(f[3], rb, mask_a, mask_b, wa, wb, wy01, wy23), _mm256_broadcast_ss(&b.wt[p][3]),
+                        sum);
   const __m128 folded = _mm_add_ps(_mm256_castps256_ps128(sum), _mm256_extractf128_ps(sum, 1));
   // Cubic overshoots: clamp below (truncation must not round up negatives).
   return _mm_max_ps(_mm_fmadd_ps(folded, _mm_set1_ps(kWeightScale), _mm_set1_ps(0.5f)), _mm_setzero_ps());
+}
+
+template <int C>
+STFX_AVX2 inline __m128 cubic_pixel(const CubicBlock& b, int p, const std::uint8_t* const* frames, std::size_t rb,
+                                    __m256i mask_a, __m256i mask_b) {
+  const std::uint8_t* const* f = frames + b.corner.frame[p];
+  const std::size_t base = static_cast<std::size_t>(b.corner.offset[p]);
+  const std::uint8_t* const first[4] = {f[0] + base, f[1] + base, f[2] + base, f[3] + base};
+  return cubic_taps<C>(b, p, first, rb, mask_a, mask_b);
+}
+
+// A pixel whose four x taps lie in two strips (3 in 64 or fewer): its 4x4x4
+// taps copied into one block of rows 16 bytes apart, then filtered as any.
+template <int C>
+__attribute__((noinline)) STFX_AVX2 __m128 cubic_straddling(const CubicBlock& b, int p,
+                                                            const std::uint8_t* const* frames, std::size_t rb,
+                                                            std::size_t jump, int mask, __m256i mask_a,
+                                                            __m256i mask_b) {
+  alignas(16) std::uint8_t taps[4][4][16] = {};
+  const std::uint8_t* const* f = frames + b.corner.frame[p];
+  const std::size_t base = static_cast<std::size_t>(b.corner.offset[p]);
+  const int in_strip = mask - b.corner.column[p] + 1;  // taps before the strip ends
+  for (int kt = 0; kt < 4; ++kt) {
+    for (int ky = 0; ky < 4; ++ky) {
+      const std::uint8_t* row = f[kt] + base + static_cast<std::size_t>(ky) * rb;
+      for (int kx = 0; kx < 4; ++kx) {
+        const std::size_t at = static_cast<std::size_t>(kx) * C + (kx < in_strip ? 0 : jump);
+        std::memcpy(&taps[kt][ky][static_cast<std::size_t>(kx) * C], row + at, C);
+      }
+    }
+  }
+  const std::uint8_t* const first[4] = {taps[0][0], taps[1][0], taps[2][0], taps[3][0]};
+  return cubic_taps<C>(b, p, first, 16, mask_a, mask_b);
 }
 
 template <int C>
@@ -335,6 +423,7 @@ STFX_AVX2 void cubic_run_blocks(const RowGeometry& g, FixedWalk w, int first, in
   const std::size_t rb = g.row_bytes;
   const __m256i mask_a = _mm256_broadcastsi128_si256(pair_mask<C>(0));
   const __m256i mask_b = _mm256_broadcastsi128_si256(pair_mask<C>(2 * C));
+  const std::size_t jump = strip_jump<C>(g);
   for (int k = 0; k < ahead; ++k, walk.advance()) cubic_block<C>(g, walk, ring[k]);
   std::uint8_t* out = row + static_cast<std::size_t>(first) * C;
   for (int k = 0; k < blocks; ++k) {
@@ -355,7 +444,10 @@ STFX_AVX2 void cubic_run_blocks(const RowGeometry& g, FixedWalk w, int first, in
     const CubicBlock& b = ring[k & 7];
     const int n = std::min(8, count - 8 * k);
     for (int p = 0; p < n; ++p, out += C) {
-      const __m128i rounded = _mm_cvttps_epi32(cubic_pixel<C>(b, p, frames, rb, mask_a, mask_b));  // packus clamps
+      const __m128 value = __builtin_expect(((b.corner.straddle >> p) & 1) != 0, 0)
+                               ? cubic_straddling<C>(b, p, frames, rb, jump, g.mask, mask_a, mask_b)
+                               : cubic_pixel<C>(b, p, frames, rb, mask_a, mask_b);
+      const __m128i rounded = _mm_cvttps_epi32(value);  // packus clamps
       const int word = _mm_cvtsi128_si32(_mm_packus_epi16(_mm_packs_epi32(rounded, rounded), rounded));
       if (C == 4 || p + 1 < n || k + 1 < blocks) {
         std::memcpy(out, &word, 4);

@@ -26,10 +26,16 @@ namespace stfx::kernels {
 
 #define STFX_SSE41 __attribute__((target("sse4.1")))
 
+// Column x starts at (x >> shift) * strip_bytes + (x & mask) * C (see
+// resampler.cpp's Geometry); the SSE4.1 kernels below take row order only
+// (strip_bytes 0).
 struct RowGeometry {
   int w, h, d;
   std::size_t row_bytes;
   const std::uint8_t* const* frames;
+  int shift;
+  int mask;
+  std::size_t strip_bytes;
 };
 
 #define STFX_AVX2 __attribute__((target("avx2,fma")))

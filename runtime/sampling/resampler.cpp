@@ -7,6 +7,7 @@
 #include "sampling/resampler.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 
@@ -83,18 +84,29 @@ inline int floor_pos(double x) {
   return static_cast<int>(x + 1.0) - 1;
 }
 
+// Column x of a row starts at (x >> shift) * strip_bytes + (x & mask) * C:
+// the strips of a Strips volume, and for row order one strip wider than any
+// frame (strip_bytes 0), so both orders share every code path.
 struct Geometry {
   int w, h, d;
   std::size_t row_bytes;
   const std::uint8_t* const* frames;
+  int shift = 30;
+  int mask = (1 << 30) - 1;
+  std::size_t strip_bytes = 0;
 };
+
+template <int C>
+inline std::size_t column(const Geometry& g, int x) {
+  return static_cast<std::size_t>(x >> g.shift) * g.strip_bytes + static_cast<std::size_t>(x & g.mask) * C;
+}
 
 template <int C>
 inline void sample_nearest(const Geometry& g, double x, double y, double t, std::uint8_t* out) {
   const int ix = clampi(floor_pos(x + 0.5), g.w - 1);
   const int iy = clampi(floor_pos(y + 0.5), g.h - 1);
   const int it = clampi(floor_pos(t + 0.5), g.d - 1);
-  const std::uint8_t* p = g.frames[it] + static_cast<std::size_t>(iy) * g.row_bytes + static_cast<std::size_t>(ix) * C;
+  const std::uint8_t* p = g.frames[it] + static_cast<std::size_t>(iy) * g.row_bytes + column<C>(g, ix);
   std::memcpy(out, p, C);
 }
 
@@ -106,8 +118,8 @@ inline void sample_linear(const Geometry& g, double x, double y, double t, std::
   const float fx = static_cast<float>(x - ix);
   const float fy = static_cast<float>(y - iy);
   const float ft = static_cast<float>(t - it);
-  const std::size_t x0 = static_cast<std::size_t>(clampi(ix, g.w - 1)) * C;
-  const std::size_t x1 = static_cast<std::size_t>(clampi(ix + 1, g.w - 1)) * C;
+  const std::size_t x0 = column<C>(g, clampi(ix, g.w - 1));
+  const std::size_t x1 = column<C>(g, clampi(ix + 1, g.w - 1));
   const std::size_t y0 = static_cast<std::size_t>(clampi(iy, g.h - 1)) * g.row_bytes;
   const std::size_t y1 = static_cast<std::size_t>(clampi(iy + 1, g.h - 1)) * g.row_bytes;
   const std::uint8_t* f0 = g.frames[clampi(it, g.d - 1)];
@@ -139,7 +151,7 @@ inline void sample_cubic(const Geometry& g, double x, double y, double t, std::u
   std::size_t xs[4], ys[4];
   const std::uint8_t* fs[4];
   for (int k = 0; k < 4; ++k) {
-    xs[k] = static_cast<std::size_t>(clampi(ix - 1 + k, g.w - 1)) * C;
+    xs[k] = column<C>(g, clampi(ix - 1 + k, g.w - 1));
     ys[k] = static_cast<std::size_t>(clampi(iy - 1 + k, g.h - 1)) * g.row_bytes;
     fs[k] = g.frames[clampi(it - 1 + k, g.d - 1)];
   }
@@ -310,28 +322,36 @@ inline void sample_span(const Geometry& g, const glm::dvec3& u, const RowPlan& p
   }
   sample_generic<C, I>(g, start, u, lo, a - 1, plan.row);
 #if defined(STFX_HAVE_X86_KERNELS)
-  const kernels::RowGeometry rg{g.w, g.h, g.d, g.row_bytes, g.frames};
+  const kernels::RowGeometry rg{g.w, g.h, g.d, g.row_bytes, g.frames, g.shift, g.mask, g.strip_bytes};
   const kernels::FixedWalk walk = kernels::fixed_walk(start.x, start.y, start.z, u.x, u.y, u.z, a);
   const bool avx2 = kernels::cpu_has_avx2_fma() && kernels::fits_block_offsets(rg);
+  // Only the AVX2 kernels know strips (Volume gives strips only where they run).
+  const bool sse = g.strip_bytes == 0;
   if constexpr (I == Interpolation::Nearest) {
     if (avx2) {
       kernels::nearest_run_avx2<C>(rg, walk, a, b, plan.row);
-    } else {
+    } else if (sse) {
       kernels::nearest_run<C>(rg, walk, a, b, plan.row);
+    } else {
+      sample_generic<C, I>(g, start, u, a, b, plan.row);
     }
   } else if constexpr (C >= 3 && I == Interpolation::Linear) {
     if (avx2) {
       kernels::linear_run_avx2<C>(rg, walk, a, b, plan.row);
-    } else {
+    } else if (sse) {
       kernels::linear_run<C>(rg, walk, a, b, plan.row);
+    } else {
+      sample_generic<C, I>(g, start, u, a, b, plan.row);
     }
   } else if constexpr (C >= 3) {
     if (avx2) {
       kernels::cubic_run_blocks<C>(rg, walk, a, b, plan.row);
-    } else if (kernels::cpu_has_avx2_fma()) {
+    } else if (sse && kernels::cpu_has_avx2_fma()) {
       kernels::cubic_run_avx2<C>(rg, walk, a, b, plan.row);
-    } else {
+    } else if (sse) {
       kernels::cubic_run<C>(rg, walk, a, b, plan.row);
+    } else {
+      sample_generic<C, I>(g, start, u, a, b, plan.row);
     }
   } else {
     sample_generic<C, I>(g, start, u, a, b, plan.row);
@@ -413,8 +433,20 @@ RowSpan row_span(int w, int h, int d, int channels, Interpolation interpolation,
   }
 }
 
+VoxelOrder fastest_voxel_order() {
+#if defined(STFX_HAVE_X86_KERNELS)
+  if (kernels::cpu_has_avx2_fma()) return VoxelOrder::Strips;
+#endif
+  return VoxelOrder::Rows;
+}
+
 void resample(const VolumeView& volume, const Plane& plane, Image& out, const SampleSettings& settings) {
-  const Geometry g{volume.width, volume.height, volume.depth, volume.row_bytes, volume.frames};
+  Geometry g{volume.width, volume.height, volume.depth, volume.row_bytes, volume.frames};
+  if (!volume.rows()) {
+    g.shift = std::countr_zero(static_cast<unsigned>(volume.strip_width));
+    g.mask = volume.strip_width - 1;
+    g.strip_bytes = volume.strip_bytes;
+  }
   if (g.d == 0 || g.w == 0 || g.h == 0) {
     for (int j = 0; j < out.layout.height; ++j) {
       for (int i = 0; i < out.layout.width; ++i) {

@@ -46,8 +46,14 @@ struct RowSpan {
 RowSpan row_span(int w, int h, int d, int channels, Interpolation interpolation, const glm::dvec3& start,
                  const glm::dvec3& step, int width);
 
+// The voxel order this machine's kernels sample fastest: Strips where the
+// AVX2 kernels run (they alone walk strips at full speed), else Rows. Either
+// order gives bit-identical output.
+VoxelOrder fastest_voxel_order();
+
 // `out` must be allocated with out.layout.channels == volume.channels.
-// No allocation: safe on the per-frame path.
+// The volume may be in either voxel order. No allocation: safe on the
+// per-frame path.
 void resample(const VolumeView& volume, const Plane& plane, Image& out, const SampleSettings& settings);
 
 }  // namespace stfx

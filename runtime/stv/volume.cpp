@@ -47,7 +47,15 @@ std::optional<std::uint64_t> Volume::bytes_needed(PlaneLayout layout, std::uint6
   return checked_add(*frames, kTailPadding);
 }
 
-Result<Volume> Volume::create(PlaneLayout layout, std::size_t capacity, MemoryBudget& budget, std::string_view what) {
+int Volume::strip_width_for(int width) {
+  for (const int strip : {64, 32, 16}) {
+    if (width > strip && width % strip == 0) return strip;
+  }
+  return 0;
+}
+
+Result<Volume> Volume::create(PlaneLayout layout, std::size_t capacity, MemoryBudget& budget, std::string_view what,
+                              VoxelOrder order) {
   if (capacity == 0) return bad_input(std::string(what) + ": no frames");
   if (layout.sample_bytes != 1) {
     // The layout carries the pixel type; the kernels exist for 8 bit only so far.
@@ -80,6 +88,7 @@ Result<Volume> Volume::create(PlaneLayout layout, std::size_t capacity, MemoryBu
   volume.capacity_ = capacity;
   volume.frame_bytes_ = layout.bytes();
   volume.pitch_ = slot_pitch(volume.frame_bytes_);
+  volume.strip_width_ = order == VoxelOrder::Strips ? strip_width_for(layout.width) : 0;
   volume.storage_.reset(raw);
   volume.slot_table_.resize(2 * capacity);
   for (std::size_t k = 0; k < 2 * capacity; ++k) {
@@ -96,27 +105,47 @@ std::size_t Volume::head_slot() const {
   return pushed_ < capacity_ ? 0 : static_cast<std::size_t>(pushed_ % capacity_);
 }
 
-std::uint8_t* Volume::next_slot() {
-  return storage_.get() + static_cast<std::size_t>(pushed_ % capacity_) * pitch_;
-}
-
-void Volume::commit_push() {
-  ++pushed_;
+std::size_t Volume::strip_bytes() const {
+  return static_cast<std::size_t>(strip_width_) * static_cast<std::size_t>(layout_.channels) *
+         static_cast<std::size_t>(layout_.height);
 }
 
 void Volume::push(const std::uint8_t* pixels) {
-  std::memcpy(next_slot(), pixels, frame_bytes_);
-  commit_push();
+  std::uint8_t* slot = storage_.get() + static_cast<std::size_t>(pushed_ % capacity_) * pitch_;
+  if (strip_width_ == 0) {
+    std::memcpy(slot, pixels, frame_bytes_);
+  } else {
+    const std::size_t row = layout_.row_bytes();
+    const std::size_t piece = static_cast<std::size_t>(strip_width_) * static_cast<std::size_t>(layout_.channels);
+    for (std::size_t x = 0; x < row; x += piece, slot += strip_bytes()) {
+      for (int y = 0; y < layout_.height; ++y) {
+        std::memcpy(slot + static_cast<std::size_t>(y) * piece, pixels + static_cast<std::size_t>(y) * row + x, piece);
+      }
+    }
+  }
+  ++pushed_;
+}
+
+bool Volume::copy_rows_at(std::size_t t, std::uint8_t* out) const {
+  const std::uint8_t* frame = frame_at(t);
+  if (frame == nullptr) return false;
+  if (strip_width_ == 0) {
+    std::memcpy(out, frame, frame_bytes_);
+    return true;
+  }
+  const std::size_t row = layout_.row_bytes();
+  const std::size_t piece = static_cast<std::size_t>(strip_width_) * static_cast<std::size_t>(layout_.channels);
+  for (std::size_t x = 0; x < row; x += piece, frame += strip_bytes()) {
+    for (int y = 0; y < layout_.height; ++y) {
+      std::memcpy(out + static_cast<std::size_t>(y) * row + x, frame + static_cast<std::size_t>(y) * piece, piece);
+    }
+  }
+  return true;
 }
 
 const std::uint8_t* Volume::frame_at(std::size_t t) const {
   if (t >= size()) return nullptr;
   return slot_table_[head_slot() + t];
-}
-
-std::uint8_t* Volume::mutable_frame_at(std::size_t t) {
-  if (t >= size()) return nullptr;
-  return storage_.get() + ((head_slot() + t) % capacity_) * pitch_;
 }
 
 const std::uint8_t* Volume::frame_by_age(std::size_t age) const {
@@ -135,9 +164,12 @@ VolumeView Volume::view() const {
   v.width = layout_.width;
   v.height = layout_.height;
   v.channels = layout_.channels;
-  v.row_bytes = layout_.row_bytes();
+  v.row_bytes = strip_width_ == 0 ? layout_.row_bytes()
+                                  : static_cast<std::size_t>(strip_width_) * static_cast<std::size_t>(layout_.channels);
   v.depth = static_cast<int>(size());
   v.frames = slot_table_.empty() ? nullptr : slot_table_.data() + head_slot();
+  v.strip_width = strip_width_;
+  v.strip_bytes = strip_bytes();
   return v;
 }
 

@@ -1,0 +1,152 @@
+// Volumes in strip order (VoxelOrder::Strips): the same voxels as row order,
+// and the resampler's output from them identical byte for byte, for every
+// interpolation, channel count and strip width, including the footprints
+// that straddle two strips.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <vector>
+
+#include "core/memory_budget.h"
+#include "sampling/resampler.h"
+#include "software/ray_caster.h"
+#include "stv/volume.h"
+#include "voxel_volumes.h"
+
+namespace stfx {
+namespace {
+
+Volume noise_volume(int w, int h, int n, int channels, VoxelOrder order) {
+  MemoryBudget budget(std::uint64_t{1} << 32);
+  Volume volume =
+      std::move(Volume::create({w, h, channels}, static_cast<std::size_t>(n), budget, "test", order).value());
+  std::vector<std::uint8_t> frame(static_cast<std::size_t>(w) * h * channels);
+  for (int t = 0; t < n; ++t) {
+    std::size_t k = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        for (int c = 0; c < channels; ++c) frame[k++] = test::noise(x, y, t, c);
+    volume.push(frame.data());
+  }
+  return volume;
+}
+
+Image sample(const Volume& volume, const Plane& plane, int w, int h, Interpolation interp, int threads) {
+  Image out;
+  out.allocate({w, h, volume.layout().channels});
+  SampleSettings settings;
+  settings.interpolation = interp;
+  settings.threads = threads;
+  settings.background.fill(7);
+  resample(volume.view(), plane, out, settings);
+  return out;
+}
+
+TEST(VoxelOrder, StripWidthIsTheWidestThatDividesTheFrame) {
+  EXPECT_EQ(Volume::strip_width_for(1280), 64);
+  EXPECT_EQ(Volume::strip_width_for(1920), 64);
+  EXPECT_EQ(Volume::strip_width_for(96), 32);
+  EXPECT_EQ(Volume::strip_width_for(720), 16);
+  EXPECT_EQ(Volume::strip_width_for(176), 16);
+  EXPECT_EQ(Volume::strip_width_for(64), 32);  // at least two strips
+  EXPECT_EQ(Volume::strip_width_for(16), 0);
+  EXPECT_EQ(Volume::strip_width_for(100), 0);
+}
+
+TEST(VoxelOrder, WidthsNoStripDividesKeepRows) {
+  const Volume volume = noise_volume(100, 8, 2, 3, VoxelOrder::Strips);
+  EXPECT_EQ(volume.order(), VoxelOrder::Rows);
+  EXPECT_TRUE(volume.view().rows());
+}
+
+TEST(VoxelOrder, StripsHoldTheSameVoxelsAndGiveRowsBack) {
+  for (const int channels : {1, 3, 4}) {
+    const Volume strips = noise_volume(96, 13, 5, channels, VoxelOrder::Strips);
+    ASSERT_EQ(strips.order(), VoxelOrder::Strips);
+    const VolumeView v = strips.view();
+    EXPECT_EQ(v.strip_width, 32);
+    EXPECT_EQ(v.row_bytes, static_cast<std::size_t>(32 * channels));
+    EXPECT_EQ(v.strip_bytes, static_cast<std::size_t>(32 * channels * 13));
+    std::vector<std::uint8_t> rows(strips.layout().bytes());
+    for (int t = 0; t < 5; ++t) {
+      ASSERT_TRUE(strips.copy_rows_at(static_cast<std::size_t>(t), rows.data()));
+      for (int y = 0; y < 13; ++y) {
+        for (int x = 0; x < 96; ++x) {
+          for (int c = 0; c < channels; ++c) {
+            const std::uint8_t expected = test::noise(x, y, t, c);
+            ASSERT_EQ(rows[(static_cast<std::size_t>(y) * 96 + static_cast<std::size_t>(x)) * channels + c], expected);
+            ASSERT_EQ(v.frames[t][v.voxel_offset(x, y) + static_cast<std::size_t>(c)], expected) << x << "," << y;
+          }
+        }
+      }
+    }
+    EXPECT_FALSE(strips.copy_rows_at(5, rows.data()));
+  }
+}
+
+TEST(VoxelOrder, RollingStripsKeepTimeOrder) {
+  MemoryBudget budget(std::uint64_t{1} << 20);
+  Volume ring = std::move(Volume::create({32, 2, 1}, 3, budget, "ring", VoxelOrder::Strips).value());
+  std::vector<std::uint8_t> frame(64);
+  for (int k = 0; k < 5; ++k) {
+    for (std::size_t i = 0; i < frame.size(); ++i) frame[i] = static_cast<std::uint8_t>(static_cast<std::size_t>(10 * k) + i % 7);
+    ring.push(frame.data());
+  }
+  std::vector<std::uint8_t> rows(64);
+  for (std::size_t t = 0; t < 3; ++t) {
+    ASSERT_TRUE(ring.copy_rows_at(t, rows.data()));
+    for (std::size_t i = 0; i < rows.size(); ++i) EXPECT_EQ(rows[i], 10 * (t + 2) + i % 7);
+  }
+}
+
+// Oblique planes whose rows cross many strip boundaries, forwards and
+// backwards in x, partly outside the volume, with steps above and below one
+// voxel so that every column position inside a strip is a footprint's first.
+const Plane kPlanes[] = {
+    plane_from_axes({-3.2, 1.1, 2.0}, {0.93, 0.11, 0.17}, {-0.05, 0.61, 0.12}),
+    plane_from_axes({130.3, -2.4, 18.7}, {-0.71, 0.05, -0.09}, {0.03, 0.47, 0.05}),
+    plane_from_axes({0.37, 0.21, 0.4}, {0.257, 0.013, 0.031}, {0.011, 0.29, 0.07}),
+    plane_from_axes({-0.5, -0.5, 3.5}, {1, 0, 0}, {0, 1, 0}),
+    plane_from_axes({10.6, -0.5, -0.5}, {0, 0, 0.2}, {0, 1, 0}),  // a y-t cross-section at x = 10.6
+};
+
+TEST(VoxelOrder, ResamplingStripsEqualsRowsByteForByte) {
+  for (const int width : {128, 96, 48}) {
+    for (const int channels : {1, 2, 3, 4}) {
+      const Volume rows = noise_volume(width, 37, 23, channels, VoxelOrder::Rows);
+      const Volume strips = noise_volume(width, 37, 23, channels, VoxelOrder::Strips);
+      ASSERT_EQ(strips.order(), VoxelOrder::Strips);
+      for (const Plane& plane : kPlanes) {
+        for (auto interp : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic}) {
+          const Image expected = sample(rows, plane, 157, 61, interp, 1);
+          for (const int threads : {1, 2}) {
+            const Image got = sample(strips, plane, 157, 61, interp, threads);
+            ASSERT_EQ(got.pixels, expected.pixels)
+                << "width " << width << ", " << channels << " channels, interp " << static_cast<int>(interp)
+                << ", plane origin " << plane.origin.x << ", threads " << threads;
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(VoxelOrder, TheRayCasterRefusesStrips) {
+  const Volume strips = noise_volume(96, 13, 5, 3, VoxelOrder::Strips);
+  Image out;
+  const auto rendered = render_view(strips.view(), ViewSettings{}, out);
+  ASSERT_FALSE(rendered);
+  EXPECT_NE(rendered.error().message.find("row order"), std::string::npos) << rendered.error().message;
+}
+
+TEST(VoxelOrder, TheRenderOrderIsStripsWhereTheAvx2KernelsRun) {
+#if defined(__x86_64__)
+  const bool avx2 = __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("fma") != 0;
+  EXPECT_EQ(fastest_voxel_order(), avx2 ? VoxelOrder::Strips : VoxelOrder::Rows);
+#else
+  EXPECT_EQ(fastest_voxel_order(), VoxelOrder::Rows);
+#endif
+}
+
+}  // namespace
+}  // namespace stfx
