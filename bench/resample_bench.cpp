@@ -83,8 +83,24 @@ void BM_ResampleHotRows(benchmark::State& state, Interpolation interpolation) {
 void BM_ResampleRows(benchmark::State& state, Interpolation interpolation) {
   run_resample(state, interpolation, kOblique, rows_volume());
 }
+// The best kernels held to AVX2, where the CPU has AVX-512.
+void BM_ResampleAvx2(benchmark::State& state, Interpolation interpolation) {
+  limit_kernels(KernelLimit::Avx2);
+  run_resample(state, interpolation, kOblique);
+  limit_kernels(KernelLimit::Best);
+}
+void BM_ResampleHotAvx2(benchmark::State& state, Interpolation interpolation) {
+  limit_kernels(KernelLimit::Avx2);
+  run_hot(state, interpolation, shared_volume());
+  limit_kernels(KernelLimit::Best);
+}
 void BM_ResampleFlat(benchmark::State& state, Interpolation interpolation) {
   run_resample(state, interpolation, kFlat);
+}
+void BM_ResampleFlatAvx2(benchmark::State& state, Interpolation interpolation) {
+  limit_kernels(KernelLimit::Avx2);
+  run_resample(state, interpolation, kFlat);
+  limit_kernels(KernelLimit::Best);
 }
 
 // The bandwidth bound: copying one output frame's worth of bytes.
@@ -120,7 +136,16 @@ BENCHMARK_CAPTURE(BM_ResampleRows, nearest, Interpolation::Nearest)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_ResampleRows, linear, Interpolation::Linear)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_ResampleRows, cubic, Interpolation::Cubic)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleAvx2, linear, Interpolation::Linear)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleHotAvx2, linear, Interpolation::Linear)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_ResampleFlat, linear, Interpolation::Linear)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleFlatAvx2, linear, Interpolation::Linear)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_ResampleHot, nearest, Interpolation::Nearest)
     ->Arg(1)
     ->Arg(2)

@@ -16,12 +16,14 @@
 namespace stfx {
 namespace {
 
-Volume noise_volume(int w, int h, int n, int channels, VoxelOrder order) {
+// `extra` more frames than it holds: a ring that has wrapped, whose frames
+// are no longer evenly spaced in memory.
+Volume noise_volume(int w, int h, int n, int channels, VoxelOrder order, int extra = 0) {
   MemoryBudget budget(std::uint64_t{1} << 32);
   Volume volume =
       std::move(Volume::create({w, h, channels}, static_cast<std::size_t>(n), budget, "test", order).value());
   std::vector<std::uint8_t> frame(static_cast<std::size_t>(w) * h * channels);
-  for (int t = 0; t < n; ++t) {
+  for (int t = 0; t < n + extra; ++t) {
     std::size_t k = 0;
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
@@ -89,7 +91,8 @@ TEST(VoxelOrder, RollingStripsKeepTimeOrder) {
   Volume ring = std::move(Volume::create({32, 2, 1}, 3, budget, "ring", VoxelOrder::Strips).value());
   std::vector<std::uint8_t> frame(64);
   for (int k = 0; k < 5; ++k) {
-    for (std::size_t i = 0; i < frame.size(); ++i) frame[i] = static_cast<std::uint8_t>(static_cast<std::size_t>(10 * k) + i % 7);
+    for (std::size_t i = 0; i < frame.size(); ++i)
+      frame[i] = static_cast<std::uint8_t>(static_cast<std::size_t>(10 * k) + i % 7);
     ring.push(frame.data());
   }
   std::vector<std::uint8_t> rows(64);
@@ -124,6 +127,28 @@ TEST(VoxelOrder, ResamplingStripsEqualsRowsByteForByte) {
             ASSERT_EQ(got.pixels, expected.pixels)
                 << "width " << width << ", " << channels << " channels, interp " << static_cast<int>(interp)
                 << ", plane origin " << plane.origin.x << ", threads " << threads;
+          }
+        }
+      }
+    }
+  }
+}
+
+// The AVX-512 linear kernel is the AVX2 one four pixels at a time: same bytes.
+TEST(Kernels, Avx512LinearGivesTheAvx2Bytes) {
+  if (!avx512_kernels_run()) GTEST_SKIP() << "this CPU has no AVX-512 (F, BW, VL): the kernel is not used here";
+  for (const VoxelOrder order : {VoxelOrder::Rows, VoxelOrder::Strips}) {
+    for (const int channels : {3, 4}) {
+      for (const int extra : {0, 9}) {  // evenly spaced frames, and a wrapped ring
+        const Volume volume = noise_volume(128, 37, 23, channels, order, extra);
+        for (const Plane& plane : kPlanes) {
+          for (const int width : {157, 8, 13}) {  // runs of whole blocks, of one, and a block and a tail
+            limit_kernels(KernelLimit::Avx2);
+            const Image avx2 = sample(volume, plane, width, 61, Interpolation::Linear, 1);
+            limit_kernels(KernelLimit::Best);
+            const Image best = sample(volume, plane, width, 61, Interpolation::Linear, 2);
+            ASSERT_EQ(best.pixels, avx2.pixels) << channels << " channels, width " << width << ", plane origin "
+                                                << plane.origin.x << ", extra " << extra;
           }
         }
       }

@@ -36,6 +36,9 @@ struct RowGeometry {
   int shift;
   int mask;
   std::size_t strip_bytes;
+  // frames[t + 1] - frames[t] when that is the same for every t (an offline
+  // volume), else 0: the AVX-512 kernel then needs no frame table lookups.
+  std::size_t frame_pitch;
 };
 
 #define STFX_AVX2 __attribute__((target("avx2,fma")))

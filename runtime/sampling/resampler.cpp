@@ -7,6 +7,7 @@
 #include "sampling/resampler.h"
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -17,6 +18,7 @@
 
 #include "sampling/cubic_weights.h"
 #include "sampling/kernels_avx2.h"
+#include "sampling/kernels_avx512.h"
 #include "sampling/kernels_x86.h"
 
 namespace stfx {
@@ -29,6 +31,8 @@ Result<Interpolation> parse_interpolation(const std::string& name) {
 }
 
 namespace {
+
+std::atomic<KernelLimit> kernel_limit{KernelLimit::Best};
 
 // vtkImageReslice's tolerance for points on the border of the extent.
 constexpr double kTolerance = 7.62939453125e-06;
@@ -94,7 +98,21 @@ struct Geometry {
   int shift = 30;
   int mask = (1 << 30) - 1;
   std::size_t strip_bytes = 0;
+  std::size_t frame_pitch = 0;  // see kernels::RowGeometry
 };
+
+// The distance between consecutive frames when it is the same for all (and
+// positive), else 0.
+std::size_t uniform_frame_pitch(const std::uint8_t* const* frames, int depth) {
+  if (depth < 2) return 0;
+  const auto at = [&](int t) { return reinterpret_cast<std::uintptr_t>(frames[t]); };
+  if (at(1) <= at(0)) return 0;
+  const std::uintptr_t pitch = at(1) - at(0);
+  for (int t = 2; t < depth; ++t) {
+    if (at(t) <= at(t - 1) || at(t) - at(t - 1) != pitch) return 0;
+  }
+  return pitch;
+}
 
 template <int C>
 inline std::size_t column(const Geometry& g, int x) {
@@ -322,9 +340,11 @@ inline void sample_span(const Geometry& g, const glm::dvec3& u, const RowPlan& p
   }
   sample_generic<C, I>(g, start, u, lo, a - 1, plan.row);
 #if defined(STFX_HAVE_X86_KERNELS)
-  const kernels::RowGeometry rg{g.w, g.h, g.d, g.row_bytes, g.frames, g.shift, g.mask, g.strip_bytes};
+  const kernels::RowGeometry rg{g.w, g.h, g.d, g.row_bytes, g.frames, g.shift, g.mask, g.strip_bytes, g.frame_pitch};
   const kernels::FixedWalk walk = kernels::fixed_walk(start.x, start.y, start.z, u.x, u.y, u.z, a);
   const bool avx2 = kernels::cpu_has_avx2_fma() && kernels::fits_block_offsets(rg);
+  const bool avx512 =
+      avx2 && kernel_limit.load(std::memory_order_relaxed) == KernelLimit::Best && kernels::cpu_has_avx512();
   // Only the AVX2 kernels know strips (Volume gives strips only where they run).
   const bool sse = g.strip_bytes == 0;
   if constexpr (I == Interpolation::Nearest) {
@@ -336,7 +356,9 @@ inline void sample_span(const Geometry& g, const glm::dvec3& u, const RowPlan& p
       sample_generic<C, I>(g, start, u, a, b, plan.row);
     }
   } else if constexpr (C >= 3 && I == Interpolation::Linear) {
-    if (avx2) {
+    if (avx512) {
+      kernels::linear_run_avx512<C>(rg, walk, a, b, plan.row);
+    } else if (avx2) {
       kernels::linear_run_avx2<C>(rg, walk, a, b, plan.row);
     } else if (sse) {
       kernels::linear_run<C>(rg, walk, a, b, plan.row);
@@ -433,6 +455,18 @@ RowSpan row_span(int w, int h, int d, int channels, Interpolation interpolation,
   }
 }
 
+void limit_kernels(KernelLimit limit) {
+  kernel_limit.store(limit, std::memory_order_relaxed);
+}
+
+bool avx512_kernels_run() {
+#if defined(STFX_HAVE_X86_KERNELS)
+  return kernels::cpu_has_avx512();
+#else
+  return false;
+#endif
+}
+
 VoxelOrder fastest_voxel_order() {
 #if defined(STFX_HAVE_X86_KERNELS)
   if (kernels::cpu_has_avx2_fma()) return VoxelOrder::Strips;
@@ -447,6 +481,7 @@ void resample(const VolumeView& volume, const Plane& plane, Image& out, const Sa
     g.mask = volume.strip_width - 1;
     g.strip_bytes = volume.strip_bytes;
   }
+  g.frame_pitch = uniform_frame_pitch(volume.frames, volume.depth);
   if (g.d == 0 || g.w == 0 || g.h == 0) {
     for (int j = 0; j < out.layout.height; ++j) {
       for (int i = 0; i < out.layout.width; ++i) {

@@ -51,6 +51,13 @@ RowSpan row_span(int w, int h, int d, int channels, Interpolation interpolation,
 // order gives bit-identical output.
 VoxelOrder fastest_voxel_order();
 
+// Which kernels resample, process-wide, so that tests and benchmarks can
+// compare them: the best this CPU runs (the default), or at most the AVX2 ones.
+// Both give the same bytes.
+enum class KernelLimit { Best, Avx2 };
+void limit_kernels(KernelLimit limit);
+bool avx512_kernels_run();  // whether this CPU has the AVX-512 kernel
+
 // `out` must be allocated with out.layout.channels == volume.channels.
 // The volume may be in either voxel order. No allocation: safe on the
 // per-frame path.

@@ -1,0 +1,202 @@
+// AVX-512 linear kernel: the AVX2 kernel's arithmetic, lane for lane, four
+// pixels per 512-bit register instead of two per 256-bit one, so the filter
+// takes half the instructions and the output bytes are the same (the tests
+// compare the two). The per-block work (coordinates, offsets, weights,
+// prefetches) is the AVX2 kernel's own.
+//
+// Included by resampler.cpp only, after kernels_avx2.h. The function carries
+// target("avx512f,avx512bw,avx512vl") and runs only after cpu_has_avx512().
+#pragma once
+
+#include "sampling/kernels_avx2.h"
+
+#if defined(STFX_HAVE_X86_KERNELS)
+
+// GCC 12 warns about the _mm512_undefined_* placeholders inside its own
+// intrinsics (a known false positive, fixed in GCC 13).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+
+namespace stfx::kernels {
+
+#define STFX_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl,avx2,fma")))
+
+inline bool cpu_has_avx512() {
+  static const bool has = cpu_has_avx2_fma() && __builtin_cpu_supports("avx512f") != 0 &&
+                          __builtin_cpu_supports("avx512bw") != 0 && __builtin_cpu_supports("avx512vl") != 0;
+  return has;
+}
+
+// The four tap rows (y, y + 1 of frames t, t + 1) of four pixels.
+struct QuadRows {
+  const std::uint8_t* row[4][4];  // [pixel][tap row]
+};
+
+// One tap row of four pixels, filtered along x: 128-bit lane k is pixel k.
+STFX_AVX512 inline __m512 linear_x4(const QuadRows& q, int r, __m512i mask, __m512i wx) {
+  const auto load = [](const std::uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
+  __m512i taps = _mm512_castsi128_si512(load(q.row[0][r]));
+  taps = _mm512_inserti32x4(taps, load(q.row[1][r]), 1);
+  taps = _mm512_inserti32x4(taps, load(q.row[2][r]), 2);
+  taps = _mm512_inserti32x4(taps, load(q.row[3][r]), 3);
+  return _mm512_cvtepi32_ps(_mm512_madd_epi16(_mm512_shuffle_epi8(taps, mask), wx));
+}
+
+// The bytes of four pixels (C of each, packed), as linear_pair computes them.
+template <int C>
+STFX_AVX512 inline __m128i linear_quad_filter(const QuadRows& q, __m512i wx, __m512 fy, __m512 ft, __m512i mask) {
+  const __m512 t0y0 = linear_x4(q, 0, mask, wx);
+  const __m512 t0y1 = linear_x4(q, 1, mask, wx);
+  const __m512 t1y0 = linear_x4(q, 2, mask, wx);
+  const __m512 t1y1 = linear_x4(q, 3, mask, wx);
+  const __m512 near = _mm512_fmadd_ps(_mm512_sub_ps(t0y1, t0y0), fy, t0y0);
+  const __m512 far = _mm512_fmadd_ps(_mm512_sub_ps(t1y1, t1y0), fy, t1y0);
+  const __m512 value = _mm512_fmadd_ps(_mm512_fmadd_ps(_mm512_sub_ps(far, near), ft, near),
+                                       _mm512_set1_ps(kWeightScale), _mm512_set1_ps(0.5f));
+  // value >= 0.5: truncation rounds, and the unsigned saturation to bytes is
+  // the AVX2 kernel's packs + packus clamp at 255.
+  const __m128i rgba = _mm512_cvtusepi32_epi8(_mm512_cvttps_epi32(value));
+  if constexpr (C == 4) {
+    return rgba;
+  } else {
+    return _mm_shuffle_epi8(rgba, _mm_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1));
+  }
+}
+
+// One tap row of four pixels whose first taps are at a[k] + d.
+STFX_AVX512 inline __m512 linear_x4_at(const std::uint8_t* const (&a)[4], std::size_t d, __m512i mask, __m512i wx) {
+  const auto load = [](const std::uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
+  __m512i taps = _mm512_castsi128_si512(load(a[0] + d));
+  taps = _mm512_inserti32x4(taps, load(a[1] + d), 1);
+  taps = _mm512_inserti32x4(taps, load(a[2] + d), 2);
+  taps = _mm512_inserti32x4(taps, load(a[3] + d), 3);
+  return _mm512_cvtepi32_ps(_mm512_madd_epi16(_mm512_shuffle_epi8(taps, mask), wx));
+}
+
+// linear_quad_filter for a volume of uniform frame pitch: the four tap rows
+// of pixel k are a[k] + {0, rb, pitch, pitch + rb}, no pointer table.
+template <int C>
+STFX_AVX512 inline __m128i linear_quad_at(const std::uint8_t* const (&a)[4], std::size_t rb, std::size_t pitch,
+                                          __m512i wx, __m512 fy, __m512 ft, __m512i mask) {
+  const __m512 t0y0 = linear_x4_at(a, 0, mask, wx);
+  const __m512 t0y1 = linear_x4_at(a, rb, mask, wx);
+  const __m512 t1y0 = linear_x4_at(a, pitch, mask, wx);
+  const __m512 t1y1 = linear_x4_at(a, pitch + rb, mask, wx);
+  const __m512 near = _mm512_fmadd_ps(_mm512_sub_ps(t0y1, t0y0), fy, t0y0);
+  const __m512 far = _mm512_fmadd_ps(_mm512_sub_ps(t1y1, t1y0), fy, t1y0);
+  const __m512 value = _mm512_fmadd_ps(_mm512_fmadd_ps(_mm512_sub_ps(far, near), ft, near),
+                                       _mm512_set1_ps(kWeightScale), _mm512_set1_ps(0.5f));
+  const __m128i rgba = _mm512_cvtusepi32_epi8(_mm512_cvttps_epi32(value));
+  if constexpr (C == 4) {
+    return rgba;
+  } else {
+    return _mm_shuffle_epi8(rgba, _mm_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1));
+  }
+}
+
+// Pixels 4 h .. 4 h + 3 of a block.
+template <int C>
+STFX_AVX512 inline void linear_quad(const Block& b, int h, const std::uint8_t* const* frames, std::size_t rb,
+                                    std::size_t pitch, const std::uint8_t* const* address, std::size_t jump,
+                                    __m512i mask, std::uint8_t* out) {
+  const __m512i pick =
+      _mm512_add_epi32(_mm512_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3), _mm512_set1_epi32(4 * h));
+  const __m512i wx =
+      _mm512_permutexvar_epi32(pick, _mm512_castsi256_si512(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wx))));
+  const __m512 fy = _mm512_permutexvar_ps(pick, _mm512_castps256_ps512(_mm256_load_ps(b.fy)));
+  const __m512 ft = _mm512_permutexvar_ps(pick, _mm512_castps256_ps512(_mm256_load_ps(b.ft)));
+  const int straddle = (b.straddle >> (4 * h)) & 0xF;
+  const auto keep = static_cast<__mmask16>((1u << (4 * C)) - 1);
+  if (pitch != 0 && __builtin_expect(straddle == 0, 1)) {
+    const std::uint8_t* const* quad = address + std::ptrdiff_t{4} * h;
+    const std::uint8_t* const a[4] = {quad[0], quad[1], quad[2], quad[3]};
+    _mm_mask_storeu_epi8(out, keep, linear_quad_at<C>(a, rb, pitch, wx, fy, ft, mask));
+    return;
+  }
+  QuadRows q;
+  for (int k = 0; k < 4; ++k) {
+    const int p = 4 * h + k;
+    const std::uint8_t* f0 = frames[b.frame[p]] + b.offset[p];
+    const std::uint8_t* f1 = frames[b.frame[p] + 1] + b.offset[p];
+    q.row[k][0] = f0;
+    q.row[k][1] = f0 + rb;
+    q.row[k][2] = f1;
+    q.row[k][3] = f1 + rb;
+  }
+  alignas(16) std::uint8_t taps[4][4][16];
+  if (__builtin_expect(straddle != 0, 0)) {
+    // As linear_straddling: the straddling pixels' taps copied together.
+    for (int k = 0; k < 4; ++k) {
+      if (((straddle >> k) & 1) == 0) continue;
+      for (int r = 0; r < 4; ++r) {
+        std::memset(taps[k][r], 0, 16);
+        std::memcpy(taps[k][r], q.row[k][r], C);
+        std::memcpy(taps[k][r] + C, q.row[k][r] + C + jump, C);
+        q.row[k][r] = taps[k][r];
+      }
+    }
+  }
+  _mm_mask_storeu_epi8(out, keep, linear_quad_filter<C>(q, wx, fy, ft, mask));
+}
+
+// The complete blocks of a run (8 * (count / 8) pixels from `first`); the
+// caller finishes the rest with linear_run_avx2.
+template <int C>
+STFX_AVX512 void linear_blocks_avx512(const RowGeometry& g, FixedWalk w, int first, int blocks, std::uint8_t* row) {
+  Block ring[16];
+  const int ahead = kAheadBlocks;
+  Walk8 walk(w, 0);
+  const std::uint8_t* const* frames = g.frames;
+  const std::size_t rb = g.row_bytes;
+  const std::size_t jump = strip_jump<C>(g);
+  const __m512i mask = _mm512_broadcast_i32x4(pair_mask<C>(0));
+  // The pitch must fit the 32-bit multiply (frames < 2 GiB apart, as the offsets).
+  const std::size_t pitch = g.frame_pitch < (std::size_t{1} << 31) ? g.frame_pitch : 0;
+  const __m512i base = _mm512_set1_epi64(static_cast<long long>(reinterpret_cast<std::uintptr_t>(frames[0])));
+  const __m512i pitch64 = _mm512_set1_epi64(static_cast<long long>(pitch));
+  for (int k = 0; k < ahead; ++k, walk.advance()) linear_block<C>(g, walk, ring[k]);
+  std::uint8_t* out = row + static_cast<std::size_t>(first) * C;
+  for (int k = 0; k < blocks; ++k, out += std::ptrdiff_t{8} * C) {
+    Block& next = ring[(k + ahead) & 15];
+    linear_block<C>(g, walk, next);
+    walk.advance();
+    for (int p = 0; p < 8; p += 2) {  // every other pixel, as the AVX2 kernel
+      const std::uint8_t* f0 = frames[next.frame[p]] + next.offset[p];
+      const std::uint8_t* f1 = frames[next.frame[p] + 1] + next.offset[p];
+      __builtin_prefetch(f0);
+      __builtin_prefetch(f0 + rb);
+      __builtin_prefetch(f1);
+      __builtin_prefetch(f1 + rb);
+    }
+    const Block& b = ring[k & 15];
+    // With a uniform frame pitch, the eight first taps' addresses at once:
+    // frames[0] + frame * pitch + offset.
+    alignas(64) const std::uint8_t* address[8];
+    if (pitch != 0) {
+      const __m512i frame = _mm512_cvtepu32_epi64(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.frame)));
+      const __m512i offset = _mm512_cvtepu32_epi64(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.offset)));
+      const __m512i at = _mm512_add_epi64(_mm512_add_epi64(base, offset), _mm512_mul_epu32(frame, pitch64));
+      _mm512_store_si512(reinterpret_cast<void*>(address), at);
+    }
+    linear_quad<C>(b, 0, frames, rb, pitch, address, jump, mask, out);
+    linear_quad<C>(b, 1, frames, rb, pitch, address, jump, mask, out + std::ptrdiff_t{4} * C);
+  }
+}
+
+template <int C>
+STFX_AVX512 void linear_run_avx512(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
+  const int blocks = (last - first + 1) / 8;
+  linear_blocks_avx512<C>(g, w, first, blocks, row);
+  const int done = 8 * blocks;
+  if (first + done > last) return;
+  w.x += done * w.dx;
+  w.y += done * w.dy;
+  w.t += done * w.dt;
+  linear_run_avx2<C>(g, w, first + done, last, row);
+}
+
+}  // namespace stfx::kernels
+
+#pragma GCC diagnostic pop
+
+#endif
