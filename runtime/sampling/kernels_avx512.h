@@ -16,6 +16,7 @@
 // intrinsics (a known false positive, fixed in GCC 13).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
 namespace stfx::kernels {
 
