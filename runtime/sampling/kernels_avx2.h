@@ -237,6 +237,18 @@ STFX_AVX2 inline void store_pair(std::uint8_t* out, __m256i bytes) {  // both 4 
   std::memcpy(out + C, &pb, 4);
 }
 
+// The footprints of a block ahead: every other pixel, as nearest.
+inline void prefetch_linear_block(const Block& next, const std::uint8_t* const* frames, std::size_t rb) {
+  for (int p = 0; p < 8; p += 2) {
+    const std::uint8_t* f0 = frames[next.frame[p]] + next.offset[p];
+    const std::uint8_t* f1 = frames[next.frame[p] + 1] + next.offset[p];
+    __builtin_prefetch(f0);
+    __builtin_prefetch(f0 + rb);
+    __builtin_prefetch(f1);
+    __builtin_prefetch(f1 + rb);
+  }
+}
+
 template <int C>
 STFX_AVX2 void linear_run_avx2(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
   Block ring[16];
@@ -255,14 +267,7 @@ STFX_AVX2 void linear_run_avx2(const RowGeometry& g, FixedWalk w, int first, int
     Block& next = ring[(k + ahead) & 15];
     linear_block<C>(g, walk, next);
     walk.advance();
-    for (int p = 0; p < 8; p += 2) {  // every other pixel, as nearest
-      const std::uint8_t* f0 = frames[next.frame[p]] + next.offset[p];
-      const std::uint8_t* f1 = frames[next.frame[p] + 1] + next.offset[p];
-      __builtin_prefetch(f0);
-      __builtin_prefetch(f0 + rb);
-      __builtin_prefetch(f1);
-      __builtin_prefetch(f1 + rb);
-    }
+    prefetch_linear_block(next, frames, rb);
     const Block& b = ring[k & 15];
     if (k < full) {
       store_pair<C>(out, linear_pair<C>(b, 0, 1, _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1), frames, rb, jump, mask));

@@ -34,22 +34,20 @@ struct QuadRows {
 };
 
 // One tap row of four pixels, filtered along x: 128-bit lane k is pixel k.
-STFX_AVX512 inline __m512 linear_x4(const QuadRows& q, int r, __m512i mask, __m512i wx) {
+STFX_AVX512 inline __m512 filter_x4(const std::uint8_t* p0, const std::uint8_t* p1, const std::uint8_t* p2,
+                                    const std::uint8_t* p3, __m512i mask, __m512i wx) {
   const auto load = [](const std::uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
-  __m512i taps = _mm512_castsi128_si512(load(q.row[0][r]));
-  taps = _mm512_inserti32x4(taps, load(q.row[1][r]), 1);
-  taps = _mm512_inserti32x4(taps, load(q.row[2][r]), 2);
-  taps = _mm512_inserti32x4(taps, load(q.row[3][r]), 3);
+  __m512i taps = _mm512_castsi128_si512(load(p0));
+  taps = _mm512_inserti32x4(taps, load(p1), 1);
+  taps = _mm512_inserti32x4(taps, load(p2), 2);
+  taps = _mm512_inserti32x4(taps, load(p3), 3);
   return _mm512_cvtepi32_ps(_mm512_madd_epi16(_mm512_shuffle_epi8(taps, mask), wx));
 }
 
-// The bytes of four pixels (C of each, packed), as linear_pair computes them.
+// The bytes of four pixels (C of each, packed) from their x-filtered tap
+// rows, as linear_pair blends them.
 template <int C>
-STFX_AVX512 inline __m128i linear_quad_filter(const QuadRows& q, __m512i wx, __m512 fy, __m512 ft, __m512i mask) {
-  const __m512 t0y0 = linear_x4(q, 0, mask, wx);
-  const __m512 t0y1 = linear_x4(q, 1, mask, wx);
-  const __m512 t1y0 = linear_x4(q, 2, mask, wx);
-  const __m512 t1y1 = linear_x4(q, 3, mask, wx);
+STFX_AVX512 inline __m128i blend_quad(__m512 t0y0, __m512 t0y1, __m512 t1y0, __m512 t1y1, __m512 fy, __m512 ft) {
   const __m512 near = _mm512_fmadd_ps(_mm512_sub_ps(t0y1, t0y0), fy, t0y0);
   const __m512 far = _mm512_fmadd_ps(_mm512_sub_ps(t1y1, t1y0), fy, t1y0);
   const __m512 value = _mm512_fmadd_ps(_mm512_fmadd_ps(_mm512_sub_ps(far, near), ft, near),
@@ -64,35 +62,25 @@ STFX_AVX512 inline __m128i linear_quad_filter(const QuadRows& q, __m512i wx, __m
   }
 }
 
-// One tap row of four pixels whose first taps are at a[k] + d.
-STFX_AVX512 inline __m512 linear_x4_at(const std::uint8_t* const (&a)[4], std::size_t d, __m512i mask, __m512i wx) {
-  const auto load = [](const std::uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
-  __m512i taps = _mm512_castsi128_si512(load(a[0] + d));
-  taps = _mm512_inserti32x4(taps, load(a[1] + d), 1);
-  taps = _mm512_inserti32x4(taps, load(a[2] + d), 2);
-  taps = _mm512_inserti32x4(taps, load(a[3] + d), 3);
-  return _mm512_cvtepi32_ps(_mm512_madd_epi16(_mm512_shuffle_epi8(taps, mask), wx));
+template <int C>
+STFX_AVX512 inline __m128i linear_quad_filter(const QuadRows& q, __m512i wx, __m512 fy, __m512 ft, __m512i mask) {
+  const auto& r = q.row;
+  return blend_quad<C>(filter_x4(r[0][0], r[1][0], r[2][0], r[3][0], mask, wx),
+                       filter_x4(r[0][1], r[1][1], r[2][1], r[3][1], mask, wx),
+                       filter_x4(r[0][2], r[1][2], r[2][2], r[3][2], mask, wx),
+                       filter_x4(r[0][3], r[1][3], r[2][3], r[3][3], mask, wx), fy, ft);
 }
 
-// linear_quad_filter for a volume of uniform frame pitch: the four tap rows
-// of pixel k are a[k] + {0, rb, pitch, pitch + rb}, no pointer table.
+// For a volume of uniform frame pitch: the four tap rows of pixel k are
+// a[k] + {0, rb, pitch, pitch + rb}, no pointer table.
 template <int C>
 STFX_AVX512 inline __m128i linear_quad_at(const std::uint8_t* const (&a)[4], std::size_t rb, std::size_t pitch,
                                           __m512i wx, __m512 fy, __m512 ft, __m512i mask) {
-  const __m512 t0y0 = linear_x4_at(a, 0, mask, wx);
-  const __m512 t0y1 = linear_x4_at(a, rb, mask, wx);
-  const __m512 t1y0 = linear_x4_at(a, pitch, mask, wx);
-  const __m512 t1y1 = linear_x4_at(a, pitch + rb, mask, wx);
-  const __m512 near = _mm512_fmadd_ps(_mm512_sub_ps(t0y1, t0y0), fy, t0y0);
-  const __m512 far = _mm512_fmadd_ps(_mm512_sub_ps(t1y1, t1y0), fy, t1y0);
-  const __m512 value = _mm512_fmadd_ps(_mm512_fmadd_ps(_mm512_sub_ps(far, near), ft, near),
-                                       _mm512_set1_ps(kWeightScale), _mm512_set1_ps(0.5f));
-  const __m128i rgba = _mm512_cvtusepi32_epi8(_mm512_cvttps_epi32(value));
-  if constexpr (C == 4) {
-    return rgba;
-  } else {
-    return _mm_shuffle_epi8(rgba, _mm_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1));
-  }
+  const std::size_t d[4] = {0, rb, pitch, pitch + rb};
+  return blend_quad<C>(filter_x4(a[0], a[1], a[2], a[3], mask, wx),
+                       filter_x4(a[0] + d[1], a[1] + d[1], a[2] + d[1], a[3] + d[1], mask, wx),
+                       filter_x4(a[0] + d[2], a[1] + d[2], a[2] + d[2], a[3] + d[2], mask, wx),
+                       filter_x4(a[0] + d[3], a[1] + d[3], a[2] + d[3], a[3] + d[3], mask, wx), fy, ft);
 }
 
 // Pixels 4 h .. 4 h + 3 of a block.
@@ -161,14 +149,7 @@ STFX_AVX512 void linear_blocks_avx512(const RowGeometry& g, FixedWalk w, int fir
     Block& next = ring[(k + ahead) & 15];
     linear_block<C>(g, walk, next);
     walk.advance();
-    for (int p = 0; p < 8; p += 2) {  // every other pixel, as the AVX2 kernel
-      const std::uint8_t* f0 = frames[next.frame[p]] + next.offset[p];
-      const std::uint8_t* f1 = frames[next.frame[p] + 1] + next.offset[p];
-      __builtin_prefetch(f0);
-      __builtin_prefetch(f0 + rb);
-      __builtin_prefetch(f1);
-      __builtin_prefetch(f1 + rb);
-    }
+    prefetch_linear_block(next, frames, rb);
     const Block& b = ring[k & 15];
     // With a uniform frame pitch, the eight first taps' addresses at once:
     // frames[0] + frame * pitch + offset.
