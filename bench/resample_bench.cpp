@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cstring>
+#include <map>
 #include <memory>
 #include <vector>
 
@@ -19,17 +20,18 @@ constexpr int kW = 1280;
 constexpr int kH = 720;
 constexpr int kN = 256;
 
-// The volume in the order `stfx render` loads it (fastest_voxel_order()).
-const Volume& shared_volume() {
-  static const Volume volume = bench::synthetic_volume(kW, kH, kN, 3, fastest_voxel_order());
-  return volume;
+// The benchmark volume in one voxel order, built on first use only, so a
+// filtered run does not pay for the others.
+const Volume& volume_in(VoxelOrder order) {
+  static std::map<VoxelOrder, Volume> volumes;
+  auto found = volumes.find(order);
+  if (found == volumes.end()) found = volumes.emplace(order, bench::synthetic_volume(kW, kH, kN, 3, order)).first;
+  return found->second;
 }
 
-// The same data in row order, to show what the strips are worth. Built on
-// first use only, so a filtered run does not pay for it.
-const Volume& rows_volume() {
-  static const Volume volume = bench::synthetic_volume(kW, kH, kN, 3, VoxelOrder::Rows);
-  return volume;
+// The order `stfx render` loads its volume in for this interpolation.
+const Volume& render_volume(Interpolation interpolation) {
+  return volume_in(fastest_voxel_order(interpolation));
 }
 
 // Must match bench/compare_vtk.sh's --plane.
@@ -39,8 +41,7 @@ const Plane kOblique = plane_from_axes({-100.5, -50.5, 20}, {0.95, 0.05, 0.15}, 
 // cache misses of jumping between frames.
 const Plane kFlat = plane_from_axes({-0.5, -0.5, 20.5}, {1, 0, 0}, {0, 1, 0});
 
-void run_resample(benchmark::State& state, Interpolation interpolation, const Plane& plane,
-                  const Volume& volume = shared_volume()) {
+void run_resample(benchmark::State& state, Interpolation interpolation, const Plane& plane, const Volume& volume) {
   Image out;
   out.allocate({kW, kH, 3});
   SampleSettings settings;
@@ -56,7 +57,7 @@ void run_resample(benchmark::State& state, Interpolation interpolation, const Pl
 }
 
 void BM_Resample(benchmark::State& state, Interpolation interpolation) {
-  run_resample(state, interpolation, kOblique);
+  run_resample(state, interpolation, kOblique, render_volume(interpolation));
 }
 // The oblique plane's instructions on a volume whose frames all alias one
 // frame: what the kernel costs once the misses of frame jumps are gone.
@@ -75,31 +76,37 @@ void run_hot(benchmark::State& state, Interpolation interpolation, const Volume&
   }
 }
 void BM_ResampleHot(benchmark::State& state, Interpolation interpolation) {
-  run_hot(state, interpolation, shared_volume());
+  run_hot(state, interpolation, render_volume(interpolation));
 }
 void BM_ResampleHotRows(benchmark::State& state, Interpolation interpolation) {
-  run_hot(state, interpolation, rows_volume());
+  run_hot(state, interpolation, volume_in(VoxelOrder::Rows));
+}
+// The other strip width than stfx render's choice, to show why it chooses.
+void BM_ResampleOtherStrips(benchmark::State& state, Interpolation interpolation) {
+  const VoxelOrder chosen = fastest_voxel_order(interpolation);
+  run_resample(state, interpolation, kOblique,
+               volume_in(chosen == VoxelOrder::Strips ? VoxelOrder::NarrowStrips : VoxelOrder::Strips));
 }
 void BM_ResampleRows(benchmark::State& state, Interpolation interpolation) {
-  run_resample(state, interpolation, kOblique, rows_volume());
+  run_resample(state, interpolation, kOblique, volume_in(VoxelOrder::Rows));
 }
 // The best kernels held to AVX2, where the CPU has AVX-512.
 void BM_ResampleAvx2(benchmark::State& state, Interpolation interpolation) {
   limit_kernels(KernelLimit::Avx2);
-  run_resample(state, interpolation, kOblique);
+  run_resample(state, interpolation, kOblique, render_volume(interpolation));
   limit_kernels(KernelLimit::Best);
 }
 void BM_ResampleHotAvx2(benchmark::State& state, Interpolation interpolation) {
   limit_kernels(KernelLimit::Avx2);
-  run_hot(state, interpolation, shared_volume());
+  run_hot(state, interpolation, render_volume(interpolation));
   limit_kernels(KernelLimit::Best);
 }
 void BM_ResampleFlat(benchmark::State& state, Interpolation interpolation) {
-  run_resample(state, interpolation, kFlat);
+  run_resample(state, interpolation, kFlat, render_volume(interpolation));
 }
 void BM_ResampleFlatAvx2(benchmark::State& state, Interpolation interpolation) {
   limit_kernels(KernelLimit::Avx2);
-  run_resample(state, interpolation, kFlat);
+  run_resample(state, interpolation, kFlat, render_volume(interpolation));
   limit_kernels(KernelLimit::Best);
 }
 
@@ -136,6 +143,14 @@ BENCHMARK_CAPTURE(BM_ResampleRows, nearest, Interpolation::Nearest)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_ResampleRows, linear, Interpolation::Linear)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_ResampleRows, cubic, Interpolation::Cubic)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleOtherStrips, linear, Interpolation::Linear)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleOtherStrips, cubic, Interpolation::Cubic)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_ResampleAvx2, linear, Interpolation::Linear)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_ResampleHotAvx2, linear, Interpolation::Linear)
     ->Arg(2)

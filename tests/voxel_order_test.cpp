@@ -1,4 +1,4 @@
-// Volumes in strip order (VoxelOrder::Strips): the same voxels as row order,
+// Volumes in strip order (VoxelOrder::Strips, NarrowStrips): the same voxels as row order,
 // and the resampler's output from them identical byte for byte, for every
 // interpolation, channel count and strip width, including the footprints
 // that straddle two strips.
@@ -45,19 +45,26 @@ Image sample(const Volume& volume, const Plane& plane, int w, int h, Interpolati
 }
 
 TEST(VoxelOrder, StripWidthIsTheWidestThatDividesTheFrame) {
-  EXPECT_EQ(Volume::strip_width_for(1280), 64);
-  EXPECT_EQ(Volume::strip_width_for(1920), 64);
-  EXPECT_EQ(Volume::strip_width_for(96), 32);
-  EXPECT_EQ(Volume::strip_width_for(720), 16);
-  EXPECT_EQ(Volume::strip_width_for(176), 16);
-  EXPECT_EQ(Volume::strip_width_for(64), 32);  // at least two strips
-  EXPECT_EQ(Volume::strip_width_for(16), 0);
-  EXPECT_EQ(Volume::strip_width_for(100), 0);
+  const auto strips = [](int width) { return Volume::strip_width_for(width, VoxelOrder::Strips); };
+  EXPECT_EQ(strips(1280), 64);
+  EXPECT_EQ(strips(1920), 64);
+  EXPECT_EQ(strips(96), 32);
+  EXPECT_EQ(strips(720), 16);
+  EXPECT_EQ(strips(176), 16);
+  EXPECT_EQ(strips(64), 32);  // at least two strips
+  EXPECT_EQ(strips(16), 0);
+  EXPECT_EQ(strips(100), 0);
+  const auto narrow = [](int width) { return Volume::strip_width_for(width, VoxelOrder::NarrowStrips); };
+  EXPECT_EQ(narrow(1280), 16);
+  EXPECT_EQ(narrow(720), 16);
+  EXPECT_EQ(narrow(100), 0);
+  EXPECT_EQ(Volume::strip_width_for(1280, VoxelOrder::Rows), 0);
 }
 
 TEST(VoxelOrder, WidthsNoStripDividesKeepRows) {
   const Volume volume = noise_volume(100, 8, 2, 3, VoxelOrder::Strips);
   EXPECT_EQ(volume.order(), VoxelOrder::Rows);
+  EXPECT_EQ(noise_volume(100, 8, 2, 3, VoxelOrder::NarrowStrips).order(), VoxelOrder::Rows);
   EXPECT_TRUE(volume.view().rows());
 }
 
@@ -118,11 +125,16 @@ TEST(VoxelOrder, ResamplingStripsEqualsRowsByteForByte) {
     for (const int channels : {1, 2, 3, 4}) {
       const Volume rows = noise_volume(width, 37, 23, channels, VoxelOrder::Rows);
       const Volume strips = noise_volume(width, 37, 23, channels, VoxelOrder::Strips);
+      const Volume narrow = noise_volume(width, 37, 23, channels, VoxelOrder::NarrowStrips);
       ASSERT_EQ(strips.order(), VoxelOrder::Strips);
+      ASSERT_EQ(narrow.order(), VoxelOrder::NarrowStrips);
       for (const Plane& plane : kPlanes) {
         for (auto interp : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic}) {
           const Image expected = sample(rows, plane, 157, 61, interp, 1);
           for (const int threads : {1, 2}) {
+            ASSERT_EQ(sample(narrow, plane, 157, 61, interp, threads).pixels, expected.pixels)
+                << "narrow strips, width " << width << ", " << channels << " channels, interp "
+                << static_cast<int>(interp) << ", plane origin " << plane.origin.x;
             const Image got = sample(strips, plane, 157, 61, interp, threads);
             ASSERT_EQ(got.pixels, expected.pixels)
                 << "width " << width << ", " << channels << " channels, interp " << static_cast<int>(interp)
@@ -137,7 +149,7 @@ TEST(VoxelOrder, ResamplingStripsEqualsRowsByteForByte) {
 // The AVX-512 linear kernel is the AVX2 one four pixels at a time: same bytes.
 TEST(Kernels, Avx512LinearGivesTheAvx2Bytes) {
   if (!avx512_kernels_run()) GTEST_SKIP() << "this CPU has no AVX-512 (F, BW, VL): the kernel is not used here";
-  for (const VoxelOrder order : {VoxelOrder::Rows, VoxelOrder::Strips}) {
+  for (const VoxelOrder order : {VoxelOrder::Rows, VoxelOrder::Strips, VoxelOrder::NarrowStrips}) {
     for (const int channels : {3, 4}) {
       for (const int extra : {0, 9}) {  // evenly spaced frames, and a wrapped ring
         const Volume volume = noise_volume(128, 37, 23, channels, order, extra);
@@ -167,9 +179,11 @@ TEST(VoxelOrder, TheRayCasterRefusesStrips) {
 TEST(VoxelOrder, TheRenderOrderIsStripsWhereTheAvx2KernelsRun) {
 #if defined(__x86_64__)
   const bool avx2 = __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("fma") != 0;
-  EXPECT_EQ(fastest_voxel_order(), avx2 ? VoxelOrder::Strips : VoxelOrder::Rows);
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Linear), avx2 ? VoxelOrder::NarrowStrips : VoxelOrder::Rows);
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Nearest), avx2 ? VoxelOrder::NarrowStrips : VoxelOrder::Rows);
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Cubic), avx2 ? VoxelOrder::Strips : VoxelOrder::Rows);
 #else
-  EXPECT_EQ(fastest_voxel_order(), VoxelOrder::Rows);
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Linear), VoxelOrder::Rows);
 #endif
 }
 

@@ -31,13 +31,15 @@ class VtkReference : public ::testing::Test {
     auto clip = load_clip(**reader, "car-detection.mp4", FrameRange{100, 100 + kFrames}, budget);
     ASSERT_TRUE(clip) << clip.error().message;
     clip_ = new Clip(std::move(clip.value()));
-    // The same frames in the order `stfx render` loads them.
-    auto again = open_reader(test::source_path("tests/data/media/car-detection.mp4"), {});
-    ASSERT_TRUE(again) << again.error().message;
-    auto strips =
-        load_clip(**again, "car-detection.mp4", FrameRange{100, 100 + kFrames}, budget, {}, fastest_voxel_order());
-    ASSERT_TRUE(strips) << strips.error().message;
-    render_clip_ = new Clip(std::move(strips.value()));
+    // The same frames in the orders `stfx render` loads them in.
+    for (const VoxelOrder order : {VoxelOrder::Strips, VoxelOrder::NarrowStrips}) {
+      auto again = open_reader(test::source_path("tests/data/media/car-detection.mp4"), {});
+      ASSERT_TRUE(again) << again.error().message;
+      auto strips = load_clip(**again, "car-detection.mp4", FrameRange{100, 100 + kFrames}, budget, {}, order);
+      ASSERT_TRUE(strips) << strips.error().message;
+      ASSERT_EQ(strips->components[0].order(), order);
+      strip_clips_.push_back(new Clip(std::move(strips.value())));
+    }
     dir_ = new test::ScratchDir();
     std::ofstream out(dir_->file("volume.raw"), std::ios::binary);
     const Volume& v = clip_->components[0];
@@ -47,10 +49,10 @@ class VtkReference : public ::testing::Test {
   }
   static void TearDownTestSuite() {
     delete clip_;
-    delete render_clip_;
+    for (const Clip* clip : strip_clips_) delete clip;
+    strip_clips_.clear();
     delete dir_;
     clip_ = nullptr;
-    render_clip_ = nullptr;
     dir_ = nullptr;
   }
 
@@ -65,10 +67,12 @@ class VtkReference : public ::testing::Test {
     settings.interpolation = interp;
     settings.threads = 2;
     resample(clip_->components[0].view(), plane, ours, settings);
-    Image rendered;
-    rendered.allocate({w, h, 3});
-    resample(render_clip_->components[0].view(), plane, rendered, settings);
-    ASSERT_EQ(rendered.pixels, ours.pixels) << "the voxel order of stfx render changed the output";
+    for (const Clip* clip : strip_clips_) {
+      Image rendered;
+      rendered.allocate({w, h, 3});
+      resample(clip->components[0].view(), plane, rendered, settings);
+      ASSERT_EQ(rendered.pixels, ours.pixels) << "the voxel order of stfx render changed the output";
+    }
     const char* names[] = {"nearest", "linear", "cubic"};
     char plane_text[512];
     std::snprintf(plane_text, sizeof plane_text, "%.17g,%.17g,%.17g;%.17g,%.17g,%.17g;%.17g,%.17g,%.17g",
@@ -88,7 +92,7 @@ class VtkReference : public ::testing::Test {
   }
 
   static inline Clip* clip_ = nullptr;
-  static inline Clip* render_clip_ = nullptr;  // in fastest_voxel_order()
+  static inline std::vector<Clip*> strip_clips_;  // in the orders of stfx render
   static inline test::ScratchDir* dir_ = nullptr;
 };
 

@@ -216,7 +216,7 @@ int run_render(const RenderArguments& args) {
     // The software renderer samples strips fastest; a device copies rows out.
     auto loaded = load_clip(
         **reader, args.input, range, *budget, [&](std::size_t done, std::size_t) { progress.update(done); },
-        fastest_voxel_order());
+        fastest_voxel_order(*interpolation));
     if (!loaded) return report(loaded.error());
     clip = std::move(loaded.value());
   }

@@ -467,10 +467,13 @@ bool avx512_kernels_run() {
 #endif
 }
 
-VoxelOrder fastest_voxel_order() {
+VoxelOrder fastest_voxel_order(Interpolation interpolation) {
 #if defined(STFX_HAVE_X86_KERNELS)
-  if (kernels::cpu_has_avx2_fma()) return VoxelOrder::Strips;
+  if (kernels::cpu_has_avx2_fma()) {
+    return interpolation == Interpolation::Cubic ? VoxelOrder::Strips : VoxelOrder::NarrowStrips;
+  }
 #endif
+  (void)interpolation;
   return VoxelOrder::Rows;
 }
 

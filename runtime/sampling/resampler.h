@@ -46,10 +46,11 @@ struct RowSpan {
 RowSpan row_span(int w, int h, int d, int channels, Interpolation interpolation, const glm::dvec3& start,
                  const glm::dvec3& step, int width);
 
-// The voxel order this machine's kernels sample fastest: Strips where the
-// AVX2 kernels run (they alone walk strips at full speed), else Rows. Either
+// The voxel order this machine's kernels sample fastest with `interpolation`:
+// where the AVX2 kernels run (they alone walk strips at full speed),
+// NarrowStrips for nearest and linear and Strips for cubic; else Rows. Every
 // order gives bit-identical output.
-VoxelOrder fastest_voxel_order();
+VoxelOrder fastest_voxel_order(Interpolation interpolation);
 
 // Which kernels resample, process-wide, so that tests and benchmarks can
 // compare them: the best this CPU runs (the default), or at most the AVX2 ones.

@@ -47,9 +47,11 @@ std::optional<std::uint64_t> Volume::bytes_needed(PlaneLayout layout, std::uint6
   return checked_add(*frames, kTailPadding);
 }
 
-int Volume::strip_width_for(int width) {
+int Volume::strip_width_for(int width, VoxelOrder order) {
+  if (order == VoxelOrder::Rows) return 0;
+  const int widest = order == VoxelOrder::NarrowStrips ? 16 : 64;
   for (const int strip : {64, 32, 16}) {
-    if (width > strip && width % strip == 0) return strip;
+    if (strip <= widest && width > strip && width % strip == 0) return strip;
   }
   return 0;
 }
@@ -88,7 +90,8 @@ Result<Volume> Volume::create(PlaneLayout layout, std::size_t capacity, MemoryBu
   volume.capacity_ = capacity;
   volume.frame_bytes_ = layout.bytes();
   volume.pitch_ = slot_pitch(volume.frame_bytes_);
-  volume.strip_width_ = order == VoxelOrder::Strips ? strip_width_for(layout.width) : 0;
+  volume.strip_width_ = strip_width_for(layout.width, order);
+  volume.order_ = order;
   volume.storage_.reset(raw);
   volume.slot_table_.resize(2 * capacity);
   for (std::size_t k = 0; k < 2 * capacity; ++k) {

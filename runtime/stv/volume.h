@@ -19,6 +19,10 @@
 //   resampler reads this order (it measured 2.3x fewer stalls on the
 //   benchmark plane); it costs no memory (the strip width divides the frame
 //   width, else the volume keeps rows).
+// - NarrowStrips: strips of 16 columns. Rows y and y + 1 of a 16-column RGB
+//   strip are 48 bytes apart, so a linear footprint's two rows mostly share a
+//   cache line: linear sampling reads about half the lines of Strips. Cubic's
+//   four x taps straddle two strips 3 times in 16, so cubic keeps Strips.
 //
 // The same type is the offline volume (filled once) and the rolling volume of
 // the live runtime: push() copies one frame into the slot of the oldest, never
@@ -41,7 +45,7 @@
 
 namespace stfx {
 
-enum class VoxelOrder { Rows, Strips };
+enum class VoxelOrder { Rows, Strips, NarrowStrips };
 
 // Borrowed view, valid until the next push() or the volume's destruction.
 // Voxel (x, y) of frame t starts at frames[t] + voxel_offset(x, y).
@@ -76,9 +80,10 @@ class Volume {
   static Result<Volume> create(PlaneLayout layout, std::size_t capacity, MemoryBudget& budget, std::string_view what,
                                VoxelOrder order = VoxelOrder::Rows);
 
-  // Columns per strip for a frame this wide: 64, 32 or 16, the widest that
-  // divides it into at least two strips; 0 when none does.
-  static int strip_width_for(int width);
+  // Columns per strip for a frame this wide: for Strips 64, 32 or 16, the
+  // widest that divides it into at least two strips, for NarrowStrips 16;
+  // 0 when none does (and for Rows).
+  static int strip_width_for(int width, VoxelOrder order);
 
   // Bytes a volume of this shape costs (frames + padding), nullopt on overflow.
   static std::optional<std::uint64_t> bytes_needed(PlaneLayout layout, std::uint64_t capacity);
@@ -98,7 +103,7 @@ class Volume {
   [[nodiscard]] std::size_t capacity() const { return capacity_; }
   [[nodiscard]] std::size_t size() const;                         // frames held
   [[nodiscard]] std::uint64_t pushed() const { return pushed_; }  // frames ever pushed
-  [[nodiscard]] VoxelOrder order() const { return strip_width_ == 0 ? VoxelOrder::Rows : VoxelOrder::Strips; }
+  [[nodiscard]] VoxelOrder order() const { return strip_width_ == 0 ? VoxelOrder::Rows : order_; }
 
   // Frame t (time order) copied out in row order (layout().bytes() bytes):
   // what a consumer of rows reads whatever the volume's order. False when t >= size().
@@ -127,6 +132,7 @@ class Volume {
   std::size_t frame_bytes_ = 0;
   std::size_t pitch_ = 0;  // bytes from one slot to the next (frame_bytes_ + padding)
   int strip_width_ = 0;    // 0: rows
+  VoxelOrder order_ = VoxelOrder::Rows;
   std::uint64_t pushed_ = 0;
   std::unique_ptr<std::uint8_t, FreeDeleter> storage_;
   std::vector<const std::uint8_t*> slot_table_;  // 2 * capacity entries: slot (k mod capacity)
