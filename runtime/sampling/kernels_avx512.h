@@ -128,11 +128,21 @@ STFX_AVX512 inline void linear_quad(const Block& b, int h, const std::uint8_t* c
   _mm_mask_storeu_epi8(out, keep, linear_quad_filter<C>(q, wx, fy, ft, mask));
 }
 
+// With a uniform frame pitch, a block's eight first-tap addresses at once:
+// frames[0] + frame * pitch + offset.
+STFX_AVX512 inline void first_taps(const Block& b, __m512i base, __m512i pitch, const std::uint8_t** into) {
+  const __m512i frame = _mm512_cvtepu32_epi64(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.frame)));
+  const __m512i offset = _mm512_cvtepu32_epi64(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.offset)));
+  const __m512i at = _mm512_add_epi64(_mm512_add_epi64(base, offset), _mm512_mul_epu32(frame, pitch));
+  _mm512_store_si512(reinterpret_cast<void*>(into), at);
+}
+
 // The complete blocks of a run (8 * (count / 8) pixels from `first`); the
 // caller finishes the rest with linear_run_avx2.
 template <int C>
 STFX_AVX512 void linear_blocks_avx512(const RowGeometry& g, FixedWalk w, int first, int blocks, std::uint8_t* row) {
   Block ring[16];
+  alignas(64) const std::uint8_t* firsts[16][8];  // of each block in the ring, with a uniform pitch
   const int ahead = kAheadBlocks;
   Walk8 walk(w, 0);
   const std::uint8_t* const* frames = g.frames;
@@ -143,25 +153,31 @@ STFX_AVX512 void linear_blocks_avx512(const RowGeometry& g, FixedWalk w, int fir
   const std::size_t pitch = g.frame_pitch < (std::size_t{1} << 31) ? g.frame_pitch : 0;
   const __m512i base = _mm512_set1_epi64(static_cast<long long>(reinterpret_cast<std::uintptr_t>(frames[0])));
   const __m512i pitch64 = _mm512_set1_epi64(static_cast<long long>(pitch));
-  for (int k = 0; k < ahead; ++k, walk.advance()) linear_block<C>(g, walk, ring[k]);
+  for (int k = 0; k < ahead; ++k, walk.advance()) {
+    linear_block<C>(g, walk, ring[k]);
+    if (pitch != 0) first_taps(ring[k], base, pitch64, firsts[k]);
+  }
   std::uint8_t* out = row + static_cast<std::size_t>(first) * C;
   for (int k = 0; k < blocks; ++k, out += std::ptrdiff_t{8} * C) {
-    Block& next = ring[(k + ahead) & 15];
-    linear_block<C>(g, walk, next);
+    const int slot = (k + ahead) & 15;
+    linear_block<C>(g, walk, ring[slot]);
     walk.advance();
-    prefetch_linear_block(next, frames, rb);
-    const Block& b = ring[k & 15];
-    // With a uniform frame pitch, the eight first taps' addresses at once:
-    // frames[0] + frame * pitch + offset.
-    alignas(64) const std::uint8_t* address[8];
     if (pitch != 0) {
-      const __m512i frame = _mm512_cvtepu32_epi64(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.frame)));
-      const __m512i offset = _mm512_cvtepu32_epi64(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.offset)));
-      const __m512i at = _mm512_add_epi64(_mm512_add_epi64(base, offset), _mm512_mul_epu32(frame, pitch64));
-      _mm512_store_si512(reinterpret_cast<void*>(address), at);
+      // The addresses the block will use, so prefetching reads no frame table.
+      first_taps(ring[slot], base, pitch64, firsts[slot]);
+      for (int p = 0; p < 8; p += 2) {  // every other pixel, as prefetch_linear_block
+        const std::uint8_t* a = firsts[slot][p];
+        __builtin_prefetch(a);
+        __builtin_prefetch(a + rb);
+        __builtin_prefetch(a + pitch);
+        __builtin_prefetch(a + pitch + rb);
+      }
+    } else {
+      prefetch_linear_block(ring[slot], frames, rb);
     }
-    linear_quad<C>(b, 0, frames, rb, pitch, address, jump, mask, out);
-    linear_quad<C>(b, 1, frames, rb, pitch, address, jump, mask, out + std::ptrdiff_t{4} * C);
+    const Block& b = ring[k & 15];
+    linear_quad<C>(b, 0, frames, rb, pitch, firsts[k & 15], jump, mask, out);
+    linear_quad<C>(b, 1, frames, rb, pitch, firsts[k & 15], jump, mask, out + std::ptrdiff_t{4} * C);
   }
 }
 
