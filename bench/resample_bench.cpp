@@ -41,14 +41,14 @@ const Plane kOblique = plane_from_axes({-100.5, -50.5, 20}, {0.95, 0.05, 0.15}, 
 // cache misses of jumping between frames.
 const Plane kFlat = plane_from_axes({-0.5, -0.5, 20.5}, {1, 0, 0}, {0, 1, 0});
 
-void run_resample(benchmark::State& state, Interpolation interpolation, const Plane& plane, const Volume& volume) {
+void run_resample(benchmark::State& state, Interpolation interpolation, const Plane& plane, const VolumeView& view) {
   Image out;
   out.allocate({kW, kH, 3});
   SampleSettings settings;
   settings.interpolation = interpolation;
   settings.threads = static_cast<int>(state.range(0));
   for (auto _ : state) {
-    resample(volume.view(), plane, out, settings);
+    resample(view, plane, out, settings);
     benchmark::DoNotOptimize(out.pixels.data());
   }
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * kW * kH * 3);
@@ -56,24 +56,25 @@ void run_resample(benchmark::State& state, Interpolation interpolation, const Pl
                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-void BM_Resample(benchmark::State& state, Interpolation interpolation) {
-  run_resample(state, interpolation, kOblique, render_volume(interpolation));
-}
 // The oblique plane's instructions on a volume whose frames all alias one
 // frame: what the kernel costs once the misses of frame jumps are gone.
 void run_hot(benchmark::State& state, Interpolation interpolation, const Volume& volume) {
   VolumeView view = volume.view();
   const std::vector<const std::uint8_t*> aliases(static_cast<std::size_t>(view.depth), view.frames[0]);
   view.frames = aliases.data();
-  Image out;
-  out.allocate({kW, kH, 3});
-  SampleSettings settings;
-  settings.interpolation = interpolation;
-  settings.threads = static_cast<int>(state.range(0));
-  for (auto _ : state) {
-    resample(view, kOblique, out, settings);
-    benchmark::DoNotOptimize(out.pixels.data());
-  }
+  run_resample(state, interpolation, kOblique, view);
+}
+
+// The kernels held to AVX2 while it lives, where the CPU has AVX-512.
+struct Avx2Only {
+  Avx2Only() { limit_kernels(KernelLimit::Avx2); }
+  ~Avx2Only() { limit_kernels(KernelLimit::Best); }
+  Avx2Only(const Avx2Only&) = delete;
+  Avx2Only& operator=(const Avx2Only&) = delete;
+};
+
+void BM_Resample(benchmark::State& state, Interpolation interpolation) {
+  run_resample(state, interpolation, kOblique, render_volume(interpolation).view());
 }
 void BM_ResampleHot(benchmark::State& state, Interpolation interpolation) {
   run_hot(state, interpolation, render_volume(interpolation));
@@ -84,30 +85,26 @@ void BM_ResampleHotRows(benchmark::State& state, Interpolation interpolation) {
 // The other strip width than stfx render's choice, to show why it chooses.
 void BM_ResampleOtherStrips(benchmark::State& state, Interpolation interpolation) {
   const VoxelOrder chosen = fastest_voxel_order(interpolation);
-  run_resample(state, interpolation, kOblique,
-               volume_in(chosen == VoxelOrder::Strips ? VoxelOrder::NarrowStrips : VoxelOrder::Strips));
+  const VoxelOrder other = chosen == VoxelOrder::Strips ? VoxelOrder::NarrowStrips : VoxelOrder::Strips;
+  run_resample(state, interpolation, kOblique, volume_in(other).view());
 }
 void BM_ResampleRows(benchmark::State& state, Interpolation interpolation) {
-  run_resample(state, interpolation, kOblique, volume_in(VoxelOrder::Rows));
+  run_resample(state, interpolation, kOblique, volume_in(VoxelOrder::Rows).view());
 }
-// The best kernels held to AVX2, where the CPU has AVX-512.
 void BM_ResampleAvx2(benchmark::State& state, Interpolation interpolation) {
-  limit_kernels(KernelLimit::Avx2);
-  run_resample(state, interpolation, kOblique, render_volume(interpolation));
-  limit_kernels(KernelLimit::Best);
+  const Avx2Only avx2;
+  BM_Resample(state, interpolation);
 }
 void BM_ResampleHotAvx2(benchmark::State& state, Interpolation interpolation) {
-  limit_kernels(KernelLimit::Avx2);
-  run_hot(state, interpolation, render_volume(interpolation));
-  limit_kernels(KernelLimit::Best);
+  const Avx2Only avx2;
+  BM_ResampleHot(state, interpolation);
 }
 void BM_ResampleFlat(benchmark::State& state, Interpolation interpolation) {
-  run_resample(state, interpolation, kFlat, render_volume(interpolation));
+  run_resample(state, interpolation, kFlat, render_volume(interpolation).view());
 }
 void BM_ResampleFlatAvx2(benchmark::State& state, Interpolation interpolation) {
-  limit_kernels(KernelLimit::Avx2);
-  run_resample(state, interpolation, kFlat, render_volume(interpolation));
-  limit_kernels(KernelLimit::Best);
+  const Avx2Only avx2;
+  BM_ResampleFlat(state, interpolation);
 }
 
 // The bandwidth bound: copying one output frame's worth of bytes.

@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <memory>
 #include <thread>
-#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -116,15 +115,8 @@ Result<void> render_on_device(Renderer& device, const Clip& clip, const std::vec
   }
   const Volume& volume = clip.components[0];
   STFX_TRY(device.allocate(volume.layout(), clip.depth()));
-  if (volume.order() == VoxelOrder::Rows) {
-    for (int t = 0; t < clip.depth(); ++t) STFX_TRY(device.push(volume.frame_at(static_cast<std::size_t>(t))));
-  } else {
-    std::vector<std::uint8_t> rows(volume.layout().bytes());
-    for (int t = 0; t < clip.depth(); ++t) {
-      volume.copy_rows_at(static_cast<std::size_t>(t), rows.data());
-      STFX_TRY(device.push(rows.data()));
-    }
-  }
+  if (volume.order() != VoxelOrder::Rows) return internal_error("render: a device is pushed frames in row order");
+  for (int t = 0; t < clip.depth(); ++t) STFX_TRY(device.push(volume.frame_at(static_cast<std::size_t>(t))));
   SampleSettings settings;
   settings.interpolation = interpolation;
   settings.background.fill(static_cast<std::uint8_t>(background));
@@ -209,14 +201,15 @@ int run_render(const RenderArguments& args) {
   if (!writer) return report(writer.error());
 
   const bool show = progress_wanted(args.progress);
+  const bool in_memory = std::string(device.name()) == "software";
   Clip clip;
   {
     const std::size_t frames = info.frame_count ? frames_selected(range, *info.frame_count) : 0;
     Progress progress("loading", frames, show);
-    // The software renderer samples strips fastest; a device copies rows out.
+    // The CPU resampler samples strips fastest; a device is pushed rows.
     auto loaded = load_clip(
         **reader, args.input, range, *budget, [&](std::size_t done, std::size_t) { progress.update(done); },
-        fastest_voxel_order(*interpolation));
+        in_memory ? fastest_voxel_order(*interpolation) : VoxelOrder::Rows);
     if (!loaded) return report(loaded.error());
     clip = std::move(loaded.value());
   }
@@ -227,9 +220,8 @@ int run_render(const RenderArguments& args) {
   frame.allocate(out_format);
   Progress progress("rendering", planes->size(), show);
   auto written =
-      std::string(device.name()) == "software"
-          ? render_in_memory(clip, *planes, *interpolation, args.background, threads, frame, **writer, progress)
-          : render_on_device(device, clip, *planes, *interpolation, args.background, frame, **writer, progress);
+      in_memory ? render_in_memory(clip, *planes, *interpolation, args.background, threads, frame, **writer, progress)
+                : render_on_device(device, clip, *planes, *interpolation, args.background, frame, **writer, progress);
   if (!written) return report(written.error());
   auto finished = (*writer)->finish();
   if (!finished) return report(finished.error());

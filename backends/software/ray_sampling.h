@@ -20,6 +20,8 @@
 
 #include <glm/vec3.hpp>
 
+#include "stv/volume.h"
+
 namespace stfx::ray {
 
 struct Grid {
@@ -39,13 +41,8 @@ struct Grid {
 
 // Grid::pitch of a volume's frames.
 inline std::int32_t even_pitch(const std::uint8_t* const* frames, std::size_t row, int height, int depth) {
-  if (depth < 2) return 0;
-  const auto address = [&](int t) { return reinterpret_cast<std::uintptr_t>(frames[t]); };
-  if (address(1) <= address(0)) return 0;
-  const std::uintptr_t pitch = address(1) - address(0);
-  for (int t = 2; t < depth; ++t) {
-    if (address(t) != address(0) + static_cast<std::uintptr_t>(t) * pitch) return 0;
-  }
+  const std::size_t pitch = even_frame_pitch(frames, depth);
+  if (pitch == 0) return 0;
   const std::uint64_t span = static_cast<std::uint64_t>(depth - 1) * pitch + static_cast<std::uint64_t>(height) * row;
   return span < (1ULL << 31) ? static_cast<std::int32_t>(pitch) : 0;
 }

@@ -101,19 +101,6 @@ struct Geometry {
   std::size_t frame_pitch = 0;  // see kernels::RowGeometry
 };
 
-// The distance between consecutive frames when it is the same for all (and
-// positive), else 0.
-std::size_t uniform_frame_pitch(const std::uint8_t* const* frames, int depth) {
-  if (depth < 2) return 0;
-  const auto at = [&](int t) { return reinterpret_cast<std::uintptr_t>(frames[t]); };
-  if (at(1) <= at(0)) return 0;
-  const std::uintptr_t pitch = at(1) - at(0);
-  for (int t = 2; t < depth; ++t) {
-    if (at(t) <= at(t - 1) || at(t) - at(t - 1) != pitch) return 0;
-  }
-  return pitch;
-}
-
 template <int C>
 inline std::size_t column(const Geometry& g, int x) {
   return static_cast<std::size_t>(x >> g.shift) * g.strip_bytes + static_cast<std::size_t>(x & g.mask) * C;
@@ -345,35 +332,30 @@ inline void sample_span(const Geometry& g, const glm::dvec3& u, const RowPlan& p
   const bool avx2 = kernels::cpu_has_avx2_fma() && kernels::fits_block_offsets(rg);
   const bool avx512 =
       avx2 && kernel_limit.load(std::memory_order_relaxed) == KernelLimit::Best && kernels::cpu_has_avx512();
-  // Only the AVX2 kernels know strips (Volume gives strips only where they run).
-  const bool sse = g.strip_bytes == 0;
-  if constexpr (I == Interpolation::Nearest) {
+  if (!avx2 && g.strip_bytes != 0) {
+    // Only the AVX2 kernels know strips (Volume gives strips only where they run).
+    sample_generic<C, I>(g, start, u, a, b, plan.row);
+  } else if constexpr (I == Interpolation::Nearest) {
     if (avx2) {
       kernels::nearest_run_avx2<C>(rg, walk, a, b, plan.row);
-    } else if (sse) {
-      kernels::nearest_run<C>(rg, walk, a, b, plan.row);
     } else {
-      sample_generic<C, I>(g, start, u, a, b, plan.row);
+      kernels::nearest_run<C>(rg, walk, a, b, plan.row);
     }
   } else if constexpr (C >= 3 && I == Interpolation::Linear) {
     if (avx512) {
       kernels::linear_run_avx512<C>(rg, walk, a, b, plan.row);
     } else if (avx2) {
       kernels::linear_run_avx2<C>(rg, walk, a, b, plan.row);
-    } else if (sse) {
-      kernels::linear_run<C>(rg, walk, a, b, plan.row);
     } else {
-      sample_generic<C, I>(g, start, u, a, b, plan.row);
+      kernels::linear_run<C>(rg, walk, a, b, plan.row);
     }
   } else if constexpr (C >= 3) {
     if (avx2) {
       kernels::cubic_run_blocks<C>(rg, walk, a, b, plan.row);
-    } else if (sse && kernels::cpu_has_avx2_fma()) {
+    } else if (kernels::cpu_has_avx2_fma()) {
       kernels::cubic_run_avx2<C>(rg, walk, a, b, plan.row);
-    } else if (sse) {
-      kernels::cubic_run<C>(rg, walk, a, b, plan.row);
     } else {
-      sample_generic<C, I>(g, start, u, a, b, plan.row);
+      kernels::cubic_run<C>(rg, walk, a, b, plan.row);
     }
   } else {
     sample_generic<C, I>(g, start, u, a, b, plan.row);
@@ -484,7 +466,7 @@ void resample(const VolumeView& volume, const Plane& plane, Image& out, const Sa
     g.mask = volume.strip_width - 1;
     g.strip_bytes = volume.strip_bytes;
   }
-  g.frame_pitch = uniform_frame_pitch(volume.frames, volume.depth);
+  g.frame_pitch = even_frame_pitch(volume.frames, volume.depth);
   if (g.d == 0 || g.w == 0 || g.h == 0) {
     for (int j = 0; j < out.layout.height; ++j) {
       for (int i = 0; i < out.layout.width; ++i) {

@@ -32,6 +32,17 @@ std::size_t slot_pitch(std::size_t frame_bytes) {
 
 }  // namespace
 
+std::size_t even_frame_pitch(const std::uint8_t* const* frames, int depth) {
+  if (depth < 2) return 0;
+  const auto address = [&](int t) { return reinterpret_cast<std::uintptr_t>(frames[t]); };
+  if (address(1) <= address(0)) return 0;
+  const std::uintptr_t pitch = address(1) - address(0);
+  for (int t = 2; t < depth; ++t) {
+    if (address(t) != address(0) + static_cast<std::uintptr_t>(t) * pitch) return 0;
+  }
+  return pitch;
+}
+
 void Volume::FreeDeleter::operator()(std::uint8_t* p) const {
   std::free(p);
 }
@@ -109,40 +120,43 @@ std::size_t Volume::head_slot() const {
 }
 
 std::size_t Volume::strip_bytes() const {
-  return static_cast<std::size_t>(strip_width_) * static_cast<std::size_t>(layout_.channels) *
-         static_cast<std::size_t>(layout_.height);
+  return strip_width_ == 0 ? 0 : stored_row_bytes() * static_cast<std::size_t>(layout_.height);
+}
+
+std::size_t Volume::stored_row_bytes() const {
+  return strip_width_ == 0 ? layout_.row_bytes()
+                           : static_cast<std::size_t>(strip_width_) * static_cast<std::size_t>(layout_.channels);
+}
+
+template <class Copy>
+void Volume::for_each_piece(Copy&& copy) const {
+  if (strip_width_ == 0) {
+    copy(0, 0, frame_bytes_);
+    return;
+  }
+  const std::size_t row = layout_.row_bytes();
+  const std::size_t piece = stored_row_bytes();
+  std::size_t stored = 0;
+  for (std::size_t x = 0; x < row; x += piece) {
+    for (int y = 0; y < layout_.height; ++y, stored += piece)
+      copy(static_cast<std::size_t>(y) * row + x, stored, piece);
+  }
 }
 
 void Volume::push(const std::uint8_t* pixels) {
   std::uint8_t* slot = storage_.get() + static_cast<std::size_t>(pushed_ % capacity_) * pitch_;
-  if (strip_width_ == 0) {
-    std::memcpy(slot, pixels, frame_bytes_);
-  } else {
-    const std::size_t row = layout_.row_bytes();
-    const std::size_t piece = static_cast<std::size_t>(strip_width_) * static_cast<std::size_t>(layout_.channels);
-    for (std::size_t x = 0; x < row; x += piece, slot += strip_bytes()) {
-      for (int y = 0; y < layout_.height; ++y) {
-        std::memcpy(slot + static_cast<std::size_t>(y) * piece, pixels + static_cast<std::size_t>(y) * row + x, piece);
-      }
-    }
-  }
+  for_each_piece([&](std::size_t packed, std::size_t stored, std::size_t bytes) {
+    std::memcpy(slot + stored, pixels + packed, bytes);
+  });
   ++pushed_;
 }
 
 bool Volume::copy_rows_at(std::size_t t, std::uint8_t* out) const {
   const std::uint8_t* frame = frame_at(t);
   if (frame == nullptr) return false;
-  if (strip_width_ == 0) {
-    std::memcpy(out, frame, frame_bytes_);
-    return true;
-  }
-  const std::size_t row = layout_.row_bytes();
-  const std::size_t piece = static_cast<std::size_t>(strip_width_) * static_cast<std::size_t>(layout_.channels);
-  for (std::size_t x = 0; x < row; x += piece, frame += strip_bytes()) {
-    for (int y = 0; y < layout_.height; ++y) {
-      std::memcpy(out + static_cast<std::size_t>(y) * row + x, frame + static_cast<std::size_t>(y) * piece, piece);
-    }
-  }
+  for_each_piece([&](std::size_t packed, std::size_t stored, std::size_t bytes) {
+    std::memcpy(out + packed, frame + stored, bytes);
+  });
   return true;
 }
 
@@ -167,8 +181,7 @@ VolumeView Volume::view() const {
   v.width = layout_.width;
   v.height = layout_.height;
   v.channels = layout_.channels;
-  v.row_bytes = strip_width_ == 0 ? layout_.row_bytes()
-                                  : static_cast<std::size_t>(strip_width_) * static_cast<std::size_t>(layout_.channels);
+  v.row_bytes = stored_row_bytes();
   v.depth = static_cast<int>(size());
   v.frames = slot_table_.empty() ? nullptr : slot_table_.data() + head_slot();
   v.strip_width = strip_width_;

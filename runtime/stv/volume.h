@@ -69,6 +69,11 @@ struct VolumeView {
   }
 };
 
+// frames[t + 1] - frames[t] when it is the same (and positive) for every t
+// of `depth` frames, as in one Volume's allocation not wrapped round its ring:
+// kernels may then address frame t as frames[0] + t * pitch. 0 otherwise.
+std::size_t even_frame_pitch(const std::uint8_t* const* frames, int depth);
+
 class Volume {
  public:
   // Bytes past the last frame that sampling kernels may read (never use).
@@ -109,7 +114,7 @@ class Volume {
   // what a consumer of rows reads whatever the volume's order. False when t >= size().
   bool copy_rows_at(std::size_t t, std::uint8_t* out) const;
 
-  // The frames in their stored order (rows unless order() is Strips).
+  // The frames in their stored order (rows only when order() is Rows).
   // nullptr when `age` >= size().
   [[nodiscard]] const std::uint8_t* frame_by_age(std::size_t age) const;
   // nullptr when frame `index` was not pushed yet or was overwritten.
@@ -126,6 +131,12 @@ class Volume {
 
   [[nodiscard]] std::size_t head_slot() const;  // slot of the oldest frame held
   [[nodiscard]] std::size_t strip_bytes() const;
+  [[nodiscard]] std::size_t stored_row_bytes() const;  // from one row to the next as stored
+  // copy(packed, stored, bytes) for each run of a frame that is contiguous both
+  // in row order (at `packed`) and as stored (at `stored`): the whole frame
+  // for Rows, one strip row for strips.
+  template <class Copy>
+  void for_each_piece(Copy&& copy) const;
 
   PlaneLayout layout_;
   std::size_t capacity_ = 0;
