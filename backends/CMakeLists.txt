@@ -3,6 +3,7 @@
 add_library(stfx_backends STATIC
   renderer_table.cpp
   software/software_renderer.cpp
+  software/brick_map.cpp
   software/ray_caster.cpp
   null/null_renderer.cpp
   gles/gles_renderer.cpp
@@ -52,8 +53,10 @@ target_sources(stfx_backends PRIVATE ${STFX_SHADER_HEADER})
 target_include_directories(stfx_backends PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 # The ray caster's four-wide kernels must give the scalar ones' values bit for
-# bit (empty-space skipping never changes an image): no fused multiply-adds.
-set_source_files_properties(software/ray_caster.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# bit (empty-space skipping never changes an image), and the brick map's
+# luminance ranges must bound the samples' own: no fused multiply-adds.
+set_source_files_properties(software/ray_caster.cpp software/brick_map.cpp PROPERTIES COMPILE_OPTIONS
+                            "-ffp-contract=off")
 # The software volume view (software/ray_caster.cpp) spreads rows over OpenMP threads.
 target_link_libraries(stfx_backends PRIVATE OpenMP::OpenMP_CXX)
 

@@ -293,6 +293,42 @@ TEST(View, EmptySpaceSkippingGivesIdenticalImages) {
   }
 }
 
+TEST(View, SkippingJumpsNoVoxelOfALargeSparseScene) {
+  // 9 x 7 x 6 bricks: lone voxels (a jump one sample too far misses one),
+  // thin slabs and a ball in empty space, so the march jumps cubes of every
+  // radius and runs in and out of content.
+  const Volume volume = make_volume(144, 112, 96, 1, [](int x, int y, int t, int) {
+    if ((x * 7 + y * 13 + t * 5) % 997 == 0) return std::uint8_t{255};
+    if (x == 100 && y > 20 && y < 90) return std::uint8_t{200};
+    if (t == 70 && x > 30 && x < 60) return std::uint8_t{120};
+    const double r = std::hypot(x - 40.0, y - 60.0, t - 30.0);
+    return r < 18 ? static_cast<std::uint8_t>(std::clamp(250 - 8 * r, 0.0, 255.0)) : std::uint8_t{0};
+  });
+  const SoftwareVolumeViewer viewer(volume.view());
+  for (ViewMode mode : {ViewMode::Composite, ViewMode::Mip, ViewMode::MinIp, ViewMode::Iso}) {
+    for (const Camera& camera : {Camera{}, Camera{30, 20, 1, false}, Camera{0.01, 0, 1.2, false},
+                                 Camera{-45, 89.99, 1, false}, Camera{140, -25, 1.5, true}}) {
+      for (const double threshold : {ViewSettings::kUnset, 150.0}) {
+        ViewSettings s;
+        s.mode = mode;
+        s.camera = camera;
+        s.width = 150;
+        s.height = 120;
+        s.iso = 100;
+        s.threshold_min = threshold;
+        s.skip_empty = false;
+        Image plain;
+        ASSERT_TRUE(viewer.render(s, plain));
+        s.skip_empty = true;
+        Image skipped;
+        ASSERT_TRUE(viewer.render(s, skipped));
+        ASSERT_EQ(plain.pixels, skipped.pixels)
+            << to_string(mode) << " az " << camera.azimuth << " el " << camera.elevation << " threshold " << threshold;
+      }
+    }
+  }
+}
+
 TEST(View, BadSettingsAreRefused) {
   const Volume volume = make_volume(4, 4, 4, 1, noise);
   Image out;

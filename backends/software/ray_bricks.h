@@ -1,117 +1,95 @@
-// Where a ray's interior run leaves a brick, or a block of 2x2x2 bricks
-// (backends/software/ray_caster.cpp): the march jumps over skipped ones in
-// one step, to the first sample beyond, with the three axes' faces solved
-// side by side as one vector. Internal to the software backend.
+// Where a ray leaves a cube of bricks of the brick map (backends/software/
+// ray_caster.cpp): the march's jumps over skipped bricks and its runs through
+// walked ones. Internal to the software backend.
 #pragma once
 
 #include <algorithm>
 #include <cstddef>
-#include <cstdint>
-#include <vector>
 
 #include "software/ray_caster.h"
 #include "software/ray_sampling.h"
 
 namespace stfx::ray {
 
-// A ray's positions as vectors, lane a for axis a (lane 3 never leaves its
-// column), and what locating its brick faces needs.
-struct BrickFaces {
-  Floats4 base{};
-  Floats4 delta{};
-  Floats4 inverse{};  // 1 / delta, 0 where delta is 0
-  Ints4 moving{};     // -1 where delta is not 0
-  Ints4 ahead{};      // 1 where delta > 0: the face ahead is the column's far one
-};
-
-inline BrickFaces brick_faces(const Track& track) {
-  BrickFaces f;
-  for (int a = 0; a < 3; ++a) {
-    const float d = track.delta[static_cast<std::size_t>(a)];
-    f.base[a] = track.base[static_cast<std::size_t>(a)];
-    f.delta[a] = d;
-    f.inverse[a] = d != 0 ? 1 / d : 0;
-    f.moving[a] = d != 0 ? -1 : 0;
-    f.ahead[a] = d > 0 ? 1 : 0;
-  }
-  return f;
-}
-
-// Blocks of 2x2x2 bricks: where all are skipped statically, or a mode's
-// skip test passes the block's range, the march leaves the block in one
-// jump (empty space is mostly whole blocks).
-struct BrickBlocks {
-  std::vector<std::uint8_t> static_skip;  // 1: all its bricks are skipped statically
-  std::vector<float> min;                 // the blocks' luminance ranges (their bricks')
-  std::vector<float> max;
-  int count_x = 0;
-  int count_y = 0;
-
-  BrickBlocks() = default;
-  // brick_skip: per brick, 1 where it is skipped statically.
-  BrickBlocks(const BrickMap& bricks, const std::vector<std::uint8_t>& brick_skip)
-      : count_x((bricks.count_x() + 1) / 2), count_y((bricks.count_y() + 1) / 2) {
-    const std::size_t blocks = static_cast<std::size_t>(count_x) * count_y * ((bricks.count_t() + 1) / 2);
-    static_skip.assign(blocks, 1);
-    min.assign(blocks, 256);
-    max.assign(blocks, -1);
-    for (int t = 0; t < bricks.count_t(); ++t) {
-      for (int y = 0; y < bricks.count_y(); ++y) {
-        for (int x = 0; x < bricks.count_x(); ++x) {
-          const std::size_t block = (static_cast<std::size_t>(t / 2) * count_y + y / 2) * count_x + x / 2;
-          const int brick = (t * bricks.count_y() + y) * bricks.count_x() + x;
-          if (brick_skip[static_cast<std::size_t>(brick)] == 0) static_skip[block] = 0;
-          min[block] = std::min(min[block], bricks.min(brick));
-          max[block] = std::max(max[block], bricks.max(brick));
-        }
-      }
+// For the samples of an interior run [k, end) of a ray (there positions are
+// >= 0, so truncation is a cell's near corner and gives its brick column).
+// A cube is the bricks within r of column[] on every axis.
+class CubeWalk {
+ public:
+  [[gnu::always_inline]] explicit CubeWalk(const Track& track) : track_(track) {
+    for (std::size_t a = 0; a < 3; ++a) {
+      const float d = track_.delta[a];
+      inverse_[a] = d != 0 ? 1.0 / static_cast<double>(d) : 0.0;
+      const auto lane = static_cast<int>(a);
+      base_[lane] = track_.base[a];
+      delta_[lane] = d;
+      inverse_f_[lane] = d != 0 ? 1 / d : 0;
+      moving_[lane] = d != 0 ? -1 : 0;
+      ahead_[lane] = d > 0 ? -1 : 0;
     }
   }
 
-  // The block of brick columns >> 1 (lanes x, y, t).
-  [[nodiscard]] std::size_t index(Ints4 block) const {
-    const auto x = static_cast<std::size_t>(block[0]);
-    const auto y = static_cast<std::size_t>(block[1]);
-    const auto t = static_cast<std::size_t>(block[2]);
-    return (t * static_cast<std::size_t>(count_y) + y) * static_cast<std::size_t>(count_x) + x;
+  // The first sample after k outside the cube, or end: every sample in
+  // between lies in the cube. Positions are monotonic in k on each axis, so
+  // the estimate from the cube's faces is corrected against the samples' own
+  // positions (Track::at's operations, lane a for axis a, as every decision
+  // of the march reads them).
+  [[nodiscard]] [[gnu::always_inline]] int exact_exit(int k, int end, const int (&column)[3], int r) const {
+    const Ints4 centre{column[0], column[1], column[2], 0};
+    const Ints4 lo = centre - r;
+    const Ints4 hi = centre + r;
+    const Floats4 face = __builtin_convertvector((ahead_ != 0 ? hi + 1 : lo) << BrickMap::kShift, Floats4);
+    Floats4 at = (face - base_) * inverse_f_;
+    const auto first = static_cast<float>(k + 1);
+    const auto last = static_cast<float>(std::max(end, k + 1));
+    at = moving_ != 0 ? at : Floats4{} + last;
+    at = at < first ? Floats4{} + first : at;
+    at = at > last ? Floats4{} + last : at;  // NaN-free: the bounds replace it
+    Ints4 c = __builtin_convertvector(at, Ints4);
+    const auto outside = [&](Ints4 sample) {
+      const Floats4 position = base_ + __builtin_convertvector(sample, Floats4) * delta_;
+      const Ints4 col = __builtin_convertvector(position, Ints4) >> BrickMap::kShift;
+      return moving_ & ((col < lo) | (col > hi));
+    };
+    for (;;) {
+      const Ints4 back = (c > k + 1) & outside(c - 1);          // the sample before is already outside
+      const Ints4 forward = (c < end) & ~outside(c) & moving_;  // c itself is still inside
+      if (lane_bits(back | forward) == 0) break;
+      c = c + back - forward;  // a true lane is -1
+    }
+    c = moving_ != 0 ? c : Ints4{} + end;
+    return std::min({c[0], c[1], c[2], end});
   }
+
+  // About where the ray leaves the cube (no correction), at least k + 4.
+  [[nodiscard]] [[gnu::always_inline]] int rough_exit(int k, int end, const int (&column)[3], int r) const {
+    int exit = end;
+    for (int a = 0; a < 3; ++a) {
+      if (track_.delta[static_cast<std::size_t>(a)] == 0) continue;
+      exit = estimate(a, k, exit, column[a] - r, column[a] + r);
+    }
+    return std::max(exit, k + 4);
+  }
+
+ private:
+  // The face of columns [lo, hi] ahead on axis a, solved for the sample
+  // index, in [k + 1, limit] (clamped in double first: a ray almost parallel
+  // to the faces has estimates beyond int; truncated, no libm call).
+  [[nodiscard]] [[gnu::always_inline]] int estimate(int a, int k, int limit, int lo, int hi) const {
+    const auto axis = static_cast<std::size_t>(a);
+    const double face = static_cast<double>(track_.delta[axis] > 0 ? hi + 1 : lo) * BrickMap::kSize;
+    const double at = (face - static_cast<double>(track_.base[axis])) * inverse_[axis];
+    return static_cast<int>(std::clamp(at, static_cast<double>(k) + 1, static_cast<double>(std::max(limit, k + 1))));
+  }
+
+  const Track& track_;
+  double inverse_[3]{};
+  // The track as vectors, lane a for axis a (lane 3 never moves).
+  Floats4 base_{};
+  Floats4 delta_{};
+  Floats4 inverse_f_{};
+  Ints4 moving_{};  // -1 where the ray moves along the axis
+  Ints4 ahead_{};   // -1 where it moves towards higher columns
 };
-
-// The columns of sample(s) `k` on the four lanes, in cells >> kShift (bricks:
-// BrickMap::kShift): Track::at's operations in its order, so the positions
-// are the samples' own; in the interior run they are >= 0, so truncation is
-// the cell's near corner.
-template <int kShift = BrickMap::kShift>
-[[gnu::always_inline]] inline Ints4 brick_columns(const BrickFaces& f, Ints4 k) {
-  const Floats4 position = f.base + __builtin_convertvector(k, Floats4) * f.delta;
-  return __builtin_convertvector(position, Ints4) >> kShift;
-}
-
-// The first sample after k not in k's columns (`column`, in cells >> kShift),
-// or `end`, for samples [k, end) of an interior run. Per axis an estimate of
-// the last sample before the column's face, corrected against the exact
-// positions (positions are monotonic in k, so a column's samples are one
-// interval: a sample or two).
-template <int kShift>
-[[gnu::always_inline]] inline int column_end(const BrickFaces& f, Ints4 column, int k, int end) {
-  const Floats4 face = __builtin_convertvector((column + f.ahead) << kShift, Floats4);
-  Floats4 estimate = (face - f.base) * f.inverse;
-  const auto first = static_cast<float>(k);
-  const auto final = static_cast<float>(end - 1);
-  estimate = f.moving != 0 ? estimate : Floats4{} + final;
-  estimate = estimate < first ? Floats4{} + first : estimate;
-  estimate = estimate > final ? Floats4{} + final : estimate;  // NaN-free: the bounds replace it
-  // Between k and end - 1, both whole: truncation stays between them.
-  Ints4 last = __builtin_convertvector(estimate, Ints4);
-  for (;;) {
-    const Ints4 forward = (last + 1 < end) & (brick_columns<kShift>(f, last + 1) == column);
-    const Ints4 backward = brick_columns<kShift>(f, last) != column;
-    if (lane_bits(forward | backward) == 0) break;
-    last = last - forward + backward;  // a true lane is -1
-  }
-  const Ints4 swapped = __builtin_shufflevector(last, last, 2, 3, 0, 1);
-  const Ints4 half = last < swapped ? last : swapped;
-  return std::min(half[0], half[1]) + 1;
-}
 
 }  // namespace stfx::ray

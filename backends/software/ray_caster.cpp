@@ -26,8 +26,8 @@ using namespace ray;  // NOLINT(google-build-using-namespace): the kernels are t
 #endif
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kMargin = 1e-3;  // brick tests are conservative by this much (float rounding)
-constexpr float kOpaque = 0.99f;  // early ray termination
+constexpr double kMargin = 1e-3;     // brick tests are conservative by this much (float rounding)
+constexpr float kClear = 1 - 0.99f;  // composite stops once it lets through no more light than this
 
 int thread_count(int requested) {
   return requested > 0 ? requested : std::max(1, omp_get_max_threads());
@@ -125,7 +125,11 @@ class Caster {
             static_cast<float>(tf.color_low[c] + (tf.color_high[c] - tf.color_low[c]) * v / 255.0);
       }
       ramp_[static_cast<std::size_t>(v)][3] = 1;
+      keep_[static_cast<std::size_t>(v)] = 1 - alpha_[static_cast<std::size_t>(v)];
+      weighted_[static_cast<std::size_t>(v)] = alpha_[static_cast<std::size_t>(v)] * ramp_[static_cast<std::size_t>(v)];
     }
+    keep_[kNothing] = 1;
+    weighted_[kNothing] = Floats4{0, 0, 0, 0};
   }
 
   void build_float_window() {
@@ -139,26 +143,65 @@ class Caster {
     if (static_cast<double>(low_) < window_.low) low_ = std::nextafter(low_, inf);
     high_ = static_cast<float>(window_.high);
     if (static_cast<double>(high_) > window_.high) high_ = std::nextafter(high_, -inf);
+    window_all_ = low_ <= 0 && high_ >= 255;
   }
 
   [[nodiscard]] bool passes(float lum) const { return lum >= low_ && lum <= high_; }
 
-  // Bricks no sample of which can contribute whatever the ray has seen.
+  // Whether no sample with a luminance in [min, max] can contribute,
+  // whatever the ray has seen.
+  [[nodiscard]] bool skips_statically(float min, float max) const {
+    double lo = std::max<double>(min, window_.low);
+    const double hi = std::min<double>(max, window_.high);
+    if (s_.mode == ViewMode::Iso) lo = std::max(lo, s_.iso);
+    if (lo > hi + kMargin) return true;
+    if (s_.mode != ViewMode::Composite) return false;
+    const int a = std::clamp(static_cast<int>(std::floor(lo)) - 1, 0, 255);
+    const int z = std::clamp(static_cast<int>(std::ceil(hi)) + 1, 0, 255);
+    return prefix_[static_cast<std::size_t>(z) + 1] == prefix_[static_cast<std::size_t>(a)];
+  }
+
+  // The bricks skipped statically, and for each the widest cube around it
+  // that is all skipped (radius, 0: the brick alone), for the march's jumps.
   void build_static_skip() {
-    static_skip_.assign(bricks_->size(), 0);
-    for (std::size_t b = 0; b < bricks_->size(); ++b) {
-      double lo = std::max<double>(bricks_->min(static_cast<int>(b)), window_.low);
-      const double hi = std::min<double>(bricks_->max(static_cast<int>(b)), window_.high);
-      if (s_.mode == ViewMode::Iso) lo = std::max(lo, s_.iso);
-      bool skip = lo > hi + kMargin;
-      if (!skip && s_.mode == ViewMode::Composite) {
-        const int a = std::clamp(static_cast<int>(std::floor(lo)) - 1, 0, 255);
-        const int z = std::clamp(static_cast<int>(std::ceil(hi)) + 1, 0, 255);
-        skip = prefix_[static_cast<std::size_t>(z) + 1] == prefix_[static_cast<std::size_t>(a)];
+    const std::size_t count = bricks_->size();
+    static_skip_.assign(count, 0);
+    cube_radius_.assign(count, 0);
+    for (std::size_t b = 0; b < count; ++b) {
+      const int brick = static_cast<int>(b);
+      if (!skips_statically(bricks_->min(brick), bricks_->max(brick))) continue;
+      static_skip_[b] = 1;
+      int r = 0;
+      while (r < BrickMap::kCubeRadii &&
+             skips_statically(bricks_->cube_min(r + 1, brick), bricks_->cube_max(r + 1, brick))) {
+        ++r;
       }
-      static_skip_[b] = skip ? 1 : 0;
+      cube_radius_[b] = static_cast<std::uint8_t>(r);
     }
-    blocks_ = BrickBlocks(*bricks_, static_skip_);
+    build_run_radius();
+  }
+
+  // Per brick, how far a run through it may go: the radius of the widest
+  // cube around it holding no brick worth a jump (a jump, an unpredictable
+  // branch and a solve, costs about as much as sampling a brick: bricks
+  // skipped alone are cheaper walked). Worth a jump: the centre of a cube of
+  // 3^3 bricks that is skipped statically, or, for MIP / MinIP, whose
+  // samples are skipped as soon as the ray has seen any sample (empty space).
+  void build_run_radius() {
+    std::vector<std::uint8_t> worth(bricks_->size(), 0);
+    for (int b = 0; b < static_cast<int>(bricks_->size()); ++b) {
+      const float lo = bricks_->cube_min(1, b), hi = bricks_->cube_max(1, b);
+      bool jump = skips_statically(lo, hi);
+      if (s_.mode == ViewMode::Mip) jump = jump || hi + kMargin < 0.5;
+      if (s_.mode == ViewMode::MinIp) jump = jump || lo - kMargin >= 254.5;
+      worth[static_cast<std::size_t>(b)] = jump ? 1 : 0;
+    }
+    constexpr int kFar = 255;
+    const std::vector<int> distance = bricks_->chessboard_distance(worth, kFar);
+    run_radius_.resize(distance.size());
+    for (std::size_t b = 0; b < distance.size(); ++b) {
+      run_radius_[b] = static_cast<std::uint8_t>(std::clamp(distance[b] - 1, 0, kFar));
+    }
   }
 
   bool make_ray(int i, int j, Ray& ray) const {
@@ -233,37 +276,18 @@ class Caster {
            y < static_cast<float>(grid_.h - 1) && t < static_cast<float>(grid_.d - 1);
   }
 
-  // Four consecutive interior samples of a grey volume, k .. k + 3 (each
-  // lane the scalar value bit for bit, see sample_four_interior), and their
-  // bricks.
-  struct Four {
-    Floats4 lum;
-    Ints4 brick;
-  };
-  [[nodiscard]] [[gnu::always_inline]] inline Four sample_four(const Track& tr, int k) const {
-    const FourCells cells = four_cells(tr, k);
-    Four four;
-    four.lum = sample_four_interior(grid_, cells);
-    if (bricks_ != nullptr) {
-      four.brick =
-          ((cells.t >> BrickMap::kShift) * bricks_->count_y() + (cells.y >> BrickMap::kShift)) * bricks_->count_x() +
-          (cells.x >> BrickMap::kShift);
-    }
-    return four;
-  }
-
   // Walks the samples of `ray`: skip(lo, hi) says a brick (or block of
   // bricks) whose samples lie in [lo, hi] may be jumped over
   // (asked when the ray enters it), visit(k, sample) returns false to stop;
-  // visit_four(k, lums, first, end) visits grey samples k + first .. k + end - 1
-  // (lanes of lums) of one walked brick at once, in their order as visit()
-  // would (a mode may vectorise it).
+  // visit_four(k, lums) visits grey samples k .. k + 3 (lanes of lums) at
+  // once, in their order, as visit() would (a mode may vectorise it).
   // Positions are monotonic in k on each axis, so the interior samples are
   // one run [first, last]: it takes the unclamped paths (the same values, bit
   // for bit; grey volumes four samples at a time), the ends near the box's
   // faces the clamped one.
-  template <bool kRgb, class Skip, class Visit, class VisitFour>
-  [[gnu::always_inline]] void march(const Ray& ray, Skip&& skip, Visit&& visit, VisitFour&& visit_four) const {
+  template <bool kRgb, bool kDynamicSkip, class Skip, class Visit, class VisitFour, class Reject>
+  [[gnu::always_inline]] void march(const Ray& ray, Skip&& skip, Visit&& visit, VisitFour&& visit_four,
+                                    Reject&& reject) const {
     const Track tr = track(ray);
     int first = ray.k0;
     while (first <= ray.k1 && !interior(tr, first)) ++first;
@@ -282,57 +306,58 @@ class Caster {
       if (skipping) ++k;
       return !skipping;
     };
-    // enter() for the interior run's fours [k, end): a skipped brick is left
-    // in one jump, to its end solved exactly (column_end), and with it its
-    // block where the whole block is skipped.
-    const BrickFaces faces = brick_faces(tr);
-    const auto enter_interior = [&](int b, int& k, int end) __attribute__((always_inline)) {
-      if (b != current) {
-        current = b;
-        skipping = static_skip_[static_cast<std::size_t>(b)] != 0 || skip(bricks_->min(b), bricks_->max(b));
+    // The interior run's fours [k, end) of a grey volume with bricks, in
+    // jumps and runs; returns false when visit_four() stopped the ray, else
+    // leaves k where fewer than four interior samples are left.
+    // A jump is exact: it leaves a cube of bricks around k's brick that are
+    // all skipped (the brick alone, or the widest cube whose range the mode
+    // skips) at its first sample outside, solved against the samples' own
+    // positions, so no sample of a walked brick is ever jumped over.
+    // A run needs no exactness: visiting samples that could have been
+    // skipped changes nothing (a mode skips only samples that cannot change
+    // the pixel). It visits whole fours with no test up to about where the
+    // ray leaves a cube of walked bricks: the widest one around k's brick for
+    // static skipping, the brick itself where skip() depends on the ray so far.
+    // Interior samples k .. k + 3 of a grey volume; returns false when
+    // visit_four() stopped the ray. Fours whose voxels reject() are not
+    // blended: a mode rejects only samples that cannot change the pixel.
+    const auto four = [&](int k) __attribute__((always_inline)) {
+      const FourCells cells = four_cells(tr, k);
+      const FourPairs pairs = load_four(grid_, cells);
+      return reject(pairs) || visit_four(k, blend_four(pairs, cells));
+    };
+    const CubeWalk cubes(tr);
+    const auto walk_bricks = [&](int& k, int end) __attribute__((always_inline)) {
+      while (k + 4 <= end) {
+        int column[3];
+        for (int a = 0; a < 3; ++a) column[a] = static_cast<int>(tr.at(a, k)) >> BrickMap::kShift;
+        const int b = bricks_->index(column);
+        const auto brick = static_cast<std::size_t>(b);
+        if (static_skip_[brick] != 0 || skip(bricks_->min(b), bricks_->max(b))) {
+          int r = static_skip_[brick] != 0 ? cube_radius_[brick] : 0;
+          if constexpr (kDynamicSkip) {
+            while (r < BrickMap::kCubeRadii && skip(bricks_->cube_min(r + 1, b), bricks_->cube_max(r + 1, b))) ++r;
+          }
+          k = cubes.exact_exit(k, end, column, r);
+          continue;
+        }
+        const int run_end = cubes.rough_exit(k, end, column, run_radius_[brick]);
+        do {
+          if (!four(k)) return false;
+          k += 4;
+        } while (k < run_end && k + 4 <= end);
       }
-      if (skipping) {  // past the brick or its block: to a brick other than b either way
-        const Ints4 columns = brick_columns(faces, Ints4{} + k);
-        const std::size_t block = blocks_.index(columns >> 1);
-        k = blocks_.static_skip[block] != 0 || skip(blocks_.min[block], blocks_.max[block])
-                ? column_end<BrickMap::kShift + 1>(faces, columns >> 1, k, end)
-                : column_end<BrickMap::kShift>(faces, columns, k, end);
-      }
-      return !skipping;
+      return true;
     };
     // Samples [k, end) on one path; returns false when visit() stopped the ray.
     const auto run = [&]<bool kInterior>(int& k, int end) __attribute__((always_inline)) {
       if constexpr (kInterior && !kRgb) {
-        if (four_ok_) {
-          while (k + 4 <= end) {
-            // While a brick is jumped over, only the brick of sample k
-            // matters (the cell interior() promises, untouched by clamps).
-            if (skipping) {
-              const int b = bricks_->index(static_cast<int>(tr.at(0, k)), static_cast<int>(tr.at(1, k)),
-                                           static_cast<int>(tr.at(2, k)));
-              if (!enter_interior(b, k, end)) continue;
-            }
-            const Four four = sample_four(tr, k);
-            // The common case, all four in the brick being walked, tests once.
-            if (bricks_ == nullptr || all_equal(four.brick, current)) {
-              if (!visit_four(k, four.lum, 0, 4)) return false;
-              k += 4;
-              continue;
-            }
-            // Else lane by lane into each brick, then its lanes together.
-            int next = k + 4;  // where the march goes on
-            for (int lane = 0; lane < 4;) {
-              int at = k + lane;
-              if (!enter_interior(four.brick[lane], at, end)) {
-                next = at;  // past samples jumped over
-                break;
-              }
-              int end_lane = lane + 1;
-              while (end_lane < 4 && four.brick[end_lane] == current) ++end_lane;
-              if (!visit_four(k, four.lum, lane, end_lane)) return false;
-              lane = end_lane;
-            }
-            k = next;
+        if (four_ok_ && bricks_ != nullptr) {
+          if (!walk_bricks(k, end)) return false;
+          current = -1;  // the rest, sample by sample, asks again
+        } else if (four_ok_) {
+          for (; k + 4 <= end; k += 4) {
+            if (!four(k)) return false;
           }
         }
       }
@@ -367,8 +392,8 @@ class Caster {
   // visit_four for a visit with no vector form: the four one by one.
   template <class Visit>
   static auto one_by_one(Visit& visit) {
-    return [&visit](int k, Floats4 lums, int first, int end) __attribute__((always_inline)) {
-      for (int i = first; i < end; ++i) {
+    return [&visit](int k, Floats4 lums) __attribute__((always_inline)) {
+      for (int i = 0; i < 4; ++i) {
         Sample v;
         v.lum = lums[i];
         v.rgb = {v.lum, v.lum, v.lum};
@@ -378,38 +403,52 @@ class Caster {
     };
   }
 
+  // Front to back: a sample of opacity a and colour c adds clear * (a c) to
+  // the colour and leaves clear * (1 - a) of the light (clear: what the
+  // samples so far let through); the ray stops once clear <= 1 - 0.99.
   template <bool kRgb>
   [[gnu::always_inline]] void composite(const Ray& ray, std::uint8_t* px) const {
-    Floats4 acc{0, 0, 0, 0};  // colour, alpha
+    Floats4 colour{0, 0, 0, 0};
+    float clear = 1;
     const bool own_colour = kRgb && s_.color;
     const auto visit = [&](int, const Sample& v) __attribute__((always_inline)) {
       if (!passes(v.lum)) return true;
       const std::size_t idx = static_cast<std::size_t>(lut_index(v.lum));
       const float a = alpha_[idx];
       if (a <= 0) return true;
-      const float weight = (1 - acc[3]) * a;
-      // Alpha's lane adds weight * 1, exactly weight.
-      acc += weight * (own_colour ? Floats4{v.rgb[0], v.rgb[1], v.rgb[2], 1} : ramp_[idx]);
-      return acc[3] < kOpaque;
+      colour += clear * (own_colour ? a * Floats4{v.rgb[0], v.rgb[1], v.rgb[2], 1} : weighted_[idx]);
+      clear *= keep_[idx];
+      return clear > kClear;
     };
-    // The same for grey samples: the window and the tables' lookups as
-    // vectors, then the lanes that add opacity in order, as visit() adds them.
-    const auto visit_four = [&](int, Floats4 lums, int first, int end) __attribute__((always_inline)) {
-      const Ints4 lane{0, 1, 2, 3};
-      const Ints4 idx = lut_indices(lums);
-      const Floats4 alpha{alpha_[idx[0]], alpha_[idx[1]], alpha_[idx[2]], alpha_[idx[3]]};
-      const Ints4 adds = (lums >= low_) & (lums <= high_) & (alpha > 0) & (lane >= first) & (lane < end);
-      for (unsigned left = lane_bits(adds); left != 0; left &= left - 1) {
-        const int i = std::countr_zero(left);
-        const float weight = (1 - acc[3]) * alpha[i];
-        acc += weight * ramp_[static_cast<std::size_t>(idx[i])];
-        if (!(acc[3] < kOpaque)) return false;
+    // The same for grey samples, with no branch: a sample outside the window
+    // or of no opacity takes table entry kNothing (adds 0, keeps all the
+    // light), which leaves colour and clear as they were, bit for bit.
+    const auto visit_four = [&](int, Floats4 lums) __attribute__((always_inline)) {
+      Ints4 idx = lut_indices(lums);
+      if (!window_all_) idx = (lums >= low_) & (lums <= high_) ? idx : Ints4{} + kNothing;
+      const auto at = [&](int lane) { return static_cast<std::size_t>(idx[lane]); };
+      const float c1 = clear * keep_[at(0)];
+      const float c2 = c1 * keep_[at(1)];
+      const float c3 = c2 * keep_[at(2)];
+      const float c4 = c3 * keep_[at(3)];
+      if (__builtin_expect(c4 > kClear, 1)) {
+        colour += clear * weighted_[at(0)];
+        colour += c1 * weighted_[at(1)];
+        colour += c2 * weighted_[at(2)];
+        colour += c3 * weighted_[at(3)];
+        clear = c4;
+        return true;
+      }
+      for (int lane = 0; lane < 4; ++lane) {  // the ray stops in this four
+        colour += clear * weighted_[at(lane)];
+        clear *= keep_[at(lane)];
+        if (!(clear > kClear)) return false;
       }
       return true;
     };
-    march<kRgb>(
-        ray, [](float, float) { return false; }, visit, visit_four);
-    for (std::size_t c = 0; c < 3; ++c) px[c] = to_byte(acc[c] + (1 - acc[3]) * s_.background[c]);
+    march<kRgb, false>(
+        ray, [](float, float) { return false; }, visit, visit_four, [](const FourPairs&) { return false; });
+    for (std::size_t c = 0; c < 3; ++c) px[c] = to_byte(colour[c] + clear * s_.background[c]);
   }
 
   template <bool kRgb, bool kMax>
@@ -422,12 +461,15 @@ class Caster {
     // The extremum of the luminances seen, per lane (the scalar path uses
     // lane 0): max / min do not depend on the order, so this is the scalar one.
     Floats4 best_lum = Floats4{} + start;
+    // Fours whose every voxel is at most (MinIP: at least) `limit`, which
+    // never passes the extremum so far, cannot change it (all_within).
+    int limit = kMax ? -1 : 256;
     const auto extreme = [](Floats4 a, Floats4 b) { return kMax ? (a < b ? b : a) : (b < a ? b : a); };
     const auto overall = [&] {
       const Floats4 halves = extreme(best_lum, __builtin_shufflevector(best_lum, best_lum, 2, 3, 0, 1));
       return extreme(halves, __builtin_shufflevector(halves, halves, 1, 0, 3, 2))[0];
     };
-    march<kRgb>(
+    march<kRgb, true>(
         ray,
         [&](float lo, float hi) __attribute__((always_inline)) {
           if (per_channel) return false;
@@ -451,12 +493,17 @@ class Caster {
           }
           return true;
         },
-        [&](int, Floats4 lums, int first, int end) __attribute__((always_inline)) {
-          const Ints4 lane = Ints4{0, 1, 2, 3};
-          const Ints4 pass = (lums >= low_) & (lums <= high_) & (lane >= first) & (lane < end);
+        [&](int, Floats4 lums) __attribute__((always_inline)) {
+          const Ints4 pass = (lums >= low_) & (lums <= high_);
           best_lum = extreme(best_lum, pass ? lums : Floats4{} + start);
+          const float so_far = overall();
+          // The voxel bound of reject(): floor / ceiling of the extremum so
+          // far (which is >= 0 and <= 256 once a sample passed).
+          const int whole = static_cast<int>(so_far);
+          limit = kMax || static_cast<float>(whole) == so_far ? whole : whole + 1;
           return true;
-        });
+        },
+        [&](const FourPairs& pairs) __attribute__((always_inline)) { return all_within<kMax>(pairs, limit); });
     const float lum = overall();
     if (per_channel ? !found : lum == start) return;
     for (std::size_t c = 0; c < 3; ++c) px[c] = to_byte(per_channel ? best[c] : lum);
@@ -470,8 +517,8 @@ class Caster {
       hit = k;
       return false;
     };
-    march<kRgb>(
-        ray, [](float, float) { return false; }, visit, one_by_one(visit));
+    march<kRgb, false>(
+        ray, [](float, float) { return false; }, visit, one_by_one(visit), [](const FourPairs&) { return false; });
     if (hit > ray.k1) return;
     // Refine between the previous sample (recomputed: skipping must not matter) and the hit.
     double s = ray.param(hit, s_.step);
@@ -510,10 +557,17 @@ class Caster {
   glm::dvec3 hi_{0};
   std::array<float, 256> alpha_{};
   std::array<int, 257> prefix_{};    // nonzero alphas below each index
-  std::array<Floats4, 256> ramp_{};  // colour, 1 (composite() adds alpha in lane 3)
+  std::array<Floats4, 256> ramp_{};  // colour, 1
+  // Composite's entries: 1 - alpha, and alpha times the ramp; entry
+  // kNothing (past the luminances) adds nothing and keeps all the light.
+  static constexpr int kNothing = 256;
+  std::array<float, 257> keep_{};
+  std::array<Floats4, 257> weighted_{};
   std::vector<std::uint8_t> static_skip_;
-  BrickBlocks blocks_;    // of static_skip_ and the brick map
-  bool four_ok_ = false;  // frames small enough for sample_four's 32-bit offsets
+  std::vector<std::uint8_t> cube_radius_;  // see build_static_skip
+  std::vector<std::uint8_t> run_radius_;   // see build_run_radius
+  bool four_ok_ = false;                   // frames small enough for load_four's 32-bit offsets
+  bool window_all_ = false;                // every luminance passes the window
 };
 
 Result<void> render_impl(const VolumeView& volume, const BrickMap* bricks, const ViewSettings& settings, Image& out) {
@@ -552,40 +606,6 @@ Result<void> render_impl(const VolumeView& volume, const BrickMap* bricks, const
 }
 
 }  // namespace
-
-BrickMap::BrickMap(const VolumeView& volume, int threads)
-    : nx_((volume.width + kSize - 1) >> kShift),
-      ny_((volume.height + kSize - 1) >> kShift),
-      nt_((volume.depth + kSize - 1) >> kShift) {
-  const std::size_t count =
-      static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_) * static_cast<std::size_t>(nt_);
-  min_.assign(count, 0);
-  max_.assign(count, 0);
-  const std::size_t ch = static_cast<std::size_t>(volume.channels);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(thread_count(threads))
-  for (int b = 0; b < static_cast<int>(count); ++b) {
-    const int bx = b % nx_;
-    const int by = (b / nx_) % ny_;
-    const int bt = b / (nx_ * ny_);
-    float lo = 256;
-    float hi = -1;
-    const int x_end = std::min(bx * kSize + kSize, volume.width - 1);
-    const int y_end = std::min(by * kSize + kSize, volume.height - 1);
-    const int t_end = std::min(bt * kSize + kSize, volume.depth - 1);
-    for (int t = bt * kSize; t <= t_end; ++t) {
-      for (int y = by * kSize; y <= y_end; ++y) {
-        const std::uint8_t* row = volume.frames[t] + static_cast<std::size_t>(y) * volume.row_bytes;
-        for (int x = bx * kSize; x <= x_end; ++x) {
-          const float lum = voxel_luminance(row + static_cast<std::size_t>(x) * ch, volume.channels);
-          lo = std::min(lo, lum);
-          hi = std::max(hi, lum);
-        }
-      }
-    }
-    min_[static_cast<std::size_t>(b)] = lo;
-    max_[static_cast<std::size_t>(b)] = hi;
-  }
-}
 
 SoftwareVolumeViewer::SoftwareVolumeViewer(const VolumeView& volume, int threads)
     : volume_(volume), bricks_(volume, threads) {}

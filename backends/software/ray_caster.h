@@ -7,9 +7,14 @@
 // Composite runs front to back and stops at alpha >= 0.99; MIP / MinIP keep
 // the maximum / minimum; Iso stops at the first sample with luminance >= iso
 // and shades it (central-difference gradient, Lambert + Phong, headlight).
-// Empty-space skipping jumps over bricks of 16^3 cells whose luminance range
-// (min/max, built once per volume) cannot contribute; it never changes the
-// image, only the time.
+// Empty-space skipping (never changes the image, only the time): bricks of
+// 16^3 cells and cubes of up to 7^3 bricks around each carry luminance ranges
+// (built once per volume). The march jumps a cube whose range the mode skips
+// exactly, to its first sample outside; through the rest it runs four
+// samples at a time with no test, to about where a cube holding nothing
+// worth a jump ends (visiting samples that could have been skipped changes
+// nothing). MIP / MinIP also pass over fours whose voxels cannot beat the
+// extremum so far, unblended.
 #pragma once
 
 #include <cstdint>
@@ -41,8 +46,28 @@ class BrickMap {
   [[nodiscard]] int index(int x0, int y0, int t0) const {
     return ((t0 >> kShift) * ny_ + (y0 >> kShift)) * nx_ + (x0 >> kShift);
   }
+  [[nodiscard]] int index(const int (&column)[3]) const { return (column[2] * ny_ + column[1]) * nx_ + column[0]; }
   [[nodiscard]] float min(int brick) const { return min_[static_cast<std::size_t>(brick)]; }
   [[nodiscard]] float max(int brick) const { return max_[static_cast<std::size_t>(brick)]; }
+
+  // Cubes of bricks: the bricks within r of a brick on every axis (clipped
+  // to the map), r = 1 .. kCubeRadii, and the luminance range of them all,
+  // so that empty space is left in jumps of up to 7 bricks.
+  static constexpr int kCubeRadii = 3;
+  [[nodiscard]] float cube_min(int r, int brick) const {
+    return cube_min_[static_cast<std::size_t>(r - 1)][static_cast<std::size_t>(brick)];
+  }
+  [[nodiscard]] float cube_max(int r, int brick) const {
+    return cube_max_[static_cast<std::size_t>(r - 1)][static_cast<std::size_t>(brick)];
+  }
+
+  // The minimum (or, `take_max`, maximum) of `values` (one a brick) over the
+  // cube of radius r around each brick.
+  [[nodiscard]] std::vector<float> cube_filter(const std::vector<float>& values, int r, bool take_max) const;
+
+  // Per brick, the chessboard distance (in bricks, at most `cap`) to the
+  // nearest brick `marked` (one a brick, non-zero: marked).
+  [[nodiscard]] std::vector<int> chessboard_distance(const std::vector<std::uint8_t>& marked, int cap) const;
 
  private:
   int nx_ = 0;
@@ -50,6 +75,8 @@ class BrickMap {
   int nt_ = 0;
   std::vector<float> min_;
   std::vector<float> max_;
+  std::vector<float> cube_min_[kCubeRadii];
+  std::vector<float> cube_max_[kCubeRadii];
 };
 
 // Views of one volume; the brick map is built once, here. The volume is

@@ -241,44 +241,56 @@ template <int... kLane>
 }
 #endif
 
-// The voxel pairs at at[0..7] + skip, one a lane (an out parameter: a
-// 32-byte vector returned by value would change the ABI without AVX).
-[[gnu::always_inline]] inline void voxel_pairs(const std::uint8_t* const (&at)[8], std::size_t skip, Ints8& pairs) {
-#if defined(__x86_64__)
-  using Pairs8 = std::uint16_t __attribute__((vector_size(16)));
-  const __m128i gathered = gather_pairs(at, skip, std::make_integer_sequence<int, 8>{});
-  pairs = __builtin_convertvector(reinterpret_cast<Pairs8>(gathered), Ints8);
-#else
-  for (int i = 0; i < 8; ++i) pairs[i] = voxel_pair(at[i] + skip);
-#endif
-}
+// The voxel pairs (x0, x0 + 1) of four cells: lanes 0..3 of y0 are the
+// cells' rows y0 in frame t0, lanes 4..7 in frame t0 + 1; y1 the rows y1.
+// Every voxel a cell's trilinear sample blends is one of these bytes.
+using Bytes16 = std::uint8_t __attribute__((vector_size(16)));
+struct FourPairs {
+  Bytes16 y0, y1;
+};
 
-// sample_grey_interior for four cells at once (a frame under 2 GiB: 32-bit
-// offsets), the same value bit for bit in each lane: each lane runs the same
-// operations in the same order, two steps at a time side by side.
-[[gnu::always_inline]] inline Floats4 sample_four_interior(const Grid& g, const FourCells& c) {
-  Ints8 pairs_y0, pairs_y1;
+// The pairs of four interior cells (a frame under 2 GiB: 32-bit offsets).
+[[gnu::always_inline]] inline FourPairs load_four(const Grid& g, const FourCells& c) {
+  FourPairs p;
 #if defined(__x86_64__)
   if (g.pitch != 0) {
-    using Pairs8 = std::uint16_t __attribute__((vector_size(16)));
     const Ints4 offset = c.t * g.pitch + c.y * static_cast<std::int32_t>(g.row) + c.x;
     __m128i y0, y1;
     strided_pairs(g.frames[0], offset, static_cast<std::ptrdiff_t>(g.row), g.pitch, y0, y1,
                   std::make_integer_sequence<int, 4>{});
-    pairs_y0 = __builtin_convertvector(reinterpret_cast<Pairs8>(y0), Ints8);
-    pairs_y1 = __builtin_convertvector(reinterpret_cast<Pairs8>(y1), Ints8);
-  } else
-#endif
-  {
-    const Ints4 offset = c.y * static_cast<std::int32_t>(g.row) + c.x;
-    const std::uint8_t* rows[8];  // the cells' rows y0: in frame t0, then in frame t0 + 1
-    for (int i = 0; i < 4; ++i) {
-      rows[i] = g.frames[c.t[i]] + offset[i];
-      rows[i + 4] = g.frames[c.t[i] + 1] + offset[i];
-    }
-    voxel_pairs(rows, 0, pairs_y0);
-    voxel_pairs(rows, g.row, pairs_y1);
+    p.y0 = reinterpret_cast<Bytes16>(y0);
+    p.y1 = reinterpret_cast<Bytes16>(y1);
+    return p;
   }
+#endif
+  const Ints4 offset = c.y * static_cast<std::int32_t>(g.row) + c.x;
+  const std::uint8_t* rows[8];  // the cells' rows y0: in frame t0, then in frame t0 + 1
+  for (int i = 0; i < 4; ++i) {
+    rows[i] = g.frames[c.t[i]] + offset[i];
+    rows[i + 4] = g.frames[c.t[i] + 1] + offset[i];
+  }
+#if defined(__x86_64__)
+  p.y0 = reinterpret_cast<Bytes16>(gather_pairs(rows, 0, std::make_integer_sequence<int, 8>{}));
+  p.y1 = reinterpret_cast<Bytes16>(gather_pairs(rows, g.row, std::make_integer_sequence<int, 8>{}));
+#else
+  constexpr int kLow = std::endian::native == std::endian::little ? 0 : 1;  // x0 in each 16-bit lane's low byte
+  for (int i = 0; i < 8; ++i) {
+    p.y0[2 * i + kLow] = rows[i][0];
+    p.y0[2 * i + 1 - kLow] = rows[i][1];
+    p.y1[2 * i + kLow] = rows[i][g.row];
+    p.y1[2 * i + 1 - kLow] = rows[i][g.row + 1];
+  }
+#endif
+  return p;
+}
+
+// sample_grey_interior for four cells from their pairs, the same value bit
+// for bit in each lane: each lane runs the same operations in the same
+// order, two steps at a time side by side.
+[[gnu::always_inline]] inline Floats4 blend_four(const FourPairs& p, const FourCells& c) {
+  using Words8 = std::uint16_t __attribute__((vector_size(16)));
+  const Ints8 pairs_y0 = __builtin_convertvector(reinterpret_cast<Words8>(p.y0), Ints8);
+  const Ints8 pairs_y1 = __builtin_convertvector(reinterpret_cast<Words8>(p.y1), Ints8);
   const Floats8 fx = __builtin_shufflevector(c.fx, c.fx, 0, 1, 2, 3, 0, 1, 2, 3);
   const Floats8 fy = __builtin_shufflevector(c.fy, c.fy, 0, 1, 2, 3, 0, 1, 2, 3);
   const Floats8 a0 = __builtin_convertvector(pairs_y0 & 255, Floats8);
@@ -291,6 +303,20 @@ template <int... kLane>
   const Floats4 f0 = __builtin_shufflevector(frames, frames, 0, 1, 2, 3);
   const Floats4 f1 = __builtin_shufflevector(frames, frames, 4, 5, 6, 7);
   return f0 + (f1 - f0) * c.ft;
+}
+
+// Whether every voxel of the pairs is at most `limit` (kMax) or at least it:
+// then so is every trilinear sample of them (each lerp stays between its two
+// ends, in float too: (b - a) * f with f in [0, 1) rounds to no more than
+// b - a, and the sum then to no more than b).
+template <bool kMax>
+[[gnu::always_inline]] inline bool all_within(const FourPairs& p, int limit) {
+  if (kMax ? limit < 0 : limit > 255) return false;
+  const Bytes16 bound = Bytes16{} + static_cast<std::uint8_t>(limit);
+  const Bytes16 beyond = kMax ? (p.y0 > bound) | (p.y1 > bound) : (p.y0 < bound) | (p.y1 < bound);
+  std::uint64_t halves[2];
+  std::memcpy(halves, &beyond, sizeof halves);
+  return (halves[0] | halves[1]) == 0;
 }
 
 // Whether every lane equals `value`.
