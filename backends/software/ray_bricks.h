@@ -4,10 +4,17 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include <glm/geometric.hpp>
 
 #include "software/ray_caster.h"
 #include "software/ray_sampling.h"
+#include "view/view.h"
 
 namespace stfx::ray {
 
@@ -90,6 +97,76 @@ class CubeWalk {
   Floats4 inverse_f_{};
   Ints4 moving_{};  // -1 where the ray moves along the axis
   Ints4 ahead_{};   // -1 where it moves towards higher columns
+};
+
+// For an orthographic view: per block of 4 x 4 pixels, the depth range
+// (along the view, from the volume's centre) of the walked bricks whose
+// projection may cover a pixel of the block, each brick's box widened by a
+// voxel (float positions, clamped edge samples) and its projection by a
+// pixel. A ray's samples outside its block's range lie in no walked brick,
+// so the march starts and stops at the range: empty space in front of and
+// behind the content costs nothing.
+class ContentDepth {
+ public:
+  static constexpr int kBlock = 4;
+
+  ContentDepth() = default;
+  // `walked`: per brick of `bricks`, non-zero where its samples are visited.
+  ContentDepth(const ViewGeometry& view, const BrickMap& bricks, const std::vector<std::uint8_t>& walked)
+      : blocks_x_((view.width + kBlock - 1) / kBlock),
+        blocks_y_((view.height + kBlock - 1) / kBlock),
+        lo_(static_cast<std::size_t>(blocks_x_) * static_cast<std::size_t>(blocks_y_),
+            std::numeric_limits<float>::infinity()),
+        hi_(lo_.size(), -std::numeric_limits<float>::infinity()) {
+    for (int b = 0; b < static_cast<int>(bricks.size()); ++b) {
+      if (walked[static_cast<std::size_t>(b)] == 0) continue;
+      const int column[3] = {b % bricks.count_x(), b / bricks.count_x() % bricks.count_y(),
+                             b / (bricks.count_x() * bricks.count_y())};
+      double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300, near = 1e300, far = -1e300;
+      for (int corner = 0; corner < 8; ++corner) {
+        glm::dvec3 p;
+        for (int a = 0; a < 3; ++a) {
+          p[a] =
+              static_cast<double>(column[a] * BrickMap::kSize) + (((corner >> a) & 1) != 0 ? BrickMap::kSize + 1 : -1);
+        }
+        double px = 0, py = 0;
+        view.project(p, px, py);
+        x0 = std::min(x0, px);
+        x1 = std::max(x1, px);
+        y0 = std::min(y0, py);
+        y1 = std::max(y1, py);
+        const double depth = glm::dot(p - view.centre, view.forward);
+        near = std::min(near, depth);
+        far = std::max(far, depth);
+      }
+      const auto block = [](double at, int count) {
+        return static_cast<int>(std::clamp(std::floor(at / kBlock), 0.0, static_cast<double>(count - 1)));
+      };
+      if (x1 + 1 < 0 || y1 + 1 < 0 || x0 - 1 > view.width || y0 - 1 > view.height) continue;  // off the view
+      const int bx0 = block(x0 - 1, blocks_x_), bx1 = block(x1 + 1, blocks_x_);
+      const int by0 = block(y0 - 1, blocks_y_), by1 = block(y1 + 1, blocks_y_);
+      for (int by = by0; by <= by1; ++by) {
+        for (int bx = bx0; bx <= bx1; ++bx) {
+          const std::size_t at = static_cast<std::size_t>(by) * static_cast<std::size_t>(blocks_x_) + bx;
+          lo_[at] = std::min(lo_[at], static_cast<float>(near) - 1.0f);
+          hi_[at] = std::max(hi_[at], static_cast<float>(far) + 1.0f);
+        }
+      }
+    }
+  }
+
+  // The range for pixel (i, j); lo > hi where no walked brick may be seen.
+  void range(int i, int j, double& lo, double& hi) const {
+    const std::size_t at = static_cast<std::size_t>(j / kBlock) * static_cast<std::size_t>(blocks_x_) + i / kBlock;
+    lo = lo_[at];
+    hi = hi_[at];
+  }
+
+ private:
+  int blocks_x_ = 0;
+  int blocks_y_ = 0;
+  std::vector<float> lo_;
+  std::vector<float> hi_;
 };
 
 }  // namespace stfx::ray

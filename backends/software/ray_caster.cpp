@@ -41,8 +41,9 @@ struct Ray {
   glm::dvec3 o{0};
   glm::dvec3 d{0};
   double anchor = 0;  // parameter of the plane through voxel (0, 0, 0): samples at anchor + k * step
-  int k0 = 0;         // first and last sample inside the box
+  int k0 = 0;         // first and last sample to visit (inside the box, and the content's depth range)
   int k1 = -1;
+  int box_k0 = 0;  // first sample inside the box
   [[nodiscard]] double param(int k, double step) const { return anchor + k * step; }
 };
 
@@ -66,6 +67,13 @@ class Caster {
     build_tables();
     build_float_window();
     if (bricks_ != nullptr) build_static_skip();
+    clip_to_content_ = bricks_ != nullptr && !geometry_.perspective &&
+                       std::find(static_skip_.begin(), static_skip_.end(), 1) != static_skip_.end();
+    if (clip_to_content_) {
+      std::vector<std::uint8_t> walked(static_skip_.size());
+      for (std::size_t b = 0; b < walked.size(); ++b) walked[b] = static_skip_[b] == 0 ? 1 : 0;
+      content_ = ContentDepth(geometry_, *bricks_, walked);
+    }
     four_ok_ = volume.channels == 1 &&
                static_cast<std::uint64_t>(volume.row_bytes) * static_cast<std::uint64_t>(volume.height) < (1ULL << 31);
   }
@@ -90,6 +98,7 @@ class Caster {
       px[2] = s_.background[2];
       Ray ray;
       if (!make_ray(i, j, ray)) continue;
+      if (clip_to_content_ && !clip_to_content(i, j, ray)) continue;
       switch (s_.mode) {
         case ViewMode::Composite:
           composite<kRgb>(ray, px);
@@ -222,6 +231,23 @@ class Caster {
     ray.anchor = glm::dot(-ray.o, ray.d);
     ray.k0 = static_cast<int>(std::ceil((s_in - ray.anchor) / s_.step));
     ray.k1 = static_cast<int>(std::floor((s_out - ray.anchor) / s_.step));
+    ray.box_k0 = ray.k0;
+    return ray.k0 <= ray.k1;
+  }
+
+  // Narrows an orthographic ray to the depth range of the walked bricks
+  // that may cover its pixel (ContentDepth): the samples before and after
+  // lie in bricks skipped statically. False when none is left.
+  bool clip_to_content(int i, int j, Ray& ray) const {
+    double lo = 0, hi = 0;
+    content_.range(i, j, lo, hi);
+    if (!(lo <= hi)) return false;
+    // Sample k lies at depth origin + anchor + k * step (ray.d is the view's forward).
+    const double origin = glm::dot(ray.o - geometry_.centre, ray.d);
+    const double first = std::floor((lo - origin - ray.anchor) / s_.step);
+    const double last = std::ceil((hi - origin - ray.anchor) / s_.step);
+    if (first > ray.k0) ray.k0 = static_cast<int>(std::min(first, static_cast<double>(ray.k1) + 1));
+    if (last < ray.k1) ray.k1 = static_cast<int>(std::max(last, static_cast<double>(ray.k0) - 1));
     return ray.k0 <= ray.k1;
   }
 
@@ -523,7 +549,7 @@ class Caster {
     // Refine between the previous sample (recomputed: skipping must not matter) and the hit.
     double s = ray.param(hit, s_.step);
     const float now = sample<kRgb>(grid_, locate(grid_, point(ray, hit))).lum;
-    if (hit > ray.k0) {
+    if (hit > ray.box_k0) {
       const float before = sample<kRgb>(grid_, locate(grid_, point(ray, hit - 1))).lum;
       if (before < s_.iso && now > before) s -= s_.step * (1.0 - (s_.iso - before) / (now - before));
     }
@@ -555,19 +581,21 @@ class Caster {
   Grid grid_;
   glm::dvec3 lo_{0};
   glm::dvec3 hi_{0};
-  std::array<float, 256> alpha_{};
-  std::array<int, 257> prefix_{};    // nonzero alphas below each index
   std::array<Floats4, 256> ramp_{};  // colour, 1
-  // Composite's entries: 1 - alpha, and alpha times the ramp; entry
+  // Composite's entries: alpha times the ramp, and 1 - alpha; entry
   // kNothing (past the luminances) adds nothing and keeps all the light.
   static constexpr int kNothing = 256;
-  std::array<float, 257> keep_{};
   std::array<Floats4, 257> weighted_{};
+  std::array<float, 257> keep_{};
+  std::array<float, 256> alpha_{};
+  std::array<int, 257> prefix_{};  // nonzero alphas below each index
   std::vector<std::uint8_t> static_skip_;
   std::vector<std::uint8_t> cube_radius_;  // see build_static_skip
   std::vector<std::uint8_t> run_radius_;   // see build_run_radius
-  bool four_ok_ = false;                   // frames small enough for load_four's 32-bit offsets
-  bool window_all_ = false;                // every luminance passes the window
+  ContentDepth content_;                   // with clip_to_content_: orthographic views with bricks skipped statically
+  bool clip_to_content_ = false;
+  bool four_ok_ = false;     // frames small enough for load_four's 32-bit offsets
+  bool window_all_ = false;  // every luminance passes the window
 };
 
 Result<void> render_impl(const VolumeView& volume, const BrickMap* bricks, const ViewSettings& settings, Image& out) {
