@@ -43,7 +43,8 @@ struct Ray {
   double anchor = 0;  // parameter of the plane through voxel (0, 0, 0): samples at anchor + k * step
   int k0 = 0;         // first and last sample to visit (inside the box, and the content's depth range)
   int k1 = -1;
-  int box_k0 = 0;  // first sample inside the box
+  int box_k0 = 0;  // first and last sample inside the box
+  int box_k1 = -1;
   [[nodiscard]] double param(int k, double step) const { return anchor + k * step; }
 };
 
@@ -67,13 +68,7 @@ class Caster {
     build_tables();
     build_float_window();
     if (bricks_ != nullptr) build_static_skip();
-    clip_to_content_ = bricks_ != nullptr && !geometry_.perspective &&
-                       std::find(static_skip_.begin(), static_skip_.end(), 1) != static_skip_.end();
-    if (clip_to_content_) {
-      std::vector<std::uint8_t> walked(static_skip_.size());
-      for (std::size_t b = 0; b < walked.size(); ++b) walked[b] = static_skip_[b] == 0 ? 1 : 0;
-      content_ = ContentDepth(geometry_, *bricks_, walked);
-    }
+    if (bricks_ != nullptr && !geometry_.perspective) build_content_depth(volume.channels);
     four_ok_ = volume.channels == 1 &&
                static_cast<std::uint64_t>(volume.row_bytes) * static_cast<std::uint64_t>(volume.height) < (1ULL << 31);
   }
@@ -213,6 +208,36 @@ class Caster {
     }
   }
 
+  // ContentDepth of the bricks that matter: composite and iso skip the
+  // bricks skipped statically; MIP / MinIP of a grey volume the bricks of
+  // its commonest constant value (empty space), whose samples are all
+  // exactly that value (a lerp of equal ends is the end): a ray that loses
+  // any of them starts from that value instead (seed_). Only where there is
+  // something to clip.
+  void build_content_depth(int channels) {
+    std::vector<std::uint8_t> walked(bricks_->size(), 1);
+    const bool extremum = s_.mode == ViewMode::Mip || s_.mode == ViewMode::MinIp;
+    if (extremum) {
+      if (channels != 1) return;
+      std::array<int, 256> constant{};
+      for (int b = 0; b < static_cast<int>(bricks_->size()); ++b) {
+        if (bricks_->min(b) == bricks_->max(b)) ++constant[static_cast<std::size_t>(bricks_->min(b))];
+      }
+      const auto commonest = std::max_element(constant.begin(), constant.end());
+      if (*commonest == 0) return;
+      seed_ = static_cast<float>(commonest - constant.begin());
+      for (int b = 0; b < static_cast<int>(walked.size()); ++b) {
+        if (bricks_->min(b) == seed_ && bricks_->max(b) == seed_) walked[static_cast<std::size_t>(b)] = 0;
+      }
+    } else {
+      for (std::size_t b = 0; b < walked.size(); ++b) walked[b] = static_skip_[b] == 0 ? 1 : 0;
+    }
+    if (std::find(walked.begin(), walked.end(), 0) == walked.end()) return;
+    content_ = ContentDepth(geometry_, *bricks_, walked);
+    clip_to_content_ = true;
+    seeds_ = extremum;
+  }
+
   bool make_ray(int i, int j, Ray& ray) const {
     geometry_.ray(i + 0.5, j + 0.5, ray.o, ray.d);
     double s_in = -kInf;
@@ -232,23 +257,27 @@ class Caster {
     ray.k0 = static_cast<int>(std::ceil((s_in - ray.anchor) / s_.step));
     ray.k1 = static_cast<int>(std::floor((s_out - ray.anchor) / s_.step));
     ray.box_k0 = ray.k0;
+    ray.box_k1 = ray.k1;
     return ray.k0 <= ray.k1;
   }
 
-  // Narrows an orthographic ray to the depth range of the walked bricks
-  // that may cover its pixel (ContentDepth): the samples before and after
-  // lie in bricks skipped statically. False when none is left.
+  // Narrows an orthographic ray to the depth range of the bricks that
+  // matter and may cover its pixel (build_content_depth); false when none
+  // is left and there is nothing to seed.
   bool clip_to_content(int i, int j, Ray& ray) const {
     double lo = 0, hi = 0;
     content_.range(i, j, lo, hi);
-    if (!(lo <= hi)) return false;
+    if (!(lo <= hi)) {
+      ray.k0 = ray.k1 + 1;
+      return seeds_;
+    }
     // Sample k lies at depth origin + anchor + k * step (ray.d is the view's forward).
     const double origin = glm::dot(ray.o - geometry_.centre, ray.d);
     const double first = std::floor((lo - origin - ray.anchor) / s_.step);
     const double last = std::ceil((hi - origin - ray.anchor) / s_.step);
     if (first > ray.k0) ray.k0 = static_cast<int>(std::min(first, static_cast<double>(ray.k1) + 1));
     if (last < ray.k1) ray.k1 = static_cast<int>(std::max(last, static_cast<double>(ray.k0) - 1));
-    return ray.k0 <= ray.k1;
+    return seeds_ || ray.k0 <= ray.k1;
   }
 
   [[nodiscard]] glm::dvec3 point(const Ray& ray, int k) const { return ray.o + ray.param(k, s_.step) * ray.d; }
@@ -490,6 +519,10 @@ class Caster {
     // Fours whose every voxel is at most (MinIP: at least) `limit`, which
     // never passes the extremum so far, cannot change it (all_within).
     int limit = kMax ? -1 : 256;
+    if (seeds_ && (ray.k0 > ray.box_k0 || ray.k1 < ray.box_k1) && passes(seed_)) {
+      best_lum[0] = seed_;  // the samples clipped off (build_content_depth)
+      limit = static_cast<int>(seed_);
+    }
     const auto extreme = [](Floats4 a, Floats4 b) { return kMax ? (a < b ? b : a) : (b < a ? b : a); };
     const auto overall = [&] {
       const Floats4 halves = extreme(best_lum, __builtin_shufflevector(best_lum, best_lum, 2, 3, 0, 1));
@@ -592,8 +625,10 @@ class Caster {
   std::vector<std::uint8_t> static_skip_;
   std::vector<std::uint8_t> cube_radius_;  // see build_static_skip
   std::vector<std::uint8_t> run_radius_;   // see build_run_radius
-  ContentDepth content_;                   // with clip_to_content_: orthographic views with bricks skipped statically
+  ContentDepth content_;                   // with clip_to_content_, see build_content_depth
   bool clip_to_content_ = false;
+  bool seeds_ = false;  // MIP / MinIP: clipped samples were all seed_
+  float seed_ = 0;
   bool four_ok_ = false;     // frames small enough for load_four's 32-bit offsets
   bool window_all_ = false;  // every luminance passes the window
 };
