@@ -133,6 +133,10 @@ class Caster {
       weighted_[static_cast<std::size_t>(v)] = alpha_[static_cast<std::size_t>(v)] * ramp_[static_cast<std::size_t>(v)];
     }
     keep_[kNothing] = 1;
+    transparent_up_to_ = -1;
+    while (transparent_up_to_ < 255 && alpha_[static_cast<std::size_t>(transparent_up_to_ + 1)] <= 0) {
+      ++transparent_up_to_;
+    }
     weighted_[kNothing] = Floats4{0, 0, 0, 0};
   }
 
@@ -501,8 +505,12 @@ class Caster {
       }
       return true;
     };
+    // A four whose voxels all have no opacity adds nothing (a sample lies
+    // between its voxels, and so does its table index).
     march<kRgb, false>(
-        ray, [](float, float) { return false; }, visit, visit_four, [](const FourPairs&) { return false; });
+        ray, [](float, float) { return false; }, visit, visit_four,
+        [&](const FourPairs& pairs)
+            __attribute__((always_inline)) { return all_within<true>(pairs, transparent_up_to_); });
     for (std::size_t c = 0; c < 3; ++c) px[c] = to_byte(colour[c] + clear * s_.background[c]);
   }
 
@@ -626,6 +634,7 @@ class Caster {
   std::vector<std::uint8_t> cube_radius_;  // see build_static_skip
   std::vector<std::uint8_t> run_radius_;   // see build_run_radius
   ContentDepth content_;                   // with clip_to_content_, see build_content_depth
+  int transparent_up_to_ = -1;             // the luminances 0 .. this have no opacity
   bool clip_to_content_ = false;
   bool seeds_ = false;  // MIP / MinIP: clipped samples were all seed_
   float seed_ = 0;
