@@ -163,6 +163,42 @@ TEST(View, CompositeOfAnEmptyVolumeIsTheBackground) {
       for (int c = 0; c < 3; ++c) ASSERT_EQ(px(image, x, y, c), s.background[static_cast<std::size_t>(c)]);
 }
 
+// The default camera samples each frame at voxel centres, so composite is
+// the front-to-back sum over the frames: a transfer function that turns
+// opaque at 17 over a volume of 10..23 (in blocks of 8 x 8 pixels, so that
+// runs of frames at or below 16 are common) checks every sample that has
+// opacity is counted (fours of voxels <= 16 are passed over unblended).
+TEST(View, DefaultCompositeIsTheFrontToBackSumOverTheFrames) {
+  const Volume volume = make_volume(32, 24, 40, 1, [](int x, int y, int t, int) {
+    return static_cast<std::uint8_t>(10 + (t / 3 + (x / 8) * 3 + (y / 8) * 5) % 14);
+  });
+  ViewSettings s;
+  s.transfer.opacity_low = 16;
+  s.transfer.opacity_high = 17;
+  s.transfer.opacity_max = 0.35;
+  s.background = {0, 90, 200};
+  for (const bool skip : {true, false}) {
+    s.skip_empty = skip;
+    const Image image = view(volume, s);
+    const VolumeView v = volume.view();
+    for (int y = 0; y < 24; ++y) {
+      for (int x = 0; x < 32; ++x) {
+        double colour = 0, clear = 1;
+        for (int t = 0; t < 40 && clear > 0.01; ++t) {
+          const double value = v.frames[t][static_cast<std::size_t>(y) * v.row_bytes + static_cast<std::size_t>(x)];
+          const double opacity = value <= 16 ? 0 : 0.35;
+          colour += clear * opacity * value;
+          clear *= 1 - opacity;
+        }
+        for (int c = 0; c < 3; ++c) {
+          const double expected = colour + clear * s.background[static_cast<std::size_t>(c)];
+          ASSERT_NEAR(px(image, x, y, c), expected, 1.0) << x << "," << y << " skip " << skip;
+        }
+      }
+    }
+  }
+}
+
 // A bright cube at late t (t 40..47), x 4..11: looking along +x (azimuth 90)
 // the view's right is -t, so it shows on the left; at -90 on the right.
 TEST(View, AzimuthNinetyLooksAlongX) {

@@ -133,10 +133,9 @@ class Caster {
       weighted_[static_cast<std::size_t>(v)] = alpha_[static_cast<std::size_t>(v)] * ramp_[static_cast<std::size_t>(v)];
     }
     keep_[kNothing] = 1;
-    transparent_up_to_ = -1;
-    while (transparent_up_to_ < 255 && alpha_[static_cast<std::size_t>(transparent_up_to_ + 1)] <= 0) {
-      ++transparent_up_to_;
-    }
+    std::size_t clear = 0;
+    while (clear < alpha_.size() && alpha_[clear] <= 0) ++clear;
+    transparent_up_to_ = static_cast<int>(clear) - 1;
     weighted_[kNothing] = Floats4{0, 0, 0, 0};
   }
 
