@@ -5,6 +5,7 @@ add_library(stfx_backends STATIC
   software/software_renderer.cpp
   software/brick_map.cpp
   software/ray_caster.cpp
+  software/ray_tables.cpp
   null/null_renderer.cpp
   gles/gles_renderer.cpp
   gles/egl_context.cpp
@@ -57,7 +58,7 @@ target_include_directories(stfx_backends PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen
 # luminance ranges must bound the samples' own: no fused multiply-adds. The
 # march is built with -O3 (2-5 % faster in bench/view_bench, same images).
 set_source_files_properties(software/ray_caster.cpp PROPERTIES COMPILE_OPTIONS "-O3;-ffp-contract=off")
-set_source_files_properties(software/brick_map.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+set_source_files_properties(software/brick_map.cpp software/ray_tables.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 # The software volume view (software/ray_caster.cpp) spreads rows over OpenMP threads.
 target_link_libraries(stfx_backends PRIVATE OpenMP::OpenMP_CXX)
 

@@ -213,9 +213,9 @@ TEST(View, AzimuthNinetyLooksAlongX) {
   const auto centroid = [&](double azimuth) {
     s.camera.azimuth = azimuth;
     const Image image = view(volume, s);
-    std::vector<std::uint8_t> grey(100 * 40);
+    std::vector<std::uint8_t> grey(std::size_t{100} * 40);
     for (int y = 0; y < 40; ++y)
-      for (int x = 0; x < 100; ++x) grey[static_cast<std::size_t>(y * 100 + x)] = px(image, x, y, 0);
+      for (int x = 0; x < 100; ++x) grey[static_cast<std::size_t>(y) * 100 + static_cast<std::size_t>(x)] = px(image, x, y, 0);
     double sum = 0, weighted = 0;
     for (std::size_t k = 0; k < grey.size(); ++k) {
       sum += grey[k];
@@ -250,7 +250,7 @@ TEST(View, OutlineAndPlanesAreDrawn) {
   s.mode = ViewMode::Mip;
   s.camera = {30, 20, 0.6, false};
   s.width = s.height = 64;
-  EXPECT_EQ(view(volume, s).pixels, std::vector<std::uint8_t>(64 * 64 * 3, 0));
+  EXPECT_EQ(view(volume, s).pixels, std::vector<std::uint8_t>(std::size_t{64} * 64 * 3, 0));
   s.outline = true;
   s.planes = {plane_from_axes({-0.5, -0.5, 10}, {1, 0, 0}, {0, 1, 0})};
   const Image image = view(volume, s);

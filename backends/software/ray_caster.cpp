@@ -1,6 +1,7 @@
 #include "software/ray_caster.h"
 #include "software/ray_bricks.h"
 #include "software/ray_sampling.h"
+#include "software/ray_tables.h"
 
 #include <omp.h>
 
@@ -26,7 +27,6 @@ using namespace ray;  // NOLINT(google-build-using-namespace): the kernels are t
 #endif
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kMargin = 1e-3;     // brick tests are conservative by this much (float rounding)
 constexpr float kClear = 1 - 0.99f;  // composite stops once it lets through no more light than this
 
 int thread_count(int requested) {
@@ -54,8 +54,8 @@ class Caster {
   Caster(const VolumeView& volume, const BrickMap* bricks, const ViewSettings& settings, int width, int height)
       : s_(settings),
         bricks_(bricks),
-        window_(threshold_window(settings)),
-        geometry_(view_geometry(settings.camera, volume.width, volume.height, volume.depth, width, height)) {
+        geometry_(view_geometry(settings.camera, volume.width, volume.height, volume.depth, width, height)),
+        t_(settings, bricks, geometry_, volume.channels) {
     grid_ = {volume.frames,
              volume.row_bytes,
              volume.channels,
@@ -65,10 +65,6 @@ class Caster {
              even_pitch(volume.frames, volume.row_bytes, volume.height, volume.depth)};
     lo_ = glm::dvec3(-0.5);
     hi_ = glm::dvec3(volume.width, volume.height, volume.depth) - 0.5;
-    build_tables();
-    build_float_window();
-    if (bricks_ != nullptr) build_static_skip();
-    if (bricks_ != nullptr && !geometry_.perspective) build_content_depth(volume.channels);
     four_ok_ = volume.channels == 1 &&
                static_cast<std::uint64_t>(volume.row_bytes) * static_cast<std::uint64_t>(volume.height) < (1ULL << 31);
   }
@@ -93,7 +89,7 @@ class Caster {
       px[2] = s_.background[2];
       Ray ray;
       if (!make_ray(i, j, ray)) continue;
-      if (clip_to_content_ && !clip_to_content(i, j, ray)) continue;
+      if (t_.clip_to_content && !clip_to_content(i, j, ray)) continue;
       switch (s_.mode) {
         case ViewMode::Composite:
           composite<kRgb>(ray, px);
@@ -109,136 +105,6 @@ class Caster {
           break;
       }
     }
-  }
-
-  void build_tables() {
-    const TransferFunction& tf = s_.transfer;
-    int nonzero = 0;
-    prefix_[0] = 0;
-    for (int v = 0; v < 256; ++v) {
-      double opacity = 0;
-      if (v >= tf.opacity_low) {
-        opacity = v >= tf.opacity_high ? tf.opacity_max
-                                       : tf.opacity_max * (v - tf.opacity_low) / (tf.opacity_high - tf.opacity_low);
-      }
-      alpha_[static_cast<std::size_t>(v)] = static_cast<float>(1.0 - std::pow(1.0 - opacity, s_.step));
-      if (alpha_[static_cast<std::size_t>(v)] > 0) ++nonzero;
-      prefix_[static_cast<std::size_t>(v) + 1] = nonzero;
-      for (std::size_t c = 0; c < 3; ++c) {
-        ramp_[static_cast<std::size_t>(v)][c] =
-            static_cast<float>(tf.color_low[c] + (tf.color_high[c] - tf.color_low[c]) * v / 255.0);
-      }
-      ramp_[static_cast<std::size_t>(v)][3] = 1;
-      keep_[static_cast<std::size_t>(v)] = 1 - alpha_[static_cast<std::size_t>(v)];
-      weighted_[static_cast<std::size_t>(v)] = alpha_[static_cast<std::size_t>(v)] * ramp_[static_cast<std::size_t>(v)];
-    }
-    keep_[kNothing] = 1;
-    std::size_t clear = 0;
-    while (clear < alpha_.size() && alpha_[clear] <= 0) ++clear;
-    transparent_up_to_ = static_cast<int>(clear) - 1;
-    weighted_[kNothing] = Floats4{0, 0, 0, 0};
-  }
-
-  void build_float_window() {
-    const float inf = std::numeric_limits<float>::infinity();
-    if (window_.empty()) {
-      low_ = inf;
-      high_ = -inf;
-      return;
-    }
-    low_ = static_cast<float>(window_.low);
-    if (static_cast<double>(low_) < window_.low) low_ = std::nextafter(low_, inf);
-    high_ = static_cast<float>(window_.high);
-    if (static_cast<double>(high_) > window_.high) high_ = std::nextafter(high_, -inf);
-    window_all_ = low_ <= 0 && high_ >= 255;
-  }
-
-  [[nodiscard]] bool passes(float lum) const { return lum >= low_ && lum <= high_; }
-
-  // Whether no sample with a luminance in [min, max] can contribute,
-  // whatever the ray has seen.
-  [[nodiscard]] bool skips_statically(float min, float max) const {
-    double lo = std::max<double>(min, window_.low);
-    const double hi = std::min<double>(max, window_.high);
-    if (s_.mode == ViewMode::Iso) lo = std::max(lo, s_.iso);
-    if (lo > hi + kMargin) return true;
-    if (s_.mode != ViewMode::Composite) return false;
-    const int a = std::clamp(static_cast<int>(std::floor(lo)) - 1, 0, 255);
-    const int z = std::clamp(static_cast<int>(std::ceil(hi)) + 1, 0, 255);
-    return prefix_[static_cast<std::size_t>(z) + 1] == prefix_[static_cast<std::size_t>(a)];
-  }
-
-  // The bricks skipped statically, and for each the widest cube around it
-  // that is all skipped (radius, 0: the brick alone), for the march's jumps.
-  void build_static_skip() {
-    const std::size_t count = bricks_->size();
-    static_skip_.assign(count, 0);
-    cube_radius_.assign(count, 0);
-    for (std::size_t b = 0; b < count; ++b) {
-      const int brick = static_cast<int>(b);
-      if (!skips_statically(bricks_->min(brick), bricks_->max(brick))) continue;
-      static_skip_[b] = 1;
-      int r = 0;
-      while (r < BrickMap::kCubeRadii &&
-             skips_statically(bricks_->cube_min(r + 1, brick), bricks_->cube_max(r + 1, brick))) {
-        ++r;
-      }
-      cube_radius_[b] = static_cast<std::uint8_t>(r);
-    }
-    build_run_radius();
-  }
-
-  // Per brick, how far a run through it may go: the radius of the widest
-  // cube around it holding no brick worth a jump (a jump, an unpredictable
-  // branch and a solve, costs about as much as sampling a brick: bricks
-  // skipped alone are cheaper walked). Worth a jump: the centre of a cube of
-  // 3^3 bricks that is skipped statically, or, for MIP / MinIP, whose
-  // samples are skipped as soon as the ray has seen any sample (empty space).
-  void build_run_radius() {
-    std::vector<std::uint8_t> worth(bricks_->size(), 0);
-    for (int b = 0; b < static_cast<int>(bricks_->size()); ++b) {
-      const float lo = bricks_->cube_min(1, b), hi = bricks_->cube_max(1, b);
-      bool jump = skips_statically(lo, hi);
-      if (s_.mode == ViewMode::Mip) jump = jump || hi + kMargin < 0.5;
-      if (s_.mode == ViewMode::MinIp) jump = jump || lo - kMargin >= 254.5;
-      worth[static_cast<std::size_t>(b)] = jump ? 1 : 0;
-    }
-    constexpr int kFar = 255;
-    const std::vector<int> distance = bricks_->chessboard_distance(worth, kFar);
-    run_radius_.resize(distance.size());
-    for (std::size_t b = 0; b < distance.size(); ++b) {
-      run_radius_[b] = static_cast<std::uint8_t>(std::clamp(distance[b] - 1, 0, kFar));
-    }
-  }
-
-  // ContentDepth of the bricks that matter: composite and iso skip the
-  // bricks skipped statically; MIP / MinIP of a grey volume the bricks of
-  // its commonest constant value (empty space), whose samples are all
-  // exactly that value (a lerp of equal ends is the end): a ray that loses
-  // any of them starts from that value instead (seed_). Only where there is
-  // something to clip.
-  void build_content_depth(int channels) {
-    std::vector<std::uint8_t> walked(bricks_->size(), 1);
-    const bool extremum = s_.mode == ViewMode::Mip || s_.mode == ViewMode::MinIp;
-    if (extremum) {
-      if (channels != 1) return;
-      std::array<int, 256> constant{};
-      for (int b = 0; b < static_cast<int>(bricks_->size()); ++b) {
-        if (bricks_->min(b) == bricks_->max(b)) ++constant[static_cast<std::size_t>(bricks_->min(b))];
-      }
-      const auto commonest = std::max_element(constant.begin(), constant.end());
-      if (*commonest == 0) return;
-      seed_ = static_cast<float>(commonest - constant.begin());
-      for (int b = 0; b < static_cast<int>(walked.size()); ++b) {
-        if (bricks_->min(b) == seed_ && bricks_->max(b) == seed_) walked[static_cast<std::size_t>(b)] = 0;
-      }
-    } else {
-      for (std::size_t b = 0; b < walked.size(); ++b) walked[b] = static_skip_[b] == 0 ? 1 : 0;
-    }
-    if (std::find(walked.begin(), walked.end(), 0) == walked.end()) return;
-    content_ = ContentDepth(geometry_, *bricks_, walked);
-    clip_to_content_ = true;
-    seeds_ = extremum;
   }
 
   bool make_ray(int i, int j, Ray& ray) const {
@@ -269,10 +135,10 @@ class Caster {
   // is left and there is nothing to seed.
   bool clip_to_content(int i, int j, Ray& ray) const {
     double lo = 0, hi = 0;
-    content_.range(i, j, lo, hi);
+    t_.content.range(i, j, lo, hi);
     if (!(lo <= hi)) {
       ray.k0 = ray.k1 + 1;
-      return seeds_;
+      return t_.seeds;
     }
     // Sample k lies at depth origin + anchor + k * step (ray.d is the view's forward).
     const double origin = glm::dot(ray.o - geometry_.centre, ray.d);
@@ -280,7 +146,7 @@ class Caster {
     const double last = std::ceil((hi - origin - ray.anchor) / s_.step);
     if (first > ray.k0) ray.k0 = static_cast<int>(std::min(first, static_cast<double>(ray.k1) + 1));
     if (last < ray.k1) ray.k1 = static_cast<int>(std::max(last, static_cast<double>(ray.k0) - 1));
-    return seeds_ || ray.k0 <= ray.k1;
+    return t_.seeds || ray.k0 <= ray.k1;
   }
 
   [[nodiscard]] glm::dvec3 point(const Ray& ray, int k) const { return ray.o + ray.param(k, s_.step) * ray.d; }
@@ -358,7 +224,7 @@ class Caster {
     const auto enter = [&](int b, int& k) __attribute__((always_inline)) {
       if (b != current) {
         current = b;
-        skipping = static_skip_[static_cast<std::size_t>(b)] != 0 || skip(bricks_->min(b), bricks_->max(b));
+        skipping = t_.static_skip[static_cast<std::size_t>(b)] != 0 || skip(bricks_->min(b), bricks_->max(b));
         if (skipping) k = brick_jump(ray, tr, k);
       }
       if (skipping) ++k;
@@ -391,15 +257,15 @@ class Caster {
         for (int a = 0; a < 3; ++a) column[a] = static_cast<int>(tr.at(a, k)) >> BrickMap::kShift;
         const int b = bricks_->index(column);
         const auto brick = static_cast<std::size_t>(b);
-        if (static_skip_[brick] != 0 || skip(bricks_->min(b), bricks_->max(b))) {
-          int r = static_skip_[brick] != 0 ? cube_radius_[brick] : 0;
+        if (t_.static_skip[brick] != 0 || skip(bricks_->min(b), bricks_->max(b))) {
+          int r = t_.static_skip[brick] != 0 ? t_.cube_radius[brick] : 0;
           if constexpr (kDynamicSkip) {
             while (r < BrickMap::kCubeRadii && skip(bricks_->cube_min(r + 1, b), bricks_->cube_max(r + 1, b))) ++r;
           }
           k = cubes.exact_exit(k, end, column, r);
           continue;
         }
-        const int run_end = cubes.rough_exit(k, end, column, run_radius_[brick]);
+        const int run_end = cubes.rough_exit(k, end, column, t_.run_radius[brick]);
         do {
           if (!four(k)) return false;
           k += 4;
@@ -470,12 +336,12 @@ class Caster {
     float clear = 1;
     const bool own_colour = kRgb && s_.color;
     const auto visit = [&](int, const Sample& v) __attribute__((always_inline)) {
-      if (!passes(v.lum)) return true;
+      if (!t_.passes(v.lum)) return true;
       const std::size_t idx = static_cast<std::size_t>(lut_index(v.lum));
-      const float a = alpha_[idx];
+      const float a = t_.alpha[idx];
       if (a <= 0) return true;
-      colour += clear * (own_colour ? a * Floats4{v.rgb[0], v.rgb[1], v.rgb[2], 1} : weighted_[idx]);
-      clear *= keep_[idx];
+      colour += clear * (own_colour ? a * Floats4{v.rgb[0], v.rgb[1], v.rgb[2], 1} : t_.weighted[idx]);
+      clear *= t_.keep[idx];
       return clear > kClear;
     };
     // The same for grey samples, with no branch: a sample outside the window
@@ -483,23 +349,23 @@ class Caster {
     // light), which leaves colour and clear as they were, bit for bit.
     const auto visit_four = [&](int, Floats4 lums) __attribute__((always_inline)) {
       Ints4 idx = lut_indices(lums);
-      if (!window_all_) idx = (lums >= low_) & (lums <= high_) ? idx : Ints4{} + kNothing;
+      if (!t_.window_all) idx = (lums >= t_.low) & (lums <= t_.high) ? idx : Ints4{} + ViewTables::kNothing;
       const auto at = [&](int lane) { return static_cast<std::size_t>(idx[lane]); };
-      const float c1 = clear * keep_[at(0)];
-      const float c2 = c1 * keep_[at(1)];
-      const float c3 = c2 * keep_[at(2)];
-      const float c4 = c3 * keep_[at(3)];
+      const float c1 = clear * t_.keep[at(0)];
+      const float c2 = c1 * t_.keep[at(1)];
+      const float c3 = c2 * t_.keep[at(2)];
+      const float c4 = c3 * t_.keep[at(3)];
       if (__builtin_expect(c4 > kClear, 1)) {
-        colour += clear * weighted_[at(0)];
-        colour += c1 * weighted_[at(1)];
-        colour += c2 * weighted_[at(2)];
-        colour += c3 * weighted_[at(3)];
+        colour += clear * t_.weighted[at(0)];
+        colour += c1 * t_.weighted[at(1)];
+        colour += c2 * t_.weighted[at(2)];
+        colour += c3 * t_.weighted[at(3)];
         clear = c4;
         return true;
       }
       for (int lane = 0; lane < 4; ++lane) {  // the ray stops in this four
-        colour += clear * weighted_[at(lane)];
-        clear *= keep_[at(lane)];
+        colour += clear * t_.weighted[at(lane)];
+        clear *= t_.keep[at(lane)];
         if (!(clear > kClear)) return false;
       }
       return true;
@@ -509,7 +375,7 @@ class Caster {
     march<kRgb, false>(
         ray, [](float, float) { return false; }, visit, visit_four,
         [&](const FourPairs& pairs)
-            __attribute__((always_inline)) { return all_within<true>(pairs, transparent_up_to_); });
+            __attribute__((always_inline)) { return all_within<true>(pairs, t_.transparent_up_to); });
     for (std::size_t c = 0; c < 3; ++c) px[c] = to_byte(colour[c] + clear * s_.background[c]);
   }
 
@@ -526,9 +392,9 @@ class Caster {
     // Fours whose every voxel is at most (MinIP: at least) `limit`, which
     // never passes the extremum so far, cannot change it (all_within).
     int limit = kMax ? -1 : 256;
-    if (seeds_ && (ray.k0 > ray.box_k0 || ray.k1 < ray.box_k1) && passes(seed_)) {
-      best_lum[0] = seed_;  // the samples clipped off (build_content_depth)
-      limit = static_cast<int>(seed_);
+    if (t_.seeds && (ray.k0 > ray.box_k0 || ray.k1 < ray.box_k1) && t_.passes(t_.seed)) {
+      best_lum[0] = t_.seed;  // the samples clipped off (build_content_depth)
+      limit = static_cast<int>(t_.seed);
     }
     const auto extreme = [](Floats4 a, Floats4 b) { return kMax ? (a < b ? b : a) : (b < a ? b : a); };
     const auto overall = [&] {
@@ -549,7 +415,7 @@ class Caster {
           return kMax ? hi + kMargin < shown + 0.5 : lo - kMargin >= shown - 0.5;
         },
         [&](int, const Sample& v) __attribute__((always_inline)) {
-          if (!passes(v.lum)) return true;
+          if (!t_.passes(v.lum)) return true;
           if (per_channel) {
             found = true;
             for (std::size_t c = 0; c < 3; ++c)
@@ -560,7 +426,7 @@ class Caster {
           return true;
         },
         [&](int, Floats4 lums) __attribute__((always_inline)) {
-          const Ints4 pass = (lums >= low_) & (lums <= high_);
+          const Ints4 pass = (lums >= t_.low) & (lums <= t_.high);
           best_lum = extreme(best_lum, pass ? lums : Floats4{} + start);
           const float so_far = overall();
           // The voxel bound of reject(): floor / ceiling of the extremum so
@@ -579,7 +445,7 @@ class Caster {
   void iso(const Ray& ray, std::uint8_t* px) const {
     int hit = ray.k1 + 1;
     const auto visit = [&](int k, const Sample& v) __attribute__((always_inline)) {
-      if (v.lum < s_.iso || !passes(v.lum)) return true;
+      if (v.lum < s_.iso || !t_.passes(v.lum)) return true;
       hit = k;
       return false;
     };
@@ -612,33 +478,12 @@ class Caster {
 
   const ViewSettings& s_;
   const BrickMap* bricks_;
-  ThresholdWindow window_;
-  // The window in float: the float bounds a float passes exactly when it
-  // passes the double ones (low rounded up, high rounded down).
-  float low_ = -std::numeric_limits<float>::infinity();
-  float high_ = std::numeric_limits<float>::infinity();
   ViewGeometry geometry_;
+  ViewTables t_;  // after geometry_, which it reads
   Grid grid_;
   glm::dvec3 lo_{0};
   glm::dvec3 hi_{0};
-  std::array<Floats4, 256> ramp_{};  // colour, 1
-  // Composite's entries: alpha times the ramp, and 1 - alpha; entry
-  // kNothing (past the luminances) adds nothing and keeps all the light.
-  static constexpr int kNothing = 256;
-  std::array<Floats4, 257> weighted_{};
-  std::array<float, 257> keep_{};
-  std::array<float, 256> alpha_{};
-  std::array<int, 257> prefix_{};  // nonzero alphas below each index
-  std::vector<std::uint8_t> static_skip_;
-  std::vector<std::uint8_t> cube_radius_;  // see build_static_skip
-  std::vector<std::uint8_t> run_radius_;   // see build_run_radius
-  ContentDepth content_;                   // with clip_to_content_, see build_content_depth
-  int transparent_up_to_ = -1;             // the luminances 0 .. this have no opacity
-  bool clip_to_content_ = false;
-  bool seeds_ = false;  // MIP / MinIP: clipped samples were all seed_
-  float seed_ = 0;
-  bool four_ok_ = false;     // frames small enough for load_four's 32-bit offsets
-  bool window_all_ = false;  // every luminance passes the window
+  bool four_ok_ = false;  // frames small enough for load_four's 32-bit offsets
 };
 
 Result<void> render_impl(const VolumeView& volume, const BrickMap* bricks, const ViewSettings& settings, Image& out) {
