@@ -9,12 +9,14 @@
 // and shades it (central-difference gradient, Lambert + Phong, headlight).
 // Empty-space skipping (never changes the image, only the time): bricks of
 // 16^3 cells and cubes of up to 7^3 bricks around each carry luminance ranges
-// (built once per volume). The march jumps a cube whose range the mode skips
-// exactly, to its first sample outside; through the rest it runs four
-// samples at a time with no test, to about where a cube holding nothing
-// worth a jump ends (visiting samples that could have been skipped changes
-// nothing). MIP / MinIP also pass over fours whose voxels cannot beat the
-// extremum so far, unblended.
+// (built once per volume). An orthographic ray starts and stops at the depth
+// range of the bricks that matter and may cover its pixel (ray_bricks.h,
+// ContentDepth). The march jumps a cube whose range the mode skips exactly,
+// to its first sample outside; through the rest it runs four samples at a
+// time with no test, to about where a cube holding nothing worth a jump ends
+// (visiting samples that could have been skipped changes nothing). Fours
+// whose voxels cannot change the pixel (composite: no opacity; MIP / MinIP:
+// cannot beat the extremum so far) are not blended.
 #pragma once
 
 #include <cstdint>
