@@ -215,7 +215,8 @@ TEST(View, AzimuthNinetyLooksAlongX) {
     const Image image = view(volume, s);
     std::vector<std::uint8_t> grey(std::size_t{100} * 40);
     for (int y = 0; y < 40; ++y)
-      for (int x = 0; x < 100; ++x) grey[static_cast<std::size_t>(y) * 100 + static_cast<std::size_t>(x)] = px(image, x, y, 0);
+      for (int x = 0; x < 100; ++x)
+        grey[static_cast<std::size_t>(y) * 100 + static_cast<std::size_t>(x)] = px(image, x, y, 0);
     double sum = 0, weighted = 0;
     for (std::size_t k = 0; k < grey.size(); ++k) {
       sum += grey[k];
@@ -312,18 +313,24 @@ TEST(View, ThreadsGiveIdenticalImages) {
   }
 }
 
+// Whether `viewer` renders `settings` the same with and without skipping.
+testing::AssertionResult skipping_changes_nothing(const SoftwareVolumeViewer& viewer, ViewSettings settings) {
+  settings.skip_empty = false;
+  Image plain;
+  if (!viewer.render(settings, plain)) return testing::AssertionFailure() << "the render without skipping failed";
+  settings.skip_empty = true;
+  Image skipped;
+  if (!viewer.render(settings, skipped)) return testing::AssertionFailure() << "the render with skipping failed";
+  if (plain.pixels != skipped.pixels) return testing::AssertionFailure() << "skipping changed the image";
+  return testing::AssertionSuccess();
+}
+
 TEST(View, EmptySpaceSkippingGivesIdenticalImages) {
   for (int channels : {1, 3}) {
     const Volume volume = scene(channels);
     const SoftwareVolumeViewer viewer(volume.view());
-    for (ViewSettings s : varied_settings()) {
-      s.skip_empty = false;
-      Image plain;
-      ASSERT_TRUE(viewer.render(s, plain));
-      s.skip_empty = true;
-      Image skipped;
-      ASSERT_TRUE(viewer.render(s, skipped));
-      ASSERT_EQ(plain.pixels, skipped.pixels)
+    for (const ViewSettings& s : varied_settings()) {
+      ASSERT_TRUE(skipping_changes_nothing(viewer, s))
           << channels << " channels, " << to_string(s.mode) << " az " << s.camera.azimuth << " step " << s.step;
     }
   }
@@ -352,13 +359,7 @@ TEST(View, SkippingJumpsNoVoxelOfALargeSparseScene) {
         s.height = 120;
         s.iso = 100;
         s.threshold_min = threshold;
-        s.skip_empty = false;
-        Image plain;
-        ASSERT_TRUE(viewer.render(s, plain));
-        s.skip_empty = true;
-        Image skipped;
-        ASSERT_TRUE(viewer.render(s, skipped));
-        ASSERT_EQ(plain.pixels, skipped.pixels)
+        ASSERT_TRUE(skipping_changes_nothing(viewer, s))
             << to_string(mode) << " az " << camera.azimuth << " el " << camera.elevation << " threshold " << threshold;
       }
     }

@@ -200,11 +200,13 @@ class Caster {
            y < static_cast<float>(grid_.h - 1) && t < static_cast<float>(grid_.d - 1);
   }
 
-  // Walks the samples of `ray`: skip(lo, hi) says a brick (or block of
-  // bricks) whose samples lie in [lo, hi] may be jumped over
-  // (asked when the ray enters it), visit(k, sample) returns false to stop;
-  // visit_four(k, lums) visits grey samples k .. k + 3 (lanes of lums) at
-  // once, in their order, as visit() would (a mode may vectorise it).
+  // Walks the samples of `ray`: skip(lo, hi) says a brick (or cube of
+  // bricks) whose samples lie in [lo, hi] may be jumped over (asked when the
+  // ray enters it; kDynamicSkip: its answer depends on the ray so far),
+  // visit(k, sample) returns false to stop; visit_four(k, lums) visits grey
+  // samples k .. k + 3 (lanes of lums) at once, in their order, as visit()
+  // would (a mode may vectorise it); reject(pairs) says the four samples of
+  // those voxels cannot change the pixel (they are then not blended).
   // Positions are monotonic in k on each axis, so the interior samples are
   // one run [first, last]: it takes the unclamped paths (the same values, bit
   // for bit; grey volumes four samples at a time), the ends near the box's
@@ -230,6 +232,14 @@ class Caster {
       if (skipping) ++k;
       return !skipping;
     };
+    // Interior samples k .. k + 3 of a grey volume; returns false when
+    // visit_four() stopped the ray. Fours whose voxels reject() are not
+    // blended: a mode rejects only samples that cannot change the pixel.
+    const auto four = [&](int k) __attribute__((always_inline)) {
+      const FourCells cells = four_cells(tr, k);
+      const FourPairs pairs = load_four(grid_, cells);
+      return reject(pairs) || visit_four(k, blend_four(pairs, cells));
+    };
     // The interior run's fours [k, end) of a grey volume with bricks, in
     // jumps and runs; returns false when visit_four() stopped the ray, else
     // leaves k where fewer than four interior samples are left.
@@ -240,16 +250,8 @@ class Caster {
     // A run needs no exactness: visiting samples that could have been
     // skipped changes nothing (a mode skips only samples that cannot change
     // the pixel). It visits whole fours with no test up to about where the
-    // ray leaves a cube of walked bricks: the widest one around k's brick for
-    // static skipping, the brick itself where skip() depends on the ray so far.
-    // Interior samples k .. k + 3 of a grey volume; returns false when
-    // visit_four() stopped the ray. Fours whose voxels reject() are not
-    // blended: a mode rejects only samples that cannot change the pixel.
-    const auto four = [&](int k) __attribute__((always_inline)) {
-      const FourCells cells = four_cells(tr, k);
-      const FourPairs pairs = load_four(grid_, cells);
-      return reject(pairs) || visit_four(k, blend_four(pairs, cells));
-    };
+    // ray leaves the cube around k's brick that holds no brick worth a jump
+    // (ViewTables::run_radius).
     const CubeWalk cubes(tr);
     const auto walk_bricks = [&](int& k, int end) __attribute__((always_inline)) {
       while (k + 4 <= end) {

@@ -319,14 +319,6 @@ template <bool kMax>
   return (halves[0] | halves[1]) == 0;
 }
 
-// Whether every lane equals `value`.
-inline bool all_equal(Ints4 values, std::int32_t value) {
-  const Ints4 equal = values == value;
-  std::uint64_t halves[2];
-  std::memcpy(halves, &equal, sizeof halves);
-  return (halves[0] & halves[1]) == ~std::uint64_t{0};
-}
-
 // The composite tables' index of a luminance: lrint, clamped to a byte.
 inline int lut_index(float lum) {
 #if defined(__x86_64__)
