@@ -282,16 +282,22 @@ Volume scene(int channels) {
   });
 }
 
+// Settings of the skipping tests' views: a mode through a camera, the iso level at 100.
+ViewSettings settings_of(ViewMode mode, const Camera& camera, int width, int height) {
+  ViewSettings s;
+  s.mode = mode;
+  s.camera = camera;
+  s.width = width;
+  s.height = height;
+  s.iso = 100;
+  return s;
+}
+
 std::vector<ViewSettings> varied_settings() {
   std::vector<ViewSettings> all;
   for (ViewMode mode : {ViewMode::Composite, ViewMode::Mip, ViewMode::MinIp, ViewMode::Iso}) {
     for (const Camera& camera : {Camera{}, Camera{33, 21, 1.3, false}, Camera{-70, 40, 0.7, true}}) {
-      ViewSettings s;
-      s.mode = mode;
-      s.camera = camera;
-      s.width = 90;
-      s.height = 70;
-      s.iso = 100;
+      ViewSettings s = settings_of(mode, camera, 90, 70);
       s.transfer.opacity_max = 0.3;
       all.push_back(s);
       s.threshold_min = 120;
@@ -352,12 +358,7 @@ TEST(View, SkippingJumpsNoVoxelOfALargeSparseScene) {
     for (const Camera& camera : {Camera{}, Camera{30, 20, 1, false}, Camera{0.01, 0, 1.2, false},
                                  Camera{-45, 89.99, 1, false}, Camera{140, -25, 1.5, true}}) {
       for (const double threshold : {ViewSettings::kUnset, 150.0}) {
-        ViewSettings s;
-        s.mode = mode;
-        s.camera = camera;
-        s.width = 150;
-        s.height = 120;
-        s.iso = 100;
+        ViewSettings s = settings_of(mode, camera, 150, 120);
         s.threshold_min = threshold;
         ASSERT_TRUE(skipping_changes_nothing(viewer, s))
             << to_string(mode) << " az " << camera.azimuth << " el " << camera.elevation << " threshold " << threshold;

@@ -23,14 +23,13 @@ namespace stfx::ray {
 // A cube is the bricks within r of column[] on every axis.
 class CubeWalk {
  public:
-  [[gnu::always_inline]] explicit CubeWalk(const Track& track) : track_(track) {
+  [[gnu::always_inline]] explicit CubeWalk(const Track& track) {
     for (std::size_t a = 0; a < 3; ++a) {
-      const float d = track_.delta[a];
-      inverse_[a] = d != 0 ? 1.0 / static_cast<double>(d) : 0.0;
+      const float d = track.delta[a];
       const auto lane = static_cast<int>(a);
-      base_[lane] = track_.base[a];
+      base_[lane] = track.base[a];
       delta_[lane] = d;
-      inverse_f_[lane] = d != 0 ? 1 / d : 0;
+      inverse_[lane] = d != 0 ? 1 / d : 0;
       moving_[lane] = d != 0 ? -1 : 0;
       ahead_[lane] = d > 0 ? -1 : 0;
     }
@@ -45,14 +44,7 @@ class CubeWalk {
     const Ints4 centre{column[0], column[1], column[2], 0};
     const Ints4 lo = centre - r;
     const Ints4 hi = centre + r;
-    const Floats4 face = __builtin_convertvector((ahead_ != 0 ? hi + 1 : lo) << BrickMap::kShift, Floats4);
-    Floats4 at = (face - base_) * inverse_f_;
-    const auto first = static_cast<float>(k + 1);
-    const auto last = static_cast<float>(std::max(end, k + 1));
-    at = moving_ != 0 ? at : Floats4{} + last;
-    at = at < first ? Floats4{} + first : at;
-    at = at > last ? Floats4{} + last : at;  // NaN-free: the bounds replace it
-    Ints4 c = __builtin_convertvector(at, Ints4);
+    Ints4 c = estimate(k, end, lo, hi);
     const auto outside = [&](Ints4 sample) {
       const Floats4 position = base_ + __builtin_convertvector(sample, Floats4) * delta_;
       const Ints4 col = __builtin_convertvector(position, Ints4) >> BrickMap::kShift;
@@ -64,37 +56,39 @@ class CubeWalk {
       if (lane_bits(back | forward) == 0) break;
       c = c + back - forward;  // a true lane is -1
     }
-    c = moving_ != 0 ? c : Ints4{} + end;
-    return std::min({c[0], c[1], c[2], end});
+    return lowest(c, end);
   }
 
-  // About where the ray leaves the cube (no correction), at least k + 4.
+  // About where the ray leaves the cube (the estimate, uncorrected), at least k + 4.
   [[nodiscard]] [[gnu::always_inline]] int rough_exit(int k, int end, const int (&column)[3], int r) const {
-    int exit = end;
-    for (int a = 0; a < 3; ++a) {
-      if (track_.delta[static_cast<std::size_t>(a)] == 0) continue;
-      exit = estimate(a, k, exit, column[a] - r, column[a] + r);
-    }
-    return std::max(exit, k + 4);
+    const Ints4 centre{column[0], column[1], column[2], 0};
+    return std::max(lowest(estimate(k, end, centre - r, centre + r), end), k + 4);
   }
 
  private:
-  // The face of columns [lo, hi] ahead on axis a, solved for the sample
-  // index, in [k + 1, limit] (clamped in double first: a ray almost parallel
-  // to the faces has estimates beyond int; truncated, no libm call).
-  [[nodiscard]] [[gnu::always_inline]] int estimate(int a, int k, int limit, int lo, int hi) const {
-    const auto axis = static_cast<std::size_t>(a);
-    const double face = static_cast<double>(track_.delta[axis] > 0 ? hi + 1 : lo) * BrickMap::kSize;
-    const double at = (face - static_cast<double>(track_.base[axis])) * inverse_[axis];
-    return static_cast<int>(std::clamp(at, static_cast<double>(k) + 1, static_cast<double>(std::max(limit, k + 1))));
+  // Per axis, the sample index at the face ahead of columns [lo, hi],
+  // truncated into [k + 1, max(end, k + 1)] (still axes: the upper bound).
+  [[nodiscard]] [[gnu::always_inline]] Ints4 estimate(int k, int end, Ints4 lo, Ints4 hi) const {
+    const Floats4 face = __builtin_convertvector((ahead_ != 0 ? hi + 1 : lo) << BrickMap::kShift, Floats4);
+    Floats4 at = (face - base_) * inverse_;
+    const auto first = static_cast<float>(k + 1);
+    const auto last = static_cast<float>(std::max(end, k + 1));
+    at = moving_ != 0 ? at : Floats4{} + last;
+    at = at < first ? Floats4{} + first : at;
+    at = at > last ? Floats4{} + last : at;  // NaN-free: the bounds replace it
+    return __builtin_convertvector(at, Ints4);
   }
 
-  const Track& track_;
-  double inverse_[3]{};
+  // The least of the moving axes' exits and end.
+  [[nodiscard]] [[gnu::always_inline]] int lowest(Ints4 exits, int end) const {
+    exits = moving_ != 0 ? exits : Ints4{} + end;
+    return std::min({exits[0], exits[1], exits[2], end});
+  }
+
   // The track as vectors, lane a for axis a (lane 3 never moves).
   Floats4 base_{};
   Floats4 delta_{};
-  Floats4 inverse_f_{};
+  Floats4 inverse_{};
   Ints4 moving_{};  // -1 where the ray moves along the axis
   Ints4 ahead_{};   // -1 where it moves towards higher columns
 };
