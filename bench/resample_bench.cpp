@@ -41,6 +41,12 @@ const Plane kOblique = plane_from_axes({-100.5, -50.5, 20}, {0.95, 0.05, 0.15}, 
 // cache misses of jumping between frames.
 const Plane kFlat = plane_from_axes({-0.5, -0.5, 20.5}, {1, 0, 0}, {0, 1, 0});
 
+// The oblique plane's x and y steps with a tenth of its time steps: the same
+// kernel and about as many pixels (814k against 787k inside the volume), with
+// a tenth of the frame changes, so against BM_Resample it shows what the
+// misses of jumping between frames cost.
+const Plane kShallow = plane_from_axes({-100.5, -50.5, 20}, {0.95, 0.05, 0.015}, {-0.04, 0.98, 0.01});
+
 void run_resample(benchmark::State& state, Interpolation interpolation, const Plane& plane, const VolumeView& view) {
   Image out;
   out.allocate({kW, kH, 3});
@@ -57,7 +63,10 @@ void run_resample(benchmark::State& state, Interpolation interpolation, const Pl
 }
 
 // The oblique plane's instructions on a volume whose frames all alias one
-// frame: what the kernel costs once the misses of frame jumps are gone.
+// frame: what the kernel costs once the misses of frame jumps are gone. The
+// aliased frames are not evenly spaced, so the AVX-512 linear kernel takes
+// its frame-table path here (that of a wrapped ring); BM_ResampleShallow
+// keeps the offline path.
 void run_hot(benchmark::State& state, Interpolation interpolation, const Volume& volume) {
   VolumeView view = volume.view();
   const std::vector<const std::uint8_t*> aliases(static_cast<std::size_t>(view.depth), view.frames[0]);
@@ -98,6 +107,9 @@ void BM_ResampleAvx2(benchmark::State& state, Interpolation interpolation) {
 void BM_ResampleHotAvx2(benchmark::State& state, Interpolation interpolation) {
   const Avx2Only avx2;
   BM_ResampleHot(state, interpolation);
+}
+void BM_ResampleShallow(benchmark::State& state, Interpolation interpolation) {
+  run_resample(state, interpolation, kShallow, render_volume(interpolation).view());
 }
 void BM_ResampleFlat(benchmark::State& state, Interpolation interpolation) {
   run_resample(state, interpolation, kFlat, render_volume(interpolation).view());
@@ -150,6 +162,11 @@ BENCHMARK_CAPTURE(BM_ResampleOtherStrips, cubic, Interpolation::Cubic)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_ResampleAvx2, linear, Interpolation::Linear)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_ResampleHotAvx2, linear, Interpolation::Linear)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleShallow, linear, Interpolation::Linear)
+    ->Arg(1)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -168,6 +168,27 @@ TEST(Kernels, Avx512LinearGivesTheAvx2Bytes) {
   }
 }
 
+// Rows long enough that the AVX-512 kernel puts its straddling pixels right
+// in the middle of a run (it keeps up to 128 at a time): x steps of 0.047
+// voxel stay ~21 pixels on each strip's last column, so a 2600-pixel row has
+// ~150 straddling pixels in narrow strips. Rows, narrow strips, the AVX2
+// kernel and the best one must give the same bytes.
+TEST(Kernels, LongRunsOfStraddlingPixelsGiveTheRowOrderBytes) {
+  const Plane plane = plane_from_axes({0.3, 0.4, 0.6}, {0.047, 0.0009, 0.0083}, {0.013, 0.31, 0.05});
+  for (const int channels : {3, 4}) {
+    const Volume rows = noise_volume(128, 37, 23, channels, VoxelOrder::Rows);
+    const Volume narrow = noise_volume(128, 37, 23, channels, VoxelOrder::NarrowStrips);
+    ASSERT_EQ(narrow.order(), VoxelOrder::NarrowStrips);
+    limit_kernels(KernelLimit::Avx2);
+    const Image expected = sample(rows, plane, 2600, 61, Interpolation::Linear, 1);
+    const Image avx2 = sample(narrow, plane, 2600, 61, Interpolation::Linear, 1);
+    limit_kernels(KernelLimit::Best);
+    const Image best = sample(narrow, plane, 2600, 61, Interpolation::Linear, 2);
+    ASSERT_EQ(avx2.pixels, expected.pixels) << channels << " channels";
+    ASSERT_EQ(best.pixels, expected.pixels) << channels << " channels";
+  }
+}
+
 TEST(VoxelOrder, TheRayCasterRefusesStrips) {
   const Volume strips = noise_volume(96, 13, 5, 3, VoxelOrder::Strips);
   Image out;

@@ -1,8 +1,11 @@
 // AVX-512 linear kernel: the AVX2 kernel's arithmetic, lane for lane, four
 // pixels per 512-bit register instead of two per 256-bit one, so the filter
 // takes half the instructions and the output bytes are the same (the tests
-// compare the two). The per-block work (coordinates, offsets, weights,
-// prefetches) is the AVX2 kernel's own.
+// compare the two). The per-block work (coordinates, offsets, weights) is the
+// AVX2 kernel's own. Where frames are evenly spaced (offline volumes) the
+// taps are addressed without the frame table, and pixels whose x taps
+// straddle two strips are put right after their run (Straddlers) instead of
+// being tested for four at a time.
 //
 // Included by resampler.cpp only, after kernels_avx2.h. The function carries
 // target("avx512f,avx512bw,avx512vl") and runs only after cpu_has_avx512().
@@ -83,11 +86,14 @@ STFX_AVX512 inline __m128i linear_quad_at(const std::uint8_t* const (&a)[4], std
                        filter_x4(a[0] + d[3], a[1] + d[3], a[2] + d[3], a[3] + d[3], mask, wx), fy, ft);
 }
 
-// Pixels 4 h .. 4 h + 3 of a block.
+// Pixels 4 h .. 4 h + 3 of a block through the frame table (a ring whose
+// frames are not evenly spaced), straddling pixels' taps copied together (as
+// linear_straddling): out of line, so that the uniform-pitch loop keeps its
+// registers.
 template <int C>
-STFX_AVX512 inline void linear_quad(const Block& b, int h, const std::uint8_t* const* frames, std::size_t rb,
-                                    std::size_t pitch, const std::uint8_t* const* address, std::size_t jump,
-                                    __m512i mask, std::uint8_t* out) {
+__attribute__((noinline)) STFX_AVX512 void linear_quad_slow(const Block& b, int h, const std::uint8_t* const* frames,
+                                                            std::size_t rb, std::size_t jump, __m512i mask,
+                                                            std::uint8_t* out) {
   const __m512i pick =
       _mm512_add_epi32(_mm512_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3), _mm512_set1_epi32(4 * h));
   const __m512i wx =
@@ -96,12 +102,6 @@ STFX_AVX512 inline void linear_quad(const Block& b, int h, const std::uint8_t* c
   const __m512 ft = _mm512_permutexvar_ps(pick, _mm512_castps256_ps512(_mm256_load_ps(b.ft)));
   const int straddle = (b.straddle >> (4 * h)) & 0xF;
   const auto keep = static_cast<__mmask16>((1u << (4 * C)) - 1);
-  if (pitch != 0 && __builtin_expect(straddle == 0, 1)) {
-    const std::uint8_t* const* quad = address + std::ptrdiff_t{4} * h;
-    const std::uint8_t* const a[4] = {quad[0], quad[1], quad[2], quad[3]};
-    _mm_mask_storeu_epi8(out, keep, linear_quad_at<C>(a, rb, pitch, wx, fy, ft, mask));
-    return;
-  }
   QuadRows q;
   for (int k = 0; k < 4; ++k) {
     const int p = 4 * h + k;
@@ -113,19 +113,40 @@ STFX_AVX512 inline void linear_quad(const Block& b, int h, const std::uint8_t* c
     q.row[k][3] = f1 + rb;
   }
   alignas(16) std::uint8_t taps[4][4][16];
-  if (__builtin_expect(straddle != 0, 0)) {
-    // As linear_straddling: the straddling pixels' taps copied together.
-    for (int k = 0; k < 4; ++k) {
-      if (((straddle >> k) & 1) == 0) continue;
-      for (int r = 0; r < 4; ++r) {
-        std::memset(taps[k][r], 0, 16);
-        std::memcpy(taps[k][r], q.row[k][r], C);
-        std::memcpy(taps[k][r] + C, q.row[k][r] + C + jump, C);
-        q.row[k][r] = taps[k][r];
-      }
+  for (int k = 0; k < 4; ++k) {
+    if (((straddle >> k) & 1) == 0) continue;
+    for (int r = 0; r < 4; ++r) {
+      std::memset(taps[k][r], 0, 16);
+      std::memcpy(taps[k][r], q.row[k][r], C);
+      std::memcpy(taps[k][r] + C, q.row[k][r] + C + jump, C);
+      q.row[k][r] = taps[k][r];
     }
   }
   _mm_mask_storeu_epi8(out, keep, linear_quad_filter<C>(q, wx, fy, ft, mask));
+}
+
+// Pixels 4 h .. 4 h + 3 of a block. With a uniform pitch a straddling pixel
+// is written as if it did not straddle; Straddlers puts it right afterwards.
+template <int C>
+__attribute__((always_inline)) STFX_AVX512 inline void linear_quad(const Block& b, int h,
+                                                                   const std::uint8_t* const* frames, std::size_t rb,
+                                                                   std::size_t pitch,
+                                                                   const std::uint8_t* const* address, std::size_t jump,
+                                                                   __m512i mask, std::uint8_t* out) {
+  if (pitch == 0) {
+    linear_quad_slow<C>(b, h, frames, rb, jump, mask, out);
+    return;
+  }
+  const __m512i pick =
+      _mm512_add_epi32(_mm512_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3), _mm512_set1_epi32(4 * h));
+  const __m512i wx =
+      _mm512_permutexvar_epi32(pick, _mm512_castsi256_si512(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wx))));
+  const __m512 fy = _mm512_permutexvar_ps(pick, _mm512_castps256_ps512(_mm256_load_ps(b.fy)));
+  const __m512 ft = _mm512_permutexvar_ps(pick, _mm512_castps256_ps512(_mm256_load_ps(b.ft)));
+  const auto keep = static_cast<__mmask16>((1u << (4 * C)) - 1);
+  const std::uint8_t* const* quad = address + std::ptrdiff_t{4} * h;
+  const std::uint8_t* const a[4] = {quad[0], quad[1], quad[2], quad[3]};
+  _mm_mask_storeu_epi8(out, keep, linear_quad_at<C>(a, rb, pitch, wx, fy, ft, mask));
 }
 
 // With a uniform frame pitch, a block's eight first-tap addresses at once:
@@ -137,12 +158,90 @@ STFX_AVX512 inline void first_taps(const Block& b, __m512i base, __m512i pitch, 
   _mm512_store_si512(reinterpret_cast<void*>(into), at);
 }
 
+// One tap row of four pixels whose x taps all straddle two strips: the
+// second tap's bytes (C .. 2C - 1 of each lane) come from a second load,
+// `jump` bytes on, where the next strip continues the row.
+template <int C>
+STFX_AVX512 inline __m512 filter_x4_straddling(const std::uint8_t* const (&a)[4], std::size_t d, std::size_t jump,
+                                               __m512i mask, __m512i wx) {
+  const auto load = [](const std::uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
+  __m512i first = _mm512_castsi128_si512(load(a[0] + d));
+  first = _mm512_inserti32x4(first, load(a[1] + d), 1);
+  first = _mm512_inserti32x4(first, load(a[2] + d), 2);
+  first = _mm512_inserti32x4(first, load(a[3] + d), 3);
+  __m512i second = _mm512_castsi128_si512(load(a[0] + d + jump));
+  second = _mm512_inserti32x4(second, load(a[1] + d + jump), 1);
+  second = _mm512_inserti32x4(second, load(a[2] + d + jump), 2);
+  second = _mm512_inserti32x4(second, load(a[3] + d + jump), 3);
+  constexpr unsigned long long lane = ((1ULL << C) - 1) << C;
+  const __m512i taps = _mm512_mask_blend_epi8(static_cast<__mmask64>(lane * 0x0001000100010001ULL), first, second);
+  return _mm512_cvtepi32_ps(_mm512_madd_epi16(_mm512_shuffle_epi8(taps, mask), wx));
+}
+
+// The pixels of a run whose x taps straddle two strips (1 in 16 in narrow
+// strips), put right after the block loop has written them as if they did
+// not: recording them costs no branch (a compress and a count per block),
+// where testing each four cost a third of the kernel's time in mispredicted
+// branches. They are then filtered four at a time, with the same arithmetic.
+template <int C>
+struct Straddlers {
+  static constexpr int kCapacity = 128;  // put when more could not be recorded
+  alignas(64) const std::uint8_t* first[kCapacity + 8];
+  alignas(64) std::uint8_t* out[kCapacity + 8];
+  alignas(32) std::int32_t wx[kCapacity + 8];
+  alignas(32) float fy[kCapacity + 8];
+  alignas(32) float ft[kCapacity + 8];
+  int count = 0;
+
+  // The straddling pixels of a block whose first taps are `firsts` and whose
+  // output starts at `block_out`.
+  STFX_AVX512 void record(const Block& b, const std::uint8_t* const* firsts, std::uint8_t* block_out) {
+    const auto m = static_cast<__mmask8>(b.straddle);
+    constexpr long long c = C;
+    const __m512i outs =
+        _mm512_add_epi64(_mm512_set1_epi64(static_cast<long long>(reinterpret_cast<std::uintptr_t>(block_out))),
+                         _mm512_setr_epi64(0, c, 2 * c, 3 * c, 4 * c, 5 * c, 6 * c, 7 * c));
+    const auto* addresses = reinterpret_cast<const void*>(firsts);
+    _mm512_storeu_si512(reinterpret_cast<void*>(first + count),
+                        _mm512_maskz_compress_epi64(m, _mm512_load_si512(addresses)));
+    _mm512_storeu_si512(reinterpret_cast<void*>(out + count), _mm512_maskz_compress_epi64(m, outs));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(wx + count),
+                        _mm256_maskz_compress_epi32(m, _mm256_load_si256(reinterpret_cast<const __m256i*>(b.wx))));
+    _mm256_storeu_ps(fy + count, _mm256_maskz_compress_ps(m, _mm256_load_ps(b.fy)));
+    _mm256_storeu_ps(ft + count, _mm256_maskz_compress_ps(m, _mm256_load_ps(b.ft)));
+    count += __builtin_popcount(static_cast<unsigned>(b.straddle));
+  }
+
+  STFX_AVX512 void put(std::size_t rb, std::size_t pitch, std::size_t jump, __m512i mask) {
+    const __m512i pick = _mm512_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3);
+    for (int i = 0; i < count; i += 4) {
+      const int n = std::min(4, count - i);
+      // Lanes past the last straddler repeat it (their bytes are not stored).
+      const std::uint8_t* const a[4] = {first[i], first[i + std::min(1, n - 1)], first[i + std::min(2, n - 1)],
+                                        first[i + std::min(3, n - 1)]};
+      const __m512i w = _mm512_permutexvar_epi32(
+          pick, _mm512_castsi128_si512(_mm_loadu_si128(reinterpret_cast<const __m128i*>(wx + i))));
+      const __m512 y = _mm512_permutexvar_ps(pick, _mm512_castps128_ps512(_mm_loadu_ps(fy + i)));
+      const __m512 t = _mm512_permutexvar_ps(pick, _mm512_castps128_ps512(_mm_loadu_ps(ft + i)));
+      alignas(16) std::uint8_t bytes[16];
+      _mm_store_si128(
+          reinterpret_cast<__m128i*>(bytes),
+          blend_quad<C>(filter_x4_straddling<C>(a, 0, jump, mask, w), filter_x4_straddling<C>(a, rb, jump, mask, w),
+                        filter_x4_straddling<C>(a, pitch, jump, mask, w),
+                        filter_x4_straddling<C>(a, pitch + rb, jump, mask, w), y, t));
+      for (int k = 0; k < n; ++k) std::memcpy(out[i + k], bytes + std::ptrdiff_t{k} * C, C);
+    }
+    count = 0;
+  }
+};
+
 // The complete blocks of a run (8 * (count / 8) pixels from `first`); the
 // caller finishes the rest with linear_run_avx2.
 template <int C>
 STFX_AVX512 void linear_blocks_avx512(const RowGeometry& g, FixedWalk w, int first, int blocks, std::uint8_t* row) {
   Block ring[16];
   alignas(64) const std::uint8_t* firsts[16][8];  // of each block in the ring, with a uniform pitch
+  Straddlers<C> straddlers;
   const int ahead = kAheadBlocks;
   Walk8 walk(w, 0);
   const std::uint8_t* const* frames = g.frames;
@@ -165,11 +264,12 @@ STFX_AVX512 void linear_blocks_avx512(const RowGeometry& g, FixedWalk w, int fir
     if (pitch != 0) {
       // The addresses the block will use, so prefetching reads no frame table.
       first_taps(ring[slot], base, pitch64, firsts[slot]);
-      for (int p = 0; p < 8; p += 2) {  // every other pixel, as prefetch_linear_block
+      // Only rows y + 1, of pixels 0 and 4: row y was row y + 1 of the
+      // output row before, so that is where the new lines are (8 % faster
+      // than all four rows of every other pixel, in paired runs).
+      for (int p = 0; p < 8; p += 4) {
         const std::uint8_t* a = firsts[slot][p];
-        __builtin_prefetch(a);
         __builtin_prefetch(a + rb);
-        __builtin_prefetch(a + pitch);
         __builtin_prefetch(a + pitch + rb);
       }
     } else {
@@ -178,7 +278,12 @@ STFX_AVX512 void linear_blocks_avx512(const RowGeometry& g, FixedWalk w, int fir
     const Block& b = ring[k & 15];
     linear_quad<C>(b, 0, frames, rb, pitch, firsts[k & 15], jump, mask, out);
     linear_quad<C>(b, 1, frames, rb, pitch, firsts[k & 15], jump, mask, out + std::ptrdiff_t{4} * C);
+    if (pitch != 0) {
+      straddlers.record(b, firsts[k & 15], out);
+      if (straddlers.count > Straddlers<C>::kCapacity - 8) straddlers.put(rb, pitch, jump, mask);
+    }
   }
+  straddlers.put(rb, pitch, jump, mask);
 }
 
 template <int C>
