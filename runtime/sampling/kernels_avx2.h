@@ -161,10 +161,21 @@ STFX_AVX2 inline void linear_block(const RowGeometry& g, const Walk8& w, Block& 
 // filtered along x: one pshufb pairs neighbouring voxels per channel, one
 // pmaddwd applies the 14-bit weights. The 16-byte loads read at most 10
 // bytes past the footprint, inside the volume or its tail padding.
-STFX_AVX2 inline __m256 linear_x2(const std::uint8_t* a, const std::uint8_t* b, __m256i mask, __m256i wx) {
-  const __m256i taps =
-      _mm256_inserti128_si256(_mm256_castsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(a))),
-                              _mm_loadu_si128(reinterpret_cast<const __m128i*>(b)), 1);
+// With `a2` and `b2`, each lane's second tap (bytes C .. 2C - 1) is read
+// there instead: where it lies in the next strip.
+template <int C>
+STFX_AVX2 inline __m256 linear_x2(const std::uint8_t* a, const std::uint8_t* b, __m256i mask, __m256i wx,
+                                  const std::uint8_t* a2 = nullptr, const std::uint8_t* b2 = nullptr) {
+  const auto load = [](const std::uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
+  __m256i taps = _mm256_inserti128_si256(_mm256_castsi128_si256(load(a)), load(b), 1);
+  if (a2 != nullptr) {
+    const __m256i moved = _mm256_inserti128_si256(_mm256_castsi128_si256(load(a2)), load(b2), 1);
+    const __m256i byte = _mm256_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7,
+                                          8, 9, 10, 11, 12, 13, 14, 15);
+    const __m256i second = _mm256_and_si256(_mm256_cmpgt_epi8(byte, _mm256_set1_epi8(C - 1)),
+                                            _mm256_cmpgt_epi8(_mm256_set1_epi8(2 * C), byte));
+    taps = _mm256_blendv_epi8(taps, moved, second);
+  }
   return _mm256_cvtepi32_ps(_mm256_madd_epi16(_mm256_shuffle_epi8(taps, mask), wx));
 }
 
@@ -174,13 +185,22 @@ struct PairRows {
   const std::uint8_t* q[4];
 };
 
+template <int C>
+STFX_AVX2 inline __m256 linear_row(const PairRows& r, int k, __m256i mask, __m256i wx, const PairRows* second) {
+  if (second == nullptr) return linear_x2<C>(r.p[k], r.q[k], mask, wx);
+  return linear_x2<C>(r.p[k], r.q[k], mask, wx, second->p[k], second->q[k]);
+}
+
 // Pixels p (lanes 0-3) and q (lanes 4-7) of a block; returns their bytes in
-// the low dword of each 128-bit lane.
-STFX_AVX2 inline __m256i linear_filter(const PairRows& r, __m256i wx, __m256 fy, __m256 ft, __m256i mask) {
-  const __m256 t0y0 = linear_x2(r.p[0], r.q[0], mask, wx);
-  const __m256 t0y1 = linear_x2(r.p[1], r.q[1], mask, wx);
-  const __m256 t1y0 = linear_x2(r.p[2], r.q[2], mask, wx);
-  const __m256 t1y1 = linear_x2(r.p[3], r.q[3], mask, wx);
+// the low dword of each 128-bit lane. With `second`, the rows' second taps
+// are read there (linear_x2).
+template <int C>
+STFX_AVX2 inline __m256i linear_filter(const PairRows& r, __m256i wx, __m256 fy, __m256 ft, __m256i mask,
+                                       const PairRows* second = nullptr) {
+  const __m256 t0y0 = linear_row<C>(r, 0, mask, wx, second);
+  const __m256 t0y1 = linear_row<C>(r, 1, mask, wx, second);
+  const __m256 t1y0 = linear_row<C>(r, 2, mask, wx, second);
+  const __m256 t1y1 = linear_row<C>(r, 3, mask, wx, second);
   const __m256 near = _mm256_fmadd_ps(_mm256_sub_ps(t0y1, t0y0), fy, t0y0);
   const __m256 far = _mm256_fmadd_ps(_mm256_sub_ps(t1y1, t1y0), fy, t1y0);
   // Scaled from 14-bit weights and offset by 0.5 in one FMA: the value is
@@ -191,23 +211,21 @@ STFX_AVX2 inline __m256i linear_filter(const PairRows& r, __m256i wx, __m256 fy,
   return _mm256_packus_epi16(_mm256_packs_epi32(rounded, rounded), rounded);
 }
 
-// A pixel whose x neighbours lie in two strips (1 in 64 or fewer): its tap
-// rows copied together, so the same filter (and the same result) follows.
+// A pixel whose x neighbours lie in two strips (1 in 64, or 1 in 16 in
+// narrow strips): its second taps read `jump` bytes on, where the next strip
+// continues the row, so the same filter (and the same result) follows.
+// (Copying the taps together through memory instead cost a store-forwarding
+// stall per load.)
 template <int C>
-__attribute__((noinline)) STFX_AVX2 __m256i linear_straddling(PairRows r, bool p_straddles, bool q_straddles,
+__attribute__((noinline)) STFX_AVX2 __m256i linear_straddling(const PairRows& r, bool p_straddles, bool q_straddles,
                                                               std::size_t jump, __m256i wx, __m256 fy, __m256 ft,
                                                               __m256i mask) {
-  alignas(16) std::uint8_t taps[8][16] = {};
-  const auto gather = [&](const std::uint8_t** rows, std::uint8_t(*into)[16]) {
-    for (int k = 0; k < 4; ++k) {
-      std::memcpy(into[k], rows[k], C);
-      std::memcpy(into[k] + C, rows[k] + C + jump, C);
-      rows[k] = into[k];
-    }
-  };
-  if (p_straddles) gather(r.p, taps);
-  if (q_straddles) gather(r.q, taps + 4);
-  return linear_filter(r, wx, fy, ft, mask);
+  PairRows second = r;
+  for (int k = 0; k < 4; ++k) {
+    if (p_straddles) second.p[k] += jump;
+    if (q_straddles) second.q[k] += jump;
+  }
+  return linear_filter<C>(r, wx, fy, ft, mask, &second);
 }
 
 template <int C>
@@ -226,7 +244,7 @@ STFX_AVX2 inline __m256i linear_pair(const Block& b, int p, int q, __m256i pick,
   if (__builtin_expect(p_straddles || q_straddles, 0)) {
     return linear_straddling<C>(rows, p_straddles, q_straddles, jump, wx, fy, ft, mask);
   }
-  return linear_filter(rows, wx, fy, ft, mask);
+  return linear_filter<C>(rows, wx, fy, ft, mask);
 }
 
 template <int C>
