@@ -181,8 +181,11 @@ STFX_AVX512 inline __m512 filter_x4_straddling(const std::uint8_t* const (&a)[4]
 // The pixels of a run whose x taps straddle two strips (1 in 16 in narrow
 // strips), put right after the block loop has written them as if they did
 // not: recording them costs no branch (a compress and a count per block),
-// where testing each four cost a third of the kernel's time in mispredicted
-// branches. They are then filtered four at a time, with the same arithmetic.
+// where testing each four and copying the straddlers' taps together through
+// memory cost a third of the kernel's time (even on a plane whose pattern of
+// straddlers the branch predictor learns). They are then filtered four at a
+// time with their second taps from a second load, so with the same
+// arithmetic. (Recording and putting still cost a fifth.)
 template <int C>
 struct Straddlers {
   static constexpr int kCapacity = 128;  // put when more could not be recorded
