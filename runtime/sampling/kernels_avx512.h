@@ -86,6 +86,18 @@ STFX_AVX512 inline __m128i linear_quad_at(const std::uint8_t* const (&a)[4], std
                        filter_x4(a[0] + d[3], a[1] + d[3], a[2] + d[3], a[3] + d[3], mask, wx), fy, ft);
 }
 
+// The weights of pixels 4 h .. 4 h + 3 of a block, each broadcast over its
+// 128-bit lane.
+__attribute__((always_inline)) STFX_AVX512 inline void quad_weights(const Block& b, int h, __m512i& wx, __m512& fy,
+                                                                    __m512& ft) {
+  const __m512i pick =
+      _mm512_add_epi32(_mm512_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3), _mm512_set1_epi32(4 * h));
+  wx =
+      _mm512_permutexvar_epi32(pick, _mm512_castsi256_si512(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wx))));
+  fy = _mm512_permutexvar_ps(pick, _mm512_castps256_ps512(_mm256_load_ps(b.fy)));
+  ft = _mm512_permutexvar_ps(pick, _mm512_castps256_ps512(_mm256_load_ps(b.ft)));
+}
+
 // Pixels 4 h .. 4 h + 3 of a block through the frame table (a ring whose
 // frames are not evenly spaced), straddling pixels' taps copied together (as
 // linear_straddling): out of line, so that the uniform-pitch loop keeps its
@@ -94,12 +106,9 @@ template <int C>
 __attribute__((noinline)) STFX_AVX512 void linear_quad_slow(const Block& b, int h, const std::uint8_t* const* frames,
                                                             std::size_t rb, std::size_t jump, __m512i mask,
                                                             std::uint8_t* out) {
-  const __m512i pick =
-      _mm512_add_epi32(_mm512_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3), _mm512_set1_epi32(4 * h));
-  const __m512i wx =
-      _mm512_permutexvar_epi32(pick, _mm512_castsi256_si512(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wx))));
-  const __m512 fy = _mm512_permutexvar_ps(pick, _mm512_castps256_ps512(_mm256_load_ps(b.fy)));
-  const __m512 ft = _mm512_permutexvar_ps(pick, _mm512_castps256_ps512(_mm256_load_ps(b.ft)));
+  __m512i wx;
+  __m512 fy, ft;
+  quad_weights(b, h, wx, fy, ft);
   const int straddle = (b.straddle >> (4 * h)) & 0xF;
   const auto keep = static_cast<__mmask16>((1u << (4 * C)) - 1);
   QuadRows q;
@@ -137,12 +146,9 @@ __attribute__((always_inline)) STFX_AVX512 inline void linear_quad(const Block& 
     linear_quad_slow<C>(b, h, frames, rb, jump, mask, out);
     return;
   }
-  const __m512i pick =
-      _mm512_add_epi32(_mm512_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3), _mm512_set1_epi32(4 * h));
-  const __m512i wx =
-      _mm512_permutexvar_epi32(pick, _mm512_castsi256_si512(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wx))));
-  const __m512 fy = _mm512_permutexvar_ps(pick, _mm512_castps256_ps512(_mm256_load_ps(b.fy)));
-  const __m512 ft = _mm512_permutexvar_ps(pick, _mm512_castps256_ps512(_mm256_load_ps(b.ft)));
+  __m512i wx;
+  __m512 fy, ft;
+  quad_weights(b, h, wx, fy, ft);
   const auto keep = static_cast<__mmask16>((1u << (4 * C)) - 1);
   const std::uint8_t* const* quad = address + std::ptrdiff_t{4} * h;
   const std::uint8_t* const a[4] = {quad[0], quad[1], quad[2], quad[3]};
