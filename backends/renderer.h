@@ -41,6 +41,11 @@ struct RendererChoice {
 // `name` is a table entry, optionally with options ("volumepro?capacity=
 // 256x256x256", for the entries that take them), or "auto" (the first that
 // opens; quiet until all fail, then one error listing every reason).
-Result<RendererChoice> open_renderer(const std::string& name);
+//
+// `refuses` (optional) says why an opened renderer cannot do the caller's job
+// (empty: it can), before anything is loaded: `auto` then passes over it to
+// the next entry; a named renderer that refuses is a BadInput error.
+using RendererCheck = std::function<std::string(const Renderer&)>;
+Result<RendererChoice> open_renderer(const std::string& name, const RendererCheck& refuses = {});
 
 }  // namespace stfx

@@ -33,7 +33,7 @@ const std::vector<RendererEntry>& renderer_table() {
   return table;
 }
 
-Result<RendererChoice> open_renderer(const std::string& spec) {
+Result<RendererChoice> open_renderer(const std::string& spec, const RendererCheck& refuses) {
   RendererChoice choice;
   const std::size_t query = spec.find('?');
   const std::string name = spec.substr(0, query);
@@ -47,6 +47,10 @@ Result<RendererChoice> open_renderer(const std::string& spec) {
       auto renderer = query != std::string::npos ? entry.open_with(options) : entry.open();
       if (!renderer)
         return bad_input(std::string("renderer ") + entry.name + " is not available: " + renderer.error().message);
+      if (refuses) {
+        const std::string why = refuses(**renderer);
+        if (!why.empty()) return bad_input(std::string("--renderer ") + entry.name + " " + why);
+      }
       choice.renderer = std::move(renderer.value());
       return choice;
     }
@@ -59,8 +63,13 @@ Result<RendererChoice> open_renderer(const std::string& spec) {
     if (std::string(entry.name) == "null") continue;
     auto renderer = entry.open();
     if (renderer) {
-      choice.renderer = std::move(renderer.value());
-      return choice;
+      const std::string why = refuses ? refuses(**renderer) : std::string();
+      if (why.empty()) {
+        choice.renderer = std::move(renderer.value());
+        return choice;
+      }
+      choice.passed_over.push_back(std::string(entry.name) + ": " + why);
+      continue;
     }
     choice.passed_over.push_back(std::string(entry.name) + ": " + renderer.error().message);
   }

@@ -2,6 +2,8 @@
 add_library(stfx_core STATIC
   core/atomic_output.cpp
   core/memory_budget.cpp
+  core/interrupt.cpp
+  core/text_file.cpp
   stv/frame.cpp
   stv/volume.cpp
   stv/dmabuf_frame.cpp
@@ -24,6 +26,9 @@ add_library(stfx_io STATIC
   io/load.cpp
   io/image_sequence.cpp
   io/video.cpp
+  io/video_probe.cpp
+  io/ffmpeg_log.cpp
+  io/animated_gif.cpp
   io/video_writer.cpp
   io/y4m.cpp
   io/yuv_files.cpp
@@ -63,6 +68,7 @@ target_sources(stfx_control PRIVATE
   control/controller.cpp
   control/piece.cpp
   control/run_loop.cpp
+  control/reloader.cpp
   control/status_board.cpp
   control/team_warmer.cpp
 )

@@ -11,6 +11,8 @@
 #   scripts/run.sh docs       re-render the pictures of docs/effects.md
 #   scripts/run.sh fuzz [S]   build the libFuzzer harnesses (clang) into build-fuzz/, run each S seconds (60); CI: 20
 #   scripts/run.sh deps       install the Debian packages only
+#   scripts/run.sh install [PREFIX]   build and install (default /usr/local; DESTDIR honoured): the binary,
+#                             the man page, bash completion, example pieces, docs and the systemd unit
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -52,6 +54,18 @@ deps() {
 
 jobs() { nproc 2>/dev/null || echo 2; }
 
+# The prefix goes into the systemd unit's ExecStart, so it is set at configure
+# time; DESTDIR (packaging, a chroot) is honoured by cmake --install.
+install() {
+  local prefix=$1
+  case "$prefix" in /*) ;; *) echo "run.sh: install PREFIX: '$prefix' is not an absolute path" >&2; exit 2 ;; esac
+  deps
+  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_INSTALL_PREFIX="$prefix" >/dev/null
+  cmake --build build -j "$(jobs)" --target stfx stfx_manual
+  cmake --install build
+  echo "run.sh: installed stfx into ${DESTDIR:-}$prefix (man stfx; the unit is $prefix/lib/systemd/system/stfx.service)"
+}
+
 build() {
   deps
   cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
@@ -86,15 +100,15 @@ demo() {
   "$stfx" info "$clip"
   "$stfx" render "$clip" "${common[@]}" --planes "$fx/cross-section-yz.plane" -o "$out/cross-section-yz.png"
   "$stfx" render "$clip" "${common[@]}" --planes "$fx/cross-section-xz.plane" -o "$out/cross-section-xz.png"
-  "$stfx" render "$clip" "${common[@]}" --planes "$fx/standstill.plane" --mode parallel --slices 120 -o "$out/standstill.mp4"
-  "$stfx" render "$clip" "${common[@]}" --planes "$fx/swapping-direction.plane" --slices 51 -o "$out/swapping-direction.mp4"
-  "$stfx" render "$clip" "${common[@]}" --planes "$fx/motion-blur.plane" --slices 36 -o "$out/motion-blur.mp4"
-  "$stfx" render "$clip" "${common[@]}" --planes "$fx/leaning-forwards.plane" --slices 41 -o "$out/leaning-forwards.mp4"
-  "$stfx" render "$clip" "${common[@]}" --planes "$fx/slow-x4.plane" --slices 161 -o "$out/slow-x4.mp4"
-  "$stfx" render "$clip" "${common[@]}" --planes "$fx/fast-x4.plane" --slices 40 -o "$out/fast-x4.mp4"
-  "$stfx" render "$clip" "${common[@]}" --planes "$fx/playback-reversal.plane" --slices 41 -o "$out/playback-reversal.mp4"
-  "$stfx" render "$clip" "${common[@]}" --planes "$fx/perpendicular-front-back.plane" --slices 60 -o "$out/perpendicular-front-back.mp4"
-  "$stfx" render "$arms" --force --planes "$fx/fluid-motion.plane" --slices 61 -o "$out/fluid-motion.mp4"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/standstill.plane" -o "$out/standstill.mp4"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/swapping-direction.plane" -o "$out/swapping-direction.mp4"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/motion-blur.plane" -o "$out/motion-blur.mp4"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/leaning-forwards.plane" -o "$out/leaning-forwards.mp4"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/slow-x4.plane" -o "$out/slow-x4.mp4"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/fast-x4.plane" -o "$out/fast-x4.mp4"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/playback-reversal.plane" -o "$out/playback-reversal.mp4"
+  "$stfx" render "$clip" "${common[@]}" --planes "$fx/perpendicular-front-back.plane" -o "$out/perpendicular-front-back.mp4"
+  "$stfx" render "$arms" --force --planes "$fx/fluid-motion.plane" -o "$out/fluid-motion.mp4"
   echo
   echo "run.sh: the Liquid Time replay and the thesis effects are in $out:"
   ls -1 "$out" | sed 's/^/  /'
@@ -166,5 +180,6 @@ case "${1:-}" in
       run_tests build-asan ;;
   docs) scripts/make_docs_images.sh ;;
   fuzz) fuzz "${2:-60}" ;;
+  install) install "${2:-/usr/local}" ;;
   *) sed -n '2,/^[^#]/{/^#/p}' "$0" | sed 's/^# \{0,1\}//'; [ -n "${1:-}" ] && exit 2; exit 0 ;;
 esac

@@ -192,6 +192,13 @@ std::string status_json(const StatusSnapshot& s, double uptime) {
   } else {
     out += ",\"last_error\":null,\"last_error_ago\":null";
   }
+  out += ",\"earlier_errors\":[";
+  for (std::size_t k = 0; k < s.earlier_errors.size(); ++k) {
+    const auto& e = s.earlier_errors[k];
+    out += std::string(k > 0 ? "," : "") + "{\"message\":" + json_string(e.message) +
+           ",\"ago\":" + number(uptime - e.uptime, 1) + ",\"resolved\":" + (e.resolved ? "true" : "false") + "}";
+  }
+  out += "]";
   out += "}\n";
   return out;
 }
@@ -222,6 +229,10 @@ std::string status_html(const StatusSnapshot& s, double uptime, const std::strin
       row("last error", s.last_error_uptime >= 0.0 ? "<span class=\"err\">" + html_escape(s.last_error) + "</span> (" +
                                                          duration_text(uptime - s.last_error_uptime) + " ago)"
                                                    : std::string("none"));
+  for (const auto& e : s.earlier_errors) {
+    out += row("earlier", std::string(e.resolved ? "(resolved) " : "") + html_escape(e.message) + " (" +
+                              duration_text(uptime - e.uptime) + " ago)");
+  }
   out += "</table>\n<p>JSON: <a href=\"" + html_escape(json_link) + "\">/status</a></p>\n</body></html>\n";
   return out;
 }

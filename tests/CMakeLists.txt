@@ -17,7 +17,9 @@ foreach(source IN LISTS STFX_TEST_SOURCES)
     STFX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     STFX_CLI="$<TARGET_FILE:stfx>"
     STFX_PYTHON="${STFX_SYSTEM_PYTHON}"
-    STFX_FFMPEG="${STFX_FFMPEG}")
+    STFX_FFMPEG="${STFX_FFMPEG}"
+    STFX_BUILD_DIR="${PROJECT_BINARY_DIR}"
+    STFX_CMAKE="${CMAKE_COMMAND}")
   add_dependencies(${name} stfx)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()

@@ -202,3 +202,51 @@ TEST_F(CliRun, DurationStopsAfterThatMuchVirtualTime) {
 
 }  // namespace
 }  // namespace stfx
+
+namespace stfx {
+namespace {
+
+// --scene plays one scene alone, named or by index, as a piece holding only
+// it would; --start jumps into the playlist.
+TEST_F(CliRun, SceneSolosOneSceneAndStartJumpsIntoThePlaylist) {
+  const std::string solo_config = dir_.file("solo.toml");
+  const std::string text = kPiece;
+  test::write_file(solo_config, text.substr(0, text.find("[[scene]]")) + text.substr(text.rfind("[[scene]]")));
+  const auto reference = test::run_stfx("run " + sh(solo_config) + " --virtual-clock --frames 20 --hash -q");
+  ASSERT_EQ(reference.exit_code, 0) << reference.output;
+  const auto by_name = run("--virtual-clock --frames 20 --hash -q --scene lean");
+  const auto by_index = run("--virtual-clock --frames 20 --hash -q --scene 1");
+  ASSERT_EQ(by_name.exit_code, 0) << by_name.output;
+  EXPECT_EQ(hash_lines(by_name.output), hash_lines(reference.output));
+  EXPECT_EQ(hash_lines(by_index.output), hash_lines(reference.output));
+  const auto unknown = run("--virtual-clock --frames 2 --scene nope");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.output.find("--scene nope"), std::string::npos) << unknown.output;
+  EXPECT_NE(unknown.output.find("0 ramp, 1 lean"), std::string::npos) << unknown.output;
+
+  // Two scenes of 2 s without transitions: at --start 2s the playlist is in
+  // the second, so the first second of frames is that scene's, as played alone.
+  const std::string two = dir_.file("two.toml");
+  const std::string lean_only = dir_.file("lean.toml");
+  const std::string head = "[source]\nspec = \"virtual:shapes?size=64x48&fps=30\"\n[buffer]\nframes = 24\n";
+  const std::string plain_scene =
+      "[[scene]]\nname = \"plain\"\neffect = \"passthrough\"\nduration = 2\ntransition = 0\n";
+  const std::string lean_scene =
+      "[[scene]]\nname = \"lean\"\neffect = \"planes\"\nduration = 2\ntransition = 0\n"
+      "[scene.planes]\nfront = { age = 8, tilt_x = 12 }\n";
+  test::write_file(two, head + plain_scene + lean_scene);
+  test::write_file(lean_only, head + lean_scene);
+  const auto from_zero = test::run_stfx("run " + sh(two) + " --virtual-clock --frames 30 --hash -q");
+  const auto started = test::run_stfx("run " + sh(two) + " --virtual-clock --frames 30 --hash -q --start 2s");
+  const auto alone = test::run_stfx("run " + sh(lean_only) + " --virtual-clock --frames 30 --hash -q");
+  ASSERT_EQ(started.exit_code, 0) << started.output;
+  ASSERT_EQ(hash_lines(started.output).size(), 30U);
+  EXPECT_EQ(hash_lines(started.output), hash_lines(alone.output));
+  EXPECT_NE(hash_lines(started.output), hash_lines(from_zero.output));
+  const auto bad = test::run_stfx("run " + sh(two) + " --frames 2 --start soon");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--start"), std::string::npos) << bad.output;
+}
+
+}  // namespace
+}  // namespace stfx

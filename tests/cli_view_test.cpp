@@ -40,11 +40,72 @@ TEST(CliView, WritesAPngOfTheGivenSize) {
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"view.png"});  // nothing temporary left
 }
 
-TEST(CliView, EveryModeRuns) {
+// Three grey frames whose meaning each mode must show, looked at along t with
+// the default orthographic camera at the frame size: t = 0 all 50, t = 1 the
+// left half 200 (the right 50), t = 2 all 100.
+std::string write_three_frames(const test::ScratchDir& dir) {
+  const std::string pattern = dir.file("in/%04d.png");
+  fs::create_directories(dir.path() / "in");
+  OutputOptions options;
+  options.frame_count = 3;
+  auto writer = open_writer(pattern, {32, 24, ColourModel::Grey}, options);
+  EXPECT_TRUE(writer);
+  for (int t = 0; t < 3; ++t) {
+    Frame frame;
+    frame.allocate({32, 24, ColourModel::Grey});
+    for (int y = 0; y < 24; ++y) {
+      for (int x = 0; x < 32; ++x) frame.planes[0].row(y)[x] = t == 0 ? 50 : t == 2 ? 100 : (x < 16 ? 200 : 50);
+    }
+    EXPECT_TRUE((*writer)->write(frame));
+  }
+  EXPECT_TRUE((*writer)->finish());
+  return pattern;
+}
+
+// The grey level of the view at (x, y), with R = G = B checked.
+int grey_at(const Frame& view, int x, int y) {
+  const std::uint8_t* p = view.planes[0].row(y) + 3 * x;
+  EXPECT_EQ(p[0], p[1]);
+  EXPECT_EQ(p[1], p[2]);
+  return p[0];
+}
+
+TEST(CliView, EveryModeShowsWhatItMeans) {
   test::ScratchDir dir;
+  const std::string input = write_three_frames(dir);
+  const auto view = [&](const std::string& mode, const std::string& extra) {
+    const std::string out = dir.file(mode + ".png");
+    const auto result =
+        test::run_stfx("view " + input + " -o " + out + " --renderer software --mode " + mode + " " + extra);
+    EXPECT_EQ(result.exit_code, 0) << mode << ": " << result.output;
+    return read_png(out);
+  };
+  // MIP: the largest value along each ray; MinIP: the smallest.
+  const Frame mip = view("mip", "");
+  ASSERT_EQ(mip.format, (FrameFormat{32, 24, ColourModel::Rgb}));
+  const Frame minip = view("minip", "");
+  for (const int y : {0, 11, 23}) {
+    for (const int x : {0, 15, 16, 31}) {
+      EXPECT_EQ(grey_at(mip, x, y), x < 16 ? 200 : 100) << "mip at " << x << "," << y;
+      EXPECT_EQ(grey_at(minip, x, y), 50) << "minip at " << x << "," << y;
+    }
+  }
+  // Iso at 150: a surface only where a ray meets a voxel of 150 or more (the
+  // left half); elsewhere the background.
+  const Frame iso = view("iso", "--iso 150");
+  EXPECT_GT(grey_at(iso, 8, 12), 0);
+  EXPECT_EQ(grey_at(iso, 24, 12), 0);
+  // Composite: the left half's rays cross brighter voxels.
+  const Frame composite = view("composite", "");
+  EXPECT_GT(grey_at(composite, 8, 12), grey_at(composite, 24, 12));
+  EXPECT_GT(grey_at(composite, 24, 12), 0);
+  // A threshold that leaves out the left half's 200 makes its MIP the 100s.
+  const Frame capped = view("mip", "--threshold-max 150 --force");
+  EXPECT_EQ(grey_at(capped, 8, 12), 100);
+  // The other cameras and colour still run on real footage.
   for (const char* mode : {"composite", "mip", "minip", "iso"}) {
     const auto result = test::run_stfx(view_args(
-        dir.file(std::string(mode) + ".png"),
+        dir.file(std::string("real-") + mode + ".png"),
         std::string("--size 64x48 --perspective --color --mode ") + mode + " --threshold-min 10 --renderer software"));
     EXPECT_EQ(result.exit_code, 0) << mode << ": " << result.output;
   }

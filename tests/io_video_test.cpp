@@ -124,7 +124,7 @@ TEST(Video, Ffv1MkvRoundTripIsExact) {
 
 TEST(Video, Ffv1OddSizeGreyAndYuvAreExact) {
   ScratchDir dir;
-  // Grey: stored as gray, read back as R = G = B.
+  // Grey: stored as gray, read back as grey, exactly (one channel, not three).
   Frame grey;
   grey.allocate(FrameFormat{33, 17, ColourModel::Grey});
   for (std::size_t i = 0; i < grey.planes[0].pixels.size(); ++i) {
@@ -133,12 +133,10 @@ TEST(Video, Ffv1OddSizeGreyAndYuvAreExact) {
   write_video(dir.file("grey.mkv"), {grey, grey}, options_for(2, 25.0, "ffv1"));
   auto reader = io::open_video_reader(dir.file("grey.mkv"));
   ASSERT_TRUE(reader) << reader.error().message;
+  EXPECT_EQ((*reader)->info().format, grey.format);
   auto back = test::read_all(**reader);
   ASSERT_EQ(back.size(), 2u);
-  for (std::size_t i = 0; i < grey.planes[0].pixels.size(); ++i) {
-    ASSERT_EQ(back[0].planes[0].pixels[3 * i], grey.planes[0].pixels[i]) << i;
-    ASSERT_EQ(back[0].planes[0].pixels[3 * i + 2], grey.planes[0].pixels[i]) << i;
-  }
+  EXPECT_EQ(back[0].planes[0].pixels, grey.planes[0].pixels);
 
   // YUV 4:2:0 of odd size goes in without conversion; read back matches stfx's BT.601 conversion.
   const std::vector<Frame> yuv{yuv_frame(33, 17, 0), yuv_frame(33, 17, 1)};

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <random>
@@ -166,13 +167,97 @@ TEST(Y4m, SkipAndReuseOfPlanes) {
 }
 
 TEST(Y4m, RejectsUnsupportedColourSpacesByName) {
-  for (const std::string tag : {"C444", "C422", "C420p10", "C411", "Cmono16"}) {
+  for (const std::string tag : {"C411", "Cfoo"}) {
     ScratchDir dir;
     const std::string path = dir.file("c.y4m");
     test::write_file(path, "YUV4MPEG2 W4 H4 F25:1 " + tag + "\nFRAME\n" + std::string(48, 'x'));
     const std::string message = open_error(path);
-    EXPECT_THAT(message, HasSubstr(tag + " is not supported; stfx reads 4:2:0 and mono"));
+    EXPECT_THAT(message, HasSubstr(tag + " is not supported; stfx reads 8-bit 4:2:0, 4:2:2, 4:4:4 and mono"));
   }
+}
+
+TEST(Y4m, RefusesDeepSamplesAsEightBitOnly) {
+  for (const std::string tag : {"C420p10", "C422p12", "C444p16", "Cmono16", "Cmono12"}) {
+    ScratchDir dir;
+    const std::string path = dir.file("c.y4m");
+    test::write_file(path, "YUV4MPEG2 W4 H4 F25:1 " + tag + "\nFRAME\n" + std::string(96, 'x'));
+    EXPECT_THAT(open_error(path), HasSubstr(tag + " has more than 8 bits per sample; stfx reads 8-bit only")) << tag;
+  }
+}
+
+// 4:2:2 and 4:4:4 are read as 4:2:0: luma as stored, each 4:2:0 chroma sample
+// the rounded mean of the stored samples it covers (edges clamped).
+TEST(Y4m, ReadsFourTwoTwoAndFourFourFourAsFourTwoZero) {
+  const int w = 5;
+  const int h = 3;
+  for (const bool c444 : {false, true}) {
+    ScratchDir dir;
+    const std::string path = dir.file("c.y4m");
+    const int cw = c444 ? w : (w + 1) / 2;
+    std::string planes;
+    for (int i = 0; i < w * h; ++i) planes += static_cast<char>(10 + i);
+    std::vector<int> u(static_cast<std::size_t>(cw * h));
+    std::vector<int> v(u.size());
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      u[i] = static_cast<int>(40 + 7 * i);
+      v[i] = static_cast<int>(200 - 5 * i);
+    }
+    for (const int value : u) planes += static_cast<char>(value);
+    for (const int value : v) planes += static_cast<char>(value);
+    test::write_file(path, std::string("YUV4MPEG2 W5 H3 F25:1 ") + (c444 ? "C444" : "C422") + "\nFRAME\n" + planes);
+    auto reader = open_reader(path, {});
+    ASSERT_TRUE(reader) << reader.error().message;
+    EXPECT_EQ((*reader)->info().format, (FrameFormat{w, h, ColourModel::Yuv420}));
+    EXPECT_THAT((*reader)->info().description, HasSubstr(c444 ? "4:4:4 (chroma averaged to 4:2:0)" : "4:2:2"));
+    Frame frame;
+    frame.allocate((*reader)->info().format);
+    auto got = (*reader)->read(frame);
+    ASSERT_TRUE(got && *got);
+    for (int i = 0; i < w * h; ++i) EXPECT_EQ(frame.planes[0].pixels[static_cast<std::size_t>(i)], 10 + i);
+    const auto expect = [&](const std::vector<int>& stored, const Image& plane) {
+      for (int y = 0; y < plane.layout.height; ++y) {
+        for (int x = 0; x < plane.layout.width; ++x) {
+          const int x0 = c444 ? 2 * x : x;
+          const int x1 = std::min(c444 ? 2 * x + 1 : x, cw - 1);
+          const int y0 = 2 * y;
+          const int y1 = std::min(2 * y + 1, h - 1);
+          const auto at = [&](int xx, int yy) { return stored[static_cast<std::size_t>(yy * cw + xx)]; };
+          const int mean = (at(x0, y0) + at(x1, y0) + at(x0, y1) + at(x1, y1) + 2) / 4;
+          EXPECT_EQ(plane.row(y)[x], mean) << "at " << x << "," << y << (c444 ? " (4:4:4)" : " (4:2:2)");
+        }
+      }
+    };
+    expect(u, frame.planes[1]);
+    expect(v, frame.planes[2]);
+  }
+}
+
+// XCOLORRANGE=FULL (ffmpeg's tag for yuvj sources): samples are mapped to
+// stfx's limited range, Y 0 -> 16, 255 -> 235, chroma 0 -> 16, 128 -> 128,
+// 255 -> 240; LIMITED and no tag read as stored.
+TEST(Y4m, HonoursFullRange) {
+  for (const std::string tag : {" XCOLORRANGE=FULL", " XCOLORRANGE=LIMITED", ""}) {
+    ScratchDir dir;
+    const std::string path = dir.file("r.y4m");
+    const std::string planes = std::string("\x00\x80\xff\x40", 4) + std::string("\x00", 1) + std::string("\xff", 1);
+    test::write_file(path, "YUV4MPEG2 W2 H2 F25:1 C420jpeg" + tag + "\nFRAME\n" + planes);
+    auto reader = open_reader(path, {});
+    ASSERT_TRUE(reader) << reader.error().message;
+    Frame frame;
+    frame.allocate((*reader)->info().format);
+    auto got = (*reader)->read(frame);
+    ASSERT_TRUE(got && *got);
+    const bool full = tag == " XCOLORRANGE=FULL";
+    const std::vector<std::uint8_t> y =
+        full ? std::vector<std::uint8_t>{16, 126, 235, 71} : std::vector<std::uint8_t>{0, 128, 255, 64};
+    EXPECT_EQ(frame.planes[0].pixels, y) << tag;
+    EXPECT_EQ(frame.planes[1].pixels[0], full ? 16 : 0) << tag;
+    EXPECT_EQ(frame.planes[2].pixels[0], full ? 240 : 255) << tag;
+  }
+  ScratchDir dir;
+  const std::string path = dir.file("bad.y4m");
+  test::write_file(path, "YUV4MPEG2 W2 H2 F25:1 XCOLORRANGE=HALF\nFRAME\n" + std::string(6, 'x'));
+  EXPECT_THAT(open_error(path), HasSubstr("XCOLORRANGE=HALF"));
 }
 
 TEST(Y4m, RejectsTruncatedLastFrame) {

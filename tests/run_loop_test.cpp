@@ -5,7 +5,9 @@
 // kept; a broken edit rejected with the old piece kept; broken then fixed);
 // stopping at max_frames, max_seconds, the source's end and the stop flag; the
 // status file; and a fallback source keeping frames flowing.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -256,6 +258,36 @@ TEST(RunLoop, AValidEditAppliesFromTheNextFrame) {
   for (std::size_t k = 11; k < 40; ++k) EXPECT_NE(edited.hashes[k], plain.hashes[k]) << "frame " << k;
 }
 
+// Under the real clock a reload is read and built off the frame thread: a slow
+// one (1 s here) never stalls the frames, and it applies once it is done.
+TEST(RunLoop, ASlowReloadNeverStallsTheFrames) {
+  test::ScratchDir dir;
+  const std::string path = dir.file("piece.toml");
+  test::write_file(path, kBefore);
+  auto config = load_config(path);
+  ASSERT_TRUE(config) << config.error().message;
+  auto source = open_source("virtual:shapes?size=64x48&fps=50");
+  ASSERT_TRUE(source) << source.error().message;
+  RunOptions options = frames(125);  // 2.5 s of frames
+  options.watch_config = true;
+  options.reload_delay = 1.0;
+  std::vector<std::chrono::steady_clock::time_point> shown;
+  options.after_frame = [&](std::int64_t index) {
+    shown.push_back(std::chrono::steady_clock::now());
+    if (index == 10) rewrite(path, kAfter);
+  };
+  HashSink sink;
+  SteadyClock clock;
+  auto stats = run_piece(*config, *source.value(), sink, clock, presence_for, options);
+  ASSERT_TRUE(stats) << stats.error().message;
+  EXPECT_EQ(stats->reloads, 1) << "the reload was never applied";
+  double longest = 0.0;
+  for (std::size_t k = 1; k < shown.size(); ++k) {
+    longest = std::max(longest, std::chrono::duration<double>(shown[k] - shown[k - 1]).count());
+  }
+  EXPECT_LT(longest, 0.5) << "a frame waited for the reload";
+}
+
 TEST(RunLoop, ABrokenEditIsRejectedAndTheRunningPieceKept) {
   const Outcome plain = run_with_edits({});
   const Outcome broken = run_with_edits({{10, kBroken}});
@@ -432,6 +464,23 @@ TEST(RunLoop, TheStatusLineGoesIntoTheStatusFileOnceAWallSecond) {
   EXPECT_EQ(line.back(), '\n');
   EXPECT_EQ(std::count(line.begin(), line.end(), '\n'), 1) << "one line, rewritten:\n" << line;
   EXPECT_FALSE(fs::exists(status + ".tmp"));
+  // Stamped with the time and the pid; once the run ended, it says so.
+  EXPECT_THAT(line, ::testing::MatchesRegex("^20[0-9][0-9]-[0-9][0-9]-[0-9][0-9]T[0-9:]+[-+][0-9]+ pid " +
+                                            std::to_string(::getpid()) + " stopped \\| .*\n$"));
+}
+
+// -q quiets stderr, not the status file a technician reads.
+TEST(RunLoop, QuietStillWritesTheStatusFile) {
+  test::ScratchDir dir;
+  const std::string status = dir.file("status.txt");
+  Config config = config_of(std::string(kPassthrough) + "[output]\nstatus_file = \"" + status + "\"\n");
+  RunOptions options = frames(24);
+  options.quiet = true;
+  options.after_frame = [](std::int64_t) { std::this_thread::sleep_for(std::chrono::milliseconds(50)); };
+  const Outcome r = run(config, kShapes, options);
+  EXPECT_EQ(r.stats.frames_out, 24);
+  ASSERT_TRUE(fs::exists(status)) << "-q stopped the status file";
+  EXPECT_THAT(test::read_file(status), ::testing::HasSubstr(" stopped | "));
 }
 
 // ---- schedule with the virtual start -------------------------------------------

@@ -187,6 +187,30 @@ TEST(StatusRoutes, JsonCarriesEveryField) {
   EXPECT_NE(get("/status", "", fresh).body.find("\"last_error\":null"), std::string::npos);
 }
 
+// A fixed config applied: the last error is cleared from the page and kept,
+// marked resolved, in a short history, newest first.
+TEST(StatusRoutes, AResolvedErrorIsHistory) {
+  StatusBoard board;
+  board.publish(sample());
+  for (int k = 0; k < 7; ++k) board.note_error("error " + std::to_string(k));
+  board.resolve_errors();
+  const StatusSnapshot s = board.read();
+  EXPECT_TRUE(s.last_error.empty());
+  EXPECT_LT(s.last_error_uptime, 0.0);
+  ASSERT_EQ(s.earlier_errors.size(), StatusBoard::kHistory);
+  EXPECT_EQ(s.earlier_errors[0].message, "error 6");
+  EXPECT_TRUE(s.earlier_errors[0].resolved);
+  EXPECT_EQ(s.earlier_errors[1].message, "error 5");
+  EXPECT_FALSE(s.earlier_errors[1].resolved);
+  const std::string json = get("/status", "", board).body;
+  EXPECT_NE(json.find("\"last_error\":null"), std::string::npos) << json;
+  EXPECT_NE(json.find("{\"message\":\"error 6\",\"ago\":"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"resolved\":true"), std::string::npos) << json;
+  const std::string html = get("/", "", board).body;
+  EXPECT_NE(html.find("(resolved) error 6"), std::string::npos) << html;
+  EXPECT_NE(html.find("<td>none</td>"), std::string::npos) << html;
+}
+
 TEST(StatusRoutes, HtmlPageEscapesAndRefreshes) {
   StatusBoard board;
   board.publish(sample());

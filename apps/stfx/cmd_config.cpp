@@ -29,6 +29,7 @@ int run_config(const ConfigArguments& args) {
       return report(internal_error("cannot write the config to stdout"));
     return kExitOk;
   }
+  if (auto files = check_config_files(*config); !files) return report(files.error());
   const std::size_t scenes = config->scenes.size();
   std::printf("%s: ok (%zu scene%s)\n", args.file.c_str(), scenes, scenes == 1 ? "" : "s");
   return kExitOk;

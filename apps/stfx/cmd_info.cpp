@@ -31,7 +31,25 @@ int run_info(const InfoArguments& args) {
     const PlaneLayout chroma = info.format.plane(1);
     std::printf(" (Y %dx%d, U and V %dx%d)", info.format.width, info.format.height, chroma.width, chroma.height);
   } else {
-    std::printf(" (%d channel%s, 8 bit)", info.format.channels(), info.format.channels() == 1 ? "" : "s");
+    std::printf(" (%d channel%s", info.format.channels(), info.format.channels() == 1 ? "" : "s");
+    if (info.source_bits > 8) {
+      std::printf("; %d-bit source, processed at 8 bits)", info.source_bits);
+    } else {
+      std::printf(", 8 bit)");
+    }
+  }
+  if (info.format.model == ColourModel::Yuv420 && info.source_bits > 8) {
+    std::printf(" (%d-bit source, processed at 8 bits)", info.source_bits);
+  }
+  if (!info.display_transform.empty()) {
+    std::printf("\norientation: %s", info.display_transform.c_str());
+    if (info.display_transform_applied) {
+      std::printf(" (applied, as players show it; --no-autorotate keeps the stored frames)");
+    } else if (!args.in.no_autorotate) {
+      std::printf(" (not applied)");
+    } else {
+      std::printf(" (not applied: --no-autorotate)");
+    }
   }
   std::printf("\nframes:     ");
   if (info.frame_count) {

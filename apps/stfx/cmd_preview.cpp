@@ -28,6 +28,12 @@
 namespace stfx::cli {
 namespace {
 
+// Shown by `stfx preview --help` and printed when the window opens.
+constexpr const char* kPreviewKeys =
+    "Keys in the window: arrows orbit the view, + and - zoom, w and s move the front plane along t, a and d tilt it, "
+    "space plays the sliced video, r reverses it, . steps one frame, p saves the planes (--save-planes), Esc or q "
+    "quits.";
+
 struct PreviewArguments {
   std::string input;
   std::string frames;
@@ -57,7 +63,6 @@ struct FrontPlane {
 };
 
 int run_preview(const PreviewArguments& args) {
-  if (args.threads < 0) return report(bad_input("--threads must not be negative"));
   auto options = input_options(args.in);
   if (!options) return report(options.error());
   auto budget = memory_budget(args.in);
@@ -106,9 +111,9 @@ int run_preview(const PreviewArguments& args) {
   shown.q_quits = true;
   auto presenter = make_window_presenter(shown);
   if (!presenter) return report(presenter.error());
+  std::fprintf(stderr, "stfx: %s\n", kPreviewKeys);
 
-  const int threads =
-      args.threads > 0 ? args.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = worker_threads(args.threads);
   const SoftwareVolumeViewer viewer(volume->view(), args.threads);
   ViewSettings settings;
   settings.mode = ViewMode::Mip;
@@ -233,8 +238,9 @@ Command add_preview_command(CLI::App& app) {
   sub->add_option("--planes", args->planes_file, "plane file to start from (default: the middle frame)");
   sub->add_option("--save-planes", args->save_planes, "where p saves the planes (default preview.plane)");
   sub->add_flag("--fullscreen", args->fullscreen, "fullscreen on the desktop");
-  sub->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  add_threads_option(*sub, args->threads, "worker threads (default: all cores)");
   add_input_options(*sub, args->in);
+  sub->footer(kPreviewKeys);
   return {sub, [args] { return run_preview(*args); }};
 }
 

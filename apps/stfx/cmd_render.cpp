@@ -5,12 +5,14 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <thread>
+#include <optional>
 
 #include <spdlog/spdlog.h>
 
 #include "cli_common.h"
 #include "commands.h"
+#include "core/atomic_output.h"
+#include "core/interrupt.h"
 #include "geometry/plane_file.h"
 #include "geometry/slicing.h"
 #include "io/load.h"
@@ -29,7 +31,7 @@ struct RenderArguments {
   std::string front;
   std::string back;
   std::string mode;
-  int slices = 0;
+  std::optional<int> slices;  // not given: one frame per key plane
   std::string axes = "linear";
   bool constrain_z = false;
   std::string interp = "linear";
@@ -42,31 +44,34 @@ struct RenderArguments {
   bool progress = false;
   std::string save_planes;
   double scale = 1.0;
+  std::string codec;
+  int crf = -1;
   InputArguments in;
 };
 
-Result<std::vector<Plane>> key_planes(const RenderArguments& args) {
+// The key planes, and the plane file's own slices/mode (the options win).
+Result<PlaneFile> key_planes(const RenderArguments& args) {
   if (!args.planes_file.empty() && !args.front.empty()) return bad_input("give either --planes or --front, not both");
   if (!args.planes_file.empty()) {
     if (!args.back.empty()) return bad_input("--back goes with --front, not with --planes");
-    return read_plane_file(args.planes_file);
+    return read_plane_file_with_settings(args.planes_file);
   }
   if (args.front.empty()) return bad_input("no sampling planes: give --planes FILE or --front 'O;U;V'");
-  std::vector<Plane> keys;
+  PlaneFile keys;
   auto front = parse_plane_argument(args.front, "--front");
   if (!front) return front.error();
-  keys.push_back(*front);
+  keys.planes.push_back(*front);
   if (!args.back.empty()) {
     auto back = parse_plane_argument(args.back, "--back");
     if (!back) return back.error();
-    keys.push_back(*back);
+    keys.planes.push_back(*back);
   }
   return keys;
 }
 
 Result<SliceOptions> slice_options(const RenderArguments& args, std::size_t key_count) {
   SliceOptions options;
-  options.slices = args.slices;
+  options.slices = args.slices.value_or(0);
   options.constrain_t = args.constrain_z;
   if (args.axes == "linear") {
     options.axes = AxesInterpolation::Linear;
@@ -77,8 +82,7 @@ Result<SliceOptions> slice_options(const RenderArguments& args, std::size_t key_
   }
   if (args.mode.empty()) {
     // Default: one frame per plane, unless --slices asks for more.
-    options.mode =
-        args.slices == 0 ? SliceMode::Explicit : (key_count >= 2 ? SliceMode::Interpolate : SliceMode::Parallel);
+    options.mode = !args.slices ? SliceMode::Explicit : (key_count >= 2 ? SliceMode::Interpolate : SliceMode::Parallel);
   } else if (args.mode == "explicit") {
     options.mode = SliceMode::Explicit;
   } else if (args.mode == "parallel") {
@@ -97,6 +101,7 @@ Result<void> render_in_memory(const Clip& clip, const std::vector<Plane>& planes
                               int background, int threads, Frame& frame, FrameWriter& writer, Progress& progress) {
   FrameRenderer renderer(clip, frame.format, interpolation, static_cast<std::uint8_t>(background), threads);
   for (std::size_t k = 0; k < planes.size(); ++k) {
+    if (interrupted()) return interrupted_error(std::string(interrupt_name()) + "; no output was written");
     renderer.render(planes[k], frame);
     STFX_TRY(writer.write(frame));
     progress.update(k + 1);
@@ -124,6 +129,7 @@ Result<void> render_on_device(Renderer& device, const Clip& clip, const std::vec
   Frame sampled;
   sampled.allocate({frame.format.width, frame.format.height, clip.format.model});
   for (std::size_t k = 0; k < planes.size(); ++k) {
+    if (interrupted()) return interrupted_error(std::string(interrupt_name()) + "; no output was written");
     Frame& target = convert ? sampled : frame;
     STFX_TRY(device.resample(planes[k], settings, target.planes[0]));
     if (convert) convert_frame(sampled, frame);
@@ -133,8 +139,19 @@ Result<void> render_on_device(Renderer& device, const Clip& clip, const std::vec
   return {};
 }
 
+// Software samples every clip; a device samples one interleaved volume, so a
+// YUV clip (three volumes) stays on the CPU. Asked before loading.
+RendererCheck job_check(ColourModel model) {
+  return [model](const Renderer& renderer) -> std::string {
+    if (model != ColourModel::Yuv420 || std::string(renderer.name()) == "software") return {};
+    return "samples grey, RGB and RGBA volumes; YUV inputs (QCIF, .yuv, .y, y4m) need --renderer software for now";
+  };
+}
+
 int run_render(const RenderArguments& args) {
-  if (args.slices < 0) return report(bad_input("--slices must be at least 1"));
+  if (args.slices && *args.slices < 1)
+    return report(
+        bad_input("--slices " + std::to_string(*args.slices) + ": must be at least 1 (the number of output frames)"));
   if (args.background < 0 || args.background > 255) return report(bad_input("--background must be 0..255"));
   auto options = input_options(args.in);
   if (!options) return report(options.error());
@@ -150,19 +167,34 @@ int run_render(const RenderArguments& args) {
   }
   auto keys = key_planes(args);
   if (!keys) return report(keys.error());
-  auto slicing = slice_options(args, keys->size());
+  RenderArguments effective = args;
+  if (!effective.slices) effective.slices = keys->slices;
+  if (effective.mode.empty()) effective.mode = keys->mode;
+  auto slicing = slice_options(effective, keys->planes.size());
   if (!slicing) return report(slicing.error());
-  auto planes = make_slices(*keys, *slicing);
+  auto planes = make_slices(keys->planes, *slicing);
   if (!planes) return report(planes.error());
   if (!(args.scale > 0 && args.scale <= 1024)) return report(bad_input("--scale must be a number in (0, 1024]"));
   for (Plane& plane : *planes) {  // S times coarser pixels over the same region
     plane.u *= args.scale;
     plane.v *= args.scale;
   }
+  if (auto same = check_output_is_not_input(args.input, args.output); !same) return report(same.error());
+  if (!args.save_planes.empty()) {
+    if (auto same = check_output_is_not_input(args.input, args.save_planes); !same) return report(same.error());
+    if (auto same = check_distinct_outputs(args.output, args.save_planes); !same) return report(same.error());
+    if (auto may = check_may_write(args.save_planes, args.force); !may) return report(may.error());
+  }
 
   auto reader = open_reader(args.input, *options);
   if (!reader) return report(reader.error());
   const StreamInfo info = (*reader)->info();
+  std::size_t input_frames = 0;
+  if (info.frame_count) {
+    auto selected = checked_frames(range, *info.frame_count, args.input);
+    if (!selected) return report(selected.error());
+    input_frames = *selected;
+  }
 
   FrameFormat out_format{std::max(1, static_cast<int>(std::lround(info.format.width / args.scale))),
                          std::max(1, static_cast<int>(std::lround(info.format.height / args.scale))),
@@ -177,13 +209,8 @@ int run_render(const RenderArguments& args) {
   if (!model) return report(model.error());
   out_format.model = *model;
 
-  if (!args.save_planes.empty()) {
-    auto saved = write_plane_file(args.save_planes, *planes, args.force);
-    if (!saved) return report(saved.error());
-  }
-
   // The renderer and the output are chosen before loading: a refusal costs nothing.
-  auto choice = open_renderer(args.renderer);
+  auto choice = open_renderer(args.renderer, job_check(info.format.model));
   if (!choice) return report(choice.error());
   Renderer& device = *choice->renderer;
   if (args.renderer == "auto") {
@@ -192,20 +219,39 @@ int run_render(const RenderArguments& args) {
     spdlog::info("renderer {} chosen{}", device.name(),
                  passed.empty() ? "" : " (passed over: " + passed.substr(2) + ")");
   }
+  const bool in_memory = std::string(device.name()) == "software";
+  // The output frames (and a device's frame in the volume's model) are held
+  // beside the clip: claimed from the same budget before anything is allocated.
+  const FrameFormat sampled_format{out_format.width, out_format.height, info.format.model};
+  const auto clip_size = info.frame_count ? clip_bytes(info, range) : std::optional<std::uint64_t>(0);
+  if (!clip_size) return report(bad_input(args.input + ": its size overflows"));
+  // Sides are at most 32768 (parse_size): these products fit in 64 bits.
+  const std::uint64_t frames_held = out_format.frame_bytes() + (in_memory ? 0 : sampled_format.frame_bytes());
+  if (auto fits = budget->reserve(frames_held + *clip_size, "the clip and the output frame (--size " +
+                                                                std::to_string(out_format.width) + "x" +
+                                                                std::to_string(out_format.height) + ")");
+      !fits) {
+    return report(fits.error());
+  }
+  budget->release(frames_held + *clip_size);
+  if (auto fits = budget->reserve(frames_held, "the output frame"); !fits) return report(fits.error());
+
   // Open the output before loading: a refused output costs nothing.
   OutputOptions out_options;
   out_options.force = args.force;
   out_options.fps = info.fps;
   out_options.frame_count = planes->size();
+  out_options.video_codec = args.codec;
+  out_options.crf = args.crf;
   auto writer = open_writer(args.output, out_format, out_options);
   if (!writer) return report(writer.error());
+  warn_if_reduced(args.input, info);
 
+  install_interrupt_handlers();
   const bool show = progress_wanted(args.progress);
-  const bool in_memory = std::string(device.name()) == "software";
   Clip clip;
   {
-    const std::size_t frames = info.frame_count ? frames_selected(range, *info.frame_count) : 0;
-    Progress progress("loading", frames, show);
+    Progress progress("loading", input_frames, show);
     // The CPU resampler samples strips fastest; a device is pushed rows.
     auto loaded = load_clip(
         **reader, args.input, range, *budget, [&](std::size_t done, std::size_t) { progress.update(done); },
@@ -214,8 +260,7 @@ int run_render(const RenderArguments& args) {
     clip = std::move(loaded.value());
   }
 
-  const int threads =
-      args.threads > 0 ? args.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = worker_threads(args.threads);
   Frame frame;
   frame.allocate(out_format);
   Progress progress("rendering", planes->size(), show);
@@ -223,10 +268,18 @@ int run_render(const RenderArguments& args) {
       in_memory ? render_in_memory(clip, *planes, *interpolation, args.background, threads, frame, **writer, progress)
                 : render_on_device(device, clip, *planes, *interpolation, args.background, frame, **writer, progress);
   if (!written) return report(written.error());
+  // The plane file is written with the frames, after every check: a failed
+  // render leaves neither.
+  if (!args.save_planes.empty()) {
+    auto saved = write_plane_file(args.save_planes, *planes, args.force);
+    if (!saved) return report(saved.error());
+  }
   auto finished = (*writer)->finish();
   if (!finished) return report(finished.error());
-  std::printf("stfx: wrote %zu frames of %dx%d %s to %s (from %d input frames)\n", planes->size(), out_format.width,
-              out_format.height, to_string(out_format.model).c_str(), args.output.c_str(), clip.depth());
+  progress.done();
+  std::printf("stfx: wrote %s of %dx%d %s to %s (from %s)\n", count_of(planes->size(), "frame").c_str(),
+              out_format.width, out_format.height, to_string(out_format.model).c_str(), args.output.c_str(),
+              count_of(static_cast<std::size_t>(clip.depth()), "input frame").c_str());
   return kExitOk;
 }
 
@@ -249,13 +302,15 @@ Command add_render_command(CLI::App& app) {
   sub->add_option("--size", args->size, "output size WxH (default: the input's)");
   sub->add_option("--background", args->background, "grey level 0..255 outside the volume (default 0)");
   sub->add_option("--frames", args->frames, "input frames A:B (A to B-1)");
-  sub->add_option("--threads", args->threads, "worker threads (default: all cores)");
-  sub->add_option("--renderer", args->renderer, "software (default) | gles | auto (the first that works here)");
+  add_threads_option(*sub, args->threads, "worker threads (default: all cores)");
+  sub->add_option("--renderer", args->renderer,
+                  "software (default) | gles | volumepro[?options] | auto (the first that can do the job here)");
   sub->add_flag("--force", args->force, "overwrite existing outputs");
   sub->add_flag("--progress", args->progress, "show progress even when stderr is not a terminal");
   sub->add_option("--scale", args->scale,
                   "output pixels S times the planes' steps (2: half-size output of the same region)");
   sub->add_option("--save-planes", args->save_planes, "also write the N generated planes as a plane file");
+  add_video_options(*sub, args->codec, args->crf);
   add_input_options(*sub, args->in);
   return {sub, [args] { return run_render(*args); }};
 }

@@ -3,7 +3,9 @@
 // sd_notify READY/WATCHDOG/STATUS/RELOADING/STOPPING, logs to the journal
 // (rate limited), the status page of [status], SIGHUP reloads the config,
 // SIGTERM and SIGINT stop within 2 s.
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -61,8 +63,13 @@ struct RunArguments {
   bool quiet = false;
   int threads = -1;
   std::string renderer = "software";
-  std::string present = "offscreen";
+  std::string present;  // empty: a window where a display exists and nothing else shows the run
   bool fullscreen = false;
+  std::string memory_budget;
+  std::string codec;
+  int crf = -1;
+  std::string scene;  // --scene NAME|INDEX: solo it
+  std::string start;  // --start TIME: begin the piece's timeline there
 };
 
 // "30", "30s", "2m", "1h", "500ms" -> seconds.
@@ -135,9 +142,33 @@ Result<std::unique_ptr<FrameSource>> open_sources(const Config& config, const st
   return open_supervised_source(spec, config.source.fallback);
 }
 
+// --scene NAME|INDEX: the piece plays that scene alone (its playlist of one).
+Result<void> solo_scene(Config& piece, const std::string& chosen) {
+  std::size_t index = piece.scenes.size();
+  for (std::size_t k = 0; k < piece.scenes.size(); ++k) {
+    if (piece.scenes[k].name == chosen) index = k;
+  }
+  const bool digits = !chosen.empty() &&
+                      std::all_of(chosen.begin(), chosen.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+  if (index == piece.scenes.size() && digits && chosen.size() < 9) index = std::stoul(chosen);
+  if (index >= piece.scenes.size()) {
+    std::string names;
+    for (std::size_t k = 0; k < piece.scenes.size() && k < 10; ++k) {
+      names += (k > 0 ? ", " : "") + std::to_string(k) + " " + piece.scenes[k].name;
+    }
+    return bad_input("--scene " + chosen + ": " + piece.path + " has no such scene (expected a name or an index: " +
+                     names + (piece.scenes.size() > 10 ? ", ..." : "") + ")");
+  }
+  SceneConfig scene = piece.scenes[index];
+  if (piece.schedule.idle != "black" && piece.schedule.idle != scene.name) piece.schedule.idle = "black";
+  piece.scenes = {std::move(scene)};
+  return {};
+}
+
 int run_command(const RunArguments& args) {
   auto config = load_config(args.config);
   if (!config) return report(config.error());
+  if (auto files = check_config_files(*config); !files) return report(files.error());
   // Logging first: under systemd to the journal, rate limited, the last
   // warning or error kept for the status page. -q keeps warnings and errors.
   const bool journal = stderr_is_journal();
@@ -147,14 +178,32 @@ int run_command(const RunArguments& args) {
   logging.board = board;
   logging.level = args.quiet ? spdlog::level::warn : spdlog::level::info;
   install_service_logging(logging);
-  if (args.threads >= 0) config->render.threads = args.threads;
-  if (!args.presence.empty()) {
-    if (args.presence == "script" && config->presence.script.empty()) {
-      return report(bad_input("--presence script: " + args.config + " has no [[presence.script]] visitors"));
+  // The command line's choices, applied to the config as read and to every
+  // reload of it (an edit must not undo --presence, --threads or --scene).
+  const auto overrides = [args](Config& piece) -> Result<void> {
+    if (args.threads >= 0) piece.render.threads = args.threads;
+    if (!args.presence.empty()) {
+      if (args.presence == "script" && piece.presence.script.empty()) {
+        return bad_input("--presence script: " + piece.path + " has no [[presence.script]] visitors");
+      }
+      piece.presence.mode = args.presence;
     }
-    config->presence.mode = args.presence;
-  }
+    if (!args.scene.empty()) STFX_TRY(solo_scene(piece, args.scene));
+    return {};
+  };
+  if (auto applied = overrides(*config); !applied) return report(applied.error());
   RunOptions options;
+  options.adjust_config = overrides;
+  if (!args.start.empty()) {
+    auto start = parse_duration(args.start);
+    if (!start) return report(Error{start.error().kind, "--start: " + start.error().message});
+    options.start_at = *start;
+  }
+  if (!args.memory_budget.empty()) {
+    auto budget = MemoryBudget::parse(args.memory_budget);
+    if (!budget) return report(Error{budget.error().kind, "--memory-budget: " + budget.error().message});
+    options.memory_budget = budget->limit();
+  }
   options.max_frames = args.frames;
   options.print_hashes = args.hashes;
   options.quiet = args.quiet;
@@ -176,6 +225,8 @@ int run_command(const RunArguments& args) {
     out.force = args.force;
     out.fps = info.fps;
     if (args.frames > 0) out.frame_count = static_cast<std::size_t>(args.frames);
+    out.video_codec = args.codec;
+    out.crf = args.crf;
     auto model = output_model_for(args.output, ColourModel::Rgb);
     if (!model) return report(model.error());
     if (*model != ColourModel::Rgb) {
@@ -186,12 +237,26 @@ int run_command(const RunArguments& args) {
     if (!writer) return report(writer.error());
     sink = std::make_unique<WriterSink>(std::move(writer.value()));
   }
-  if (args.fullscreen && args.present != "window") return report(bad_input("--fullscreen needs --present window"));
-  if (args.present != "offscreen") {
+  // Neither recorded, hashed nor presented: a newcomer's first run would show
+  // nothing. Where a display exists it is shown in a window; elsewhere (a
+  // service, ssh) one line says how to see or record it.
+  std::string present = args.present;
+  if (present.empty()) {
+    const bool display = std::getenv("DISPLAY") != nullptr || std::getenv("WAYLAND_DISPLAY") != nullptr;
+    const bool observed = !args.output.empty() || args.hashes || !config->status.listen.empty();
+    present = (display && !observed && !journal) ? "window" : "offscreen";
+    if (present == "offscreen" && !observed) {
+      spdlog::info(
+          "nothing shows this run: add --present window (on a display), -o out.mp4 (to record it), or "
+          "[status] listen (a status page)");
+    }
+  }
+  if (args.fullscreen && present != "window") return report(bad_input("--fullscreen needs --present window"));
+  if (present != "offscreen") {
     PresenterOptions shown;
     shown.fullscreen = args.fullscreen;
     shown.hide_cursor = args.fullscreen;  // a gallery screen shows no pointer
-    auto presenter = open_presenter(args.present, shown);
+    auto presenter = open_presenter(present, shown);
     if (!presenter) return report(presenter.error());
     sink = std::make_unique<PresentSink>(std::move(presenter.value()), std::move(sink));
   }
@@ -263,7 +328,8 @@ Command add_run_command(CLI::App& app) {
   cmd->add_option("--source", args->source, "Source spec instead of the config's (file:PATH?loop=1, virtual:NAME)");
   cmd->add_option("--presence", args->presence, "Presence instead of the config's: none, tracker, osc or script")
       ->check(CLI::IsMember({"none", "tracker", "osc", "script"}));
-  auto* frames = cmd->add_option("--frames", args->frames, "Stop after N output frames")->check(CLI::PositiveNumber);
+  auto* frames =
+      cmd->add_option("--frames", args->frames, "Stop after N output frames")->check(CLI::Range(1LL, 1000000000000LL));
   cmd->add_option("--duration", args->duration, "Stop after this run time (30s, 2m, 1h)")->excludes(frames);
   cmd->add_flag("--virtual-clock", args->virtual_clock,
                 "Run as fast as possible, each input frame advancing time by 1/fps (bit-identical replays)");
@@ -271,12 +337,19 @@ Command add_run_command(CLI::App& app) {
   cmd->add_flag("--force", args->force, "Overwrite an existing output");
   cmd->add_flag("--hash", args->hashes, "Print a hash of every output frame on stdout");
   cmd->add_flag("-q,--quiet", args->quiet, "No status line; only warnings and errors are logged");
-  cmd->add_option("--renderer", args->renderer, "software (default) | gles | auto (the first that works here)");
-  cmd->add_option("--present", args->present, "offscreen (default: no window) | window (an SDL2 window; Esc/q quits)")
+  cmd->add_option("--renderer", args->renderer,
+                  "software (default) | gles | volumepro[?options] | auto (the first that works here)");
+  cmd->add_option("--present", args->present,
+                  "window (an SDL2 window; Esc/q quits) | offscreen (none). Default: a window where a display exists "
+                  "and neither -o, --hash nor a status page is given")
       ->check(CLI::IsMember({"offscreen", "window"}));
   cmd->add_flag("--fullscreen", args->fullscreen, "With --present window: fullscreen on the desktop, no cursor");
-  cmd->add_option("--threads", args->threads, "Render threads (0 = every core; default: the config's)")
-      ->check(CLI::Range(0, 256));
+  add_threads_option(*cmd, args->threads, "Render threads (0 = every core; default: the config's)");
+  add_video_options(*cmd, args->codec, args->crf);
+  cmd->add_option("--scene", args->scene, "Play only this scene (its name or its index from 0), e.g. to rehearse it");
+  cmd->add_option("--start", args->start, "Begin the piece's timeline at this time (90s, 2m): jump into the playlist");
+  cmd->add_option("--memory-budget", args->memory_budget,
+                  "Memory limit for the buffer and the time maps (512M, 8G, 50%; default 75% of RAM)");
   return {cmd, [args] { return run_command(*args); }};
 }
 

@@ -12,6 +12,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
+#include "core/interrupt.h"
 #include "geometry/plane_file.h"
 #include "io/load.h"
 #include "renderer.h"
@@ -114,7 +115,12 @@ Result<void> render_with(Renderer& device, const Volume& volume, const ViewSetti
 }
 
 int run_view(const ViewArguments& args) {
-  if (args.threads < 0) return report(bad_input("--threads must not be negative"));
+  if (args.threshold_min != ViewSettings::kUnset && args.threshold_max != ViewSettings::kUnset &&
+      args.threshold_min > args.threshold_max) {
+    return report(bad_input("--threshold-min " + std::to_string(static_cast<int>(args.threshold_min)) +
+                            " is above --threshold-max " + std::to_string(static_cast<int>(args.threshold_max)) +
+                            ": no voxel could be shown"));
+  }
   if (!args.front_plane_image.empty() && args.planes_file.empty()) {
     return report(bad_input("--front-plane-image needs --planes (its first plane is the front plane)"));
   }
@@ -127,6 +133,11 @@ int run_view(const ViewArguments& args) {
     auto parsed = parse_frame_range(args.frames);
     if (!parsed) return report(parsed.error());
     range = *parsed;
+  }
+  if (auto same = check_output_is_not_input(args.input, args.output); !same) return report(same.error());
+  if (!args.front_plane_image.empty()) {
+    if (auto same = check_output_is_not_input(args.input, args.front_plane_image); !same) return report(same.error());
+    if (auto same = check_distinct_outputs(args.output, args.front_plane_image); !same) return report(same.error());
   }
   auto reader = open_reader(args.input, *options);
   if (!reader) return report(reader.error());
@@ -159,6 +170,8 @@ int run_view(const ViewArguments& args) {
     front_writer = std::move(opened.value());
   }
 
+  warn_if_reduced(args.input, info);
+  install_interrupt_handlers();
   auto loaded = load_clip(**reader, args.input, range, *budget);
   if (!loaded) return report(loaded.error());
   const Clip& clip = *loaded;
@@ -181,8 +194,7 @@ int run_view(const ViewArguments& args) {
   if (!written) return report(written.error());
 
   if (front_writer) {
-    const int threads =
-        args.threads > 0 ? args.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int threads = worker_threads(args.threads);
     FrameRenderer renderer(clip, front_format, Interpolation::Linear, 0, threads);
     Frame front;
     front.allocate(front_format);
@@ -202,13 +214,14 @@ Command add_view_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("view", "Render the spatio-temporal volume as a volume (ray casting) to an image");
   sub->add_option("INPUT", args->input, "video, image sequence, .y4m, .qcif, .y, .raw")->required();
   sub->add_option("-o,--output", args->output, "the view image (view.png)")->required();
-  sub->add_option("--renderer", args->renderer, "a renderer of `stfx backends`, or auto");
+  sub->add_option("--renderer", args->renderer, "a renderer of `stfx backends`, or auto (default)");
   sub->add_option("--mode", args->mode, "composite | mip | minip | iso (default composite)");
   sub->add_option("--threshold-min", args->threshold_min, "ignore voxels whose luminance is below A");
   sub->add_option("--threshold-max", args->threshold_max, "ignore voxels whose luminance is above B");
   sub->add_option("--threshold-range", args->threshold_range, "only voxels within +-5 of C");
   sub->add_option("--iso", args->iso, "iso mode: the surface at luminance V (default 128)");
-  sub->add_flag("--color", args->color, "colour from the voxels (RGB inputs)");
+  sub->add_flag("--color", args->color,
+                "colour from the voxels (RGB and YUV inputs); without it the view is grey (luminance)");
   sub->add_option("--azimuth", args->azimuth, "degrees about y (90: looking along +x)");
   sub->add_option("--elevation", args->elevation, "degrees about x (90: looking down along +y)");
   sub->add_option("--zoom", args->zoom, "scale (default 1: the frame fills the view)");
@@ -219,7 +232,7 @@ Command add_view_command(CLI::App& app) {
   sub->add_option("--front-plane-image", args->front_plane_image, "also write the front plane resampled to this image");
   sub->add_option("--frames", args->frames, "input frames A:B (A to B-1)");
   sub->add_option("--step", args->step, "sample distance along rays in voxels (default 1)");
-  sub->add_option("--threads", args->threads, "worker threads (default: all cores)");
+  add_threads_option(*sub, args->threads, "worker threads (default: all cores)");
   sub->add_flag("--force", args->force, "overwrite existing outputs");
   add_input_options(*sub, args->in);
   return {sub, [args] { return run_view(*args); }};

@@ -1,9 +1,11 @@
 // stfx: spatio-temporal video effects. The CLI edge: parse, dispatch, and turn
 // every error into one line on stderr and an exit code (0 ok, 1 internal,
 // 2 bad input or arguments).
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <new>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -11,20 +13,87 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_common.h"
+#include "cli_docs.h"
 #include "commands.h"
 
 namespace {
+
+constexpr const char* kVersion = "stfx 0.1.0";
+
+// Edit distance (insertions, deletions, substitutions).
+std::size_t distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+// " (did you mean 'render'?)" when a name is within a third of the word's length.
+std::string nearest_hint(const std::string& word, const std::vector<std::string>& names) {
+  std::string best;
+  std::size_t best_distance = std::max<std::size_t>(2, word.size() / 3) + 1;
+  for (const std::string& name : names) {
+    const std::size_t d = distance(word, name);
+    if (d < best_distance || (name.rfind(word, 0) == 0 && !word.empty())) {
+      best = name;
+      best_distance = name.rfind(word, 0) == 0 ? 0 : d;
+    }
+  }
+  return best.empty() ? "" : " (did you mean '" + best + "'?)";
+}
+
+std::string join(const std::vector<std::string>& parts, const std::string& separator) {
+  std::string out;
+  for (const std::string& part : parts) out += (out.empty() ? "" : separator) + part;
+  return out;
+}
+
+// Untrusted text for a one-line message: control bytes become '?'.
+std::string printable(const std::string& text) {
+  std::string out;
+  for (const char c : text.substr(0, 40)) out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
+  return text.size() > 40 ? out + "..." : out;
+}
 
 int run(int argc, char** argv) {
   using namespace stfx::cli;
   spdlog::set_pattern("stfx: %l: %v");
   CLI::App app{"stfx - spatio-temporal video effects (S-TFX): cut the video volume along planes"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "stfx 0.1.0");
+  app.set_version_flag("--version", kVersion);
 
   const std::vector<Command> commands = {add_info_command(app),   add_render_command(app),  add_planes_command(app),
                                          add_config_command(app), add_run_command(app),     add_backends_command(app),
                                          add_view_command(app),   add_preview_command(app), add_devices_command(app)};
+
+  // Generated from the definitions above (scripts/run.sh install writes them).
+  if (argc == 2 && std::string(argv[1]) == "--man-page") {
+    std::fputs(man_page(app, kVersion).c_str(), stdout);
+    return kExitOk;
+  }
+  if (argc == 2 && std::string(argv[1]) == "--bash-completion") {
+    std::fputs(bash_completion(app).c_str(), stdout);
+    return kExitOk;
+  }
+  // An unknown first word is a misspelt command: say so, with the nearest.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const Command& command : commands) names.push_back(command.app->get_name());
+    const std::string word = argv[1];
+    if (std::find(names.begin(), names.end(), word) == names.end()) {
+      std::fprintf(stderr, "stfx: unknown command '%s'%s (commands: %s; see stfx --help)\n", printable(word).c_str(),
+                   nearest_hint(word, names).c_str(), join(names, ", ").c_str());
+      return kExitBadInput;
+    }
+  }
 
   try {
     app.parse(argc, argv);

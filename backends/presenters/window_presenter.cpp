@@ -82,8 +82,18 @@ class WindowPresenter final : public Presenter {
     SDL_SetHint(SDL_HINT_VIDEODRIVER, SDL_getenv("WAYLAND_DISPLAY") != nullptr ? "x11,wayland,KMSDRM" : "x11,KMSDRM");
     if (SDL_InitSubSystem(SDL_INIT_VIDEO) != 0) return sdl_error("no display");
     initialised_ = true;
-    const int width = options_.width > 0 ? options_.width : 640;
-    const int height = options_.height > 0 ? options_.height : 360;
+    int width = options_.width > 0 ? options_.width : 640;
+    int height = options_.height > 0 ? options_.height : 360;
+    // Without a window manager nothing moves a window that does not fit: it
+    // is scaled down (keeping its shape) to the display's usable area, so it
+    // is never placed partly off screen. The picture is scaled to the window.
+    SDL_Rect usable{};
+    if (!options_.fullscreen && SDL_GetDisplayUsableBounds(0, &usable) == 0 && usable.w > 0 && usable.h > 0 &&
+        (width > usable.w || height > usable.h)) {
+      const double shrink = std::min(static_cast<double>(usable.w) / width, static_cast<double>(usable.h) / height);
+      width = std::max(1, static_cast<int>(width * shrink));
+      height = std::max(1, static_cast<int>(height * shrink));
+    }
     std::uint32_t flags = SDL_WINDOW_RESIZABLE;
     if (options_.fullscreen) flags |= SDL_WINDOW_FULLSCREEN_DESKTOP;
     window_ =

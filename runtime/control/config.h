@@ -112,7 +112,10 @@ struct PlanesConfig {
 };
 
 struct TimeMapConfig {
-  std::string image;                     // a map image (8/16-bit or float); empty: the generator
+  std::string image;  // a map image (8/16-bit or float); empty: the generator
+  // Where the config names the image ("FILE:LINE:COLUMN: scene[0].time_map.image"),
+  // for check_config_files(); not a setting (not dumped).
+  std::string image_place;
   std::string generator = "horizontal";  // horizontal | vertical | radial | noise | slit-scan
   std::string polarity =
       "black-oldest";   // black-oldest (TouchDesigner) | white-oldest | grey-now (After Effects: 128 = no shift)
@@ -219,6 +222,13 @@ std::vector<std::string> animatable_params(const std::string& effect);
 // Reads and validates a config file. Errors are BadInput and one line:
 // "FILE:LINE:COLUMN: KEY.PATH: problem (expected ...)".
 Result<Config> load_config(const std::string& path);
+
+// Every file the config names that must exist now (the time maps' images):
+// BadInput "FILE:LINE:COLUMN: scene[0].time_map.image: no such file: PATH"
+// when one does not, is not a regular file or cannot be read. `config check`,
+// `run` and every reload check them; load_config() does not (a config is
+// read, dumped and tested on machines without its files).
+Result<void> check_config_files(const Config& config);
 // The same for text already in memory; `name` stands for the file in messages.
 Result<Config> parse_config(const std::string& text, const std::string& name);
 // The effective configuration as TOML, every default written out; parsing it

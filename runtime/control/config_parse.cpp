@@ -18,12 +18,14 @@
 #include <sstream>
 #include <string>
 #include <system_error>
+#include <unordered_map>
 #include <vector>
 
 #include "control/config.h"
 #include "control/config_reader.h"
 #include "control/config_scene.h"
 #include "control/controller.h"
+#include "core/text_file.h"
 
 namespace stfx {
 
@@ -360,6 +362,10 @@ Result<void> read_scenes(const TableReader& root, int buffer_frames, std::vector
   if (array == nullptr)
     return error_at(ctx, node->source(), "scene", "got " + type_name(*node) + " (expected [[scene]] tables)");
   if (array->empty()) return error_at(ctx, node->source(), "scene", "no scenes (expected at least one [[scene]])");
+  // Names seen so far, with their index: unique names are checked in one pass
+  // (a linear scan per scene made 50k scenes take 33 s).
+  std::unordered_map<std::string, std::size_t> seen;
+  seen.reserve(array->size());
   for (std::size_t k = 0; k < array->size(); ++k) {
     const toml::node& element = *array->get(k);
     if (!element.is_table())
@@ -368,12 +374,11 @@ Result<void> read_scenes(const TableReader& root, int buffer_frames, std::vector
     const toml::table& table = *element.as_table();
     SceneConfig scene;
     STFX_TRY(read_scene(ctx, table, k, buffer_frames, scene));
-    for (std::size_t j = 0; j < scenes.size(); ++j) {
-      if (scenes[j].name != scene.name) continue;
+    if (const auto [at, fresh] = seen.emplace(scene.name, k); !fresh) {
       const toml::node* name = table.get("name");
-      return error_at(
-          ctx, name != nullptr ? name->source() : table.source(), "scene[" + std::to_string(k) + "].name",
-          in_quotes(scene.name) + " is already the name of scene[" + std::to_string(j) + "] (expected unique names)");
+      return error_at(ctx, name != nullptr ? name->source() : table.source(), "scene[" + std::to_string(k) + "].name",
+                      in_quotes(scene.name) + " is already the name of scene[" + std::to_string(at->second) +
+                          "] (expected unique names)");
     }
     scenes.push_back(std::move(scene));
   }
@@ -401,7 +406,9 @@ Result<Config> read_config(const Context& ctx, const toml::table& document) {
                                                       [&](const SceneConfig& s) { return s.name == idle; });
   if (!idle_ok) {
     std::string names = "black";
-    for (const SceneConfig& s : config.scenes) names += ", " + s.name;
+    constexpr std::size_t kListed = 10;  // one readable line, however many scenes
+    for (std::size_t k = 0; k < config.scenes.size() && k < kListed; ++k) names += ", " + config.scenes[k].name;
+    if (config.scenes.size() > kListed) names += ", ... (" + std::to_string(config.scenes.size()) + " scenes)";
     const toml::node* schedule = document.get("schedule");
     const toml::node* n = schedule != nullptr ? schedule->as_table()->get("idle") : nullptr;
     return error_at(ctx, n != nullptr ? n->source() : document.source(), "schedule.idle",
@@ -464,16 +471,17 @@ Result<Config> parse_config(const std::string& text, const std::string& name) {
   }
 }
 
+Result<void> check_config_files(const Config& config) {
+  for (const SceneConfig& scene : config.scenes) {
+    STFX_TRY(config_detail::check_input_file(scene.time_map.image, scene.time_map.image_place));
+  }
+  return {};
+}
+
 Result<Config> load_config(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return bad_input(path + ": no such file");
-  if (std::filesystem::is_directory(path, ec)) return bad_input(path + ": is a folder (expected a .toml file)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return bad_input(path + ": cannot read it (" + std::strerror(errno) + ")");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return bad_input(path + ": cannot read it");
-  return parse_config(text.str(), path);
+  auto text = read_text_file(path, std::uint64_t{64} << 20, "config (.toml file)");
+  if (!text) return text.error();
+  return parse_config(*text, path);
 }
 
 }  // namespace stfx

@@ -1,6 +1,11 @@
 // Checked access to the nodes of a parsed TOML document (see config_reader.h).
 #include "control/config_reader.h"
 
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -336,6 +341,32 @@ Result<void> TableReader::get_path(std::string_view key, std::string& out) const
   STFX_TRY(get(key, value));
   if (has(key)) out = resolve_path(ctx_, value);
   return {};
+}
+
+Result<void> TableReader::get_path_with_place(std::string_view key, std::string& out, std::string& place) const {
+  STFX_TRY(get_path(key, out));
+  if (const toml::node* n = table_.get(key)) {
+    place = ctx_.file + ":" + std::to_string(n->source().begin.line) + ":" + std::to_string(n->source().begin.column) +
+            ": " + sub(key);
+  }
+  return {};
+}
+
+Result<void> check_input_file(const std::string& path, const std::string& place) {
+  if (path.empty()) return {};
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  std::string problem;
+  if (ec || !std::filesystem::exists(status)) {
+    problem = ec && ec != std::errc::no_such_file_or_directory ? "cannot open " + path + ": " + ec.message()
+                                                               : "no such file: " + path;
+  } else if (!std::filesystem::is_regular_file(status)) {
+    problem = path + " is not a regular file";
+  } else if (::access(path.c_str(), R_OK) != 0) {
+    problem = "cannot read " + path + ": " + std::strerror(errno);
+  }
+  if (problem.empty()) return {};
+  return bad_input((place.empty() ? path : place) + ": " + problem);
 }
 
 Result<const toml::table*> TableReader::table(std::string_view key) const {

@@ -76,6 +76,9 @@ class TableReader {
                                       std::initializer_list<std::string_view> allowed) const;
   // A file path, resolved against the config's folder.
   [[nodiscard]] Result<void> get_path(std::string_view key, std::string& out) const;
+  // get_path(), and where the key is ("FILE:LINE:COLUMN: path.key") for a
+  // later check_input_file().
+  [[nodiscard]] Result<void> get_path_with_place(std::string_view key, std::string& out, std::string& place) const;
   // nullptr when absent; an error when present but not a table.
   [[nodiscard]] Result<const toml::table*> table(std::string_view key) const;
   [[nodiscard]] Result<const toml::array*> array(std::string_view key) const;
@@ -95,5 +98,9 @@ class TableReader {
   const toml::table& table_;
   std::string path_;
 };
+
+// A file a config names must exist and be readable now: "PLACE: no such file:
+// PATH" otherwise (PLACE from get_path_with_place). Empty paths pass.
+Result<void> check_input_file(const std::string& path, const std::string& place);
 
 }  // namespace stfx::config_detail

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <glm/glm.hpp>
+
 #include "control/config_scene.h"
 
 namespace stfx::config_detail {
@@ -59,6 +61,13 @@ Result<PlaneConfig> read_plane(const Context& ctx, const toml::node& node, const
       if (!v) return v.error();
       plane.v = *v;
     }
+    const glm::dvec3 u(plane.u[0], plane.u[1], plane.u[2]);
+    const glm::dvec3 v(plane.v[0], plane.v[1], plane.v[2]);
+    if (u == glm::dvec3(0)) return t.error_at_key("u", "is zero (the step across the width must not be)");
+    if (v == glm::dvec3(0)) return t.error_at_key("v", "is zero (the step down the height must not be)");
+    if (glm::cross(u, v) == glm::dvec3(0)) {
+      return t.error_at_key("v", "is parallel to u (the two steps must span a plane)");
+    }
     return plane;
   }
   plane.short_form = true;
@@ -112,7 +121,7 @@ Result<void> read_planes(const TableReader& t, PlanesConfig& planes) {
 Result<void> read_time_map(const TableReader& t, TimeMapConfig& map) {
   STFX_TRY(t.allow_only({"image", "generator", "polarity", "depth", "gain", "offset", "invert", "fit", "shutter",
                          "noise_scale", "seed", "slit_width"}));
-  STFX_TRY(t.get_path("image", map.image));
+  STFX_TRY(t.get_path_with_place("image", map.image, map.image_place));
   STFX_TRY(t.get_enum("generator", map.generator, {"horizontal", "vertical", "radial", "noise", "slit-scan"}));
   STFX_TRY(t.get_enum("polarity", map.polarity, {"black-oldest", "white-oldest", "grey-now"}));
   STFX_TRY(t.get("depth", map.depth, Range{}));

@@ -49,13 +49,14 @@ Result<std::unique_ptr<Effect>> make_effect(const Config& config, const SceneCon
 
 }  // namespace
 
-Result<std::unique_ptr<Piece>> Piece::create(const Config& config, const FrameFormat& format, Renderer* device) {
+Result<std::unique_ptr<Piece>> Piece::create(const Config& config, const FrameFormat& format, Renderer* device,
+                                             std::uint64_t memory_budget) {
   auto piece = std::make_unique<Piece>();
   Piece& p = *piece;
   p.device_ = device;
   p.config_ = config;
   p.format_ = format;
-  MemoryBudget budget = MemoryBudget::from_physical_ram();
+  MemoryBudget budget = memory_budget > 0 ? MemoryBudget(memory_budget) : MemoryBudget::from_physical_ram();
   auto buffer = LiveVolume::create(format, {config.buffer.frames, config.buffer.step, config.buffer.prefill}, budget);
   if (!buffer) return buffer.error();
   p.buffer_ = std::move(buffer.value());

@@ -37,8 +37,10 @@ class Piece {
   // `format`: the source's (RGB). `threads`: 0 = every core.
   // `device`: a device renderer the effects sample through (borrowed, must
   // outlive the piece), or nullptr for the CPU path.
+  // `memory_budget`: bytes the buffer and the effects' maps may take (0: 75 %
+  // of physical RAM; run --memory-budget).
   static Result<std::unique_ptr<Piece>> create(const Config& config, const FrameFormat& format,
-                                               Renderer* device = nullptr);
+                                               Renderer* device = nullptr, std::uint64_t memory_budget = 0);
 
   // One input frame into the rolling buffer (kept or skipped by buffer.step),
   // mirrored to the device renderer: one slice per kept frame. `camera`: the

@@ -1,35 +1,26 @@
 #include "control/run_loop.h"
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <string>
 
 #include <spdlog/spdlog.h>
 
 #include "control/piece.h"
+#include "control/reloader.h"
 #include "control/team_warmer.h"
 
 namespace stfx {
 namespace {
-
-struct FileStamp {
-  std::int64_t mtime_ns = -1;
-  std::int64_t size = -1;
-  bool operator==(const FileStamp&) const = default;
-};
-
-FileStamp stamp_of(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return {};
-  return {static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec,
-          static_cast<std::int64_t>(st.st_size)};
-}
 
 // Days since 1970-01-01 of a civil date (Howard Hinnant's algorithm).
 std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d) {
@@ -101,11 +92,22 @@ class StatusLine {
         to_stderr_(options.status_to_stderr),
         notifier_(options.notifier),
         board_(options.board) {}
-  void set_path(const std::string& path) { path_ = path; }
+  StatusLine(const StatusLine&) = delete;
+  StatusLine& operator=(const StatusLine&) = delete;
+  // The file says the run stopped (however it ended), so that its numbers are
+  // never taken for a live run's.
+  ~StatusLine() {
+    if (!path_.empty() && !last_line_.empty()) write_file("stopped");
+    if (drawn_) std::fputc('\n', stderr);
+  }
+  void set_path(const std::string& path) {
+    if (path != path_) warned_ = false;
+    path_ = path;
+  }
 
   // Called after every input frame (shown or dropped).
   void tick(const RunStats& stats, const Piece& piece, const FrameReport& report, StatusSnapshot& live) {
-    if (quiet_ && notifier_ == nullptr && board_ == nullptr) return;
+    if (quiet_ && path_.empty() && notifier_ == nullptr && board_ == nullptr) return;
     const auto now = std::chrono::steady_clock::now();
     if (now < next_) return;
     const double wall = std::chrono::duration<double>(now - last_).count();
@@ -115,16 +117,17 @@ class StatusLine {
                   stats.seconds, fps, stats.dropped, piece.buffer().size(), piece.buffer().capacity(),
                   report.scene != nullptr ? report.scene->c_str() : "-", report.next != nullptr ? " -> " : "",
                   report.next != nullptr ? report.next->c_str() : "");
-    if (!quiet_) {
-      if (!path_.empty()) {
-        // Whole-file rewrite through a temporary: a reader never sees half a line.
-        const std::string tmp = path_ + ".tmp";
-        if (std::FILE* f = std::fopen(tmp.c_str(), "w")) {
-          std::fprintf(f, "%s\n", line);
-          std::fclose(f);
-          std::rename(tmp.c_str(), path_.c_str());
-        }
-      } else if (to_stderr_) {
+    // -q quiets stderr only: the status file is what a technician reads.
+    if (!path_.empty()) {
+      last_line_ = line;
+      write_file("running");
+    } else if (!quiet_ && to_stderr_) {
+      if (tty_) {
+        // A terminal: one line, updated in place.
+        std::fprintf(stderr, "\rstfx: %s\x1b[K", line);
+        std::fflush(stderr);
+        drawn_ = true;
+      } else {
         std::fprintf(stderr, "stfx: %s\n", line);
       }
     }
@@ -158,7 +161,35 @@ class StatusLine {
   }
 
  private:
+  // "2026-12-20T16:40:12+0000 pid 4242 running | 12.0 s | 29.9 fps | ...",
+  // rewritten whole through a temporary: a reader never sees half a line. A
+  // file that cannot be written is said once (per path), then retried quietly.
+  void write_file(const char* state) {
+    char stamp[64];
+    const std::time_t now = std::time(nullptr);
+    std::tm local{};
+    localtime_r(&now, &local);
+    std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%S%z", &local);
+    const std::string tmp = path_ + ".tmp";
+    bool ok = false;
+    if (std::FILE* f = std::fopen(tmp.c_str(), "w")) {
+      ok = std::fprintf(f, "%s pid %ld %s | %s\n", stamp, static_cast<long>(::getpid()), state, last_line_.c_str()) > 0;
+      ok = std::fclose(f) == 0 && ok;
+      ok = ok && std::rename(tmp.c_str(), path_.c_str()) == 0;
+      if (!ok) std::remove(tmp.c_str());
+    }
+    if (!ok && !warned_) {
+      spdlog::warn("output.status_file {}: cannot write it ({}); the status line is not recorded", path_,
+                   std::strerror(errno));
+      warned_ = true;
+    }
+  }
+
   std::string path_;
+  std::string last_line_;
+  bool warned_ = false;
+  bool tty_ = ::isatty(STDERR_FILENO) == 1;
+  bool drawn_ = false;  // an in-place line is on the terminal
   bool quiet_ = false;
   bool to_stderr_ = true;
   ServiceNotifier* notifier_ = nullptr;
@@ -225,7 +256,7 @@ std::uint64_t frame_hash(const Frame& frame) {
 Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink& sink, Clock& clock,
                            const PresenceFactory& make_presence, const RunOptions& options) {
   const FrameFormat& format = source.info().format;
-  auto piece = Piece::create(config, format, options.device);
+  auto piece = Piece::create(config, format, options.device, options.memory_budget);
   if (!piece) return piece.error();
   std::unique_ptr<Piece> running = std::move(piece.value());
   auto presence = make_presence(config);
@@ -249,6 +280,8 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
   const double frame_interval = 1.0 / source.info().fps;
   FileStamp stamp = options.watch_config ? stamp_of(config.path) : FileStamp{};
   FileStamp rejected;
+  Reloader reloader(config.path, format, options.device, options.memory_budget, clock.is_virtual(),
+                    options.adjust_config, options.reload_delay);
   double first_timestamp = -1.0;
   // The real clock's time when the first frame arrived: frames are due
   // relative to it, not to the clock's start, so the piece's set-up (the
@@ -310,56 +343,64 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
     const double due = clock_base + t;
     stats.seconds = t;
 
-    const bool forced = options.reload != nullptr && options.reload->exchange(false);
-    if (options.watch_config || forced) {
+    // An edit (or SIGHUP) starts a reload off the frame thread; it is swapped
+    // in at the frame boundary after it finished (reloader.h).
+    const bool forced = !reloader.busy() && options.reload != nullptr && options.reload->exchange(false);
+    if ((options.watch_config || forced) && !reloader.busy()) {
       const FileStamp now = stamp_of(config.path);
-      // Each rejected edit is logged once: its stamp is remembered.
-      auto reject = [&](const char* what, const std::string& why) {
-        spdlog::warn("reload {}, keeping the running config: {}", what, why);
-        rejected = now;
-        ++stats.rejected_reloads;
-      };
       if (forced || (!(now == stamp) && !(now == rejected))) {
         if (forced && notifier != nullptr) notifier->reloading();
         if (now.size == 0) {
           // An editor that saves by truncating, then writing: an empty file
           // is a valid piece (all defaults) but almost surely a save in
           // progress. The content that follows applies as usual.
-          reject("ignored", config.path + " is empty (a save in progress?)");
-        } else if (auto reloaded = load_config(config.path); !reloaded) {
-          reject("rejected", reloaded.error().message);
-        } else if (auto next_piece = Piece::create(*reloaded, format, options.device); !next_piece) {
-          reject("rejected", next_piece.error().message);
+          spdlog::warn("reload ignored, keeping the running config: {} is empty (a save in progress?)", config.path);
+          rejected = now;
+          ++stats.rejected_reloads;
+          if (forced && notifier != nullptr) notifier->ready();
         } else {
-          if (!same_presence(reloaded->presence, running->config().presence)) {
-            visitors.reset();  // an OSC port must be free before it is bound again
-            auto made = make_presence(*reloaded);
-            if (made) {
-              visitors = std::move(made.value());
-            } else {
-              spdlog::error("reload: presence: {}; running without presence", made.error().message);
-              visitors = std::make_unique<NoPresence>();
-            }
-          }
-          next_piece.value()->adopt_buffer(*running);
-          report = FrameReport{};  // its names pointed into the old piece
-          running = std::move(next_piece.value());
-          status.set_path(reloaded->output.status_file);
-          if (!clock.is_virtual()) warmer.set_lead(reloaded->render.prewarm);
-          stamp = now;
-          ++stats.reloads;
-          if (reloaded->source.spec != config.source.spec) {
-            spdlog::warn("reload: the source stays {} until a restart", config.source.spec);
-          }
-          if (!same_status(reloaded->status, config.status)) {
-            spdlog::warn("reload: [status] changes take effect at the next start");
-          }
-          spdlog::info("reloaded {}", config.path);
+          reloader.start(now, forced);
         }
-        // A forced reload ends with READY, applied or not (systemd waits for it).
-        if (forced && notifier != nullptr) notifier->ready();
-        status.publish(stats, *running, report, live);
       }
+    }
+    if (auto done = reloader.take()) {
+      if (!done->config) {
+        // Each rejected edit is logged once: its stamp is remembered.
+        spdlog::warn("reload rejected, keeping the running config: {}", done->config.error().message);
+        rejected = done->stamp;
+        ++stats.rejected_reloads;
+      } else {
+        const Config& reloaded = *done->config;
+        if (!same_presence(reloaded.presence, running->config().presence)) {
+          visitors.reset();  // an OSC port must be free before it is bound again
+          auto made = make_presence(reloaded);
+          if (made) {
+            visitors = std::move(made.value());
+          } else {
+            spdlog::error("reload: presence: {}; running without presence", made.error().message);
+            visitors = std::make_unique<NoPresence>();
+          }
+        }
+        done->piece->adopt_buffer(*running);
+        report = FrameReport{};  // its names pointed into the old piece
+        running = std::move(done->piece);
+        status.set_path(reloaded.output.status_file);
+        if (!clock.is_virtual()) warmer.set_lead(reloaded.render.prewarm);
+        stamp = done->stamp;
+        ++stats.reloads;
+        if (reloaded.source.spec != config.source.spec) {
+          spdlog::warn("reload: the source stays {} until a restart", config.source.spec);
+        }
+        if (!same_status(reloaded.status, config.status)) {
+          spdlog::warn("reload: [status] changes take effect at the next start");
+        }
+        spdlog::info("reloaded {}", config.path);
+        // The fixed config is running: what was wrong before is history.
+        if (options.board != nullptr) options.board->resolve_errors();
+      }
+      // A forced reload ends with READY, applied or not (systemd waits for it).
+      if (done->forced && notifier != nullptr) notifier->ready();
+      status.publish(stats, *running, report, live);
     }
 
     const std::int64_t imported_before = running->imported_frames();
@@ -376,7 +417,9 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
     visitors->current(t, snapshot);
     const double dt = stats.frames_out == 0 ? frame_interval : t - previous;
     previous = t;
-    report = running->render(t, dt, local_time(epoch + t), snapshot, output);
+    // The piece's own time (playlist, animations) from --start on; the wall
+    // clock (opening hours) and the run's length are not moved.
+    report = running->render(t + options.start_at, dt, local_time(epoch + t), snapshot, output);
     if (report.failure) return *report.failure;
     STFX_TRY(sink.write(output));
     if (options.print_hashes) {

@@ -86,6 +86,18 @@ struct RunOptions {
   // A device renderer the effects sample through (GLES), borrowed for the
   // run; nullptr: the CPU.
   Renderer* device = nullptr;
+  // Bytes the piece's buffer and maps may take (0: 75 % of physical RAM).
+  std::uint64_t memory_budget = 0;
+  // Tests: seconds a reload's worker waits before reading the file (a slow
+  // reload, to check that frames keep flowing meanwhile).
+  double reload_delay = 0.0;
+  // Applied to every reloaded config before it is checked further (the
+  // command line's overrides); an error rejects the reload. Null: none.
+  std::function<Result<void>(Config&)> adjust_config;
+  // Seconds of the piece's own time at the first frame (run --start): the
+  // playlist and animations begin there; the wall clock (opening hours) and
+  // the run's length (max_seconds) are not moved.
+  double start_at = 0.0;
   // Called after every output frame with its index (tests edit the config here).
   std::function<void(std::int64_t)> after_frame;
   // The pre-warm's counters (control/team_warmer.h), borrowed; nullptr: none.

@@ -23,11 +23,29 @@ void StatusBoard::publish(const StatusSnapshot& from_loop) {
   s.buffer_capacity = from_loop.buffer_capacity;
 }
 
+namespace {
+
+void keep(StatusSnapshot& s, bool resolved) {
+  if (s.last_error_uptime < 0.0) return;
+  s.earlier_errors.insert(s.earlier_errors.begin(), {s.last_error, s.last_error_uptime, resolved});
+  if (s.earlier_errors.size() > StatusBoard::kHistory) s.earlier_errors.resize(StatusBoard::kHistory);
+}
+
+}  // namespace
+
 void StatusBoard::note_error(std::string_view message) {
   const double at = uptime();
   const std::lock_guard<std::mutex> lock(mutex_);
+  keep(snapshot_, false);
   snapshot_.last_error.assign(message.data(), message.size());
   snapshot_.last_error_uptime = at;
+}
+
+void StatusBoard::resolve_errors() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  keep(snapshot_, true);
+  snapshot_.last_error.clear();
+  snapshot_.last_error_uptime = -1.0;
 }
 
 StatusSnapshot StatusBoard::read() const {

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace stfx {
 
@@ -33,6 +34,15 @@ struct StatusSnapshot {
   int buffer_capacity = 0;
   std::string last_error;           // the last warning or error logged; empty: none so far
   double last_error_uptime = -1.0;  // uptime() when it was logged; < 0: none
+  // The errors before it, newest first (at most StatusBoard::kHistory). A
+  // reload that applied a fixed config moves the last error here, resolved,
+  // so the page no longer shows a problem that is gone.
+  struct PastError {
+    std::string message;
+    double uptime = 0.0;
+    bool resolved = false;
+  };
+  std::vector<PastError> earlier_errors;
 };
 
 class StatusBoard {
@@ -43,6 +53,9 @@ class StatusBoard {
   // keep their capacity: in steady state a publish allocates nothing.
   void publish(const StatusSnapshot& from_loop);
   void note_error(std::string_view message);
+  // A fixed config applied: the last error is history, marked resolved.
+  void resolve_errors();
+  static constexpr std::size_t kHistory = 5;
 
   [[nodiscard]] StatusSnapshot read() const;
   // Wall seconds since the board was made (the process's start, in practice).

@@ -51,7 +51,7 @@ Result<void> AtomicOutputs::commit() {
     std::error_code ec;
     fs::rename(entry.temp_path, entry.final_path, ec);
     if (ec) {
-      return internal_error(entry.final_path + ": cannot move finished output into place: " + ec.message());
+      return io_error(entry.final_path + ": cannot move finished output into place: " + ec.message());
     }
   }
   entries_.clear();

@@ -10,8 +10,12 @@
 namespace stfx {
 
 // BadInput: the user's file, config or argument is wrong (CLI exit 2).
-// Internal: something on our side or the system failed (CLI exit 1).
-enum class ErrorKind { BadInput, Internal };
+// Internal: something on our side failed: a bug, memory, a device (CLI exit 1).
+// Io: the system refused to write or read an output (no permission, a full
+// disk, a read-only filesystem, an I/O error) (CLI exit 3).
+// Interrupted: SIGINT/SIGTERM stopped the work; outputs were removed (CLI
+// exit 128 + the signal, as shells report it).
+enum class ErrorKind { BadInput, Internal, Io, Interrupted };
 
 struct Error {
   ErrorKind kind = ErrorKind::Internal;
@@ -24,6 +28,12 @@ inline Error bad_input(std::string message) {
 }
 inline Error internal_error(std::string message) {
   return Error{ErrorKind::Internal, std::move(message)};
+}
+inline Error io_error(std::string message) {
+  return Error{ErrorKind::Io, std::move(message)};
+}
+inline Error interrupted_error(std::string message) {
+  return Error{ErrorKind::Interrupted, std::move(message)};
 }
 
 template <class T>

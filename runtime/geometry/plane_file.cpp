@@ -7,7 +7,10 @@
 #include <optional>
 #include <sstream>
 
+#include <glm/geometric.hpp>
+
 #include "core/atomic_output.h"
+#include "core/text_file.h"
 
 namespace stfx {
 
@@ -46,7 +49,7 @@ class PlaneFileParser {
  public:
   explicit PlaneFileParser(std::string name) : name_(std::move(name)) {}
 
-  Result<std::vector<Plane>> parse(std::string_view text) {
+  Result<PlaneFile> parse(std::string_view text) {
     std::size_t pos = 0;
     while (pos <= text.size()) {
       std::size_t end = text.find('\n', pos);
@@ -70,13 +73,15 @@ class PlaneFileParser {
     const std::string_view key = words[0];
     if (key == "num_planes") return take_num_planes(words);
     if (!declared_count_) return fail("expected 'num_planes N' before '" + std::string(key) + "'");
+    if (key == "slices") return take_slices(words);
+    if (key == "mode") return take_mode(words);
     if (key == "start_plane") return take_start(words);
     if (key == "end_plane") return take_end(words);
     for (int f = 0; f < kFieldCount; ++f) {
       if (key == kFieldNames[static_cast<std::size_t>(f)]) return take_vector(static_cast<Field>(f), words);
     }
     return fail("unknown keyword '" + std::string(key) +
-                "' (expected num_planes, start_plane, normal, origin, point1, point2 or end_plane)");
+                "' (expected num_planes, slices, mode, start_plane, normal, origin, point1, point2 or end_plane)");
   }
 
   Result<void> take_num_planes(const std::vector<std::string_view>& words) {
@@ -87,6 +92,28 @@ class PlaneFileParser {
       return fail("'" + std::string(words[1]) + "' is not a plane count (a whole number from 1)");
     }
     declared_count_ = *count;
+    return {};
+  }
+
+  // Optional (stfx): the frames to make and how, so that a preset runs alone.
+  Result<void> take_slices(const std::vector<std::string_view>& words) {
+    if (in_block_) return fail("'slices' inside plane " + std::to_string(block_id_) + " (it belongs outside blocks)");
+    if (file_.slices) return fail("second 'slices'");
+    const auto count = words.size() == 2 ? parse_integer(words[1]) : std::nullopt;
+    if (!count || *count < 1 || *count > 1000000) {
+      return fail("'slices' takes the number of output frames (a whole number from 1 to 1000000)");
+    }
+    file_.slices = static_cast<int>(*count);
+    return {};
+  }
+
+  Result<void> take_mode(const std::vector<std::string_view>& words) {
+    if (in_block_) return fail("'mode' inside plane " + std::to_string(block_id_) + " (it belongs outside blocks)");
+    if (!file_.mode.empty()) return fail("second 'mode'");
+    if (words.size() != 2 || (words[1] != "explicit" && words[1] != "parallel" && words[1] != "interpolate")) {
+      return fail("'mode' takes one of explicit, parallel, interpolate");
+    }
+    file_.mode = std::string(words[1]);
     return {};
   }
 
@@ -163,12 +190,16 @@ class PlaneFileParser {
       return fail("plane " + std::to_string(block_id_) + " has a zero " + (u_zero ? "point1" : "point2") +
                   " (the per-pixel step of the output's " + (u_zero ? "x" : "y") + " axis)");
     }
+    if (glm::cross(current_.u, current_.v) == glm::dvec3(0)) {
+      return fail("plane " + std::to_string(block_id_) +
+                  " has parallel point1 and point2 (the output's x and y steps must span a plane)");
+    }
     planes_.push_back(current_);
     in_block_ = false;
     return {};
   }
 
-  Result<std::vector<Plane>> finish() {
+  Result<PlaneFile> finish() {
     if (!declared_count_) return bad_input(name_ + ":1: not a plane file (no 'num_planes N')");
     if (in_block_) {
       return bad_input(name_ + ":" + std::to_string(line_) + ": plane " + std::to_string(block_id_) + " (from line " +
@@ -178,7 +209,8 @@ class PlaneFileParser {
       return bad_input(name_ + ":" + std::to_string(line_) + ": num_planes says " + std::to_string(*declared_count_) +
                        " but the file has " + std::to_string(planes_.size()) + " plane blocks");
     }
-    return std::move(planes_);
+    file_.planes = std::move(planes_);
+    return std::move(file_);
   }
 
   std::string name_;
@@ -190,21 +222,31 @@ class PlaneFileParser {
   std::array<bool, kFieldCount> have_{};
   Plane current_;
   std::vector<Plane> planes_;
+  PlaneFile file_;
 };
 
 }  // namespace
 
-Result<std::vector<Plane>> parse_plane_file(std::string_view text, const std::string& name) {
+Result<PlaneFile> parse_plane_file_with_settings(std::string_view text, const std::string& name) {
   return PlaneFileParser(name).parse(text);
 }
 
+Result<std::vector<Plane>> parse_plane_file(std::string_view text, const std::string& name) {
+  auto file = parse_plane_file_with_settings(text, name);
+  if (!file) return file.error();
+  return std::move(file->planes);
+}
+
+Result<PlaneFile> read_plane_file_with_settings(const std::string& path) {
+  auto text = read_text_file(path, std::uint64_t{64} << 20, "plane file");
+  if (!text) return text.error();
+  return parse_plane_file_with_settings(*text, path);
+}
+
 Result<std::vector<Plane>> read_plane_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return bad_input(path + ": cannot open plane file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (text.str().size() > (std::size_t{64} << 20)) return bad_input(path + ": too large for a plane file");
-  return parse_plane_file(text.str(), path);
+  auto file = read_plane_file_with_settings(path);
+  if (!file) return file.error();
+  return std::move(file->planes);
 }
 
 std::string format_number(double value) {

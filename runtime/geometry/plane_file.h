@@ -10,9 +10,15 @@
 //   ...
 //
 // Reading accepts blank lines, '#' comments and any field order inside a
-// block; writing produces exactly the thesis's layout.
+// block; writing produces exactly the thesis's layout. Two optional lines
+// outside the blocks (stfx's, so that a preset runs alone; files without them
+// are thesis files as before) say how to make the output frames:
+//
+//   slices 51          # N output frames (as --slices)
+//   mode interpolate   # explicit | parallel | interpolate (as --mode)
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -22,7 +28,16 @@
 
 namespace stfx {
 
+struct PlaneFile {
+  std::vector<Plane> planes;
+  std::optional<int> slices;  // the file's 'slices N'
+  std::string mode;           // the file's 'mode ...'; empty when it has none
+};
+
 // `name` is used in error messages ("name:LINE: problem").
+Result<PlaneFile> parse_plane_file_with_settings(std::string_view text, const std::string& name);
+Result<PlaneFile> read_plane_file_with_settings(const std::string& path);
+// The planes only (the settings lines are checked, then dropped).
 Result<std::vector<Plane>> parse_plane_file(std::string_view text, const std::string& name);
 Result<std::vector<Plane>> read_plane_file(const std::string& path);
 

@@ -24,7 +24,9 @@ std::string errno_text(int error) {
 }  // namespace
 
 Result<InputFile> InputFile::open(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: opening a FIFO must not wait for a writer (it is refused
+  // below as not a regular file); it changes nothing for regular files.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) {
     const int error = errno;
     if (error == ENOENT) return bad_input(path + ": no such file");
@@ -45,7 +47,7 @@ Result<InputFile> InputFile::open(const std::string& path) {
   }
   if (!S_ISREG(info.st_mode)) {
     ::close(fd);
-    return bad_input(path + ": is not a regular file");
+    return bad_input(path + ": is not a regular file (a FIFO, device or socket cannot be read as frames)");
   }
   InputFile file;
   file.fd_ = fd;
@@ -103,10 +105,11 @@ Result<OutputFile> OutputFile::create(const std::string& temp_path, const std::s
   std::FILE* file = std::fopen(temp_path.c_str(), "wb");
   if (file == nullptr) {
     const int error = errno;
-    if (error == EACCES || error == ENOENT || error == ENOTDIR || error == EROFS) {
-      return bad_input(final_path + ": cannot create: " + errno_text(error));
-    }
-    return internal_error(final_path + ": cannot create: " + errno_text(error));
+    // A missing folder is the argument's fault; the rest is the system's
+    // (permissions, a read-only or full filesystem): one kind per problem,
+    // whatever the format.
+    if (error == ENOENT || error == ENOTDIR) return bad_input(final_path + ": cannot create: " + errno_text(error));
+    return io_error(final_path + ": cannot create: " + errno_text(error));
   }
   OutputFile out;
   out.file_ = file;
@@ -134,7 +137,7 @@ Result<void> OutputFile::write(const void* data, std::size_t count) {
   if (file_ == nullptr) return internal_error(final_path_ + ": write to a closed file");
   if (count == 0) return {};
   if (std::fwrite(data, 1, count, file_) != count) {
-    return internal_error(final_path_ + ": write failed: " + errno_text(errno));
+    return io_error(final_path_ + ": write failed: " + errno_text(errno));
   }
   return {};
 }
@@ -145,7 +148,7 @@ Result<void> OutputFile::close() {
   const bool flushed = std::fflush(file) == 0 && std::ferror(file) == 0;
   const int error = errno;
   const bool closed = std::fclose(file) == 0;
-  if (!flushed || !closed) return internal_error(final_path_ + ": write failed: " + errno_text(error));
+  if (!flushed || !closed) return io_error(final_path_ + ": write failed: " + errno_text(error));
   return {};
 }
 

@@ -75,15 +75,14 @@ inline bool is_yuv(AVPixelFormat format) {
   return desc != nullptr && (desc->flags & AV_PIX_FMT_FLAG_RGB) == 0 && desc->nb_components >= 3;
 }
 
-// FFmpeg logs at "info" by default (libx264 prints its settings and
-// statistics for every file). Unless something else already chose a level,
-// keep only errors: the messages stfx returns say what went wrong.
-inline void quiet_logs() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    if (av_log_get_level() == AV_LOG_INFO) av_log_set_level(AV_LOG_ERROR);
-  });
-}
+// FFmpeg's own log lines (a corrupt file makes the decoder print several,
+// without the file's name) never reach stderr: they are kept, and the message
+// stfx returns quotes the last one (take_log()). Installed once, by every
+// reader and writer.
+void quiet_logs();
+// "; FFmpeg: h264: no frame!" for the last error FFmpeg logged since the last
+// call, or "" when it logged none.
+std::string take_log();
 
 inline constexpr int kSwsFlags = SWS_BICUBIC | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT | SWS_FULL_CHR_H_INP;
 

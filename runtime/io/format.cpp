@@ -92,7 +92,14 @@ Result<std::unique_ptr<FrameReader>> open_reader(const std::string& path, const 
   if (is_pattern(path)) return io::open_image_sequence_reader(path);
   std::error_code ec;
   if (fs::is_directory(path, ec)) return io::open_image_sequence_reader(path);
-  if (!fs::exists(path, ec)) return bad_input(path + ": no such file");
+  const fs::file_status status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) {
+    if (!ec || ec == std::errc::no_such_file_or_directory) return bad_input(path + ": no such file");
+    return bad_input(path + ": cannot open: " + ec.message());  // a symlink loop, a permission
+  }
+  if (!fs::is_regular_file(status)) {
+    return bad_input(path + ": is not a regular file (a FIFO, device or socket cannot be read as frames)");
+  }
   if (ext == ".y4m") return io::open_y4m_reader(path);
   if (ext == ".qcif") return io::open_planar_yuv_reader(path, options.yuv_size.value_or(kQcif));
   if (ext == ".yuv") {
@@ -105,7 +112,7 @@ Result<std::unique_ptr<FrameReader>> open_reader(const std::string& path, const 
     return bad_input(path + ": a raw volume needs its description file " + path + "id beside it (thesis 5.4.1.2)");
   }
   if (is_image_extension(ext)) return io::open_image_sequence_reader(path);
-  return io::open_video_reader(path);
+  return io::open_video_reader(path, options.autorotate);
 }
 
 Result<ColourModel> output_model_for(const std::string& path, ColourModel source) {
@@ -114,6 +121,7 @@ Result<ColourModel> output_model_for(const std::string& path, ColourModel source
   if (ext == ".yuv" || ext == ".qcif") return ColourModel::Yuv420;
   if (ext == ".raw") return ColourModel::Grey;
   if (is_video_extension(ext)) return source == ColourModel::Yuv420 ? ColourModel::Yuv420 : ColourModel::Rgb;
+  if (ext == ".gif" && !is_pattern(path)) return source == ColourModel::Rgba ? ColourModel::Rgba : ColourModel::Rgb;
   if (is_image_extension(ext)) return source == ColourModel::Yuv420 ? ColourModel::Rgb : source;
   return bad_input(path + ": unknown output format '" + ext +
                    "' (use an image extension such as .png with a %04d pattern, .mp4, .mkv, .y4m, .y, .yuv or .raw)");
@@ -135,6 +143,7 @@ Result<std::unique_ptr<FrameWriter>> open_writer(const std::string& path, const 
   if (ext == ".y") return io::open_separated_yuv_writer(path, format, options);
   if (ext == ".raw") return io::open_raw_volume_writer(path, format, options);
   if (is_video_extension(ext)) return io::open_video_writer(path, format, options);
+  if (ext == ".gif" && !is_pattern(path)) return io::open_animated_gif_writer(path, format, options);
   return io::open_image_sequence_writer(path, format, options);
 }
 

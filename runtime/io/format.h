@@ -25,6 +25,9 @@ struct Size2 {
 struct InputOptions {
   InputFormat format = InputFormat::Auto;
   std::optional<Size2> yuv_size;  // --yuv WxH: frame size of headerless YUV inputs
+  // Videos: apply the display matrix (rotation, flips) as players do;
+  // false (--no-autorotate) keeps the stored orientation.
+  bool autorotate = true;
 };
 
 struct StreamInfo {
@@ -34,6 +37,13 @@ struct StreamInfo {
   // otherwise the best estimate the container gives; nullopt when unknown.
   std::optional<std::size_t> frame_count;
   std::string description;  // "PNG image sequence", "H.264 in MP4", ...
+  // Bits per sample in the file. Volumes hold 8: deeper sources are reduced
+  // on read (info says so, render warns).
+  int source_bits = 8;
+  // The file's display matrix in words ("rotated 90 degrees clockwise"),
+  // empty when it has none; applied (format is the displayed size) or not.
+  std::string display_transform;
+  bool display_transform_applied = false;
 };
 
 class FrameReader {
@@ -57,7 +67,13 @@ struct OutputOptions {
   bool force = false;           // overwrite existing outputs
   double fps = 25.0;            // for video and y4m
   std::size_t frame_count = 0;  // frames that will be written (sequences check every name)
-  std::string video_codec;      // FFmpeg encoder name; empty = H.264, else a lossless fallback
+  // Video codec: h264 | hevc | vp9 | av1 | prores | ffv1, or an FFmpeg encoder
+  // name; empty: the container's default (H.264 in mp4/mkv/mov, VP9 then AV1
+  // in webm, else lossless). See video_writer.cpp.
+  std::string video_codec;
+  // Constant rate factor (lower: better, larger): -1 is each codec's default
+  // (H.264/HEVC 18, VP9 31, AV1 30); ProRes and FFV1 ignore it.
+  int crf = -1;
 };
 
 class FrameWriter {

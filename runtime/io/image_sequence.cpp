@@ -4,6 +4,7 @@
 // Pixels are always read and written as 8 bits per channel. Alpha is kept
 // unassociated (straight) both ways ("oiio:UnassociatedAlpha"), so RGBA and
 // grey+alpha files round-trip exactly instead of being premultiplied.
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "core/atomic_output.h"
+#include "io/binary_file.h"
 #include "io/readers_writers.h"
 
 namespace stfx::io {
@@ -322,6 +324,7 @@ Result<std::unique_ptr<FrameReader>> open_reader_impl(const std::string& path) {
   info.format = FrameFormat{spec.width, spec.height, model_for_channels(spec.nchannels)};
   info.fps = 25.0;
   info.frame_count = files.size();
+  info.source_bits = spec.get_int_attribute("oiio:BitsPerSample", static_cast<int>(spec.format.size()) * 8);
   const std::string kind = upper((*first)->format_name());
   if (single) {
     info.description = kind + " image";
@@ -359,21 +362,7 @@ class ImageSequenceWriter final : public FrameWriter {
     if (written_ >= checked_) STFX_TRY(check_may_write(name, force_));
     const std::string temp = outputs_.add(name);
     try {
-      auto out = OIIO::ImageOutput::create(name);
-      if (!out) return bad_input(name + ": no image format writes this name: " + one_line(OIIO::geterror()));
-      const int channels = format_.channels();
-      OIIO::ImageSpec spec(format_.width, format_.height, channels, OIIO::TypeDesc::UINT8);
-      if (format_.model == ColourModel::Grey) spec.channelnames = {"Y"};
-      if (format_.model == ColourModel::GreyAlpha) spec.channelnames = {"Y", "A"};
-      if (format_.model == ColourModel::GreyAlpha || format_.model == ColourModel::Rgba) {
-        spec.alpha_channel = channels - 1;
-        spec.attribute("oiio:UnassociatedAlpha", 1);
-      }
-      if (!out->open(temp, spec)) return bad_input(name + ": cannot write: " + one_line(out->geterror()));
-      if (!out->write_image(OIIO::TypeDesc::UINT8, frame.planes[0].pixels.data())) {
-        return internal_error(name + ": cannot write: " + one_line(out->geterror()));
-      }
-      if (!out->close()) return internal_error(name + ": cannot write: " + one_line(out->geterror()));
+      STFX_TRY(write_image(name, temp, frame));
     } catch (const std::exception& e) {
       return internal_error(name + ": cannot write: " + one_line(e.what()));
     }
@@ -386,10 +375,75 @@ class ImageSequenceWriter final : public FrameWriter {
     finished_ = true;
     STFX_TRY(outputs_.commit());
     committed_ = true;
+    // Written over a longer sequence (--force): the old frames after ours
+    // would read back as part of it. They go; a gap ends the old run.
+    if (pattern_ && force_) {
+      for (auto k = static_cast<long long>(written_); exists_file(pattern_->path(k)); ++k) {
+        std::error_code ec;
+        fs::remove(pattern_->path(k), ec);
+        if (ec) return io_error(pattern_->path(k) + ": cannot remove the old frame: " + ec.message());
+      }
+    }
     return {};
   }
 
  private:
+  OIIO::ImageSpec spec() const {
+    const int channels = format_.channels();
+    OIIO::ImageSpec spec(format_.width, format_.height, channels, OIIO::TypeDesc::UINT8);
+    if (format_.model == ColourModel::Grey) spec.channelnames = {"Y"};
+    if (format_.model == ColourModel::GreyAlpha) spec.channelnames = {"Y", "A"};
+    if (format_.model == ColourModel::GreyAlpha || format_.model == ColourModel::Rgba) {
+      spec.alpha_channel = channels - 1;
+      spec.attribute("oiio:UnassociatedAlpha", 1);
+    }
+    return spec;
+  }
+
+  // Writes `frame` to `temp` (the hidden name of `name`). OIIO's writers do
+  // not all report a failed write (PNG on a full disk closes "fine" with a
+  // truncated file), so where the format takes an IO proxy the image is
+  // encoded in memory and written here with every error checked; elsewhere
+  // the file OIIO wrote is read back, and a file that does not decode is a
+  // failed write. Errors are the system's (exit 3), never silent.
+  Result<void> write_image(const std::string& name, const std::string& temp, const Frame& frame) {
+    auto out = OIIO::ImageOutput::create(name);
+    if (!out) return bad_input(name + ": no image format writes this name: " + one_line(OIIO::geterror()));
+    const OIIO::ImageSpec image_spec = spec();
+    const auto failed = [&](const std::string& why) { return io_error(name + ": cannot write: " + one_line(why)); };
+    std::vector<unsigned char> encoded;
+    OIIO::Filesystem::IOVecOutput proxy(encoded);
+    const bool in_memory = out->supports("ioproxy") != 0 && out->set_ioproxy(&proxy);
+    if (!out->open(temp, image_spec)) return failed(out->geterror());
+    if (!out->write_image(OIIO::TypeDesc::UINT8, frame.planes[0].pixels.data())) return failed(out->geterror());
+    if (!out->close()) return failed(out->geterror());
+    if (in_memory) {
+      auto file = OutputFile::create(temp, name);
+      if (!file) return file.error();
+      STFX_TRY(file->write(encoded.data(), encoded.size()));
+      return file->close();
+    }
+    return check_reads_back(name, temp);
+  }
+
+  static Result<void> check_reads_back(const std::string& name, const std::string& temp) {
+    auto in = OIIO::ImageInput::open(temp);
+    std::vector<std::uint8_t> pixels;
+    bool ok = in != nullptr;
+    if (ok) {
+      const OIIO::ImageSpec& spec = in->spec();
+      pixels.resize(static_cast<std::size_t>(spec.width) * static_cast<std::size_t>(spec.height) *
+                    static_cast<std::size_t>(spec.nchannels));
+      ok = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, pixels.data());
+      in->close();
+    }
+    if (!ok) {
+      (void)OIIO::geterror();
+      return io_error(name + ": cannot write: the written file does not read back (a full disk?)");
+    }
+    return {};
+  }
+
   AtomicOutputs outputs_;  // first member: removes the temporaries last
   std::string path_;
   std::optional<NamePattern> pattern_;

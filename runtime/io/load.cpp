@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "core/checked.h"
+#include "core/interrupt.h"
 
 namespace stfx {
 
@@ -48,6 +49,22 @@ std::size_t frames_selected(const FrameRange& range, std::size_t available) {
   return end > range.first ? end - range.first : 0;
 }
 
+std::string to_string(const FrameRange& range) {
+  return std::to_string(range.first) + ":" + (range.end ? std::to_string(*range.end) : std::string());
+}
+
+Result<std::size_t> checked_frames(const FrameRange& range, std::size_t available, const std::string& name) {
+  const auto has = [&] {
+    if (available == 0) return std::string("it has no frames");
+    return "it has " + std::to_string(available) +
+           (available == 1 ? " frame (0)" : " frames (0.." + std::to_string(available - 1) + ")");
+  };
+  if (range.first >= available || (range.end && *range.end > available)) {
+    return bad_input(name + ": --frames " + to_string(range) + " reaches past the end: " + has());
+  }
+  return frames_selected(range, available);
+}
+
 std::optional<std::uint64_t> clip_bytes(const StreamInfo& info, const FrameRange& range) {
   if (!info.frame_count) return std::nullopt;
   const std::size_t frames = frames_selected(range, *info.frame_count);
@@ -66,10 +83,9 @@ Result<Clip> load_clip(FrameReader& reader, const std::string& name, const Frame
                        const std::function<void(std::size_t, std::size_t)>& progress, VoxelOrder order) {
   const StreamInfo& info = reader.info();
   if (!info.frame_count) return bad_input(name + ": cannot tell how many frames it has");
-  const std::size_t frames = frames_selected(range, *info.frame_count);
-  if (frames == 0) {
-    return bad_input(name + ": --frames selects no frames (the input has " + std::to_string(*info.frame_count) + ")");
-  }
+  auto selected = checked_frames(range, *info.frame_count, name);
+  if (!selected) return selected.error();
+  const std::size_t frames = *selected;
   const auto total = clip_bytes(info, range);
   if (!total) return bad_input(name + ": its size overflows");
   // Claim the whole clip first so that nothing is allocated when it cannot fit.
@@ -91,15 +107,21 @@ Result<Clip> load_clip(FrameReader& reader, const std::string& name, const Frame
   Frame frame;
   frame.allocate(info.format);
   for (std::size_t k = 0; k < frames; ++k) {
+    if (interrupted()) return interrupted_error(name + ": " + interrupt_name() + " while loading; nothing was written");
     auto got = reader.read(frame);
     if (!got) return got.error();
-    if (!*got) break;  // the container over-estimated its frame count
+    if (!*got) {
+      const std::size_t decoded = range.first + k;
+      std::string hint = "; give --frames " + to_string(FrameRange{range.first, decoded}) + " to use those";
+      if (k == 0) hint.clear();
+      return bad_input(name + ": only " + std::to_string(decoded) + " of its " + std::to_string(*info.frame_count) +
+                       " frames could be read (a damaged or cut file?)" + hint);
+    }
     for (int p = 0; p < info.format.plane_count(); ++p) {
       clip.components[static_cast<std::size_t>(p)].push(frame.planes[static_cast<std::size_t>(p)].pixels.data());
     }
     if (progress) progress(k + 1, frames);
   }
-  if (clip.depth() == 0) return bad_input(name + ": no frames could be read");
   return clip;
 }
 

@@ -21,14 +21,22 @@ struct FrameRange {
 
 Result<FrameRange> parse_frame_range(const std::string& text);
 
-// Frames the range selects from a stream of `available` frames.
+// Frames the range selects from a stream of `available` frames (clipped).
 std::size_t frames_selected(const FrameRange& range, std::size_t available);
+
+// The frames `range` selects from `name`'s `available` frames, or BadInput
+// naming the real count when the range reaches past the end ("NAME: --frames
+// 0:42 reaches past the end: it has 25 frames (0..24)"): never clipped silently.
+Result<std::size_t> checked_frames(const FrameRange& range, std::size_t available, const std::string& name);
+// "10:20", "10:", ":50" as given.
+std::string to_string(const FrameRange& range);
 
 // Bytes a clip of `info` restricted to `range` will take (nullopt on overflow).
 std::optional<std::uint64_t> clip_bytes(const StreamInfo& info, const FrameRange& range);
 
 // Reads the frames of `range` from `reader` into a Clip, after checking the
-// whole size against `budget`. `progress(done, total)` is called per frame.
+// range (checked_frames) and the whole size against `budget`. A stream that
+// decodes fewer frames than it counted is an error naming how many did. `progress(done, total)` is called per frame.
 // `order` is the voxel order of the component volumes: Rows for consumers that
 // read rows (the volume views, devices), fastest_voxel_order(interpolation)
 // for the CPU resampler.

@@ -24,13 +24,20 @@ Result<std::unique_ptr<FrameReader>> open_image_sequence_reader(const std::strin
 Result<std::unique_ptr<FrameWriter>> open_image_sequence_writer(const std::string& path, const FrameFormat& format,
                                                                 const OutputOptions& options);
 
-// Video files (FFmpeg): any container/codec FFmpeg reads, decoded to RGB.
-Result<std::unique_ptr<FrameReader>> open_video_reader(const std::string& path);
+// Video files (FFmpeg): any container/codec FFmpeg reads, decoded to 8-bit
+// grey, grey+alpha, RGB or RGBA as the source is; `autorotate` applies the
+// display matrix.
+Result<std::unique_ptr<FrameReader>> open_video_reader(const std::string& path, bool autorotate = true);
 // MP4/MKV/MOV: H.264 (libx264) where the encoder exists, else a lossless
 // fallback; accepts Grey, RGB, RGBA and YUV 4:2:0 frames (YUV goes to the
 // encoder without conversion).
 Result<std::unique_ptr<FrameWriter>> open_video_writer(const std::string& path, const FrameFormat& format,
                                                        const OutputOptions& options);
+
+// `out.gif` (no pattern): every frame into one animated GIF (RGB or RGBA),
+// shown at options.fps, looping.
+Result<std::unique_ptr<FrameWriter>> open_animated_gif_writer(const std::string& path, const FrameFormat& format,
+                                                              const OutputOptions& options);
 
 // YUV4MPEG2, 4:2:0 (C420, C420jpeg, C420paldv, C420mpeg2) and Cmono.
 Result<std::unique_ptr<FrameReader>> open_y4m_reader(const std::string& path);

@@ -1,12 +1,19 @@
 // Video files through FFmpeg: the reader. The writer is in video_writer.cpp.
 //
 // The first video stream (cover art excluded) is decoded and every frame is
-// converted to packed RGB24 with swscale (bicubic, accurate rounding, full
-// chroma interpolation). For YUV sources the conversion honours the frame's
-// tags: colour range (limited unless tagged full or a yuvj* format) and matrix
-// (BT.601 / BT.709 / SMPTE 240M / FCC / BT.2020 as tagged; untagged: BT.601
-// below 720 lines, BT.709 otherwise). Primaries and transfer are not
-// converted, nor are sample aspect ratio or rotation metadata applied.
+// converted with swscale (bicubic, accurate rounding, full chroma
+// interpolation) to packed 8-bit pixels of the stream's kind: grey for grey
+// sources, grey+alpha, RGBA where the source has alpha, RGB otherwise. For YUV
+// sources the conversion honours the frame's tags: colour range (limited
+// unless tagged full or a yuvj* format) and matrix (BT.601 / BT.709 / SMPTE
+// 240M / FCC / BT.2020 as tagged; untagged: BT.601 below 720 lines, BT.709
+// otherwise). Primaries and transfer are not converted, nor is the sample
+// aspect ratio applied. The display matrix (rotation, flips) is applied as
+// ffmpeg's autorotate does, unless the caller opts out.
+//
+// The frame count is what will decode: one demux pass counts the packets an
+// edit list keeps (video_probe.h), and the same pass gives the frame rate, the
+// mean of the timestamps, by one rule for every container.
 #include <algorithm>
 #include <cctype>
 #include <cstring>
@@ -14,6 +21,7 @@
 
 #include "io/ffmpeg_util.h"
 #include "io/readers_writers.h"
+#include "io/video_probe.h"
 
 namespace stfx::io {
 
@@ -34,10 +42,10 @@ Result<InputPtr> open_input(const std::string& path) {
   const std::string url = "file:" + path;
   int ret = avformat_open_input(&raw, url.c_str(), nullptr, &options);
   av_dict_free(&options);
-  if (ret < 0) return bad_input(path + ": not a video file FFmpeg can read (" + error_text(ret) + ")");
+  if (ret < 0) return bad_input(path + ": not a video file FFmpeg can read (" + error_text(ret) + take_log() + ")");
   InputPtr input(raw);
   ret = avformat_find_stream_info(raw, nullptr);
-  if (ret < 0) return bad_input(path + ": cannot read the stream information (" + error_text(ret) + ")");
+  if (ret < 0) return bad_input(path + ": cannot read the stream information (" + error_text(ret) + take_log() + ")");
   return input;
 }
 
@@ -83,14 +91,36 @@ std::string codec_label(AVCodecID id) {
   }
 }
 
-double stream_fps(const AVStream* stream) {
+std::vector<double> stated_rates(const AVStream* stream) {
+  std::vector<double> rates;
   for (const AVRational rate : {stream->avg_frame_rate, stream->r_frame_rate}) {
-    if (rate.num > 0 && rate.den > 0) {
-      const double fps = av_q2d(rate);
-      if (fps > 0.0 && fps <= 10000.0) return fps;
-    }
+    if (rate.num > 0 && rate.den > 0) rates.push_back(av_q2d(rate));
   }
-  return 25.0;
+  return rates;
+}
+
+// The packed 8-bit layout a source's pixels are converted to.
+struct Target {
+  ColourModel model = ColourModel::Rgb;
+  AVPixelFormat format = AV_PIX_FMT_RGB24;
+};
+
+Target target_for(AVPixelFormat source) {
+  const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(source);
+  if (desc == nullptr) return {};
+  const bool alpha = (desc->flags & AV_PIX_FMT_FLAG_ALPHA) != 0;
+  if (desc->nb_components == 1) return {ColourModel::Grey, AV_PIX_FMT_GRAY8};
+  if (desc->nb_components == 2 && alpha) return {ColourModel::GreyAlpha, AV_PIX_FMT_YA8};
+  if (alpha) return {ColourModel::Rgba, AV_PIX_FMT_RGBA};
+  return {};
+}
+
+int source_bits(AVPixelFormat format) {
+  const AVPixFmtDescriptor* desc = av_pix_fmt_desc_get(format);
+  if (desc == nullptr || desc->nb_components == 0) return 8;
+  int bits = 0;
+  for (int c = 0; c < desc->nb_components; ++c) bits = std::max(bits, desc->comp[c].depth);
+  return bits;
 }
 
 bool is_full_range_format(AVPixelFormat format) {
@@ -100,8 +130,8 @@ bool is_full_range_format(AVPixelFormat format) {
 
 class VideoReader final : public FrameReader {
  public:
-  static Result<std::unique_ptr<FrameReader>> open(const std::string& path) {
-    std::unique_ptr<VideoReader> reader(new VideoReader(path));
+  static Result<std::unique_ptr<FrameReader>> open(const std::string& path, bool autorotate) {
+    std::unique_ptr<VideoReader> reader(new VideoReader(path, autorotate));
     STFX_TRY(reader->init());
     return std::unique_ptr<FrameReader>(std::move(reader));
   }
@@ -112,8 +142,8 @@ class VideoReader final : public FrameReader {
     auto got = decode_next();
     if (!got || !*got) return got;
     const AVFrame* decoded = decoded_.get();
-    const int width = info_.format.width;
-    const int height = info_.format.height;
+    const int width = stored_width_;
+    const int height = stored_height_;
     if (decoded->width != width || decoded->height != height) {
       return bad_input(path_ + ": frame " + std::to_string(returned_ - 1) + ": size changes from " +
                        std::to_string(width) + "x" + std::to_string(height) + " to " + std::to_string(decoded->width) +
@@ -125,6 +155,11 @@ class VideoReader final : public FrameReader {
       return internal_error(path_ + ": frame " + std::to_string(returned_ - 1) + ": RGB conversion failed");
     if (!(frame.format == info_.format)) frame.allocate(info_.format);
     Image& plane = frame.planes[0];
+    if (!orientation_.identity()) {
+      apply_orientation(orientation_, rgb_->data[0], rgb_->linesize[0], width, height, plane.layout.channels,
+                        plane.pixels.data());
+      return true;
+    }
     const std::size_t row_bytes = plane.layout.row_bytes();
     for (int y = 0; y < height; ++y) {
       std::memcpy(plane.row(y), rgb_->data[0] + static_cast<std::ptrdiff_t>(y) * rgb_->linesize[0], row_bytes);
@@ -143,7 +178,7 @@ class VideoReader final : public FrameReader {
   }
 
  private:
-  explicit VideoReader(std::string path) : path_(std::move(path)) {}
+  VideoReader(std::string path, bool autorotate) : path_(std::move(path)), autorotate_(autorotate) {}
 
   Result<void> init() {
     auto input = open_input(path_);
@@ -159,24 +194,29 @@ class VideoReader final : public FrameReader {
       return bad_input(path_ + ": no decoder for the video codec '" + avcodec_get_name(par->codec_id) + "'");
     }
 
-    info_.format = FrameFormat{par->width, par->height, ColourModel::Rgb};
-    info_.fps = stream_fps(stream);
+    const auto source_format = static_cast<AVPixelFormat>(par->format);
+    target_ = target_for(source_format);
+    stored_width_ = par->width;
+    stored_height_ = par->height;
+    info_.format = FrameFormat{par->width, par->height, target_.model};
+    info_.source_bits = source_bits(source_format);
+    STFX_TRY(read_orientation(stream));
     std::string container = std::filesystem::path(path_).extension().string();
     container = container.size() > 1 ? upper(container.substr(1)) : std::string(input_->iformat->name);
     info_.description = codec_label(par->codec_id) + " in " + container;
 
-    if (stream->nb_frames > 0) {
-      info_.frame_count = static_cast<std::size_t>(stream->nb_frames);
-    } else {
-      // The container does not say: count the packets once, then start again.
-      info_.frame_count = count_packets();
-      auto again = open_input(path_);
-      if (!again) return again.error();
-      input_ = std::move(*again);
-      if (first_video_stream(input_.get()) != stream_) return bad_input(path_ + ": changed while being opened");
-      stream = input_->streams[stream_];
-      par = stream->codecpar;
-    }
+    // Count what will decode (an edit list's pre-roll is decoded but never
+    // shown; the container's sample count includes it), then start again.
+    discard_other_streams(input_.get(), stream_);
+    const PacketScan scan = scan_packets(input_.get(), stream_);
+    info_.frame_count = scan.frames;
+    info_.fps = mean_frame_rate(scan.times, stated_rates(stream));
+    auto again = open_input(path_);
+    if (!again) return again.error();
+    input_ = std::move(*again);
+    if (first_video_stream(input_.get()) != stream_) return bad_input(path_ + ": changed while being opened");
+    stream = input_->streams[stream_];
+    par = stream->codecpar;
     discard_other_streams(input_.get(), stream_);
 
     decoder_.reset(avcodec_alloc_context3(decoder));
@@ -185,42 +225,50 @@ class VideoReader final : public FrameReader {
     rgb_.reset(av_frame_alloc());
     if (!decoder_ || !packet_ || !decoded_ || !rgb_) return internal_error(path_ + ": out of memory");
     int ret = avcodec_parameters_to_context(decoder_.get(), par);
-    if (ret < 0) return bad_input(path_ + ": bad codec parameters (" + error_text(ret) + ")");
+    if (ret < 0) return bad_input(path_ + ": bad codec parameters (" + error_text(ret) + take_log() + ")");
     decoder_->pkt_timebase = stream->time_base;
     decoder_->thread_count = 0;  // as many as there are cores
     ret = avcodec_open2(decoder_.get(), decoder, nullptr);
-    if (ret < 0) return bad_input(path_ + ": cannot open the " + decoder->name + " decoder (" + error_text(ret) + ")");
+    if (ret < 0)
+      return bad_input(path_ + ": cannot open the " + decoder->name + " decoder (" + error_text(ret) + take_log() +
+                       ")");
 
-    rgb_->format = AV_PIX_FMT_RGB24;
-    rgb_->width = info_.format.width;
-    rgb_->height = info_.format.height;
+    rgb_->format = target_.format;
+    rgb_->width = stored_width_;
+    rgb_->height = stored_height_;
     ret = av_frame_get_buffer(rgb_.get(), 0);
-    if (ret < 0) return internal_error(path_ + ": cannot allocate a frame (" + error_text(ret) + ")");
+    if (ret < 0) return internal_error(path_ + ": cannot allocate a frame (" + error_text(ret) + take_log() + ")");
     if (decoder_->pix_fmt != AV_PIX_FMT_NONE) {
       STFX_TRY(ensure_converter(decoder_->pix_fmt, decoder_->color_range, decoder_->colorspace));
     }
     return {};
   }
 
-  std::size_t count_packets() {
-    std::size_t count = 0;
-    AVFormatContext* input = input_.get();
-    discard_other_streams(input, stream_);
-    AVPacket* packet = av_packet_alloc();
-    if (packet == nullptr) return 0;
-    while (av_read_frame(input, packet) >= 0) {
-      if (packet->stream_index == stream_) ++count;
-      av_packet_unref(packet);
+  // The display matrix, applied (autorotate) or only described.
+  Result<void> read_orientation(const AVStream* stream) {
+    const auto* matrix = reinterpret_cast<const std::int32_t*>(  // NOLINT(cppcoreguidelines-pro-type-reinterpret-cast)
+        av_stream_get_side_data(stream, AV_PKT_DATA_DISPLAYMATRIX, nullptr));
+    double degrees = 0.0;
+    const auto found = orientation_from_display_matrix(matrix, degrees);
+    if (!found) {
+      info_.display_transform = "rotated " + std::to_string(static_cast<int>(degrees)) +
+                                " degrees (only multiples of 90 are applied; shown as stored)";
+      return {};
     }
-    av_packet_free(&packet);
-    return count;
+    if (found->identity()) return {};
+    info_.display_transform = found->describe();
+    if (!autorotate_) return {};
+    orientation_ = *found;
+    info_.display_transform_applied = true;
+    if (orientation_.swaps_axes()) std::swap(info_.format.width, info_.format.height);
+    return {};
   }
 
   Result<void> ensure_converter(AVPixelFormat format, AVColorRange range, AVColorSpace space) {
     if (sws_ && format == sws_format_ && range == sws_range_ && space == sws_space_) return {};
-    const int width = info_.format.width;
-    const int height = info_.format.height;
-    SwsContext* context = sws_getCachedContext(sws_.release(), width, height, format, width, height, AV_PIX_FMT_RGB24,
+    const int width = stored_width_;
+    const int height = stored_height_;
+    SwsContext* context = sws_getCachedContext(sws_.release(), width, height, format, width, height, target_.format,
                                                kSwsFlags, nullptr, nullptr, nullptr);
     if (context == nullptr) {
       const char* name = av_get_pix_fmt_name(format);
@@ -248,7 +296,8 @@ class VideoReader final : public FrameReader {
       }
       if (ret == kEof) break;
       if (ret != kAgain) {
-        return bad_input(path_ + ": frame " + std::to_string(returned_) + ": cannot decode (" + error_text(ret) + ")");
+        return bad_input(path_ + ": frame " + std::to_string(returned_) + ": cannot decode (" + error_text(ret) +
+                         take_log() + ")");
       }
       if (draining_) break;
       ret = av_read_frame(input_.get(), packet_.get());
@@ -257,14 +306,14 @@ class VideoReader final : public FrameReader {
         ret = avcodec_send_packet(decoder_.get(), nullptr);  // flush: the decoder's delayed frames follow
         if (ret < 0 && ret != kEof) {
           return bad_input(path_ + ": frame " + std::to_string(returned_) + ": cannot decode (" + error_text(ret) +
-                           ")");
+                           take_log() + ")");
         }
         continue;
       }
       if (ret == kAgain) continue;
       if (ret < 0) {
         return bad_input(path_ + ": frame " + std::to_string(returned_) + ": cannot read the file (" + error_text(ret) +
-                         ")");
+                         take_log() + ")");
       }
       if (packet_->stream_index != stream_) {
         av_packet_unref(packet_.get());
@@ -273,7 +322,8 @@ class VideoReader final : public FrameReader {
       ret = avcodec_send_packet(decoder_.get(), packet_.get());
       av_packet_unref(packet_.get());
       if (ret < 0 && ret != kAgain) {
-        return bad_input(path_ + ": frame " + std::to_string(returned_) + ": cannot decode (" + error_text(ret) + ")");
+        return bad_input(path_ + ": frame " + std::to_string(returned_) + ": cannot decode (" + error_text(ret) +
+                         take_log() + ")");
       }
     }
     at_end_ = true;
@@ -281,12 +331,17 @@ class VideoReader final : public FrameReader {
   }
 
   std::string path_;
+  bool autorotate_ = true;
+  Target target_;
+  int stored_width_ = 0;  // as decoded, before the display orientation
+  int stored_height_ = 0;
+  Orientation orientation_;
   InputPtr input_;
   int stream_ = -1;
   CodecPtr decoder_;
   PacketPtr packet_;
   FramePtr decoded_;
-  FramePtr rgb_;  // swscale output; padded, then copied into the packed rows of the Frame
+  FramePtr rgb_;  // swscale output; padded, then copied (oriented) into the packed rows of the Frame
   SwsPtr sws_;
   AVPixelFormat sws_format_ = AV_PIX_FMT_NONE;
   AVColorRange sws_range_ = AVCOL_RANGE_UNSPECIFIED;
@@ -299,9 +354,9 @@ class VideoReader final : public FrameReader {
 
 }  // namespace
 
-Result<std::unique_ptr<FrameReader>> open_video_reader(const std::string& path) {
+Result<std::unique_ptr<FrameReader>> open_video_reader(const std::string& path, bool autorotate) {
   ffmpeg::quiet_logs();
-  return VideoReader::open(path);
+  return VideoReader::open(path, autorotate);
 }
 
 }  // namespace stfx::io

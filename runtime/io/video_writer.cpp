@@ -1,8 +1,10 @@
 // Video files through FFmpeg: the writer. The reader is in video.cpp.
 //
-// Codec: OutputOptions::video_codec when given, else libx264 (CRF 18, preset
-// medium) where FFmpeg has it, else a lossless codec the container accepts
-// (FFV1 in .mkv/.avi/.nut, PNG in .mp4/.mov).
+// Codec: OutputOptions::video_codec when given (a family: h264, hevc, vp9,
+// av1, prores, ffv1, or an encoder name), else the container's usual one:
+// VP9 (then AV1) in .webm, libx264 (CRF 18, preset medium) elsewhere where
+// FFmpeg has it, else a lossless codec the container accepts (FFV1 in
+// .mkv/.avi/.nut, PNG in .mp4/.mov). OutputOptions::crf sets the quality.
 // Pixel format: libx264 takes yuv420p, or yuv444p (High 4:4:4 Predictive)
 // when the width or height is odd, since 4:2:0 H.264 needs even sizes. Other
 // encoders get the pixel format FFmpeg ranks least lossy for the source
@@ -14,6 +16,8 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 extern "C" {
 #include <libavutil/imgutils.h>
@@ -80,31 +84,111 @@ std::string extension_of(const std::string& path) {
   return std::filesystem::path(path).extension().string();
 }
 
+// The encoders of each codec family, best first.
+std::vector<const char*> encoders_of(const std::string& family) {
+  if (family == "h264") return {"libx264"};
+  if (family == "hevc") return {"libx265"};
+  if (family == "vp9") return {"libvpx-vp9"};
+  if (family == "av1") return {"libsvtav1", "libaom-av1", "librav1e"};
+  if (family == "prores") return {"prores_ks", "prores"};
+  if (family == "ffv1") return {"ffv1"};
+  return {};
+}
+
+bool is_webm(const AVOutputFormat* container) {
+  return std::string(container->name).find("webm") != std::string::npos;
+}
+
 Result<const AVCodec*> choose_codec(const std::string& path, const AVOutputFormat* container,
                                     const std::string& requested) {
   if (!requested.empty()) {
-    const AVCodec* codec = avcodec_find_encoder_by_name(requested.c_str());
-    if (codec == nullptr || codec->type != AVMEDIA_TYPE_VIDEO) {
-      return bad_input(path + ": FFmpeg has no video encoder '" + requested + "'");
+    std::vector<const char*> names = encoders_of(requested);
+    const bool family = !names.empty();
+    if (!family) names = {requested.c_str()};
+    for (const char* name : names) {
+      const AVCodec* codec = avcodec_find_encoder_by_name(name);
+      if (codec == nullptr || codec->type != AVMEDIA_TYPE_VIDEO) continue;
+      if (!container_takes(container, codec)) {
+        return bad_input(path + ": a " + extension_of(path) + " file cannot hold " + requested + " video" +
+                         (is_webm(container) ? " (webm holds vp9 or av1)" : " (try .mkv)"));
+      }
+      return codec;
     }
-    if (!container_takes(container, codec)) {
-      return bad_input(path + ": a " + extension_of(path) + " file cannot hold " + requested + " video (try .mkv)");
+    if (family) {
+      return bad_input(path + ": this FFmpeg has no " + requested + " encoder (looked for " + names.front() +
+                       (names.size() > 1 ? " and others" : "") + ")");
     }
-    return codec;
+    return bad_input(path + ": FFmpeg has no video encoder '" + requested +
+                     "' (codecs: h264, hevc, vp9, av1, prores, ffv1, or an encoder of ffmpeg -encoders)");
   }
-  for (const char* name : {"libx264", "ffv1", "png"}) {
+  // The container's usual codec first: VP9 (then AV1) for WebM, H.264 for the
+  // rest; then a lossless one it holds.
+  std::vector<const char*> names;
+  if (is_webm(container)) {
+    names = {"libvpx-vp9", "libsvtav1", "libaom-av1", "librav1e"};
+  } else {
+    names = {"libx264", "ffv1", "png"};
+  }
+  std::string tried;
+  for (const char* name : names) {
     const AVCodec* codec = avcodec_find_encoder_by_name(name);
     if (codec != nullptr && container_takes(container, codec)) return codec;
+    tried += std::string(tried.empty() ? "" : ", ") + name;
   }
-  return bad_input(path + ": no H.264 encoder, and a " + extension_of(path) +
-                   " file holds none of FFmpeg's lossless codecs; write .mkv instead");
+  return bad_input(path + ": no encoder for a " + extension_of(path) + " file in this FFmpeg (tried " + tried +
+                   "); write .mkv instead");
+}
+
+// CRF (and speed) per encoder: `crf` < 0 takes the defaults below, which
+// keep the picture visually lossless at sane speed.
+Result<void> set_quality(AVCodecContext* enc, const std::string& name, AVPixelFormat pixel_format, int crf) {
+  const auto set = [&](const char* key, const std::string& value) {
+    av_opt_set(enc->priv_data, key, value.c_str(), 0);
+  };
+  const auto check = [&](int low, int high) -> Result<void> {
+    if (crf >= 0 && (crf < low || crf > high)) {
+      return bad_input("--crf " + std::to_string(crf) + ": " + name + " takes " + std::to_string(low) + ".." +
+                       std::to_string(high));
+    }
+    return {};
+  };
+  if (name == "libx264" || name == "libx265") {
+    STFX_TRY(check(0, 51));
+    set("crf", std::to_string(crf >= 0 ? crf : 18));
+    set("preset", "medium");
+    if (name == "libx264" && pixel_format == AV_PIX_FMT_YUV444P) set("profile", "high444");
+    if (name == "libx265") set("x265-params", "log-level=error");
+  } else if (name == "libvpx-vp9") {
+    STFX_TRY(check(0, 63));
+    set("crf", std::to_string(crf >= 0 ? crf : 31));
+    enc->bit_rate = 0;  // constant quality
+    set("row-mt", "1");
+    set("deadline", "good");
+    set("cpu-used", "4");
+  } else if (name == "libsvtav1" || name == "libaom-av1") {
+    STFX_TRY(check(0, 63));
+    set("crf", std::to_string(crf >= 0 ? crf : 30));
+    if (name == "libsvtav1") set("preset", "8");
+    if (name == "libaom-av1") set("cpu-used", "6");
+  } else if (name == "librav1e") {
+    STFX_TRY(check(0, 255));
+    set("qp", std::to_string(crf >= 0 ? crf : 80));
+    set("speed", "8");
+  } else if (crf >= 0 && name != "ffv1" && name.rfind("prores", 0) != 0) {
+    return bad_input("--crf: the " + name + " encoder takes no CRF");
+  }
+  return {};
 }
 
 AVPixelFormat choose_pixel_format(const AVCodec* codec, const FrameFormat& format) {
   const AVPixelFormat source = source_format(format.model);
-  if (std::string(codec->name) == "libx264") {
-    return (format.width % 2 == 0 && format.height % 2 == 0) ? AV_PIX_FMT_YUV420P : AV_PIX_FMT_YUV444P;
+  const std::string name = codec->name;
+  const bool even = format.width % 2 == 0 && format.height % 2 == 0;
+  if (name == "libx264" || name == "libx265" || name == "libvpx-vp9" || name == "libaom-av1") {
+    return even ? AV_PIX_FMT_YUV420P : AV_PIX_FMT_YUV444P;
   }
+  if (name == "libsvtav1" || name == "librav1e") return AV_PIX_FMT_YUV420P;  // 4:2:0 only (odd sizes: refused)
+  if (name == "prores_ks" || name == "prores") return AV_PIX_FMT_YUV422P10LE;
   if (codec->pix_fmts == nullptr || supports(codec, source)) return source;
   return avcodec_find_best_pix_fmt_of_list(codec->pix_fmts, source, 0, nullptr);
 }
@@ -153,10 +237,14 @@ class VideoWriter final : public FrameWriter {
     if (ret < 0 && ret != kEof) return internal_error(where + "cannot flush the encoder (" + error_text(ret) + ")");
     STFX_TRY(drain(where));
     ret = av_write_trailer(output_.get());
-    if (ret < 0) return internal_error(where + "cannot finish the file (" + error_text(ret) + ")");
+    if (ret < 0) return io_error(where + "cannot finish the file (" + error_text(ret) + ")");
     if (output_->pb != nullptr && (output_->oformat->flags & AVFMT_NOFILE) == 0) {
+      // avio buffers: a write that failed (a full disk) is only recorded in
+      // pb->error, which avio_closep() does not return.
+      avio_flush(output_->pb);
+      if (output_->pb->error < 0) return io_error(where + "cannot write (" + error_text(output_->pb->error) + ")");
       ret = avio_closep(&output_->pb);
-      if (ret < 0) return internal_error(where + "cannot close the file (" + error_text(ret) + ")");
+      if (ret < 0) return io_error(where + "cannot close the file (" + error_text(ret) + ")");
     }
     STFX_TRY(outputs_.commit());
     committed_ = true;
@@ -210,11 +298,7 @@ class VideoWriter final : public FrameWriter {
       enc->color_trc = AVCOL_TRC_SMPTE170M;
     }
     if ((output_->oformat->flags & AVFMT_GLOBALHEADER) != 0) enc->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
-    if (std::string((*codec)->name) == "libx264") {
-      av_opt_set(enc->priv_data, "crf", "18", 0);
-      av_opt_set(enc->priv_data, "preset", "medium", 0);
-      if (pixel_format == AV_PIX_FMT_YUV444P) av_opt_set(enc->priv_data, "profile", "high444", 0);
-    }
+    STFX_TRY(set_quality(enc, (*codec)->name, pixel_format, options.crf));
     ret = avcodec_open2(enc, *codec, nullptr);
     if (ret < 0) {
       return bad_input(path_ + ": cannot open the " + (*codec)->name + " encoder for " + std::to_string(format_.width) +
@@ -239,7 +323,7 @@ class VideoWriter final : public FrameWriter {
     if ((output_->oformat->flags & AVFMT_NOFILE) == 0) {
       const std::string url = "file:" + temp;
       ret = avio_open(&output_->pb, url.c_str(), AVIO_FLAG_WRITE);
-      if (ret < 0) return internal_error(path_ + ": cannot create " + temp + " (" + error_text(ret) + ")");
+      if (ret < 0) return io_error(path_ + ": cannot create " + temp + " (" + error_text(ret) + ")");
     }
     ret = avformat_write_header(output_.get(), nullptr);
     if (ret < 0) return bad_input(path_ + ": cannot start the file (" + error_text(ret) + ")");
@@ -289,7 +373,7 @@ class VideoWriter final : public FrameWriter {
       av_packet_rescale_ts(packet_.get(), encoder_->time_base, stream_->time_base);
       packet_->stream_index = stream_->index;
       ret = av_interleaved_write_frame(output_.get(), packet_.get());
-      if (ret < 0) return internal_error(where + "cannot write (" + error_text(ret) + ")");
+      if (ret < 0) return io_error(where + "cannot write (" + error_text(ret) + ")");
     }
   }
 

@@ -1,9 +1,14 @@
 // YUV4MPEG2 (.y4m): a text header line, then per frame a "FRAME" line and the
-// planes. stfx reads and writes 8-bit 4:2:0 and mono.
+// planes. stfx writes 8-bit 4:2:0 in limited range (untagged: the
+// format's default) and mono; it reads 8-bit 4:2:0, mono, and 4:2:2 / 4:4:4 (chroma averaged to
+// 4:2:0), full range (XCOLORRANGE=FULL) converted to limited. Deeper samples
+// (C420p10, ...) are refused with "8-bit only".
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -57,15 +62,38 @@ Result<double> parse_rate(const std::string& path, std::string_view token) {
   return static_cast<double>(*num) / static_cast<double>(*den);
 }
 
-Result<ColourModel> parse_colour(const std::string& path, std::string_view token) {
+// The C tag: the sampling of the stored chroma. 4:2:2 and 4:4:4 are read as
+// stfx's 4:2:0 (chroma averaged); deeper samples are refused for now.
+enum class Chroma { C420, C422, C444, Mono };
+
+Result<Chroma> parse_colour(const std::string& path, std::string_view token) {
   const std::string_view tag = token.substr(1);
-  if (tag == "420" || tag == "420jpeg" || tag == "420paldv" || tag == "420mpeg2") return ColourModel::Yuv420;
-  if (tag == "mono") return ColourModel::Grey;
-  return bad_input(path + ": colour space " + printable(token) + " is not supported; stfx reads 4:2:0 and mono");
+  if (tag == "420" || tag == "420jpeg" || tag == "420paldv" || tag == "420mpeg2") return Chroma::C420;
+  if (tag == "422") return Chroma::C422;
+  if (tag == "444") return Chroma::C444;
+  if (tag == "mono") return Chroma::Mono;
+  if (tag.find('p') != std::string_view::npos || tag == "mono16" || tag.substr(0, 4) == "mono") {
+    return bad_input(path + ": colour space " + printable(token) +
+                     " has more than 8 bits per sample; stfx reads 8-bit only for now (convert with ffmpeg -pix_fmt "
+                     "yuv420p)");
+  }
+  return bad_input(path + ": colour space " + printable(token) +
+                   " is not supported; stfx reads 8-bit 4:2:0, 4:2:2, 4:4:4 and mono");
+}
+
+// XCOLORRANGE=FULL (ffmpeg writes it for yuvj sources) or LIMITED.
+Result<bool> parse_range(const std::string& path, std::string_view token) {
+  const std::string_view value = token.substr(std::string_view("XCOLORRANGE=").size());
+  if (value == "FULL") return true;
+  if (value == "LIMITED") return false;
+  return bad_input(path + ": bad " + printable(token) + " in the YUV4MPEG2 header (expected FULL or LIMITED)");
 }
 
 struct Header {
   FrameFormat format;
+  Chroma chroma = Chroma::C420;  // no C tag means 420jpeg
+  bool full_range = false;
+  bool rate_unknown = false;  // F0:0
   double fps = 25.0;
   std::uint64_t length = 0;  // bytes, '\n' included
 };
@@ -110,16 +138,25 @@ Result<Header> parse_header(const InputFile& file, std::array<char, kMaxHeaderLi
         auto value = parse_rate(path, token);
         if (!value) return value.error();
         header.fps = *value;
+        header.rate_unknown = token == "F0:0";
         break;
       }
       case 'C': {
         auto value = parse_colour(path, token);
         if (!value) return value.error();
-        header.format.model = *value;
+        header.chroma = *value;
+        header.format.model = *value == Chroma::Mono ? ColourModel::Grey : ColourModel::Yuv420;
         break;
       }
+      case 'X':
+        if (token.substr(0, 12) == "XCOLORRANGE=") {
+          auto full = parse_range(path, token);
+          if (!full) return full.error();
+          header.full_range = *full;
+        }
+        break;  // other extensions: not needed
       default:
-        break;  // I (interlacing), A (aspect), X (extensions): not needed
+        break;  // I (interlacing), A (aspect): not needed
     }
   }
   if (header.format.width == 0) return bad_input(path + ": the YUV4MPEG2 header has no width (W)");
@@ -128,16 +165,68 @@ Result<Header> parse_header(const InputFile& file, std::array<char, kMaxHeaderLi
   return header;
 }
 
+// The stored planes of one frame: Y, then U and V at the C tag's sampling.
+FrameFormat stored_chroma_size(const Header& header, int& chroma_width, int& chroma_height) {
+  const int w = header.format.width;
+  const int h = header.format.height;
+  chroma_width = header.chroma == Chroma::C444 ? w : (w + 1) / 2;
+  chroma_height = header.chroma == Chroma::C420 ? (h + 1) / 2 : h;
+  return header.format;
+}
+
+std::optional<std::uint64_t> stored_frame_bytes(const Header& header) {
+  if (header.chroma == Chroma::Mono || header.chroma == Chroma::C420) return checked_frame_bytes(header.format);
+  int cw = 0;
+  int ch = 0;
+  stored_chroma_size(header, cw, ch);
+  const auto luma =
+      checked_mul(static_cast<std::uint64_t>(header.format.width), static_cast<std::uint64_t>(header.format.height));
+  const auto chroma = checked_mul(static_cast<std::uint64_t>(cw), static_cast<std::uint64_t>(ch));
+  if (!luma || !chroma) return std::nullopt;
+  const auto both = checked_mul(*chroma, std::uint64_t{2});
+  if (!both) return std::nullopt;
+  return checked_add(*luma, *both);
+}
+
+// Full-range samples to stfx's limited range (its YUV convention, colour.h):
+// Y 0..255 -> 16..235, U/V 0..255 -> 16..240 around 128.
+struct RangeTables {
+  std::array<std::uint8_t, 256> luma{};
+  std::array<std::uint8_t, 256> chroma{};
+  RangeTables() {
+    for (int v = 0; v < 256; ++v) {
+      luma[static_cast<std::size_t>(v)] = static_cast<std::uint8_t>(std::lround(16.0 + v * 219.0 / 255.0));
+      chroma[static_cast<std::size_t>(v)] =
+          static_cast<std::uint8_t>(std::clamp(std::lround(128.0 + (v - 128) * 224.0 / 255.0), 16L, 240L));
+    }
+  }
+};
+
 class Y4mReader final : public FrameReader {
  public:
-  Y4mReader(InputFile file, StreamInfo info, std::vector<std::uint64_t> offsets)
-      : file_(std::move(file)), info_(std::move(info)), offsets_(std::move(offsets)) {}
+  Y4mReader(InputFile file, StreamInfo info, std::vector<std::uint64_t> offsets, const Header& header)
+      : file_(std::move(file)),
+        info_(std::move(info)),
+        offsets_(std::move(offsets)),
+        chroma_(header.chroma),
+        full_range_(header.full_range) {
+    if (chroma_ == Chroma::C422 || chroma_ == Chroma::C444) {
+      stored_chroma_size(header, chroma_width_, chroma_height_);
+      stored_.resize(static_cast<std::size_t>(chroma_width_) * static_cast<std::size_t>(chroma_height_));
+    }
+  }
 
   [[nodiscard]] const StreamInfo& info() const override { return info_; }
 
   Result<bool> read(Frame& frame) override {
     if (next_ >= offsets_.size()) return false;
-    STFX_TRY(read_frame_planes(file_, offsets_[next_], info_.format, frame, "frame " + std::to_string(next_)));
+    const std::string what = "frame " + std::to_string(next_);
+    if (chroma_ == Chroma::C420 || chroma_ == Chroma::Mono) {
+      STFX_TRY(read_frame_planes(file_, offsets_[next_], info_.format, frame, what));
+    } else {
+      STFX_TRY(read_subsampled(frame, what));
+    }
+    if (full_range_) to_limited_range(frame);
     ++next_;
     return true;
   }
@@ -148,9 +237,50 @@ class Y4mReader final : public FrameReader {
   }
 
  private:
+  // Y as stored; each chroma plane read into stored_ and averaged down to 4:2:0.
+  Result<void> read_subsampled(Frame& frame, const std::string& what) {
+    frame.allocate(info_.format);
+    std::uint64_t at = offsets_[next_];
+    Image& luma = frame.planes[0];
+    STFX_TRY(file_.read_exact(at, luma.pixels.data(), luma.layout.bytes(), what));
+    at += luma.layout.bytes();
+    const int step_x = chroma_ == Chroma::C444 ? 2 : 1;
+    for (std::size_t p = 1; p <= 2; ++p) {
+      STFX_TRY(file_.read_exact(at, stored_.data(), stored_.size(), what));
+      at += stored_.size();
+      Image& plane = frame.planes[p];
+      for (int y = 0; y < plane.layout.height; ++y) {
+        const std::uint8_t* r0 = stored_.data() + static_cast<std::size_t>(2 * y) * chroma_width_;
+        const std::uint8_t* r1 =
+            stored_.data() + static_cast<std::size_t>(std::min(2 * y + 1, chroma_height_ - 1)) * chroma_width_;
+        std::uint8_t* out = plane.row(y);
+        for (int x = 0; x < plane.layout.width; ++x) {
+          const int x0 = x * step_x;
+          const int x1 = std::min(x0 + step_x - 1, chroma_width_ - 1);
+          const int sum = r0[x0] + r0[x1] + r1[x0] + r1[x1];
+          out[x] = static_cast<std::uint8_t>((sum + 2) / 4);
+        }
+      }
+    }
+    return {};
+  }
+
+  void to_limited_range(Frame& frame) const {
+    static const RangeTables tables;
+    for (int p = 0; p < frame.format.plane_count(); ++p) {
+      const auto& table = p == 0 ? tables.luma : tables.chroma;
+      for (std::uint8_t& v : frame.planes[static_cast<std::size_t>(p)].pixels) v = table[v];
+    }
+  }
+
   InputFile file_;
   StreamInfo info_;
   std::vector<std::uint64_t> offsets_;  // of each frame's pixels
+  Chroma chroma_;
+  bool full_range_;
+  int chroma_width_ = 0;  // stored chroma planes (4:2:2, 4:4:4)
+  int chroma_height_ = 0;
+  std::vector<std::uint8_t> stored_;  // one stored chroma plane, reused
   std::size_t next_ = 0;
 };
 
@@ -248,7 +378,7 @@ Result<std::unique_ptr<FrameReader>> open_y4m_reader(const std::string& path) {
   auto header = parse_header(*file, buffer);
   if (!header) return header.error();
   const FrameFormat& format = header->format;
-  const auto frame_bytes = checked_frame_bytes(format);
+  const auto frame_bytes = stored_frame_bytes(*header);
   if (!frame_bytes) return bad_input(path + ": frame size " + describe_format(format) + " overflows");
   auto offsets = scan_frames(*file, header->length, *frame_bytes, buffer);
   if (!offsets) return offsets.error();
@@ -256,9 +386,24 @@ Result<std::unique_ptr<FrameReader>> open_y4m_reader(const std::string& path) {
   info.format = format;
   info.fps = header->fps;
   info.frame_count = offsets->size();
-  info.description = format.model == ColourModel::Yuv420 ? "YUV4MPEG2 4:2:0" : "YUV4MPEG2 mono";
+  switch (header->chroma) {
+    case Chroma::C420:
+      info.description = "YUV4MPEG2 4:2:0";
+      break;
+    case Chroma::C422:
+      info.description = "YUV4MPEG2 4:2:2 (chroma averaged to 4:2:0)";
+      break;
+    case Chroma::C444:
+      info.description = "YUV4MPEG2 4:4:4 (chroma averaged to 4:2:0)";
+      break;
+    case Chroma::Mono:
+      info.description = "YUV4MPEG2 mono";
+      break;
+  }
+  if (header->full_range) info.description += ", full range (read as limited, stfx's YUV range)";
+  if (header->rate_unknown) info.description += ", frame rate unknown (F0:0: 25 assumed)";
   return std::unique_ptr<FrameReader>(
-      std::make_unique<Y4mReader>(std::move(*file), std::move(info), std::move(*offsets)));
+      std::make_unique<Y4mReader>(std::move(*file), std::move(info), std::move(*offsets), *header));
 }
 
 Result<std::unique_ptr<FrameWriter>> open_y4m_writer(const std::string& path, const FrameFormat& format,
