@@ -43,6 +43,10 @@ class SupervisorImpl final : public Supervisor {
     fallback_text_ = fallback_ ? fallback_->info().description : "the last frame (no fallback)";
     info_.description =
         opener_->spec() + " (supervised" + (fallback_ ? ", falling back to " + fallback_text_ : "") + ")";
+    // Made once: now_playing() is asked once a second and allocates nothing.
+    camera_text_ = "the camera " + opener_->spec();
+    waiting_text_ = fallback_text_ + " (fallback: the camera " + opener_->spec() + " is silent)";
+    closed_text_ = fallback_text_ + " (fallback: the camera " + opener_->spec() + " is away, reopening)";
     const double now = clock_->now();
     if (primary_) {
       state_ = State::Live;
@@ -60,6 +64,9 @@ class SupervisorImpl final : public Supervisor {
 
   [[nodiscard]] const SourceInfo& info() const override { return info_; }
   [[nodiscard]] State state() const override { return state_; }
+  [[nodiscard]] std::string_view now_playing() const override {
+    return state_ == State::Live ? camera_text_ : state_ == State::Waiting ? waiting_text_ : closed_text_;
+  }
   [[nodiscard]] const Stats& stats() const override { return stats_; }
   [[nodiscard]] const LiveOpener& opener() const override { return *opener_; }
 
@@ -287,6 +294,9 @@ class SupervisorImpl final : public Supervisor {
   std::unique_ptr<LiveOpener> opener_;
   std::unique_ptr<LiveSource> primary_;
   std::unique_ptr<FrameSource> fallback_;
+  std::string camera_text_;
+  std::string waiting_text_;
+  std::string closed_text_;
   SourceOpenOptions reopen_;
   SupervisorTiming timing_;
   SourceInfo info_;

@@ -4,6 +4,7 @@
 # libmicrohttpd (the status page's HTTP server) are linked here and nowhere else.
 pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 pkg_check_modules(LIBMICROHTTPD REQUIRED IMPORTED_TARGET libmicrohttpd)
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 add_library(stfx_service STATIC
   sd_notifier.cpp
   logging.cpp
@@ -11,5 +12,5 @@ add_library(stfx_service STATIC
   stop_guard.cpp
 )
 target_include_directories(stfx_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(stfx_service PUBLIC stfx_control stfx_core spdlog::spdlog PRIVATE PkgConfig::LIBSYSTEMD PkgConfig::LIBMICROHTTPD Threads::Threads)
+target_link_libraries(stfx_service PUBLIC stfx_control stfx_core spdlog::spdlog PRIVATE PkgConfig::LIBSYSTEMD PkgConfig::LIBMICROHTTPD PkgConfig::TURBOJPEG Threads::Threads)
 stfx_warnings(stfx_service)

@@ -4,12 +4,14 @@
 #include <microhttpd.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <turbojpeg.h>
 
 #include <cstdarg>
 #include <cstdint>
 #include <cstdio>
 #include <mutex>
 #include <utility>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -184,6 +186,12 @@ std::string status_json(const StatusSnapshot& s, double uptime) {
   out += ",\"reloads\":" + integer(s.reloads);
   out += ",\"rejected_reloads\":" + integer(s.rejected_reloads);
   out += ",\"buffer\":{\"fill\":" + integer(s.buffer_fill) + ",\"capacity\":" + integer(s.buffer_capacity) + "}";
+  if (s.messages_accepted >= 0) {
+    out += ",\"messages\":{\"accepted\":" + integer(s.messages_accepted) +
+           ",\"ignored\":" + integer(s.messages_ignored) + "}";
+  } else {
+    out += ",\"messages\":null";
+  }
   out += ",\"renderer\":" + json_string(s.renderer);
   out += ",\"config\":" + json_string(s.config);
   if (s.last_error_uptime >= 0.0) {
@@ -203,7 +211,8 @@ std::string status_json(const StatusSnapshot& s, double uptime) {
   return out;
 }
 
-std::string status_html(const StatusSnapshot& s, double uptime, const std::string& json_link) {
+std::string status_html(const StatusSnapshot& s, double uptime, const std::string& json_link,
+                        const std::string& thumbnail_link) {
   auto row = [](const char* name, const std::string& value) {
     return std::string("<tr><th>") + name + "</th><td>" + value + "</td></tr>\n";
   };
@@ -223,6 +232,10 @@ std::string status_html(const StatusSnapshot& s, double uptime, const std::strin
              integer(s.frames_out) + " shown, " + integer(s.frames_in) + " in, " + integer(s.dropped) + " dropped");
   out += row("buffer", integer(s.buffer_fill) + " / " + integer(s.buffer_capacity));
   out += row("reloads", integer(s.reloads) + " applied, " + integer(s.rejected_reloads) + " rejected");
+  out += row("opening hours", s.open ? "open" : "closed (the idle scene shows)");
+  if (s.messages_accepted >= 0) {
+    out += row("OSC messages", integer(s.messages_accepted) + " accepted, " + integer(s.messages_ignored) + " ignored");
+  }
   out += row("renderer", html_escape(s.renderer));
   out += row("config", html_escape(s.config));
   out +=
@@ -233,8 +246,39 @@ std::string status_html(const StatusSnapshot& s, double uptime, const std::strin
     out += row("earlier", std::string(e.resolved ? "(resolved) " : "") + html_escape(e.message) + " (" +
                               duration_text(uptime - e.uptime) + " ago)");
   }
-  out += "</table>\n<p>JSON: <a href=\"" + html_escape(json_link) + "\">/status</a></p>\n</body></html>\n";
+  out += "</table>\n<p><img alt=\"the output\" src=\"" + html_escape(thumbnail_link) + "\"></p>\n";
+  out += "<p>JSON: <a href=\"" + html_escape(json_link) + "\">/status</a></p>\n</body></html>\n";
   return out;
+}
+
+// The output as a small JPEG; at most two a second over every client.
+StatusReply thumbnail_reply(const StatusBoard& board) {
+  std::vector<std::uint8_t> rgb;
+  int width = 0;
+  int height = 0;
+  switch (board.read_thumbnail(rgb, width, height, 0.5)) {
+    case StatusBoard::Thumbnail::None:
+      return plain(404, "No frame shown yet");
+    case StatusBoard::Thumbnail::TooSoon: {
+      StatusReply reply = plain(429, "Too Many Requests");
+      reply.headers.emplace_back("Retry-After", "1");
+      return reply;
+    }
+    case StatusBoard::Thumbnail::Ready:
+      break;
+  }
+  tjhandle jpeg = tjInitCompress();
+  if (jpeg == nullptr) return plain(500, "Internal Server Error");
+  unsigned char* encoded = nullptr;
+  unsigned long size = 0;  // NOLINT(google-runtime-int): turbojpeg's type
+  const int ret =
+      tjCompress2(jpeg, rgb.data(), width, 0, height, TJPF_RGB, &encoded, &size, TJSAMP_420, 80, TJFLAG_FASTDCT);
+  StatusReply reply = ret == 0 ? StatusReply{200, "image/jpeg", std::string(reinterpret_cast<char*>(encoded), size), {}}
+                               : plain(500, "Internal Server Error");
+  tjFree(encoded);
+  tjDestroy(jpeg);
+  reply.headers.emplace_back("Cache-Control", "no-store");
+  return reply;
 }
 
 StatusReply status_route(std::string_view method, std::string_view path, std::optional<std::string_view> query_token,
@@ -257,10 +301,14 @@ StatusReply status_route(std::string_view method, std::string_view path, std::op
   }
   if (path == "/status" || path == "/status.json")
     return {200, "application/json", status_json(board.read(), board.uptime()), {}};
+  if (path == "/thumbnail.jpg") return thumbnail_reply(board);
   if (path == "/" || path == "/index.html") {
     // The link keeps the token a browser came with.
-    const std::string link = by_query ? "status?token=" + token : "status";
-    return {200, "text/html; charset=utf-8", status_html(board.read(), board.uptime(), link), {}};
+    const std::string query = by_query ? "?token=" + token : "";
+    return {200,
+            "text/html; charset=utf-8",
+            status_html(board.read(), board.uptime(), "status" + query, "thumbnail.jpg" + query),
+            {}};
   }
   return plain(404, "Not Found");
 }

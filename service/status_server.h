@@ -68,7 +68,9 @@ class StatusServer {
 // The bodies, for tests and for the server. `uptime`: seconds.
 std::string status_json(const StatusSnapshot& status, double uptime);
 // `json_link`: where the page links to the JSON ("status", "status?token=...").
-std::string status_html(const StatusSnapshot& status, double uptime, const std::string& json_link = "status");
+// `json_link`, `thumbnail_link`: where the page points (the token kept).
+std::string status_html(const StatusSnapshot& status, double uptime, const std::string& json_link = "status",
+                        const std::string& thumbnail_link = "thumbnail.jpg");
 
 // What the server answers to one parsed request, without any socket: the
 // routes and the token check, for tests and for the server.

@@ -6,6 +6,7 @@
 // real V4L2 code on a virtual clock (no hang, no leak, output always
 // flowing), then once in real time, with the CPU an outage costs, and end to
 // end through `stfx run`.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <spdlog/sinks/base_sink.h>
 #include <sys/resource.h>
@@ -285,6 +286,9 @@ TEST(Supervisor, AStallShowsTheFallbackWithinASecondAndTheCameraAfter) {
   EXPECT_LE(drive.last_call - stalled_at, 2.0);  // the bound
   EXPECT_NEAR(drive.last_call - stalled_at, 1.0, 0.05);
   EXPECT_EQ(supervisor.state(), Supervisor::State::Waiting);
+  // The status page says what is actually playing.
+  EXPECT_THAT(std::string(source->now_playing()), ::testing::HasSubstr("virtual:noise"));
+  EXPECT_THAT(std::string(source->now_playing()), ::testing::HasSubstr("fallback: the camera"));
   for (int k = 0; k < 30; ++k) ASSERT_TRUE(drive.step());  // a second of fallback
   EXPECT_EQ(drive.fallback, 31u);
   rig.device->stall("/dev/video0", false);
@@ -292,6 +296,7 @@ TEST(Supervisor, AStallShowsTheFallbackWithinASecondAndTheCameraAfter) {
   ASSERT_TRUE(drive.until([&] { return test::is_camera_frame(drive.frame); }, 100));
   EXPECT_LT(drive.last_call - resumed_at, 0.1);
   EXPECT_EQ(supervisor.state(), Supervisor::State::Live);
+  EXPECT_EQ(std::string(source->now_playing()), "the camera v4l2:/dev/video0?size=160x120&format=yuyv");
   EXPECT_LE(drive.max_gap, 1.1);
   EXPECT_EQ(log.count("no frame within 1 s; showing virtual:noise 160x120"), 1) << log.text();
   EXPECT_EQ(log.count("back after"), 1) << log.text();

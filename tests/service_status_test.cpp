@@ -211,6 +211,43 @@ TEST(StatusRoutes, AResolvedErrorIsHistory) {
   EXPECT_NE(html.find("<td>none</td>"), std::string::npos) << html;
 }
 
+// OSC presence's message counts and the opening hours on the page.
+TEST(StatusRoutes, MessageCountsAndOpeningHoursAreShown) {
+  StatusBoard board;
+  StatusSnapshot s = sample();
+  board.publish(s);
+  EXPECT_NE(get("/status", "", board).body.find("\"messages\":null"), std::string::npos);
+  EXPECT_EQ(get("/", "", board).body.find("OSC messages"), std::string::npos);
+  s.messages_accepted = 41;
+  s.messages_ignored = 3;
+  s.open = false;
+  board.publish(s);
+  EXPECT_NE(get("/status", "", board).body.find("\"messages\":{\"accepted\":41,\"ignored\":3}"), std::string::npos);
+  const std::string html = get("/", "", board).body;
+  EXPECT_NE(html.find("41 accepted, 3 ignored"), std::string::npos) << html;
+  EXPECT_NE(html.find("closed (the idle scene shows)"), std::string::npos) << html;
+}
+
+// The output as a small JPEG, behind the token, at most two a second.
+TEST(StatusRoutes, TheThumbnailIsARateLimitedJpegBehindTheToken) {
+  StatusBoard board;
+  board.publish(sample());
+  EXPECT_EQ(get("/thumbnail.jpg", "", board).code, 404) << "before the first frame";
+  std::vector<std::uint8_t> rgb(64 * 36 * 3);
+  for (std::size_t i = 0; i < rgb.size(); ++i) rgb[i] = static_cast<std::uint8_t>(i % 3 == 0 ? 200 : 30);
+  board.publish_thumbnail(rgb.data(), 64, 36);
+  EXPECT_EQ(get("/thumbnail.jpg", "secret-token-0123456789", board).code, 401);
+  const StatusReply jpeg = get("/thumbnail.jpg", "", board);
+  ASSERT_EQ(jpeg.code, 200);
+  EXPECT_EQ(jpeg.content_type, "image/jpeg");
+  ASSERT_GT(jpeg.body.size(), 4U);
+  EXPECT_EQ(static_cast<unsigned char>(jpeg.body[0]), 0xFF);  // SOI
+  EXPECT_EQ(static_cast<unsigned char>(jpeg.body[1]), 0xD8);
+  const StatusReply again = get("/thumbnail.jpg", "", board);
+  EXPECT_EQ(again.code, 429) << "a second JPEG within half a second";
+  EXPECT_NE(get("/", "", board).body.find("<img alt=\"the output\" src=\"thumbnail.jpg\">"), std::string::npos);
+}
+
 TEST(StatusRoutes, HtmlPageEscapesAndRefreshes) {
   StatusBoard board;
   board.publish(sample());
@@ -541,6 +578,11 @@ TEST(StatusEndToEnd, StfxRunServesItsStatusWhilePlaying) {
   }();
   ASSERT_EQ(fps.size(), 2U) << body;
   EXPECT_GT(std::stod(fps[1]), 20.0) << body;
+  // The output's thumbnail, published by the frame loop once a second.
+  const std::string thumbnail = http(p, "GET /thumbnail.jpg?token=" + kToken + " HTTP/1.0\r\n\r\n");
+  EXPECT_EQ(status_code(thumbnail), 200) << thumbnail.substr(0, 200);
+  EXPECT_NE(thumbnail.find("image/jpeg"), std::string::npos);
+  EXPECT_EQ(body_of(thumbnail).substr(0, 2), std::string("\xFF\xD8", 2));
   EXPECT_LT(std::stod(fps[1]), 40.0) << body;
   // A broken edit: the page shows it as the last error, the piece plays on.
   test::write_file(config, "[buffer]\nframes = 1\n");

@@ -204,7 +204,7 @@ namespace {
 
 // "0:07", "1:02:03".
 std::string clock_text(double seconds) {
-  const auto total = static_cast<long long>(std::max(0.0, seconds) + 0.5);
+  const long long total = std::llround(std::max(0.0, seconds));
   char text[32];
   if (total >= 3600) {
     std::snprintf(text, sizeof text, "%lld:%02lld:%02lld", total / 3600, total / 60 % 60, total % 60);

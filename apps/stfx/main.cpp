@@ -86,6 +86,7 @@ int run(int argc, char** argv) {
   // An unknown first word is a misspelt command: say so, with the nearest.
   if (argc > 1 && argv[1][0] != '-') {
     std::vector<std::string> names;
+    names.reserve(commands.size());
     for (const Command& command : commands) names.push_back(command.app->get_name());
     const std::string word = argv[1];
     if (std::find(names.begin(), names.end(), word) == names.end()) {

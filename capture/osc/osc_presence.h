@@ -35,6 +35,12 @@ class OscPresence : public PresenceProvider {
   [[nodiscard]] virtual OscStats stats() const = 0;
   // The UDP port actually bound (the OS's choice when the config said 0).
   [[nodiscard]] virtual int port() const = 0;
+  bool message_counts(std::uint64_t& accepted, std::uint64_t& ignored) const override {
+    const OscStats counts = stats();
+    accepted = counts.accepted;
+    ignored = counts.ignored;
+    return true;
+  }
 };
 
 // Binds config.address:config.port (UDP; port 0 lets the OS choose) and

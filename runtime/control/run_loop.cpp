@@ -12,6 +12,7 @@
 #include <cstring>
 #include <ctime>
 #include <string>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -86,8 +87,9 @@ bool same_presence(const PresenceConfig& a, const PresenceConfig& b) {
 // service notifier and published on the status board.
 class StatusLine {
  public:
-  StatusLine(const Config& config, const RunOptions& options)
-      : path_(config.output.status_file),
+  StatusLine(const Config& config, const RunOptions& options, const FrameSource* source)
+      : source_(source),
+        path_(config.output.status_file),
         quiet_(options.quiet),
         to_stderr_(options.status_to_stderr),
         notifier_(options.notifier),
@@ -100,13 +102,39 @@ class StatusLine {
     if (!path_.empty() && !last_line_.empty()) write_file("stopped");
     if (drawn_) std::fputc('\n', stderr);
   }
+  // Every k-th pixel of every k-th row, k so that the thumbnail is at most
+  // kThumbnailWidth wide, into a buffer sized once.
+  void publish_thumbnail(const Frame& output) {
+    if (output.format.model != ColourModel::Rgb || output.format.width <= 0) return;
+    const int step = (output.format.width + kThumbnailWidth - 1) / kThumbnailWidth;
+    const int width = output.format.width / step;
+    const int height = output.format.height / step;
+    if (width <= 0 || height <= 0) return;
+    thumb_.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3);
+    for (int y = 0; y < height; ++y) {
+      const std::uint8_t* row = output.planes[0].row(y * step);
+      std::uint8_t* to = thumb_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(width) * 3;
+      for (int x = 0; x < width; ++x) {
+        const std::uint8_t* from = row + static_cast<std::size_t>(x * step) * 3;
+        to[3 * x] = from[0];
+        to[3 * x + 1] = from[1];
+        to[3 * x + 2] = from[2];
+      }
+    }
+    board_->publish_thumbnail(thumb_.data(), width, height);
+  }
+
+  // The presence whose message counts the page shows (borrowed; may change at a reload).
+  void set_presence(const PresenceProvider* presence) { presence_ = presence; }
   void set_path(const std::string& path) {
     if (path != path_) warned_ = false;
     path_ = path;
   }
 
   // Called after every input frame (shown or dropped).
-  void tick(const RunStats& stats, const Piece& piece, const FrameReport& report, StatusSnapshot& live) {
+  // `output`: the frame last shown, for the status page's thumbnail.
+  void tick(const RunStats& stats, const Piece& piece, const FrameReport& report, StatusSnapshot& live,
+            const Frame& output) {
     if (quiet_ && path_.empty() && notifier_ == nullptr && board_ == nullptr) return;
     const auto now = std::chrono::steady_clock::now();
     if (now < next_) return;
@@ -134,6 +162,7 @@ class StatusLine {
     if (notifier_ != nullptr) notifier_->status(line);
     live.fps = fps;
     publish(stats, piece, report, live);
+    if (board_ != nullptr) publish_thumbnail(output);
     last_ = now;
     last_frames_ = stats.frames_out;
     next_ = now + std::chrono::seconds(1);
@@ -142,6 +171,15 @@ class StatusLine {
   // The numbers to the status board now (at the milestones, and from tick()).
   void publish(const RunStats& stats, const Piece& piece, const FrameReport& report, StatusSnapshot& live) const {
     if (board_ == nullptr) return;
+    if (source_ != nullptr) {
+      const std::string_view playing = source_->now_playing();
+      live.source.assign(playing.data(), playing.size());
+    }
+    std::uint64_t accepted = 0;
+    std::uint64_t ignored = 0;
+    const bool counted = presence_ != nullptr && presence_->message_counts(accepted, ignored);
+    live.messages_accepted = counted ? static_cast<std::int64_t>(accepted) : -1;
+    live.messages_ignored = counted ? static_cast<std::int64_t>(ignored) : -1;
     live.run_seconds = stats.seconds;
     live.frames_in = stats.frames_in;
     live.frames_out = stats.frames_out;
@@ -185,6 +223,10 @@ class StatusLine {
     }
   }
 
+  static constexpr int kThumbnailWidth = 320;
+  std::vector<std::uint8_t> thumb_;
+  const FrameSource* source_;  // borrowed for the run
+  const PresenceProvider* presence_ = nullptr;
   std::string path_;
   std::string last_line_;
   bool warned_ = false;
@@ -269,7 +311,8 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
   output.allocate(format);
   PresenceSnapshot snapshot;
   RunStats stats;
-  StatusLine status(config, options);
+  StatusLine status(config, options, &source);
+  status.set_presence(visitors.get());
   StatusSnapshot live;  // what the status board is told
   live.config = config.path;
   live.source = source.info().description;
@@ -380,6 +423,7 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
             spdlog::error("reload: presence: {}; running without presence", made.error().message);
             visitors = std::make_unique<NoPresence>();
           }
+          status.set_presence(visitors.get());
         }
         done->piece->adopt_buffer(*running);
         report = FrameReport{};  // its names pointed into the old piece
@@ -411,7 +455,7 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
     // buffer and the presence still saw the input).
     if (!clock.is_virtual() && clock.now() > due + frame_interval) {
       ++stats.dropped;
-      status.tick(stats, *running, report, live);
+      status.tick(stats, *running, report, live, output);
       continue;
     }
     visitors->current(t, snapshot);
@@ -440,7 +484,7 @@ Result<RunStats> run_piece(const Config& config, FrameSource& source, FrameSink&
         last_ping = shown_at;
       }
     }
-    status.tick(stats, *running, report, live);
+    status.tick(stats, *running, report, live, output);
     if (options.after_frame) options.after_frame(stats.frames_out - 1);
   }
   live.state = "stopping";

@@ -21,6 +21,8 @@ void StatusBoard::publish(const StatusSnapshot& from_loop) {
   s.rejected_reloads = from_loop.rejected_reloads;
   s.buffer_fill = from_loop.buffer_fill;
   s.buffer_capacity = from_loop.buffer_capacity;
+  s.messages_accepted = from_loop.messages_accepted;
+  s.messages_ignored = from_loop.messages_ignored;
 }
 
 namespace {
@@ -46,6 +48,26 @@ void StatusBoard::resolve_errors() {
   keep(snapshot_, true);
   snapshot_.last_error.clear();
   snapshot_.last_error_uptime = -1.0;
+}
+
+void StatusBoard::publish_thumbnail(const std::uint8_t* rgb, int width, int height) {
+  const std::lock_guard<std::mutex> lock(thumbnail_mutex_);
+  thumbnail_.assign(rgb, rgb + static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3);
+  thumbnail_width_ = width;
+  thumbnail_height_ = height;
+}
+
+StatusBoard::Thumbnail StatusBoard::read_thumbnail(std::vector<std::uint8_t>& rgb, int& width, int& height,
+                                                   double interval) const {
+  const double now = uptime();
+  const std::lock_guard<std::mutex> lock(thumbnail_mutex_);
+  if (thumbnail_.empty()) return Thumbnail::None;
+  if (now - last_thumbnail_read_ < interval) return Thumbnail::TooSoon;
+  last_thumbnail_read_ = now;
+  rgb = thumbnail_;
+  width = thumbnail_width_;
+  height = thumbnail_height_;
+  return Thumbnail::Ready;
 }
 
 StatusSnapshot StatusBoard::read() const {

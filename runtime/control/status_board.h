@@ -32,6 +32,9 @@ struct StatusSnapshot {
   std::int64_t rejected_reloads = 0;
   int buffer_fill = 0;
   int buffer_capacity = 0;
+  // Presence that takes messages (OSC): since the start; < 0: none does.
+  std::int64_t messages_accepted = -1;
+  std::int64_t messages_ignored = -1;
   std::string last_error;           // the last warning or error logged; empty: none so far
   double last_error_uptime = -1.0;  // uptime() when it was logged; < 0: none
   // The errors before it, newest first (at most StatusBoard::kHistory). A
@@ -58,12 +61,26 @@ class StatusBoard {
   static constexpr std::size_t kHistory = 5;
 
   [[nodiscard]] StatusSnapshot read() const;
+
+  // The output, small (RGB, rows packed), from the frame loop once a second:
+  // the copy reuses the board's buffer, so a steady size allocates nothing.
+  void publish_thumbnail(const std::uint8_t* rgb, int width, int height);
+  enum class Thumbnail { Ready, None, TooSoon };
+  // A copy of the latest thumbnail, at most one per `interval` wall seconds
+  // over every reader together (many clients polling cost no more); None
+  // before the first frame, TooSoon within the interval.
+  Thumbnail read_thumbnail(std::vector<std::uint8_t>& rgb, int& width, int& height, double interval) const;
   // Wall seconds since the board was made (the process's start, in practice).
   [[nodiscard]] double uptime() const;
 
  private:
   mutable std::mutex mutex_;
   StatusSnapshot snapshot_;
+  mutable std::mutex thumbnail_mutex_;  // a reader's copy never holds up publish()
+  std::vector<std::uint8_t> thumbnail_;
+  int thumbnail_width_ = 0;
+  int thumbnail_height_ = 0;
+  mutable double last_thumbnail_read_ = -1e9;
   std::chrono::steady_clock::time_point start_;
 };
 

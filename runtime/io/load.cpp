@@ -114,8 +114,10 @@ Result<Clip> load_clip(FrameReader& reader, const std::string& name, const Frame
       const std::size_t decoded = range.first + k;
       std::string hint = "; give --frames " + to_string(FrameRange{range.first, decoded}) + " to use those";
       if (k == 0) hint.clear();
-      return bad_input(name + ": only " + std::to_string(decoded) + " of its " + std::to_string(*info.frame_count) +
-                       " frames could be read (a damaged or cut file?)" + hint);
+      std::string why = name + ": only " + std::to_string(decoded) + " of its " + std::to_string(*info.frame_count);
+      why += " frames could be read (a damaged or cut file?)";
+      why += hint;
+      return bad_input(why);
     }
     for (int p = 0; p < info.format.plane_count(); ++p) {
       clip.components[static_cast<std::size_t>(p)].push(frame.planes[static_cast<std::size_t>(p)].pixels.data());

@@ -109,8 +109,9 @@ Result<const AVCodec*> choose_codec(const std::string& path, const AVOutputForma
       const AVCodec* codec = avcodec_find_encoder_by_name(name);
       if (codec == nullptr || codec->type != AVMEDIA_TYPE_VIDEO) continue;
       if (!container_takes(container, codec)) {
-        return bad_input(path + ": a " + extension_of(path) + " file cannot hold " + requested + " video" +
-                         (is_webm(container) ? " (webm holds vp9 or av1)" : " (try .mkv)"));
+        std::string why = path + ": a " + extension_of(path) + " file cannot hold " + requested + " video";
+        why += is_webm(container) ? " (webm holds vp9 or av1)" : " (try .mkv)";
+        return bad_input(why);
       }
       return codec;
     }

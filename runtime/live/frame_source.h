@@ -8,6 +8,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "core/result.h"
 #include "stv/dmabuf_frame.h"
@@ -33,6 +34,9 @@ class FrameSource {
   // increasing, also across loops and fallbacks). Returns false at the end of
   // the stream; a failure is an Error value, never an exception.
   virtual Result<bool> next(Frame& frame, double& timestamp) = 0;
+  // What the frames come from now, for the status page: the description, or
+  // (a supervised camera) the camera or its fallback, whichever is playing.
+  [[nodiscard]] virtual std::string_view now_playing() const { return info().description; }
 };
 
 // Optional second face of a FrameSource (find it with dynamic_cast): the

@@ -43,6 +43,12 @@ class PresenceProvider {
   virtual void on_frame(const Frame& frame, double seconds) = 0;
   // Visitors at `seconds` (the time of the last on_frame call, normally).
   virtual void current(double seconds, PresenceSnapshot& out) = 0;
+  // Presence that listens to messages (OSC): how many it took and ignored
+  // since the start, for the status page. False: it takes no messages.
+  virtual bool message_counts(std::uint64_t& accepted, std::uint64_t& ignored) const {
+    accepted = ignored = 0;
+    return false;
+  }
 };
 
 // Nobody there: the null implementation.
