@@ -177,6 +177,11 @@ std::string status_json(const StatusSnapshot& s, double uptime) {
   out += ",\"source\":" + json_string(s.source);
   out += ",\"scene\":" + json_string(s.scene);
   out += ",\"next_scene\":" + json_string(s.next_scene);
+  if (s.upcoming_scene.empty()) {
+    out += ",\"upcoming\":null";
+  } else {
+    out += ",\"upcoming\":{\"scene\":" + json_string(s.upcoming_scene) + ",\"in\":" + number(s.upcoming_in, 1) + "}";
+  }
   out += std::string(",\"open\":") + (s.open ? "true" : "false");
   out += ",\"uptime\":" + number(uptime, 1);
   out += ",\"run_seconds\":" + number(s.run_seconds, 3);
@@ -219,6 +224,9 @@ std::string status_html(const StatusSnapshot& s, double uptime, const std::strin
   std::string scene = html_escape(s.scene.empty() ? "-" : s.scene);
   if (!s.next_scene.empty()) scene += " &rarr; " + html_escape(s.next_scene);
   if (!s.open) scene += " (closed)";
+  if (s.open && !s.upcoming_scene.empty() && s.next_scene.empty()) {
+    scene += "; next: " + html_escape(s.upcoming_scene) + " in " + duration_text(s.upcoming_in);
+  }
   std::string out =
       "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><meta http-equiv=\"refresh\" content=\"2\">"
       "<title>stfx status</title>\n<style>body{font:16px sans-serif;margin:2em}th{text-align:left;padding-right:"

@@ -208,6 +208,28 @@ TEST(Timeline, WithoutLoopTheLastSceneHoldsForeverWithoutFading) {
   }
 }
 
+// What comes next, for the status page: the following scene of the playlist
+// (the first again when it loops) and the seconds until it fades in.
+TEST(Timeline, SaysWhichSceneComesNextAndWhen) {
+  Timeline t = timeline_of(playlist({{2.0, 0.5}, {3.0, 1.0}, {1.0, 0.0}}));
+  TimelinePoint p = t.at(0.5);
+  EXPECT_EQ(p.upcoming, 1);
+  EXPECT_NEAR(p.upcoming_in, 1.0, kEps);  // fades in from 1.5 s
+  p = t.at(1.75);
+  EXPECT_EQ(p.upcoming, 1);
+  EXPECT_EQ(p.upcoming_in, 0.0);  // fading in now
+  p = t.at(3.0);
+  EXPECT_EQ(p.upcoming, 2);
+  EXPECT_NEAR(p.upcoming_in, 1.0, kEps);  // from 4 s
+  p = t.at(5.5);
+  EXPECT_EQ(p.upcoming, 0);  // the loop starts again
+  EXPECT_NEAR(p.upcoming_in, 0.5, kEps);
+  Timeline once = timeline_of(playlist({{2.0, 0.0}, {3.0, 0.0}}, /*loop=*/false));
+  EXPECT_EQ(once.at(3.0).upcoming, -1) << "the last scene of a playlist that does not loop";
+  Timeline single = timeline_of(playlist({{2.0, 0.0}}));
+  EXPECT_EQ(single.at(1.0).upcoming, -1);
+}
+
 TEST(Timeline, ASingleSceneNeverRestarts) {
   for (bool loop : {true, false}) {
     Timeline t = timeline_of(playlist({{2.0, 1.0}}, loop));

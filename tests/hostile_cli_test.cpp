@@ -135,6 +135,12 @@ TEST(HostileCli, OutputsNeverReplaceTheInput) {
       run_stfx("render " + dir.file("frames") + " " + kPlane + " --force -o " + dir.file("frames/%04d.png"));
   EXPECT_EQ(into.exit_code, 2) << into.output;
   EXPECT_EQ(test::read_file(copy), before);
+  // run's replayed file.
+  const auto replay = run_stfx("run " + test::source_path("config/liquid-time.toml") + " --source file:" + copy +
+                               " --virtual-clock --frames 3 -q --force -o " + copy);
+  EXPECT_EQ(replay.exit_code, 2) << replay.output;
+  EXPECT_THAT(replay.output, HasSubstr("would destroy the input"));
+  EXPECT_EQ(test::read_file(copy), before);
   // --save-planes onto the output, or onto the input.
   const auto planes_on_output = run_stfx("render " + copy + " " + kPlane + " --frames 0:3 -o " + dir.file("x.png") +
                                          " --save-planes " + dir.file("x.png"));

@@ -446,24 +446,30 @@ TEST(RunLoop, PrintHashesDoesNotChangeTheFrames) {
 
 // ---- status file -----------------------------------------------------------------
 
-TEST(RunLoop, TheStatusLineGoesIntoTheStatusFileOnceAWallSecond) {
+// 24 frames a twentieth of a wall second apart (1.2 s: the status line is
+// paced by the wall clock, the virtual clock never waits), with a status file;
+// its text once the run ended, or "" when there is none.
+std::string status_file_after_a_run(bool quiet) {
   test::ScratchDir dir;
   const std::string status = dir.file("status.txt");
   Config config = config_of(std::string(kPassthrough) + "[output]\nstatus_file = \"" + status + "\"\n");
   RunOptions options = frames(24);
-  options.quiet = false;
-  // The virtual clock never waits; the status line is paced by the wall clock.
+  options.quiet = quiet;
   options.after_frame = [](std::int64_t) { std::this_thread::sleep_for(std::chrono::milliseconds(50)); };
   const Outcome r = run(config, kShapes, options);
   EXPECT_EQ(r.stats.frames_out, 24);
-  ASSERT_TRUE(fs::exists(status)) << "no status file after 1.2 s";
-  const std::string line = test::read_file(status);
+  EXPECT_FALSE(fs::exists(status + ".tmp"));
+  return fs::exists(status) ? test::read_file(status) : "";
+}
+
+TEST(RunLoop, TheStatusLineGoesIntoTheStatusFileOnceAWallSecond) {
+  const std::string line = status_file_after_a_run(false);
+  ASSERT_FALSE(line.empty()) << "no status file after 1.2 s";
   EXPECT_NE(line.find("scene passthrough"), std::string::npos) << line;
   EXPECT_NE(line.find("fps"), std::string::npos) << line;
   EXPECT_NE(line.find("buffer"), std::string::npos) << line;
   EXPECT_EQ(line.back(), '\n');
   EXPECT_EQ(std::count(line.begin(), line.end(), '\n'), 1) << "one line, rewritten:\n" << line;
-  EXPECT_FALSE(fs::exists(status + ".tmp"));
   // Stamped with the time and the pid; once the run ended, it says so.
   EXPECT_THAT(line, ::testing::MatchesRegex("^20[0-9][0-9]-[0-9][0-9]-[0-9][0-9]T[0-9:]+[-+][0-9]+ pid " +
                                             std::to_string(::getpid()) + " stopped \\| .*\n$"));
@@ -471,16 +477,9 @@ TEST(RunLoop, TheStatusLineGoesIntoTheStatusFileOnceAWallSecond) {
 
 // -q quiets stderr, not the status file a technician reads.
 TEST(RunLoop, QuietStillWritesTheStatusFile) {
-  test::ScratchDir dir;
-  const std::string status = dir.file("status.txt");
-  Config config = config_of(std::string(kPassthrough) + "[output]\nstatus_file = \"" + status + "\"\n");
-  RunOptions options = frames(24);
-  options.quiet = true;
-  options.after_frame = [](std::int64_t) { std::this_thread::sleep_for(std::chrono::milliseconds(50)); };
-  const Outcome r = run(config, kShapes, options);
-  EXPECT_EQ(r.stats.frames_out, 24);
-  ASSERT_TRUE(fs::exists(status)) << "-q stopped the status file";
-  EXPECT_THAT(test::read_file(status), ::testing::HasSubstr(" stopped | "));
+  const std::string line = status_file_after_a_run(true);
+  ASSERT_FALSE(line.empty()) << "-q stopped the status file";
+  EXPECT_THAT(line, ::testing::HasSubstr(" stopped | "));
 }
 
 // ---- schedule with the virtual start -------------------------------------------

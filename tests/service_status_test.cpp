@@ -226,6 +226,13 @@ TEST(StatusRoutes, MessageCountsAndOpeningHoursAreShown) {
   const std::string html = get("/", "", board).body;
   EXPECT_NE(html.find("41 accepted, 3 ignored"), std::string::npos) << html;
   EXPECT_NE(html.find("closed (the idle scene shows)"), std::string::npos) << html;
+  s.open = true;
+  s.upcoming_scene = "lean";
+  s.upcoming_in = 80.0;
+  board.publish(s);
+  EXPECT_NE(get("/status", "", board).body.find("\"upcoming\":{\"scene\":\"lean\",\"in\":80.0}"), std::string::npos)
+      << get("/status", "", board).body;
+  EXPECT_NE(get("/", "", board).body.find("; next: lean in "), std::string::npos) << get("/", "", board).body;
 }
 
 // The output as a small JPEG, behind the token, at most two a second.

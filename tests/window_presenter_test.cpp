@@ -9,6 +9,8 @@
 // or xdotool is not installed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <unistd.h>
 
 #include <filesystem>
@@ -182,6 +184,9 @@ shot )" + dir.file("before.png") +
 xdotool key w w
 shot )" + dir.file("after.png") +
                                " " + dir.file("before.png") + R"( || { kill $pid; exit 13; }
+xdotool key h
+shot )" + dir.file("hidden.png") +
+                               " " + dir.file("after.png") + R"( || { kill $pid; exit 14; }
 xdotool key p Escape
 i=0
 while kill -0 $pid 2>/dev/null && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
@@ -204,11 +209,74 @@ echo "stfx exit $?"
     ASSERT_EQ(before.format, after.format) << result.output;
     ASSERT_GT(before.format.width, 0) << result.output;
     EXPECT_NE(before.planes[0].pixels, after.planes[0].pixels) << "the screen did not change after w w";
+    // h hid the help drawn over the view (the window's left half, left of the
+    // screen's middle): only pixels there changed.
+    const Frame hidden = read_png(dir.file("hidden.png"));
+    ASSERT_EQ(hidden.format, after.format);
+    const int w = after.format.width;
+    const auto channels = static_cast<std::size_t>(after.format.channels());
+    int changed = 0;
+    int right = 0;
+    int min_x = w;
+    int max_x = -1;
+    for (int y = 0; y < after.format.height; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const std::size_t at = (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + x) * channels;
+        if (std::equal(after.planes[0].pixels.begin() + at, after.planes[0].pixels.begin() + at + channels,
+                       hidden.planes[0].pixels.begin() + at))
+          continue;
+        ++changed;
+        if (x >= w / 2) ++right;
+        min_x = std::min(min_x, x);
+        max_x = std::max(max_x, x);
+      }
+    }
+    EXPECT_GT(changed, 1000) << "h did not hide the help";
+    EXPECT_EQ(right, 0) << "h changed the slice: changes from x = " << min_x << " to " << max_x << " of " << w;
   }
   auto planes = read_plane_file(saved);
   ASSERT_TRUE(planes) << planes.error().message << "\n" << result.output;
   ASSERT_FALSE(planes->empty());
   EXPECT_DOUBLE_EQ(planes->front().origin.z, 7.0) << "w w: two frames on from t = 5";
+}
+
+// Without a window manager a window larger than the screen is scaled down to
+// fit and centred: never partly off screen (the preview of a 768-wide clip is
+// 1536 wide, the screen here 1024).
+TEST(Preview, TheWindowFitsTheScreenWithoutAWindowManager) {
+  if (!have("xvfb-run")) GTEST_SKIP() << "xvfb-run not installed (apt-get install xvfb xauth)";
+  if (!have("xdotool")) GTEST_SKIP() << "xdotool not installed (apt-get install xdotool)";
+  test::ScratchDir dir;
+  const std::string script = dir.file("fit.sh");
+  test::write_file(script, std::string(kWaitForDisplay) + STFX_CLI + " preview " +
+                               test::source_path("tests/data/media/car-detection.mp4") + R"( --frames 0:10 & pid=$!
+id=""
+i=0
+while [ -z "$id" ] && [ $i -lt 100 ] && kill -0 $pid 2>/dev/null; do
+  id=$(xdotool search --name '^stfx$' | head -n 1)
+  [ -n "$id" ] || sleep 0.2
+  i=$((i + 1))
+done
+if [ -z "$id" ]; then echo "no window named stfx"; kill $pid; exit 10; fi
+sleep 1
+xdotool getwindowgeometry --shell "$id"
+xdotool windowfocus --sync "$id"
+xdotool key Escape
+wait $pid
+echo "stfx exit $?"
+)");
+  const auto result = test::run_command(xvfb_run(3, "1024x768") + "sh " + script);
+  ASSERT_NE(result.output.find("stfx exit 0"), std::string::npos) << result.output;
+  const auto value = [&](const std::string& key) {
+    const std::size_t at = result.output.find("\n" + key + "=");
+    return at == std::string::npos ? -1 : std::atoi(result.output.c_str() + at + key.size() + 2);
+  };
+  const int x = value("X");
+  const int width = value("WIDTH");
+  ASSERT_GT(width, 0) << result.output;
+  EXPECT_GE(x, 0) << result.output;
+  EXPECT_LE(x + width, 1024) << result.output;
+  EXPECT_LE(value("Y") + value("HEIGHT"), 768) << result.output;
 }
 
 }  // namespace

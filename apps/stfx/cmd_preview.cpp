@@ -6,6 +6,7 @@
 // video (the plane moving along t), r reverses, . steps, p saves the planes
 // (--save-planes), Esc or closing the window quits.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +15,8 @@
 #include <thread>
 
 #include <glm/geometric.hpp>
+
+#include <opencv2/imgproc.hpp>
 
 #include "cli_common.h"
 #include "commands.h"
@@ -28,11 +31,36 @@
 namespace stfx::cli {
 namespace {
 
+// On screen over the view until h hides it (h shows it again).
+constexpr std::array<const char*, 5> kHelpLines = {
+    "arrows: orbit the view     + -: zoom",
+    "w s: move the front plane along t     a d: tilt it",
+    "space: play the sliced video     r: reverse     . : step",
+    "p: save the planes     Esc or q: quit",
+    "h: hide this help",
+};
+
+// The help over the top left of `frame` (RGB): white text on a darkened box,
+// drawn with OpenCV's own Hershey font (no font files needed).
+void draw_help(Frame& frame) {
+  cv::Mat pixels(frame.format.height, frame.format.width, CV_8UC3, frame.planes[0].pixels.data());
+  constexpr double kScale = 0.5;
+  constexpr int kLine = 18;
+  const int box_height = std::min(frame.format.height, 10 + kLine * static_cast<int>(kHelpLines.size()));
+  const int box_width = std::min(frame.format.width, 430);
+  cv::Mat box = pixels(cv::Rect(0, 0, box_width, box_height));
+  box *= 0.3;
+  for (std::size_t k = 0; k < kHelpLines.size(); ++k) {
+    cv::putText(pixels, kHelpLines[k], cv::Point(8, 20 + kLine * static_cast<int>(k)), cv::FONT_HERSHEY_SIMPLEX, kScale,
+                cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  }
+}
+
 // Shown by `stfx preview --help` and printed when the window opens.
 constexpr const char* kPreviewKeys =
     "Keys in the window: arrows orbit the view, + and - zoom, w and s move the front plane along t, a and d tilt it, "
     "space plays the sliced video, r reverses it, . steps one frame, p saves the planes (--save-planes), Esc or q "
-    "quits.";
+    "quits, h hides or shows this help on screen.";
 
 struct PreviewArguments {
   std::string input;
@@ -133,6 +161,7 @@ int run_preview(const PreviewArguments& args) {
   Image view;
 
   bool dirty = true;
+  bool help_shown = true;
   bool playing = false;
   int direction = 1;
   std::vector<int> keys;
@@ -185,6 +214,9 @@ int run_preview(const PreviewArguments& args) {
         case '.':
           move_t(direction);
           break;
+        case 'h':
+          help_shown = !help_shown;
+          break;
         case 'p': {
           planes.front() = front.plane();  // the keys just before p count
           auto saved = write_plane_file(args.save_planes, planes, true);
@@ -218,6 +250,7 @@ int run_preview(const PreviewArguments& args) {
         std::memcpy(shown_frame.planes[0].row(y), view.row(y), half);
         std::memcpy(shown_frame.planes[0].row(y) + half, slice_rgb.planes[0].row(y), half);
       }
+      if (help_shown) draw_help(shown_frame);
       dirty = false;
     }
     auto presented = (*presenter)->present(shown_frame);

@@ -221,6 +221,13 @@ int run_command(const RunArguments& args) {
 
   std::unique_ptr<FrameSink> sink = std::make_unique<NullSink>();
   if (!args.output.empty()) {
+    // A replayed file (or its fallback) is never written over, even with --force.
+    for (const std::string& spec : {args.source.empty() ? config->source.spec : args.source, config->source.fallback}) {
+      if (spec.empty()) continue;
+      auto parsed = parse_source_spec(spec);
+      if (!parsed || parsed->scheme != "file") continue;
+      if (auto same = check_output_is_not_input(parsed->target, args.output); !same) return report(same.error());
+    }
     OutputOptions out;
     out.force = args.force;
     out.fps = info.fps;

@@ -84,16 +84,7 @@ class WindowPresenter final : public Presenter {
     initialised_ = true;
     int width = options_.width > 0 ? options_.width : 640;
     int height = options_.height > 0 ? options_.height : 360;
-    // Without a window manager nothing moves a window that does not fit: it
-    // is scaled down (keeping its shape) to the display's usable area, so it
-    // is never placed partly off screen. The picture is scaled to the window.
-    SDL_Rect usable{};
-    if (!options_.fullscreen && SDL_GetDisplayUsableBounds(0, &usable) == 0 && usable.w > 0 && usable.h > 0 &&
-        (width > usable.w || height > usable.h)) {
-      const double shrink = std::min(static_cast<double>(usable.w) / width, static_cast<double>(usable.h) / height);
-      width = std::max(1, static_cast<int>(width * shrink));
-      height = std::max(1, static_cast<int>(height * shrink));
-    }
+    fit_to_display(width, height);
     std::uint32_t flags = SDL_WINDOW_RESIZABLE;
     if (options_.fullscreen) flags |= SDL_WINDOW_FULLSCREEN_DESKTOP;
     window_ =
@@ -168,10 +159,29 @@ class WindowPresenter final : public Presenter {
     if (format.model == ColourModel::Grey || format.model == ColourModel::GreyAlpha) {
       staging_.resize(static_cast<std::size_t>(format.width) * static_cast<std::size_t>(format.height) * 3);
     }
-    // A window (not fullscreen, no size asked for) takes the frame's size once.
-    if (!sized_ && !options_.fullscreen && options_.width <= 0) SDL_SetWindowSize(window_, format.width, format.height);
+    // A window (not fullscreen, no size asked for) takes the frame's size once,
+    // fitted to the display and centred again.
+    if (!sized_ && !options_.fullscreen && options_.width <= 0) {
+      int width = format.width;
+      int height = format.height;
+      fit_to_display(width, height);
+      SDL_SetWindowSize(window_, width, height);
+      SDL_SetWindowPosition(window_, SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED);
+    }
     sized_ = true;
     return {};
+  }
+
+  // Without a window manager nothing moves a window that does not fit: it is
+  // scaled down (keeping its shape) to the display's usable area, so it is
+  // never placed partly off screen. The picture is scaled to the window.
+  void fit_to_display(int& width, int& height) const {
+    SDL_Rect usable{};
+    if (options_.fullscreen || SDL_GetDisplayUsableBounds(0, &usable) != 0 || usable.w <= 0 || usable.h <= 0) return;
+    if (width <= usable.w && height <= usable.h) return;
+    const double shrink = std::min(static_cast<double>(usable.w) / width, static_cast<double>(usable.h) / height);
+    width = std::max(1, static_cast<int>(width * shrink));
+    height = std::max(1, static_cast<int>(height * shrink));
   }
 
   void expand_grey(const Image& image) {

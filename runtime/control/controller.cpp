@@ -173,6 +173,10 @@ TimelinePoint Timeline::at(double seconds) {
   const double transition = transitions_[static_cast<std::size_t>(scene)];
   const bool has_next = position + 1 < n || loop_;
   const double fade_start = begin + duration - transition;
+  if (has_next) {
+    p.upcoming = position + 1 < n ? order_[static_cast<std::size_t>(position) + 1] : next_order_.front();
+    p.upcoming_in = std::max(0.0, fade_start - local);
+  }
   if (has_next && transition > 0.0 && local >= fade_start) {
     p.weight = std::clamp((local - fade_start) / transition, 0.0, 1.0);
     p.next = position + 1 < n ? order_[static_cast<std::size_t>(position) + 1] : next_order_.front();

@@ -31,6 +31,11 @@ struct TimelinePoint {
   double next_time = 0.0;
   std::int64_t next_instance = 0;
   double weight = 0.0;  // of `next`, 0..1
+  // The scene that comes after `scene` (-1: none, a single scene or the end of
+  // a playlist that does not loop) and the seconds until it starts fading in
+  // (0 while it does), for the status page.
+  int upcoming = -1;
+  double upcoming_in = 0.0;
 };
 
 // "HH:MM-HH:MM" (or H:MM) in minutes since midnight: the start 00:00..23:59,

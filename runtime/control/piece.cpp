@@ -172,6 +172,10 @@ FrameReport Piece::render(double seconds, double dt, const LocalTime& when, cons
     return report;
   }
   report.scene = &config_.scenes[static_cast<std::size_t>(point.scene)].name;
+  if (point.upcoming >= 0 && point.upcoming != point.scene) {
+    report.upcoming = &config_.scenes[static_cast<std::size_t>(point.upcoming)].name;
+    report.upcoming_in = point.upcoming_in;
+  }
   if (point.next >= 0 && point.next != point.scene) {
     if (auto done = render_scene(scenes_[static_cast<std::size_t>(point.next)], point.next_time, point.next_instance,
                                  dt, presence, incoming_);

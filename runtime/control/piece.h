@@ -30,6 +30,8 @@ struct FrameReport {
   const std::string* next = nullptr;   // fading in, or nullptr
   double weight = 0.0;
   bool open = true;
+  const std::string* upcoming = nullptr;  // the scene after this one, or nullptr
+  double upcoming_in = 0.0;               // seconds until it starts fading in
 };
 
 class Piece {

@@ -42,15 +42,18 @@ ReloadOutcome Reloader::work(FileStamp stamp, bool forced) const {
   }
   // The CPU path builds the piece here too (its maps, its buffer); a device's
   // pieces are built on the frame thread, in take().
-  if (outcome.config && device_ == nullptr) {
-    auto piece = Piece::create(*outcome.config, format_, nullptr, memory_budget_);
-    if (piece) {
-      outcome.piece = std::move(piece.value());
-    } else {
-      outcome.config = piece.error();
-    }
-  }
+  if (device_ == nullptr) build_piece(outcome);
   return outcome;
+}
+
+void Reloader::build_piece(ReloadOutcome& outcome) const {
+  if (!outcome.config || outcome.piece) return;
+  auto piece = Piece::create(*outcome.config, format_, device_, memory_budget_);
+  if (piece) {
+    outcome.piece = std::move(piece.value());
+  } else {
+    outcome.config = piece.error();
+  }
 }
 
 void Reloader::start(FileStamp stamp, bool forced) {
@@ -68,14 +71,7 @@ std::optional<ReloadOutcome> Reloader::take() {
   if (!job_.valid()) return std::nullopt;
   if (job_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return std::nullopt;
   ReloadOutcome outcome = job_.get();
-  if (outcome.config && !outcome.piece) {
-    auto piece = Piece::create(*outcome.config, format_, device_, memory_budget_);
-    if (piece) {
-      outcome.piece = std::move(piece.value());
-    } else {
-      outcome.config = piece.error();
-    }
-  }
+  build_piece(outcome);
   return outcome;
 }
 

@@ -61,6 +61,8 @@ class Reloader {
 
  private:
   ReloadOutcome work(FileStamp stamp, bool forced) const;
+  // The outcome's piece from its config, unless it has one or no config.
+  void build_piece(ReloadOutcome& outcome) const;
 
   std::string path_;
   FrameFormat format_;

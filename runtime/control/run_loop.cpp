@@ -194,6 +194,12 @@ class StatusLine {
     } else {
       live.next_scene.clear();
     }
+    if (report.upcoming != nullptr) {
+      live.upcoming_scene.assign(*report.upcoming);
+    } else {
+      live.upcoming_scene.clear();
+    }
+    live.upcoming_in = report.upcoming_in;
     live.open = report.open;
     board_->publish(live);
   }

@@ -11,6 +11,8 @@ void StatusBoard::publish(const StatusSnapshot& from_loop) {
   s.renderer = from_loop.renderer;
   s.scene = from_loop.scene;
   s.next_scene = from_loop.next_scene;
+  s.upcoming_scene = from_loop.upcoming_scene;
+  s.upcoming_in = from_loop.upcoming_in;
   s.open = from_loop.open;
   s.fps = from_loop.fps;
   s.run_seconds = from_loop.run_seconds;

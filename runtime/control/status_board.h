@@ -20,11 +20,13 @@ struct StatusSnapshot {
   std::string config;              // the config file
   std::string source;              // the source's description
   std::string renderer = "software";
-  std::string scene;         // what is showing; empty before the first frame
-  std::string next_scene;    // fading in; empty: none
-  bool open = true;          // inside the opening hours
-  double fps = 0.0;          // output frames per wall second, over the last second
-  double run_seconds = 0.0;  // the piece's time (the source's timestamps)
+  std::string scene;           // what is showing; empty before the first frame
+  std::string next_scene;      // fading in; empty: none
+  std::string upcoming_scene;  // the scene after this one; empty: none
+  double upcoming_in = 0.0;    // seconds until it starts fading in
+  bool open = true;            // inside the opening hours
+  double fps = 0.0;            // output frames per wall second, over the last second
+  double run_seconds = 0.0;    // the piece's time (the source's timestamps)
   std::int64_t frames_in = 0;
   std::int64_t frames_out = 0;
   std::int64_t dropped = 0;

@@ -18,11 +18,7 @@ namespace stfx::io {
 namespace {
 
 std::string one_line(std::string text) {
-  for (char& c : text) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  while (!text.empty() && text.back() == ' ') text.pop_back();
-  return text.empty() ? std::string("unknown error") : text;
+  return oiio_message(std::move(text));
 }
 
 class AnimatedGifWriter final : public FrameWriter {

@@ -27,11 +27,7 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string one_line(std::string text) {
-  while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' ')) text.pop_back();
-  for (char& c : text) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  return text.empty() ? std::string("unknown error") : text;
+  return oiio_message(std::move(text));
 }
 
 std::string lower(std::string text) {
@@ -480,6 +476,14 @@ Result<std::unique_ptr<FrameWriter>> open_writer_impl(const std::string& path, c
 }
 
 }  // namespace
+
+std::string oiio_message(std::string text) {
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' ')) text.pop_back();
+  for (char& c : text) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  return text.empty() ? std::string("unknown error") : text;
+}
 
 Result<std::unique_ptr<FrameReader>> open_image_sequence_reader(const std::string& path) {
   try {

@@ -16,6 +16,9 @@ Result<void> validate_frame_size(const std::string& path, long long width, long 
 // Internal error when a caller gives a writer frames of another format.
 Result<void> check_frame_format(const std::string& path, const FrameFormat& expected, const FrameFormat& got);
 
+// An OpenImageIO message as one line (newlines folded, never empty).
+std::string oiio_message(std::string text);
+
 // Image sequences (OpenImageIO): a printf pattern ("frames/%04d.png") or a
 // folder of images sorted naturally (2.png before 10.png).
 Result<std::unique_ptr<FrameReader>> open_image_sequence_reader(const std::string& path);
