@@ -248,5 +248,29 @@ TEST_F(CliRun, SceneSolosOneSceneAndStartJumpsIntoThePlaylist) {
   EXPECT_NE(bad.output.find("--start"), std::string::npos) << bad.output;
 }
 
+// A newcomer's first run with nothing to show it: without a display, one line
+// says how to see or record it; with -o or --hash, nothing is said.
+TEST_F(CliRun, ANewcomersFirstRunSaysHowToSeeIt) {
+  const auto bare = test::run_command("env -u DISPLAY -u WAYLAND_DISPLAY " + std::string(STFX_CLI) + " run " +
+                                      sh(config_) + " --virtual-clock --count 3");
+  ASSERT_EQ(bare.exit_code, 0) << bare.output;
+  EXPECT_NE(bare.output.find("nothing shows this run: add --present window"), std::string::npos) << bare.output;
+  const auto hashed = test::run_command("env -u DISPLAY -u WAYLAND_DISPLAY " + std::string(STFX_CLI) + " run " +
+                                        sh(config_) + " --virtual-clock --count 3 --hash");
+  EXPECT_EQ(hashed.output.find("nothing shows this run"), std::string::npos) << hashed.output;
+}
+
+// An unwritable status file is said once, and the run goes on.
+TEST_F(CliRun, AnUnwritableStatusFileIsSaidOnce) {
+  test::write_file(config_, std::string(kPiece) + "[output]\nstatus_file = \"/proc/stfx-cannot/status.txt\"\n");
+  const auto result =
+      run("--count 45 --threads 1");  // 1.5 s on the wall clock: the status line is written once a second
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const std::string said = "output.status_file /proc/stfx-cannot/status.txt: cannot write it";
+  const auto first = result.output.find(said);
+  ASSERT_NE(first, std::string::npos) << result.output;
+  EXPECT_EQ(result.output.find(said, first + 1), std::string::npos) << result.output;
+}
+
 }  // namespace
 }  // namespace stfx

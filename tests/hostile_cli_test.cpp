@@ -255,3 +255,53 @@ TEST(HostileCli, FifosAndSymlinkLoopsAreRefusedAtOnce) {
 
 }  // namespace
 }  // namespace stfx
+
+namespace stfx {
+namespace {
+
+// run counts output frames (--count N; --frames N still works), render and
+// view take a range of input frames: a range given to run says so.
+TEST(HostileCli, RunTakesACountNotARange) {
+  const std::string piece = test::source_path("config/liquid-time.toml");
+  const auto count = run_stfx("run " + piece + " --virtual-clock --count 3 --hash -q");
+  ASSERT_EQ(count.exit_code, 0) << count.output;
+  const auto old_name = run_stfx("run " + piece + " --virtual-clock --frames 3 --hash -q");
+  ASSERT_EQ(old_name.exit_code, 0) << old_name.output;
+  EXPECT_EQ(count.output, old_name.output);
+  EXPECT_EQ(std::count(count.output.begin(), count.output.end(), '\n'), 3) << count.output;
+  const auto range = run_stfx("run " + piece + " --virtual-clock --frames 10:20");
+  EXPECT_EQ(range.exit_code, 2);
+  EXPECT_THAT(range.output, HasSubstr("--count N"));
+  const auto zero = run_stfx("run " + piece + " --count 0");
+  EXPECT_EQ(zero.exit_code, 2);
+  EXPECT_THAT(zero.output, ::testing::Not(HasSubstr("1.79769e+308")));
+}
+
+// A corrupt video: one line naming the file, FFmpeg's own words quoted in it,
+// none of FFmpeg's log lines on stderr.
+TEST(HostileCli, ACorruptVideoIsOneLineNamingTheFile) {
+  ScratchDir dir;
+  // The index (moov) damaged: FFmpeg's demuxer complains, stfx says one line.
+  std::string bytes = test::read_file(kClip);
+  const std::size_t moov = bytes.find("moov");
+  ASSERT_NE(moov, std::string::npos);
+  for (std::size_t at = moov + 200; at < std::min(bytes.size(), moov + 4000); at += 7) {
+    bytes[at] = static_cast<char>(bytes[at] ^ 0x5a);
+  }
+  const std::string corrupt = dir.file("corrupt.mp4");
+  test::write_file(corrupt, bytes);
+  const auto result = run_stfx("render " + corrupt + " " + kPlane + " -o " + dir.file("o.png"));
+  EXPECT_EQ(result.exit_code, 2) << result.output;
+  for (std::size_t start = 0; start < result.output.size();) {
+    const std::size_t end = result.output.find('\n', start);
+    const std::string line = result.output.substr(start, end - start);
+    EXPECT_EQ(line.rfind("stfx: ", 0), 0U) << "a line not from stfx: " << line;
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  EXPECT_THAT(result.output, HasSubstr(corrupt));
+  EXPECT_FALSE(fs::exists(dir.file("o.png")));
+}
+
+}  // namespace
+}  // namespace stfx

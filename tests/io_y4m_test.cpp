@@ -176,6 +176,17 @@ TEST(Y4m, RejectsUnsupportedColourSpacesByName) {
   }
 }
 
+// F0:0 ("unknown" in the format) reads as 25 fps, and says so.
+TEST(Y4m, AnUnknownRateSaysItIsAssumed) {
+  ScratchDir dir;
+  const std::string path = dir.file("r.y4m");
+  test::write_file(path, "YUV4MPEG2 W2 H2 F0:0 Cmono\nFRAME\nabcd");
+  auto reader = open_reader(path, {});
+  ASSERT_TRUE(reader) << reader.error().message;
+  EXPECT_EQ((*reader)->info().fps, 25.0);
+  EXPECT_THAT((*reader)->info().description, HasSubstr("frame rate unknown (F0:0: 25 assumed)"));
+}
+
 TEST(Y4m, RefusesDeepSamplesAsEightBitOnly) {
   for (const std::string tag : {"C420p10", "C422p12", "C444p16", "Cmono16", "Cmono12"}) {
     ScratchDir dir;

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <ostream>
+#include <string>
+#include <utility>
 
 #include "geometry/plane_file.h"
 #include "test_support.h"
@@ -110,7 +112,46 @@ INSTANTIATE_TEST_SUITE_P(
                 "bad.plane:7: plane 0 has a zero normal"},
         BadCase{"num_planes 1\nstart_plane 0\nnormal 0 0 1\nnormal 0 0 1\n",
                 "bad.plane:4: plane 0 has two 'normal' lines"},
-        BadCase{"start_plane 0\n", "bad.plane:1: expected 'num_planes N'"}));
+        BadCase{"start_plane 0\n", "bad.plane:1: expected 'num_planes N'"},
+        BadCase{"num_planes 1\nstart_plane 0\nnormal 0 0 1\norigin 0 0 0\npoint1 1 0 0.5\npoint2 2 0 1\nend_plane 0\n",
+                "bad.plane:7: plane 0 has parallel point1 and point2"},
+        BadCase{"num_planes 1\nslices 0\n", "bad.plane:2: 'slices' takes the number of output frames"},
+        BadCase{"num_planes 1\nslices 3\nslices 4\n", "bad.plane:3: second 'slices'"},
+        BadCase{"num_planes 1\nmode sideways\n", "bad.plane:2: 'mode' takes one of explicit, parallel, interpolate"},
+        BadCase{"num_planes 1\nstart_plane 0\nslices 3\n", "bad.plane:3: 'slices' inside plane 0"}));
+
+// stfx's optional lines: how many frames a preset makes, and how. Files
+// without them are thesis files as before; the planes are the same either way.
+TEST(PlaneFile, CarriesItsSliceCountAndMode) {
+  const std::string body = "start_plane 0\nnormal 0 0 1\norigin -0.5 -0.5 0\npoint1 1 0 0\npoint2 0 1 0\nend_plane 0\n";
+  auto with = parse_plane_file_with_settings("num_planes 1\nslices 51\nmode parallel\n" + body, "p.plane");
+  ASSERT_TRUE(with) << with.error().message;
+  EXPECT_EQ(with->slices, 51);
+  EXPECT_EQ(with->mode, "parallel");
+  auto without = parse_plane_file_with_settings("num_planes 1\n" + body, "p.plane");
+  ASSERT_TRUE(without);
+  EXPECT_FALSE(without->slices);
+  EXPECT_TRUE(without->mode.empty());
+  ASSERT_EQ(with->planes.size(), 1U);
+  EXPECT_EQ(with->planes[0].origin, without->planes[0].origin);
+}
+
+// Every shipped preset runs alone: the frames it makes are its 'slices'.
+TEST(PlaneFile, ShippedPresetsRunAloneWithTheirSliceCount) {
+  test::ScratchDir dir;
+  for (const auto& [name, slices] :
+       {std::pair{"slow-x4", 161}, std::pair{"standstill", 120}, std::pair{"swapping-direction", 51}}) {
+    const std::string preset = test::source_path("config/effects/" + std::string(name) + ".plane");
+    auto file = read_plane_file_with_settings(preset);
+    ASSERT_TRUE(file) << file.error().message;
+    EXPECT_EQ(file->slices, slices) << name;
+    const auto result = test::run_stfx("render " + test::source_path("tests/data/media/car-detection.mp4") +
+                                       " --frames 40:200 --scale 16 --interp nearest --planes " + preset + " -o " +
+                                       dir.file(std::string(name) + ".raw"));
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_NE(result.output.find("wrote " + std::to_string(slices) + " frames"), std::string::npos) << result.output;
+  }
+}
 
 }  // namespace
 }  // namespace stfx

@@ -44,7 +44,7 @@ std::string option_label(const CLI::Option& option) {
 std::vector<std::string> option_words(const CLI::App& command) {
   std::vector<std::string> words;
   for (const CLI::Option* option : command.get_options()) {
-    if (option->get_positional()) continue;
+    if (option->get_positional() || option->get_group().empty()) continue;
     for (const std::string& name : option->get_lnames()) words.push_back("--" + name);
     for (const std::string& name : option->get_snames()) words.push_back("-" + name);
   }
@@ -77,7 +77,8 @@ std::string man_page(const CLI::App& app, const std::string& version) {
     }
     out += " [OPTIONS]\"\n" + roff(command->get_description()) + "\n";
     for (const CLI::Option* option : command->get_options()) {
-      if (option->get_name() == "--help" || option->get_name().empty()) continue;
+      // Hidden options (no group: kept for old command lines) are not documented.
+      if (option->get_name() == "--help" || option->get_name().empty() || option->get_group().empty()) continue;
       out += ".TP\n.B " + roff(option_label(*option)) + "\n" + roff(option->get_description());
       if (option->get_required()) out += " (required)";
       out += "\n";

@@ -335,9 +335,26 @@ Command add_run_command(CLI::App& app) {
   cmd->add_option("--source", args->source, "Source spec instead of the config's (file:PATH?loop=1, virtual:NAME)");
   cmd->add_option("--presence", args->presence, "Presence instead of the config's: none, tracker, osc or script")
       ->check(CLI::IsMember({"none", "tracker", "osc", "script"}));
-  auto* frames =
-      cmd->add_option("--frames", args->frames, "Stop after N output frames")->check(CLI::Range(1LL, 1000000000000LL));
-  cmd->add_option("--duration", args->duration, "Stop after this run time (30s, 2m, 1h)")->excludes(frames);
+  // A count here, while render and view take a range A:B of input frames:
+  // --count is the name; --frames N (hidden) still works, and a range given
+  // to it is refused with that said.
+  auto* count =
+      cmd->add_option("--count", args->frames, "Stop after N output frames")->check(CLI::Range(1LL, 1000000000000LL));
+  auto* frames = cmd->add_option("--frames", args->frames)
+                     ->check(CLI::Validator(
+                         [](std::string& text) -> std::string {
+                           if (text.find(':') != std::string::npos) {
+                             return "run stops after a count of output frames: --count N (ranges A:B of input "
+                                    "frames are for render and view)";
+                           }
+                           return CLI::Range(1LL, 1000000000000LL)(text);
+                         },
+                         "N", "count"))
+                     ->group("")
+                     ->excludes(count);
+  cmd->add_option("--duration", args->duration, "Stop after this run time (30s, 2m, 1h)")
+      ->excludes(frames)
+      ->excludes(count);
   cmd->add_flag("--virtual-clock", args->virtual_clock,
                 "Run as fast as possible, each input frame advancing time by 1/fps (bit-identical replays)");
   cmd->add_option("-o,--output", args->output, "Write the output frames (image sequence or video); default: none");
