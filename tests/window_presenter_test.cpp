@@ -57,6 +57,18 @@ std::string xvfb_run(int slot, const char* screen = "800x600") {
 constexpr const char* kWaitForDisplay =
     "i=0; until xdotool getdisplaygeometry >/dev/null 2>&1 || [ $i -ge 50 ]; do sleep 0.2; i=$((i + 1)); done\n";
 
+// The id of stfx's window in $id, waited for up to 20 s while $pid runs; exit
+// 10 when it never appears.
+constexpr const char* kFindWindow = R"(id=""
+i=0
+while [ -z "$id" ] && [ $i -lt 100 ] && kill -0 $pid 2>/dev/null; do
+  id=$(xdotool search --name '^stfx$' | head -n 1)
+  [ -n "$id" ] || sleep 0.2
+  i=$((i + 1))
+done
+if [ -z "$id" ]; then echo "no window named stfx"; kill $pid; wait $pid; echo "stfx exit $?"; exit 10; fi
+)";
+
 std::string run_args(const std::string& extra) {
   return std::string(STFX_CLI) + " run " + test::source_path("config/slit-scan.toml") + " --source " + kShapes +
          " -q " + extra;
@@ -115,17 +127,8 @@ TEST(WindowPresenter, EscapeInTheWindowEndsTheRunCleanly) {
   // typical; a loaded CI machine starts slower) and Escape
   // (typed through XTEST after focusing it) must end stfx within 3 s.
   const std::string script = dir.file("escape.sh");
-  test::write_file(script, kWaitForDisplay + run_args("--frames 100000 --present window") + R"( & pid=$!
-sleep 1.5
-id=""
-i=0
-while [ -z "$id" ] && [ $i -lt 50 ] && kill -0 $pid 2>/dev/null; do
-  id=$(xdotool search --name '^stfx$' | head -n 1)
-  [ -n "$id" ] || sleep 0.2
-  i=$((i + 1))
-done
-if [ -z "$id" ]; then echo "no window named stfx"; kill $pid; wait $pid; echo "stfx exit $?"; exit 10; fi
-xdotool windowfocus --sync "$id"
+  test::write_file(script, kWaitForDisplay + run_args("--frames 100000 --present window") + " & pid=$!\nsleep 1.5\n" +
+                               kFindWindow + R"(xdotool windowfocus --sync "$id"
 xdotool key Escape
 i=0
 while kill -0 $pid 2>/dev/null && [ $i -lt 30 ]; do sleep 0.1; i=$((i + 1)); done
@@ -149,16 +152,8 @@ TEST(Preview, KeysMoveTheFrontPlaneAndPSavesIt) {
   const std::string script = dir.file("preview.sh");
   test::write_file(script, std::string(kWaitForDisplay) + STFX_CLI + " preview " +
                                test::source_path("tests/data/media/car-detection.mp4") + " --frames 0:40 --planes " +
-                               start + " --save-planes " + saved + R"( & pid=$!
-id=""
-i=0
-while [ -z "$id" ] && [ $i -lt 100 ] && kill -0 $pid 2>/dev/null; do
-  id=$(xdotool search --name '^stfx$' | head -n 1)
-  [ -n "$id" ] || sleep 0.2
-  i=$((i + 1))
-done
-if [ -z "$id" ]; then echo "no window named stfx"; kill $pid; wait $pid; echo "stfx exit $?"; exit 10; fi
-xdotool windowfocus --sync "$id"
+                               start + " --save-planes " + saved + " & pid=$!\n" + kFindWindow +
+                               R"(xdotool windowfocus --sync "$id"
 # Screenshots (ffmpeg's x11grab): shot OUT [DIFFERENT_FROM] waits until two
 # grabs in a row are equal, drawn (a blank screen compresses to a few KB) and,
 # when given, not DIFFERENT_FROM: the window has settled after the keys.
@@ -249,16 +244,8 @@ TEST(Preview, TheWindowFitsTheScreenWithoutAWindowManager) {
   test::ScratchDir dir;
   const std::string script = dir.file("fit.sh");
   test::write_file(script, std::string(kWaitForDisplay) + STFX_CLI + " preview " +
-                               test::source_path("tests/data/media/car-detection.mp4") + R"( --frames 0:10 & pid=$!
-id=""
-i=0
-while [ -z "$id" ] && [ $i -lt 100 ] && kill -0 $pid 2>/dev/null; do
-  id=$(xdotool search --name '^stfx$' | head -n 1)
-  [ -n "$id" ] || sleep 0.2
-  i=$((i + 1))
-done
-if [ -z "$id" ]; then echo "no window named stfx"; kill $pid; exit 10; fi
-sleep 1
+                               test::source_path("tests/data/media/car-detection.mp4") + " --frames 0:10 & pid=$!\n" +
+                               kFindWindow + R"(sleep 1
 xdotool getwindowgeometry --shell "$id"
 xdotool windowfocus --sync "$id"
 xdotool key Escape
