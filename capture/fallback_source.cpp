@@ -21,6 +21,10 @@ class FallbackSource final : public FrameSource {
   }
 
   [[nodiscard]] const SourceInfo& info() const override { return info_; }
+  // The primary until it ended or failed, then the fallback.
+  [[nodiscard]] std::string_view now_playing() const override {
+    return switched_ ? fallback_->now_playing() : primary_->now_playing();
+  }
 
   Result<bool> next(Frame& frame, double& timestamp) override {
     if (!switched_) {

@@ -494,6 +494,7 @@ TEST(Fallback, ContinuesAfterThePrimaryEnds) {
   ASSERT_TRUE(primary && fallback);
   auto source = make_fallback_source(std::move(primary), std::move(fallback));
   EXPECT_EQ(source->info().format, (FrameFormat{64, 48, ColourModel::Rgb}));
+  EXPECT_EQ(std::string(source->now_playing()), "virtual:shapes 64x48 at 30 fps");  // for the status page
   testing::internal::CaptureStdout();
   testing::internal::CaptureStderr();
   const Replay got = take(*source, 12);
@@ -510,6 +511,7 @@ TEST(Fallback, ContinuesAfterThePrimaryEnds) {
             std::string::npos)
       << logged;
   EXPECT_EQ(std::count(logged.begin(), logged.end(), '\n'), 1) << logged;
+  EXPECT_EQ(std::string(source->now_playing()), "virtual:noise 64x48 at 30 fps");
 }
 
 TEST(Fallback, ContinuesAfterAPrimaryError) {
