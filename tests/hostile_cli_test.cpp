@@ -303,5 +303,22 @@ TEST(HostileCli, ACorruptVideoIsOneLineNamingTheFile) {
   EXPECT_FALSE(fs::exists(dir.file("o.png")));
 }
 
+// view's two outputs appear together: when the front plane's image cannot be
+// written (a 64 KiB file limit: the small view fits, the 768x432 front does
+// not), the view is not left behind either.
+TEST(HostileCli, ViewsTwoOutputsAppearTogether) {
+  ScratchDir dir;
+  ScratchDir scripts;
+  test::write_file(scripts.file("view.sh"), "trap '' XFSZ; ulimit -f 64; " + std::string(STFX_CLI) + " view " + kClip +
+                                                " --frames 0:20 --size 80x60 --renderer software --planes " +
+                                                test::source_path("config/effects/thesis-example.plane") + " -o " +
+                                                dir.file("view.png") + " --front-plane-image " + dir.file("front.png") +
+                                                "\n");
+  const auto result = run_command("bash " + scripts.file("view.sh"));
+  EXPECT_EQ(result.exit_code, 3) << result.output;
+  EXPECT_THAT(result.output, HasSubstr("front.png"));
+  EXPECT_TRUE(dir.entries().empty()) << "left: " << dir.entries().size() << " files";
+}
+
 }  // namespace
 }  // namespace stfx

@@ -92,6 +92,8 @@ Result<std::unique_ptr<FrameWriter>> open_image_writer(const std::string& path, 
   return open_writer(path, format, options);
 }
 
+// Writes the frame (converted to the writer's model); finish() comes later,
+// once every output of the command is written, so that a failure leaves none.
 Result<void> write_one(FrameWriter& writer, const Frame& frame) {
   Frame converted;
   const Frame* out = &frame;
@@ -100,8 +102,7 @@ Result<void> write_one(FrameWriter& writer, const Frame& frame) {
     convert_frame(frame, converted);
     out = &converted;
   }
-  STFX_TRY(writer.write(*out));
-  return writer.finish();
+  return writer.write(*out);
 }
 
 // The software renderer views the loaded volume where it lies; any other is
@@ -201,6 +202,11 @@ int run_view(const ViewArguments& args) {
     renderer.render(settings->planes.front(), front);
     auto front_written = write_one(*front_writer, front);
     if (!front_written) return report(front_written.error());
+  }
+  // Both written (or the one): only now do they take their names.
+  if (auto finished = (*writer)->finish(); !finished) return report(finished.error());
+  if (front_writer) {
+    if (auto finished = front_writer->finish(); !finished) return report(finished.error());
   }
   std::printf("stfx: wrote a %dx%d %s view of %dx%dx%d to %s\n", settings->width, settings->height,
               to_string(settings->mode), clip.format.width, clip.format.height, clip.depth(), args.output.c_str());
