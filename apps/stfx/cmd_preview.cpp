@@ -47,7 +47,7 @@ void draw_help(Frame& frame) {
   constexpr double kScale = 0.5;
   constexpr int kLine = 18;
   const int box_height = std::min(frame.format.height, 10 + kLine * static_cast<int>(kHelpLines.size()));
-  const int box_width = std::min(frame.format.width, 430);
+  const int box_width = std::min(frame.format.width, 490);
   cv::Mat box = pixels(cv::Rect(0, 0, box_width, box_height));
   box *= 0.3;
   for (std::size_t k = 0; k < kHelpLines.size(); ++k) {
