@@ -139,11 +139,11 @@ Result<void> render_on_device(Renderer& device, const Clip& clip, const std::vec
   return {};
 }
 
-// Software samples every clip; a device samples one interleaved volume, so a
-// YUV clip (three volumes) stays on the CPU. Asked before loading.
+// The CPU path samples every clip; a device samples one interleaved volume, so
+// a YUV clip (three volumes) stays on the CPU. Asked before loading.
 RendererCheck job_check(ColourModel model) {
   return [model](const Renderer& renderer) -> std::string {
-    if (model != ColourModel::Yuv420 || std::string(renderer.name()) == "software") return {};
+    if (model != ColourModel::Yuv420 || renderer.samples_in_place()) return {};
     return "samples grey, RGB and RGBA volumes; YUV inputs (QCIF, .yuv, .y, y4m) need --renderer software for now";
   };
 }
@@ -219,7 +219,7 @@ int run_render(const RenderArguments& args) {
     spdlog::info("renderer {} chosen{}", device.name(),
                  passed.empty() ? "" : " (passed over: " + passed.substr(2) + ")");
   }
-  const bool in_memory = std::string(device.name()) == "software";
+  const bool in_memory = device.samples_in_place();
   // The output frames (and a device's frame in the volume's model) are held
   // beside the clip: claimed from the same budget before anything is allocated.
   const FrameFormat sampled_format{out_format.width, out_format.height, info.format.model};

@@ -276,10 +276,10 @@ int run_command(const RunArguments& args) {
     spdlog::info("renderer {} chosen{}", choice->renderer->name(),
                  passed.empty() ? "" : " (passed over: " + passed.substr(2) + ")");
   }
-  // The software renderer is the CPU path itself: effects sample the rolling
-  // buffer directly, no mirror.
+  // The CPU path itself (samples_in_place): effects sample the rolling buffer
+  // directly, no mirror.
   std::unique_ptr<Renderer> device;
-  if (std::string(choice->renderer->name()) != "software") device = std::move(choice->renderer);
+  if (!choice->renderer->samples_in_place()) device = std::move(choice->renderer);
   options.device = device.get();
 
   // systemd: READY after the first shown frame, WATCHDOG while frames are shown.

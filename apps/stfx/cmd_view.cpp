@@ -4,7 +4,6 @@
 // Optionally also the front plane's resampled frame (--front-plane-image).
 #include <algorithm>
 #include <cstdio>
-#include <cstring>
 #include <memory>
 #include <thread>
 
@@ -105,10 +104,10 @@ Result<void> write_one(FrameWriter& writer, const Frame& frame) {
   return writer.write(*out);
 }
 
-// The software renderer views the loaded volume where it lies; any other is
+// The CPU path views the loaded volume where it lies; any other renderer is
 // given the frames first (its own copy: GPU memory, a board's memory).
 Result<void> render_with(Renderer& device, const Volume& volume, const ViewSettings& settings, Image& image) {
-  if (std::strcmp(device.name(), "software") == 0) return render_view(volume.view(), settings, image);
+  if (device.samples_in_place()) return render_view(volume.view(), settings, image);
   const VolumeView view = volume.view();
   STFX_TRY(device.allocate({view.width, view.height, view.channels}, view.depth));
   for (int t = 0; t < view.depth; ++t) STFX_TRY(device.push(view.frames[t]));

@@ -13,6 +13,7 @@ namespace {
 class SoftwareRenderer final : public Renderer {
  public:
   [[nodiscard]] const char* name() const override { return "software"; }
+  [[nodiscard]] bool samples_in_place() const override { return true; }
 
   Result<void> allocate(const PlaneLayout& layout, int capacity) override {
     if (capacity < 1) return bad_input("software renderer: capacity must be at least 1");

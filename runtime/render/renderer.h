@@ -36,6 +36,12 @@ class Renderer {
  public:
   virtual ~Renderer() = default;
   [[nodiscard]] virtual const char* name() const = 0;
+  // Whether this renderer is the CPU path itself: it samples the caller's own
+  // memory, so callers give it nothing (the loaded clip, YUV ones with three
+  // volumes included, or the rolling buffer are sampled where they lie) and
+  // sample through the CPU resampler and caster. False (the default): frames
+  // are pushed into the renderer's own memory (a GPU, a board).
+  [[nodiscard]] virtual bool samples_in_place() const { return false; }
   // Makes room for `capacity` frames of `layout` (1, 3 or 4 channels of 8
   // bits). Fails with a clear reason when the device cannot hold them.
   virtual Result<void> allocate(const PlaneLayout& layout, int capacity) = 0;
