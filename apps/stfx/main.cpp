@@ -56,13 +56,6 @@ std::string join(const std::vector<std::string>& parts, const std::string& separ
   return out;
 }
 
-// Untrusted text for a one-line message: control bytes become '?'.
-std::string printable(const std::string& text) {
-  std::string out;
-  for (const char c : text.substr(0, 40)) out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
-  return text.size() > 40 ? out + "..." : out;
-}
-
 int run(int argc, char** argv) {
   using namespace stfx::cli;
   spdlog::set_pattern("stfx: %l: %v");
@@ -90,7 +83,7 @@ int run(int argc, char** argv) {
     for (const Command& command : commands) names.push_back(command.app->get_name());
     const std::string word = argv[1];
     if (std::find(names.begin(), names.end(), word) == names.end()) {
-      std::fprintf(stderr, "stfx: unknown command '%s'%s (commands: %s; see stfx --help)\n", printable(word).c_str(),
+      std::fprintf(stderr, "stfx: unknown command '%s'%s (commands: %s; see stfx --help)\n", escaped(word).c_str(),
                    nearest_hint(word, names).c_str(), join(names, ", ").c_str());
       return kExitBadInput;
     }

@@ -1,17 +1,14 @@
 // Checked access to the nodes of a parsed TOML document (see config_reader.h).
 #include "control/config_reader.h"
 
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <system_error>
 #include <vector>
+
+#include "core/text_file.h"
 
 namespace stfx::config_detail {
 
@@ -354,19 +351,9 @@ Result<void> TableReader::get_path_with_place(std::string_view key, std::string&
 
 Result<void> check_input_file(const std::string& path, const std::string& place) {
   if (path.empty()) return {};
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  std::string problem;
-  if (ec || !std::filesystem::exists(status)) {
-    problem = ec && ec != std::errc::no_such_file_or_directory ? "cannot open " + path + ": " + ec.message()
-                                                               : "no such file: " + path;
-  } else if (!std::filesystem::is_regular_file(status)) {
-    problem = path + " is not a regular file";
-  } else if (::access(path.c_str(), R_OK) != 0) {
-    problem = "cannot read " + path + ": " + std::strerror(errno);
-  }
+  const std::string problem = file_problem(path);
   if (problem.empty()) return {};
-  return bad_input((place.empty() ? path : place) + ": " + problem);
+  return bad_input((place.empty() ? path : place) + ": " + problem + ": " + path);
 }
 
 Result<const toml::table*> TableReader::table(std::string_view key) const {

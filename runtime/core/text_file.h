@@ -11,6 +11,13 @@
 
 namespace stfx {
 
+// Why `path` cannot be read as a file now, or "" when it can: "no such
+// file", "cannot open: Too many levels of symbolic links", "is a folder",
+// "is not a regular file (a FIFO, device or socket)", "cannot read:
+// Permission denied". Never opens it, so a FIFO is never waited on. Every
+// reader of a file the user names asks this first.
+std::string file_problem(const std::string& path);
+
 // The whole file, or BadInput "PATH: no such file" / "is a folder" / "is not a
 // regular file (...)" / "cannot open: Too many levels of symbolic links" /
 // "is larger than LIMIT for WHAT".

@@ -17,10 +17,6 @@ namespace stfx::io {
 
 namespace {
 
-std::string one_line(std::string text) {
-  return oiio_message(std::move(text));
-}
-
 class AnimatedGifWriter final : public FrameWriter {
  public:
   AnimatedGifWriter(std::string path, FrameFormat format, double fps)
@@ -29,7 +25,7 @@ class AnimatedGifWriter final : public FrameWriter {
   Result<void> open() {
     temp_ = outputs_.add(path_);
     out_ = OIIO::ImageOutput::create(path_);
-    if (!out_) return bad_input(path_ + ": this OpenImageIO writes no GIF: " + one_line(OIIO::geterror()));
+    if (!out_) return bad_input(path_ + ": this OpenImageIO writes no GIF: " + oiio_message(OIIO::geterror()));
     if (out_->supports("multiimage") == 0 || out_->supports("appendsubimage") == 0) {
       return bad_input(path_ + ": this OpenImageIO's GIF writer takes one frame only; write dir/%04d.gif or a video");
     }
@@ -73,7 +69,7 @@ class AnimatedGifWriter final : public FrameWriter {
   }
 
  private:
-  Error failed(const std::string& why) const { return io_error(path_ + ": cannot write: " + one_line(why)); }
+  Error failed(const std::string& why) const { return io_error(path_ + ": cannot write: " + oiio_message(why)); }
 
   AtomicOutputs outputs_;  // first member: removes the temporary last
   std::string path_;
@@ -106,7 +102,7 @@ Result<std::unique_ptr<FrameWriter>> open_animated_gif_writer(const std::string&
     STFX_TRY(writer->open());
     return std::unique_ptr<FrameWriter>(std::move(writer));
   } catch (const std::exception& e) {
-    return internal_error(path + ": " + one_line(e.what()));
+    return internal_error(path + ": " + oiio_message(e.what()));
   }
 }
 

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string_view>
 
+#include "core/text_file.h"
 #include "io/readers_writers.h"
 
 namespace stfx {
@@ -92,14 +93,7 @@ Result<std::unique_ptr<FrameReader>> open_reader(const std::string& path, const 
   if (is_pattern(path)) return io::open_image_sequence_reader(path);
   std::error_code ec;
   if (fs::is_directory(path, ec)) return io::open_image_sequence_reader(path);
-  const fs::file_status status = fs::status(path, ec);
-  if (ec || !fs::exists(status)) {
-    if (!ec || ec == std::errc::no_such_file_or_directory) return bad_input(path + ": no such file");
-    return bad_input(path + ": cannot open: " + ec.message());  // a symlink loop, a permission
-  }
-  if (!fs::is_regular_file(status)) {
-    return bad_input(path + ": is not a regular file (a FIFO, device or socket cannot be read as frames)");
-  }
+  if (const std::string problem = file_problem(path); !problem.empty()) return bad_input(path + ": " + problem);
   if (ext == ".y4m") return io::open_y4m_reader(path);
   if (ext == ".qcif") return io::open_planar_yuv_reader(path, options.yuv_size.value_or(kQcif));
   if (ext == ".yuv") {

@@ -26,10 +26,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string one_line(std::string text) {
-  return oiio_message(std::move(text));
-}
-
 std::string lower(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
   return text;
@@ -221,7 +217,7 @@ OIIO::ImageSpec read_config() {
 Result<std::unique_ptr<OIIO::ImageInput>> open_image(const std::string& file) {
   const OIIO::ImageSpec config = read_config();
   auto in = OIIO::ImageInput::open(file, &config);
-  if (!in) return bad_input(file + ": cannot read the image: " + one_line(OIIO::geterror()));
+  if (!in) return bad_input(file + ": cannot read the image: " + oiio_message(OIIO::geterror()));
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.deep) return bad_input(file + ": deep images are not supported");
   if (spec.depth != 1)
@@ -270,11 +266,11 @@ class ImageSequenceReader final : public FrameReader {
       }
       if (!(frame.format == want)) frame.allocate(want);
       if (!(*in)->read_image(0, 0, 0, want.channels(), OIIO::TypeDesc::UINT8, frame.planes[0].pixels.data())) {
-        return bad_input(file + ": cannot read the pixels: " + one_line((*in)->geterror()));
+        return bad_input(file + ": cannot read the pixels: " + oiio_message((*in)->geterror()));
       }
       (*in)->close();
     } catch (const std::exception& e) {
-      return bad_input(file + ": cannot read the image: " + one_line(e.what()));
+      return bad_input(file + ": cannot read the image: " + oiio_message(e.what()));
     }
     ++next_;
     return true;
@@ -360,7 +356,7 @@ class ImageSequenceWriter final : public FrameWriter {
     try {
       STFX_TRY(write_image(name, temp, frame));
     } catch (const std::exception& e) {
-      return internal_error(name + ": cannot write: " + one_line(e.what()));
+      return internal_error(name + ": cannot write: " + oiio_message(e.what()));
     }
     ++written_;
     return {};
@@ -404,9 +400,9 @@ class ImageSequenceWriter final : public FrameWriter {
   // failed write. Errors are the system's (exit 3), never silent.
   Result<void> write_image(const std::string& name, const std::string& temp, const Frame& frame) {
     auto out = OIIO::ImageOutput::create(name);
-    if (!out) return bad_input(name + ": no image format writes this name: " + one_line(OIIO::geterror()));
+    if (!out) return bad_input(name + ": no image format writes this name: " + oiio_message(OIIO::geterror()));
     const OIIO::ImageSpec image_spec = spec();
-    const auto failed = [&](const std::string& why) { return io_error(name + ": cannot write: " + one_line(why)); };
+    const auto failed = [&](const std::string& why) { return io_error(name + ": cannot write: " + oiio_message(why)); };
     std::vector<unsigned char> encoded;
     OIIO::Filesystem::IOVecOutput proxy(encoded);
     const bool in_memory = out->supports("ioproxy") != 0 && out->set_ioproxy(&proxy);
@@ -466,7 +462,7 @@ Result<std::unique_ptr<FrameWriter>> open_writer_impl(const std::string& path, c
   const std::string first_name = *pattern ? (*pattern)->path(0) : path;
   {
     auto probe = OIIO::ImageOutput::create(first_name);
-    if (!probe) return bad_input(first_name + ": no image format writes this name: " + one_line(OIIO::geterror()));
+    if (!probe) return bad_input(first_name + ": no image format writes this name: " + oiio_message(OIIO::geterror()));
   }
   const std::size_t names = *pattern ? options.frame_count : std::min<std::size_t>(options.frame_count, 1);
   for (std::size_t k = 0; k < names; ++k) {
@@ -489,7 +485,7 @@ Result<std::unique_ptr<FrameReader>> open_image_sequence_reader(const std::strin
   try {
     return open_reader_impl(path);
   } catch (const std::exception& e) {
-    return internal_error(path + ": " + one_line(e.what()));
+    return internal_error(path + ": " + oiio_message(e.what()));
   }
 }
 
@@ -498,7 +494,7 @@ Result<std::unique_ptr<FrameWriter>> open_image_sequence_writer(const std::strin
   try {
     return open_writer_impl(path, format, options);
   } catch (const std::exception& e) {
-    return internal_error(path + ": " + one_line(e.what()));
+    return internal_error(path + ": " + oiio_message(e.what()));
   }
 }
 
