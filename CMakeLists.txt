@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(stfx VERSION 0.1.0 LANGUAGES CXX)
+project(stfx VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -34,6 +34,9 @@ find_package(OpenCVModules REQUIRED)
 if(STFX_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Runtime defaults for every binary of this build (why: the file's comment).
+  add_library(stfx_asan_defaults OBJECT tests/sanitizer/asan_defaults.c)
+  link_libraries(stfx_asan_defaults)
 endif()
 
 if(STFX_FUZZ)

@@ -176,12 +176,9 @@ case "${1:-}" in
     deps
     cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSTFX_SANITIZE=ON -DSTFX_BUILD_BENCH=OFF >/dev/null
     cmake --build build-asan -j "$(jobs)"
-    # LeakSanitizer stops every thread of the process to scan it at exit; a
-    # reported "Tracer caught signal 11" came from the GLES tests, whose Mesa
-    # llvmpipe starts rasterizer and shader-cache threads of its own. Here
-    # llvmpipe rasterizes on the calling thread and keeps no cache thread
-    # (12 threads -> 7 in a GLES test); leak checking stays on for everything.
-    LP_NUM_THREADS=0 MESA_SHADER_CACHE_DISABLE=true \
+    # The runtime's defaults (intercept_tls_get_addr=0, the fix for
+    # LeakSanitizer's tracer faulting at exit) are compiled into every binary:
+    # tests/sanitizer/asan_defaults.c. Leak checking stays on for everything.
     ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 LSAN_OPTIONS="suppressions=$root/tests/sanitizer/lsan.supp" \
       run_tests build-asan ;;
   docs) scripts/make_docs_images.sh ;;

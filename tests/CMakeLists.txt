@@ -23,3 +23,12 @@ foreach(source IN LISTS STFX_TEST_SOURCES)
   add_dependencies(${name} stfx)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# sanitizer_tls_test's subject: a program whose threads use a dlopen'd
+# library's thread-locals (tests/sanitizer/asan_defaults.c says why).
+add_library(stfx_tls_module MODULE sanitizer/tls_module.c)
+add_executable(tls_leak_probe sanitizer/tls_leak_probe.c)
+target_link_libraries(tls_leak_probe PRIVATE ${CMAKE_DL_LIBS} Threads::Threads)
+target_compile_definitions(sanitizer_tls_test PRIVATE STFX_TLS_PROBE="$<TARGET_FILE:tls_leak_probe>"
+                                                      STFX_TLS_MODULE="$<TARGET_FILE:stfx_tls_module>")
+add_dependencies(sanitizer_tls_test tls_leak_probe stfx_tls_module)

@@ -4,7 +4,6 @@
 // the stall and unplug paths, busy devices, DMABUF export (and the EGL
 // import it is for), the listing of `stfx devices`, and no allocation per
 // frame.
-#include <dlfcn.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/mman.h>
@@ -368,41 +367,9 @@ TEST(V4l2Dmabuf, WithoutExportTheCopyIsUsedAndTheReasonGiven) {
   EXPECT_TRUE(jpeg->next(frame, timestamp));  // the copy path works regardless
 }
 
-// The GLES backend imports the exported buffer with
-// EGL_EXT_image_dma_buf_import (backends/gles/egl_dmabuf_importer.cpp; its
-// import pass is tested with a stand-in for the driver in
-// gles_dmabuf_test.cpp). Where the EGL here lacks it (Mesa's llvmpipe
-// without a DRM device), the copied RGB frame is what it uploads.
-TEST(V4l2Dmabuf, EglImportWhereTheDriverAllowsIt) {
-  void* egl = dlopen("libEGL.so.1", RTLD_NOW | RTLD_LOCAL);
-  if (egl == nullptr) GTEST_SKIP() << "no libEGL.so.1: the copy fallback is used";
-  using GetPlatformDisplay = void* (*)(unsigned, void*, const std::intptr_t*);
-  using Initialize = unsigned (*)(void*, int*, int*);
-  using QueryString = const char* (*)(void*, int);
-  auto get_display = reinterpret_cast<GetPlatformDisplay>(dlsym(egl, "eglGetPlatformDisplay"));
-  auto initialize = reinterpret_cast<Initialize>(dlsym(egl, "eglInitialize"));
-  auto query = reinterpret_cast<QueryString>(dlsym(egl, "eglQueryString"));
-  ASSERT_TRUE(get_display && initialize && query);
-  constexpr unsigned kPlatformSurfaceless = 0x31DD;  // EGL_PLATFORM_SURFACELESS_MESA
-  constexpr int kExtensions = 0x3055;                // EGL_EXTENSIONS
-  void* display = get_display(kPlatformSurfaceless, nullptr, nullptr);
-  if (display == nullptr || initialize(display, nullptr, nullptr) == 0) {
-    GTEST_SKIP() << "no surfaceless EGL display: the copy fallback is used";
-  }
-  const std::string extensions = query(display, kExtensions) != nullptr ? query(display, kExtensions) : "";
-  const std::string vendor = query(display, 0x3053) != nullptr ? query(display, 0x3053) : "?";  // EGL_VENDOR
-  if ((" " + extensions + " ").find(" EGL_EXT_image_dma_buf_import ") == std::string::npos) {
-    GTEST_SKIP() << "EGL (" << vendor << ", surfaceless) has no EGL_EXT_image_dma_buf_import here: "
-                 << "a frame cannot be imported without a copy, so the GLES backend uploads the RGB frame "
-                    "(the copy fallback, which every test here exercises; the import pass itself is tested "
-                    "with a stand-in for the driver in gles_dmabuf_test)";
-  }
-  // A driver that imports: the fake's buffers are memfds, not DMABUFs, so only
-  // a real camera's export can be imported; the extension's presence is what
-  // this machine can tell.
-  GTEST_SKIP() << "EGL_EXT_image_dma_buf_import is there, but the fake camera's buffers are memfds, not "
-                  "DMABUFs: import is tested against a real camera (capture/README.md)";
-}
+// The driver's own import of these buffers (EGL_EXT_image_dma_buf_import) is
+// tested in gles_dmabuf_test.cpp (GlesDmabufDriver), where they are made real
+// DMABUFs through /dev/udmabuf and compared with the copy path.
 
 // ---- stfx devices ----------------------------------------------------------
 

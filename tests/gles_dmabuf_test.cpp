@@ -11,7 +11,17 @@
 // rest (the external-image shader pass, the ring layer, the order, the cache
 // per buffer, the run loop) is the real code. Skipped, with the reason, where
 // there is no EGL at all.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <linux/udmabuf.h>
+#include <sys/ioctl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
 
 #include <memory>
 #include <ostream>
@@ -228,6 +238,124 @@ TEST(GlesDmabufRefusal, TheEglImporterSaysWhyOrRefusesANonDmabuf) {
   EXPECT_FALSE(gles->push_dmabuf(*dmabuf));
   EXPECT_EQ(gles->depth(), 0);
 }
+
+// ---- the driver's own import --------------------------------------------
+
+// A camera buffer as a real DMABUF: the bytes in a sealed memfd that
+// /dev/udmabuf turns into a dma-buf, as a driver's export would be.
+class Udmabuf {
+ public:
+  Udmabuf(int device, const std::uint8_t* bytes, std::size_t size) {
+    const auto page = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+    const std::size_t rounded = (size + page - 1) / page * page;
+    memfd_ = memfd_create("stfx-test-udmabuf", MFD_CLOEXEC | MFD_ALLOW_SEALING);
+    if (memfd_ < 0 || ftruncate(memfd_, static_cast<off_t>(rounded)) != 0 ||
+        pwrite(memfd_, bytes, size, 0) != static_cast<ssize_t>(size) ||
+        fcntl(memfd_, F_ADD_SEALS, F_SEAL_SHRINK) != 0) {
+      problem_ = std::string("memfd: ") + std::strerror(errno);
+      return;
+    }
+    udmabuf_create create{};
+    create.memfd = static_cast<std::uint32_t>(memfd_);
+    create.flags = UDMABUF_FLAGS_CLOEXEC;
+    create.size = rounded;
+    fd_ = ioctl(device, UDMABUF_CREATE, &create);
+    if (fd_ < 0) problem_ = std::string("UDMABUF_CREATE: ") + std::strerror(errno);
+  }
+  Udmabuf(const Udmabuf&) = delete;
+  Udmabuf& operator=(const Udmabuf&) = delete;
+  ~Udmabuf() {
+    if (fd_ >= 0) close(fd_);
+    if (memfd_ >= 0) close(memfd_);
+  }
+  [[nodiscard]] int fd() const { return fd_; }
+  [[nodiscard]] const std::string& problem() const { return problem_; }
+
+ private:
+  int memfd_ = -1;
+  int fd_ = -1;
+  std::string problem_;
+};
+
+// The fake camera's buffer behind `frame` (a memfd), copied whole.
+std::vector<std::uint8_t> buffer_bytes(const DmabufFrame& frame) {
+  struct stat info {};
+  if (fstat(frame.planes[0].fd, &info) != 0 || info.st_size <= 0) return {};
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(info.st_size));
+  if (pread(frame.planes[0].fd, bytes.data(), bytes.size(), 0) != info.st_size) return {};
+  return bytes;
+}
+
+double mean_difference(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
+  if (a.size() != b.size() || a.empty()) return 255;
+  double sum = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) sum += std::abs(int{a[k]} - int{b[k]});
+  return sum / static_cast<double>(a.size());
+}
+
+class GlesDmabufDriver : public ::testing::TestWithParam<FormatCase> {};
+
+// Where the driver imports (EGL_EXT_image_dma_buf_import with
+// GL_OES_EGL_image_external_essl3) and the kernel has /dev/udmabuf, the real
+// importer takes each camera frame as a true DMABUF and the volume equals the
+// copy path's: byte for byte for RGB and grey, and within the driver's own
+// YUV conversion for YUYV and NV12. Elsewhere it skips, naming what is
+// missing (this VM: llvmpipe has no import, and there is no /dev/udmabuf);
+// the import pass itself runs everywhere with the stand-in above.
+TEST_P(GlesDmabufDriver, TheDriversImportEqualsTheCopyPath) {
+  std::string why;
+  auto imported = open_or_skip({}, why);
+  if (!imported) GTEST_SKIP() << "no GLES renderer here: " << why;
+  if (!imported->accepts_dmabuf(why)) GTEST_SKIP() << "this EGL cannot import DMABUF: " << why;
+  const int device = open("/dev/udmabuf", O_RDWR | O_CLOEXEC);
+  if (device < 0)
+    GTEST_SKIP() << "/dev/udmabuf: " << std::strerror(errno) << " (modprobe udmabuf): no DMABUF to import";
+  auto copied = open_or_skip(copy_only(), why);
+  ASSERT_TRUE(copied) << why;
+
+  FakeCamera fake;
+  fake.row_padding = GetParam().row_padding;
+  ExportingCamera camera(std::string("v4l2:/dev/video0?size=160x120&format=") + GetParam().name, fake);
+  ASSERT_TRUE(camera.ready());
+  const int w = 160, h = 120, capacity = 5;
+  ASSERT_TRUE(imported->allocate({w, h, 3}, capacity));
+  ASSERT_TRUE(copied->allocate({w, h, 3}, capacity));
+  const bool exact = GetParam().name != std::string("yuyv") && GetParam().name != std::string("nv12");
+  for (int k = 0; k < 7; ++k) {
+    const DmabufFrame* from_camera = camera.next();
+    ASSERT_NE(from_camera, nullptr);
+    const std::vector<std::uint8_t> bytes = buffer_bytes(*from_camera);
+    ASSERT_FALSE(bytes.empty());
+    Udmabuf buffer(device, bytes.data(), bytes.size());
+    ASSERT_GE(buffer.fd(), 0) << buffer.problem();
+    DmabufFrame real = *from_camera;
+    for (int p = 0; p < real.plane_count; ++p) real.planes[static_cast<std::size_t>(p)].fd = buffer.fd();
+    real.buffer_id = next_dmabuf_buffer_id();
+    auto pushed = imported->push_dmabuf(real);
+    ASSERT_TRUE(pushed) << pushed.error().message;
+    ASSERT_TRUE(copied->push(camera.frame.planes[0].pixels.data()));
+    for (int t = 0; t < imported->depth(); ++t) {
+      const auto a = layer(*imported, w, h, t);
+      const auto b = layer(*copied, w, h, t);
+      if (exact) {
+        ASSERT_EQ(a, b) << "after frame " << k << ", layer " << t;
+      } else {
+        ASSERT_LT(mean_difference(a, b), 3.0) << "after frame " << k << ", layer " << t;
+      }
+    }
+  }
+  close(device);
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, GlesDmabufDriver,
+                         ::testing::Values(FormatCase{"yuyv", 0}, FormatCase{"nv12", 0}, FormatCase{"grey", 0},
+                                           FormatCase{"rgb24", 0}, FormatCase{"bgr24", 0}, FormatCase{"rgb24", 12}),
+                         [](const auto& param_info) {
+                           return std::string(param_info.param.name) +
+                                  (param_info.param.row_padding != 0
+                                       ? "_padded" + std::to_string(param_info.param.row_padding)
+                                       : "");
+                         });
 
 // ---- the run loop -------------------------------------------------------
 

@@ -341,6 +341,33 @@ TEST(TimeMapImage, AFailedDecodeReleasesItsMemoryClaim) {
   EXPECT_EQ(budget.used(), 0u) << "load_map_image kept its claim on the budget after failing: " << cut.error().message;
 }
 
+// A colour map is held as one float a pixel while it is read (a strip of
+// rows at a time), not as a float copy of every channel first: an RGB map of
+// 1200x1000 loads within a budget of 1.25 floats a pixel (the copy needed
+// 4, 19 MB), each value its pixel's luma.
+TEST(TimeMapImage, AColourMapIsReadInStripsWithinOneFloatAPixel) {
+  test::ScratchDir dir;
+  const std::string path = dir.file("rgb.png");
+  const int w = 1200, h = 1000;
+  auto out = OIIO::ImageOutput::create(path);
+  ASSERT_TRUE(out);
+  ASSERT_TRUE(out->open(path, OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::UINT8)));
+  std::vector<std::uint8_t> pixels(static_cast<std::size_t>(w) * h * 3);
+  for (std::size_t i = 0; i < pixels.size(); ++i) pixels[i] = static_cast<std::uint8_t>((i * 7 + i / 4800) % 256);
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, pixels.data()));
+  ASSERT_TRUE(out->close());
+  MemoryBudget budget(static_cast<std::uint64_t>(w) * h * sizeof(float) * 5 / 4);
+  auto map = load_map_image(path, budget);
+  ASSERT_TRUE(map) << map.error().message;
+  EXPECT_EQ(budget.used(), 0u);
+  ASSERT_EQ(map->values.size(), static_cast<std::size_t>(w) * h);
+  for (const std::size_t i : {std::size_t{0}, std::size_t{4799}, std::size_t{64 * w + 3}, map->values.size() - 1}) {
+    const std::uint8_t* p = pixels.data() + i * 3;
+    const double luma = (0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2]) / 255.0;
+    EXPECT_NEAR(map->values[i], luma, 1e-5) << "pixel " << i;
+  }
+}
+
 TEST(TimeMapImage, GreyNowMeansNoShiftAtMidGrey) {
   test::ScratchDir dir;
   std::vector<float> grey(static_cast<std::size_t>(kW) * kH, 128.0f / 255.0f);
