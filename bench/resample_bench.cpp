@@ -1,11 +1,15 @@
-// Resampling speed on the reference case: a 1280x720x256 RGB volume,
-// an oblique plane, a 1280x720 output. bench/compare_vtk.sh runs VTK on the
+// Resampling speed on the reference case: a 1280x720x256 RGB volume
+// (and the same in grey, one channel: .id volumes, grey cameras, every plane
+// of a YUV input), an oblique plane, a 1280x720 output. bench/compare_vtk.sh runs VTK on the
 // same data in the same run and prints the ratios.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "geometry/plane.h"
@@ -22,20 +26,28 @@ constexpr int kN = 256;
 
 // The benchmark volume in one voxel order, built on first use only, so a
 // filtered run does not pay for the others.
-const Volume& volume_in(VoxelOrder order) {
-  static std::map<VoxelOrder, Volume> volumes;
-  auto found = volumes.find(order);
-  if (found == volumes.end()) found = volumes.emplace(order, bench::synthetic_volume(kW, kH, kN, 3, order)).first;
+const Volume& volume_in(VoxelOrder order, int channels = 3) {
+  static std::map<std::pair<VoxelOrder, int>, Volume> volumes;
+  const auto key = std::make_pair(order, channels);
+  auto found = volumes.find(key);
+  if (found == volumes.end()) {
+    found = volumes.emplace(key, bench::synthetic_volume(kW, kH, kN, channels, order)).first;
+  }
   return found->second;
 }
 
 // The order `stfx render` loads its volume in for this interpolation.
-const Volume& render_volume(Interpolation interpolation) {
-  return volume_in(fastest_voxel_order(interpolation));
+const Volume& render_volume(Interpolation interpolation, int channels = 3) {
+  return volume_in(fastest_voxel_order(interpolation, channels), channels);
 }
 
-// Must match bench/compare_vtk.sh's --plane.
+// Must match bench/compare_vtk.sh's planes (the first is its --plane).
 const Plane kOblique = plane_from_axes({-100.5, -50.5, 20}, {0.95, 0.05, 0.15}, {-0.04, 0.98, 0.1});
+// Nearly perpendicular to t (slow motion: a frame change every 200 pixels).
+const Plane kSlow = plane_from_axes({-20.5, -10.5, 100}, {0.97, 0.02, 0.005}, {-0.02, 0.99, 0.004});
+// The x-t cross-section at row 360: output row j is time j * 256 / 720.
+const Plane kCrossSection = plane_from_axes({-0.5, 359.5, -0.5}, {1, 0, 0}, {0, 0, 256.0 / 720.0});
+const Plane* const kComparedPlanes[] = {&kOblique, &kSlow, &kCrossSection};
 
 // A frame-parallel plane between two frames: the compute cost without the
 // cache misses of jumping between frames.
@@ -49,7 +61,7 @@ const Plane kShallow = plane_from_axes({-100.5, -50.5, 20}, {0.95, 0.05, 0.015},
 
 void run_resample(benchmark::State& state, Interpolation interpolation, const Plane& plane, const VolumeView& view) {
   Image out;
-  out.allocate({kW, kH, 3});
+  out.allocate({kW, kH, view.channels});
   SampleSettings settings;
   settings.interpolation = interpolation;
   settings.threads = static_cast<int>(state.range(0));
@@ -57,7 +69,7 @@ void run_resample(benchmark::State& state, Interpolation interpolation, const Pl
     resample(view, plane, out, settings);
     benchmark::DoNotOptimize(out.pixels.data());
   }
-  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * kW * kH * 3);
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * kW * kH * view.channels);
   state.counters["ms_per_frame"] = benchmark::Counter(static_cast<double>(state.iterations()) * 1e-3,
                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
@@ -84,6 +96,50 @@ struct Avx2Only {
 
 void BM_Resample(benchmark::State& state, Interpolation interpolation) {
   run_resample(state, interpolation, kOblique, render_volume(interpolation).view());
+}
+void BM_ResampleGrey(benchmark::State& state, Interpolation interpolation) {
+  run_resample(state, interpolation, kOblique, render_volume(interpolation, 1).view());
+}
+// compare_vtk.sh's cases: plane (range 0: kComparedPlanes), channels (range
+// 1), 2 threads.
+void run_compared(benchmark::State& state, Interpolation interpolation, const VolumeView& view) {
+  const Plane& plane = *kComparedPlanes[state.range(0)];
+  const auto channels = static_cast<int>(state.range(1));
+  Image out;
+  out.allocate({kW, kH, channels});
+  SampleSettings settings;
+  settings.interpolation = interpolation;
+  settings.threads = 2;
+  for (auto _ : state) {
+    resample(view, plane, out, settings);
+    benchmark::DoNotOptimize(out.pixels.data());
+  }
+}
+void BM_Compared(benchmark::State& state, Interpolation interpolation) {
+  run_compared(state, interpolation, render_volume(interpolation, static_cast<int>(state.range(1))).view());
+}
+// The same in each voxel order (range 2: 0 rows, 1 strips, 2 narrow strips),
+// to show which order suits which plane.
+void BM_ComparedOrder(benchmark::State& state, Interpolation interpolation) {
+  const VoxelOrder orders[] = {VoxelOrder::Rows, VoxelOrder::Strips, VoxelOrder::NarrowStrips};
+  run_compared(state, interpolation, volume_in(orders[state.range(2)], static_cast<int>(state.range(1))).view());
+}
+// The grey volume's frames through a frame table that is not evenly spaced
+// (as a wrapped ring's): the portable kernels read taps lane by lane there.
+void BM_ResampleGreyRing(benchmark::State& state, Interpolation interpolation) {
+  VolumeView view = render_volume(interpolation, 1).view();
+  std::vector<const std::uint8_t*> table(view.frames, view.frames + view.depth);
+  std::swap(table[0], table[1]);  // one uneven step: no common pitch, same cost per tap
+  view.frames = table.data();
+  run_resample(state, interpolation, kOblique, view);
+}
+// The grey volume in each voxel order (range 1: 0 rows, 1 strips, 2 narrow strips).
+void BM_ResampleGreyOrder(benchmark::State& state, Interpolation interpolation) {
+  const VoxelOrder orders[] = {VoxelOrder::Rows, VoxelOrder::Strips, VoxelOrder::NarrowStrips};
+  run_resample(state, interpolation, kOblique, volume_in(orders[state.range(1)], 1).view());
+}
+void BM_ResampleGreyHot(benchmark::State& state, Interpolation interpolation) {
+  run_hot(state, interpolation, render_volume(interpolation, 1));
 }
 void BM_ResampleHot(benchmark::State& state, Interpolation interpolation) {
   run_hot(state, interpolation, render_volume(interpolation));
@@ -146,6 +202,56 @@ BENCHMARK_CAPTURE(BM_Resample, cubic, Interpolation::Cubic)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleGrey, nearest, Interpolation::Nearest)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleGrey, linear, Interpolation::Linear)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleGrey, cubic, Interpolation::Cubic)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Compared, nearest, Interpolation::Nearest)
+    ->ArgsProduct({{0, 1, 2}, {3, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Compared, linear, Interpolation::Linear)
+    ->ArgsProduct({{0, 1, 2}, {3, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Compared, cubic, Interpolation::Cubic)
+    ->ArgsProduct({{0, 1, 2}, {3, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ComparedOrder, nearest, Interpolation::Nearest)
+    ->ArgsProduct({{0, 1, 2}, {3, 1}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ComparedOrder, linear, Interpolation::Linear)
+    ->ArgsProduct({{0, 1, 2}, {3, 1}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ComparedOrder, cubic, Interpolation::Cubic)
+    ->ArgsProduct({{0, 1, 2}, {3, 1}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleGreyRing, linear, Interpolation::Linear)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleGreyRing, cubic, Interpolation::Cubic)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleGreyOrder, linear, Interpolation::Linear)
+    ->ArgsProduct({{2}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleGreyOrder, cubic, Interpolation::Cubic)
+    ->ArgsProduct({{2}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ResampleGreyHot, linear, Interpolation::Linear)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_ResampleRows, nearest, Interpolation::Nearest)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
@@ -193,4 +299,22 @@ BENCHMARK(BM_MemcpyFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// The run's header names the SIMD the CPU has and the kernels use, so that
+// numbers from different machines can be told apart.
+// STFX_KERNELS=avx2 holds every kernel to AVX2 (the fixed ones and the
+// portable ones), to measure what an AVX2-only CPU gets on an AVX-512 one.
+int main(int argc, char** argv) {
+  const char* limit = std::getenv("STFX_KERNELS");
+  if (limit != nullptr && std::string(limit) == "avx2") {
+    limit_kernels(KernelLimit::Avx2);
+    use_portable_kernel_target("AVX2");
+  }
+  benchmark::AddCustomContext("cpu_simd_flags", bench::cpu_simd_flags());
+  benchmark::AddCustomContext("portable_kernels", portable_kernel_target());
+  benchmark::AddCustomContext("avx512_kernels", avx512_kernels_run() ? "yes" : "no");
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -3,12 +3,38 @@
 #pragma once
 
 #include <cstdint>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "core/memory_budget.h"
 #include "stv/volume.h"
 
 namespace stfx::bench {
+
+// The SIMD extensions /proc/cpuinfo lists (x86 "flags", arm "Features"), of
+// those the kernels care about: "sse4_1 avx2 fma avx512f avx512bw" or "asimd sve".
+inline std::string cpu_simd_flags() {
+  static const std::set<std::string> wanted = {"sse4_1",   "sse4_2",   "avx",      "avx2",  "fma", "avx512f",
+                                               "avx512bw", "avx512vl", "avx512dq", "asimd", "sve", "sve2"};
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  std::string line;
+  std::set<std::string> found;
+  while (std::getline(cpuinfo, line)) {
+    if (line.rfind("flags", 0) != 0 && line.rfind("Features", 0) != 0) continue;
+    std::istringstream words(line.substr(line.find(':') + 1));
+    std::string word;
+    while (words >> word) {
+      if (wanted.count(word) != 0) found.insert(word);
+    }
+    break;
+  }
+  std::string text;
+  for (const std::string& flag : found) text += (text.empty() ? "" : " ") + flag;
+  return text.empty() ? "none" : text;
+}
 
 inline Volume synthetic_volume(int w, int h, int n, int c, VoxelOrder order = VoxelOrder::Rows) {
   MemoryBudget budget = MemoryBudget::from_physical_ram(0.9);

@@ -11,13 +11,16 @@ add_library(stfx_core STATIC
   geometry/plane_file.cpp
   geometry/slicing.cpp
   sampling/resampler.cpp
+  sampling/kernels_hwy.cpp
   sampling/colour.cpp
   sampling/render.cpp
   render/renderer.cpp
   view/view.cpp
 )
 target_include_directories(stfx_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(stfx_core PUBLIC glm::glm PRIVATE OpenMP::OpenMP_CXX)
+target_link_libraries(stfx_core PUBLIC glm::glm PRIVATE OpenMP::OpenMP_CXX PkgConfig::HWY)
+# Every Highway target must round as the scalar kernels do (kernels_hwy.cpp).
+set_source_files_properties(sampling/kernels_hwy.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 stfx_warnings(stfx_core)
 
 # stfx_io: every frame format (OpenImageIO, FFmpeg, YUV files, raw volumes).

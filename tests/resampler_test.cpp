@@ -3,7 +3,12 @@
 // interpolation modes behave, and threads never change a byte.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
 
 #include "geometry/plane_file.h"
 #include "sampling/resampler.h"
@@ -123,6 +128,104 @@ TEST(Resampler, ThreadCountNeverChangesTheOutput) {
     EXPECT_EQ(one.pixels, two.pixels);
     EXPECT_EQ(one.pixels, five.pixels);
   }
+}
+
+// A grey volume (the thesis's .id volumes, every plane of a YUV input) takes
+// its own linear and cubic kernels; it must give what the same pixels give as RGB: at
+// most one level from channel 0 of the RGB volume (exactly it where the RGB
+// volume also takes a fixed-point kernel, x86), in row order and in strips,
+// on planes slow in t, steep in t and an x-t cross-section.
+TEST(Resampler, GreyLinearIsChannelZeroOfTheSameVolumeInRgb) {
+  const int w = 96, h = 61, n = 40;
+  for (const VoxelOrder order : {VoxelOrder::Rows, VoxelOrder::NarrowStrips}) {
+    MemoryBudget budget(std::uint64_t{1} << 30);
+    auto grey = Volume::create({w, h, 1}, n, budget, "grey", order);
+    auto rgb = Volume::create({w, h, 3}, n, budget, "rgb", order);
+    ASSERT_TRUE(grey && rgb);
+    std::vector<std::uint8_t> g(static_cast<std::size_t>(w) * h);
+    std::vector<std::uint8_t> c(g.size() * 3);
+    std::uint32_t state = 99;
+    for (int t = 0; t < n; ++t) {
+      for (std::size_t i = 0; i < g.size(); ++i) {
+        state = state * 1664525u + 1013904223u;
+        g[i] = static_cast<std::uint8_t>(state >> 24);
+        c[3 * i] = c[3 * i + 1] = c[3 * i + 2] = g[i];
+      }
+      grey->push(g.data());
+      rgb->push(c.data());
+    }
+    const Plane planes[] = {
+        plane_from_axes({-3.2, 1.1, 4.0}, {0.93, 0.11, 0.05}, {-0.05, 1.02, 0.02}),   // slow in t
+        plane_from_axes({-10.7, -2.3, 0.5}, {0.97, 0.03, 0.41}, {-0.04, 0.99, 0.1}),  // steep in t
+        plane_from_axes({-0.5, 30.25, -0.5}, {1, 0, 0}, {0, 0, 1}),                   // x-t cross-section
+    };
+    for (const Plane& plane : planes) {
+      // Cubic: within one (the RGB kernels fuse multiply-adds where the CPU has them).
+      const Image one_cubic = sample(*grey, plane, 101, 67, Interpolation::Cubic);
+      const Image three_cubic = sample(*rgb, plane, 101, 67, Interpolation::Cubic);
+      for (std::size_t i = 0; i < one_cubic.pixels.size(); ++i) {
+        ASSERT_LE(std::abs(int{one_cubic.pixels[i]} - int{three_cubic.pixels[3 * i]}), 1) << "cubic, pixel " << i;
+      }
+      const Image one = sample(*grey, plane, 101, 67, Interpolation::Linear);
+      const Image three = sample(*rgb, plane, 101, 67, Interpolation::Linear);
+      int max_diff = 0;
+      std::size_t differing = 0;
+      for (std::size_t i = 0; i < one.pixels.size(); ++i) {
+        const int diff = std::abs(int{one.pixels[i]} - int{three.pixels[3 * i]});
+        max_diff = std::max(max_diff, diff);
+        differing += diff != 0 ? 1 : 0;
+      }
+      EXPECT_LE(max_diff, 1);
+#if defined(__x86_64__)
+      EXPECT_EQ(differing, 0u) << "of " << one.pixels.size() << " pixels";
+#endif
+      const Image two_threads = sample(*grey, plane, 101, 67, Interpolation::Linear, 2);
+      EXPECT_EQ(one.pixels, two_threads.pixels);
+    }
+  }
+}
+
+// The portable (grey) kernels give the same bytes on every SIMD target this
+// CPU runs (each pinned in turn), in every voxel order, on an offline volume
+// (evenly spaced frames: the gather path) and on a wrapped ring holding the
+// same frames (the lane-by-lane path), across row ends that leave a partial
+// vector.
+TEST(Resampler, EveryPortableTargetGivesTheSameBytes) {
+  const std::vector<std::string> targets = portable_kernel_targets();
+  ASSERT_FALSE(targets.empty());
+  std::cout << "portable kernel targets here:";
+  for (const std::string& t : targets) std::cout << " " << t;
+  std::cout << " (running: " << portable_kernel_target() << ")\n";
+  EXPECT_EQ(portable_kernel_target(), targets.front()) << "the best target runs by default";
+  const int w = 96, h = 61, n = 40;
+  const Volume source = test::moving_square(w, h, n + 9, 3.3, 1.7, 9, 20, 1);
+  const Plane plane = plane_from_axes({-3.2, 1.1, 4.0}, {0.93, 0.11, 0.31}, {-0.05, 1.02, 0.12});
+  for (const Interpolation interp : {Interpolation::Linear, Interpolation::Cubic}) {
+    std::vector<std::uint8_t> first;
+    for (const VoxelOrder order : {VoxelOrder::Rows, VoxelOrder::Strips, VoxelOrder::NarrowStrips}) {
+      MemoryBudget budget(std::uint64_t{1} << 30);
+      auto offline = Volume::create({w, h, 1}, n, budget, "offline", order);
+      auto ring = Volume::create({w, h, 1}, n, budget, "ring", order);
+      ASSERT_TRUE(offline && ring);
+      for (std::size_t t = 9; t < n + 9; ++t) offline->push(source.frame_at(t));
+      for (std::size_t t = 0; t < n + 9; ++t) ring->push(source.frame_at(t));  // wraps: frames 9 .. 48 held
+      for (const std::string& target : targets) {
+        use_portable_kernel_target(target);
+        ASSERT_EQ(portable_kernel_target(), target);
+        for (const Volume* volume : {&*offline, &*ring}) {
+          const Image out = sample(*volume, plane, 103, 67, interp);
+          if (first.empty()) {
+            first = out.pixels;
+          } else {
+            EXPECT_EQ(out.pixels, first) << target << (volume == &*ring ? ", ring" : ", offline") << ", order "
+                                         << static_cast<int>(order) << ", cubic " << (interp == Interpolation::Cubic);
+          }
+        }
+      }
+      use_portable_kernel_target("");
+    }
+  }
+  EXPECT_EQ(portable_kernel_target(), targets.front());
 }
 
 TEST(Resampler, RollingVolumeSamplesInTimeOrder) {

@@ -197,7 +197,7 @@ TEST(VoxelOrder, TheRayCasterRefusesStrips) {
   EXPECT_NE(rendered.error().message.find("row order"), std::string::npos) << rendered.error().message;
 }
 
-TEST(VoxelOrder, TheRenderOrderIsStripsWhereTheAvx2KernelsRun) {
+TEST(VoxelOrder, TheRenderOrderIsStripsWhereTheKernelsWalkThem) {
 #if defined(__x86_64__)
   const bool avx2 = __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("fma") != 0;
   EXPECT_EQ(fastest_voxel_order(Interpolation::Linear), avx2 ? VoxelOrder::NarrowStrips : VoxelOrder::Rows);
@@ -206,6 +206,10 @@ TEST(VoxelOrder, TheRenderOrderIsStripsWhereTheAvx2KernelsRun) {
 #else
   EXPECT_EQ(fastest_voxel_order(Interpolation::Linear), VoxelOrder::Rows);
 #endif
+  // Grey volumes take the portable kernels, which read wide strips fastest, on every CPU.
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Linear, 1), VoxelOrder::Strips);
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Cubic, 1), VoxelOrder::Strips);
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Nearest, 1), fastest_voxel_order(Interpolation::Nearest));
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The resampler against the reference: VTK's vtkImageReslice (python3-vtk9),
-// on oblique planes through a real clip. Nearest must be identical but for
-// exact .5 ties, linear within 1, cubic within 2.
+// on oblique planes through a real clip, in RGB and in grey (its first
+// channel: grey volumes take kernels of their own). Nearest must be
+// identical but for exact .5 ties, linear within 1, cubic within 2.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -42,15 +43,29 @@ class VtkReference : public ::testing::Test {
     }
     dir_ = new test::ScratchDir();
     std::ofstream out(dir_->file("volume.raw"), std::ios::binary);
+    std::ofstream grey_out(dir_->file("grey.raw"), std::ios::binary);
     const Volume& v = clip_->components[0];
+    const PlaneLayout grey_layout{v.layout().width, v.layout().height, 1};
+    for (const VoxelOrder order : {VoxelOrder::Rows, VoxelOrder::Strips, VoxelOrder::NarrowStrips}) {
+      auto grey = Volume::create(grey_layout, v.size(), budget, "grey", order);
+      ASSERT_TRUE(grey) << grey.error().message;
+      greys_.push_back(new Volume(std::move(grey.value())));
+    }
+    std::vector<std::uint8_t> first_channel(grey_layout.bytes());
     for (std::size_t t = 0; t < v.size(); ++t) {
       out.write(reinterpret_cast<const char*>(v.frame_at(t)), static_cast<std::streamsize>(v.layout().bytes()));
+      for (std::size_t k = 0; k < first_channel.size(); ++k) first_channel[k] = v.frame_at(t)[3 * k];
+      grey_out.write(reinterpret_cast<const char*>(first_channel.data()),
+                     static_cast<std::streamsize>(first_channel.size()));
+      for (Volume* grey : greys_) grey->push(first_channel.data());
     }
   }
   static void TearDownTestSuite() {
     delete clip_;
     for (const Clip* clip : strip_clips_) delete clip;
     strip_clips_.clear();
+    for (const Volume* grey : greys_) delete grey;
+    greys_.clear();
     delete dir_;
     clip_ = nullptr;
     dir_ = nullptr;
@@ -60,18 +75,27 @@ class VtkReference : public ::testing::Test {
     if (!vtk_available()) GTEST_SKIP() << "python3-vtk9 is not installed (apt-get install python3-vtk9)";
   }
 
-  // Runs both resamplers; returns our image and VTK's bytes.
-  static void run_both(const Plane& plane, int w, int h, Interpolation interp, Image& ours, std::string& theirs) {
-    ours.allocate({w, h, 3});
+  // Runs both resamplers on the RGB volume (channels 3) or its first channel
+  // (1); returns our image and VTK's bytes.
+  static void run_both(const Plane& plane, int w, int h, Interpolation interp, Image& ours, std::string& theirs,
+                       int channels = 3) {
+    ours.allocate({w, h, channels});
     SampleSettings settings;
     settings.interpolation = interp;
     settings.threads = 2;
-    resample(clip_->components[0].view(), plane, ours, settings);
-    for (const Clip* clip : strip_clips_) {
+    std::vector<const Volume*> volumes;
+    if (channels == 3) {
+      volumes.push_back(&clip_->components[0]);
+      for (const Clip* clip : strip_clips_) volumes.push_back(&clip->components[0]);
+    } else {
+      volumes.assign(greys_.begin(), greys_.end());
+    }
+    resample(volumes[0]->view(), plane, ours, settings);
+    for (std::size_t k = 1; k < volumes.size(); ++k) {
       Image rendered;
-      rendered.allocate({w, h, 3});
-      resample(clip->components[0].view(), plane, rendered, settings);
-      ASSERT_EQ(rendered.pixels, ours.pixels) << "the voxel order of stfx render changed the output";
+      rendered.allocate({w, h, channels});
+      resample(volumes[k]->view(), plane, rendered, settings);
+      ASSERT_EQ(rendered.pixels, ours.pixels) << "the voxel order changed the output";
     }
     const char* names[] = {"nearest", "linear", "cubic"};
     char plane_text[512];
@@ -80,10 +104,10 @@ class VtkReference : public ::testing::Test {
                   plane.v.z);
     const std::string out_path = dir_->file("vtk.raw");
     const std::string command = std::string(STFX_PYTHON) + " " + test::source_path("scripts/reference/vtk_reslice.py") +
-                                " --input " + dir_->file("volume.raw") + " --dims " +
+                                " --input " + dir_->file(channels == 3 ? "volume.raw" : "grey.raw") + " --dims " +
                                 std::to_string(clip_->format.width) + " " + std::to_string(clip_->format.height) + " " +
-                                std::to_string(kFrames) + " 3 --plane='" + plane_text + "' --size " +
-                                std::to_string(w) + "x" + std::to_string(h) + " --interp " +
+                                std::to_string(kFrames) + " " + std::to_string(channels) + " --plane='" + plane_text +
+                                "' --size " + std::to_string(w) + "x" + std::to_string(h) + " --interp " +
                                 names[static_cast<int>(interp)] + " --output " + out_path;
     const auto result = test::run_command(command);
     ASSERT_EQ(result.exit_code, 0) << result.output;
@@ -93,6 +117,7 @@ class VtkReference : public ::testing::Test {
 
   static inline Clip* clip_ = nullptr;
   static inline std::vector<Clip*> strip_clips_;  // in the orders of stfx render
+  static inline std::vector<Volume*> greys_;      // channel 0, in rows, strips and narrow strips
   static inline test::ScratchDir* dir_ = nullptr;
 };
 
@@ -156,6 +181,24 @@ TEST_F(VtkReference, LinearAgreesWithinOne) {
     std::string theirs;
     run_both(plane, 768, 432, Interpolation::Linear, ours, theirs);
     expect_within(ours, theirs, 1);
+  }
+}
+
+TEST_F(VtkReference, GreyLinearAgreesWithinOneInEveryVoxelOrder) {
+  for (const Plane& plane : oblique_planes()) {
+    Image ours;
+    std::string theirs;
+    run_both(plane, 768, 432, Interpolation::Linear, ours, theirs, 1);
+    expect_within(ours, theirs, 1);
+  }
+}
+
+TEST_F(VtkReference, GreyCubicAgreesWithinTwoInEveryVoxelOrder) {
+  for (const Plane& plane : oblique_planes()) {
+    Image ours;
+    std::string theirs;
+    run_both(plane, 768, 432, Interpolation::Cubic, ours, theirs, 1);
+    expect_within(ours, theirs, 2);
   }
 }
 

@@ -255,7 +255,7 @@ int run_render(const RenderArguments& args) {
     // The CPU resampler samples strips fastest; a device is pushed rows.
     auto loaded = load_clip(
         **reader, args.input, range, *budget, [&](std::size_t done, std::size_t) { progress.update(done); },
-        in_memory ? fastest_voxel_order(*interpolation) : VoxelOrder::Rows);
+        in_memory ? fastest_voxel_order(*interpolation, info.format.channels()) : VoxelOrder::Rows);
     if (!loaded) return report(loaded.error());
     clip = std::move(loaded.value());
   }

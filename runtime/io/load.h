@@ -38,8 +38,8 @@ std::optional<std::uint64_t> clip_bytes(const StreamInfo& info, const FrameRange
 // range (checked_frames) and the whole size against `budget`. A stream that
 // decodes fewer frames than it counted is an error naming how many did. `progress(done, total)` is called per frame.
 // `order` is the voxel order of the component volumes: Rows for consumers that
-// read rows (the volume views, devices), fastest_voxel_order(interpolation)
-// for the CPU resampler.
+// read rows (the volume views, devices), fastest_voxel_order(interpolation,
+// channels) for the CPU resampler.
 Result<Clip> load_clip(FrameReader& reader, const std::string& name, const FrameRange& range, MemoryBudget& budget,
                        const std::function<void(std::size_t, std::size_t)>& progress = {},
                        VoxelOrder order = VoxelOrder::Rows);

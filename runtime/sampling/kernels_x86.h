@@ -21,25 +21,11 @@
 #include <cstring>
 
 #include "sampling/cubic_weights.h"
+#include "sampling/kernels_fixed.h"
 
 namespace stfx::kernels {
 
 #define STFX_SSE41 __attribute__((target("sse4.1")))
-
-// Column x starts at (x >> shift) * strip_bytes + (x & mask) * C (see
-// resampler.cpp's Geometry); the SSE4.1 kernels below take row order only
-// (strip_bytes 0).
-struct RowGeometry {
-  int w, h, d;
-  std::size_t row_bytes;
-  const std::uint8_t* const* frames;
-  int shift;
-  int mask;
-  std::size_t strip_bytes;
-  // frames[t + 1] - frames[t] when that is the same for every t (an offline
-  // volume), else 0: the AVX-512 kernel then needs no frame table lookups.
-  std::size_t frame_pitch;
-};
 
 #define STFX_AVX2 __attribute__((target("avx2,fma")))
 
@@ -51,41 +37,6 @@ inline bool cpu_has_avx2_fma() {
 inline bool cpu_has_sse41() {
   static const bool has = __builtin_cpu_supports("sse4.1") != 0;
   return has;
-}
-
-// The interior the kernels need, in voxel coordinates, per axis: points
-// outside it go through the generic path. The margin covers the drift of
-// fixed-point stepping (< 1e-5 voxel over 32768 pixels).
-inline constexpr double kFixedMargin = 1e-5;
-
-constexpr int kWeightBits = 14;
-constexpr float kWeightScale = 1.0f / (1 << kWeightBits);
-constexpr double kFixedOne = 4294967296.0;  // 2^32
-
-// A run's position and step in 32.32 fixed point.
-struct FixedWalk {
-  std::int64_t x, y, t, dx, dy, dt;
-};
-
-inline FixedWalk fixed_walk(double sx, double sy, double st, double ux, double uy, double ut, int first) {
-  FixedWalk w;
-  w.x = std::llround((sx + first * ux) * kFixedOne);
-  w.y = std::llround((sy + first * uy) * kFixedOne);
-  w.t = std::llround((st + first * ut) * kFixedOne);
-  w.dx = std::llround(ux * kFixedOne);
-  w.dy = std::llround(uy * kFixedOne);
-  w.dt = std::llround(ut * kFixedOne);
-  return w;
-}
-
-inline int whole(std::int64_t fixed) {
-  return static_cast<int>(fixed >> 32);
-}  // floor
-inline float fraction(std::int64_t fixed) {
-  return static_cast<float>(static_cast<std::int32_t>((fixed >> 8) & 0xFFFFFF)) * (1.0f / 16777216.0f);
-}
-inline int fraction_weight(std::int64_t fixed) {
-  return static_cast<int>((fixed >> (32 - kWeightBits)) & ((1 << kWeightBits) - 1));
 }
 
 // Lanes (R_a, R_b, G_a, G_b, B_a, B_b, A_a, A_b) from two voxels of C channels
@@ -110,10 +61,6 @@ STFX_SSE41 inline __m128i load16(const std::uint8_t* p) {
   return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
 }
 
-inline int clampi(int v, int hi) {
-  return v < 0 ? 0 : (v > hi ? hi : v);
-}
-
 // Rounds (floor(v + 0.5); v >= -0.5 here or clamped by packus) and writes C
 // bytes; `wide` allows a 4-byte store because the next pixel is written later.
 template <int C>
@@ -127,32 +74,6 @@ STFX_SSE41 inline void store_pixel(std::uint8_t* out, __m128 value, bool wide) {
     std::memcpy(out, &word, C);
   }
 }
-
-// An oblique plane enters a new frame every few pixels, at rows the previous
-// output row did not touch: cache misses no hardware prefetcher predicts, and
-// a loop this short cannot overlap on its own. So each pixel requests the
-// lines of the pixel kDistance ahead (only a hint: prefetch never faults).
-struct Lookahead {
-  static constexpr int kDistance = 16;
-  std::int64_t dx, dy, dt;
-
-  explicit Lookahead(const FixedWalk& w) : dx(w.dx * kDistance), dy(w.dy * kDistance), dt(w.dt * kDistance) {}
-
-  // Lines of rows y and y+1 of frames t and t+1 at the pixel ahead.
-  void fetch(const RowGeometry& g, const FixedWalk& w, int channels, bool two_frames) const {
-    const int it = clampi(whole(w.t + dt), g.d - 1);
-    const std::size_t offset = static_cast<std::size_t>(whole(w.y + dy)) * g.row_bytes +
-                               static_cast<std::size_t>(whole(w.x + dx)) * static_cast<std::size_t>(channels);
-    const std::uint8_t* p = g.frames[it] + offset;
-    __builtin_prefetch(p);
-    if (two_frames) {
-      __builtin_prefetch(p + g.row_bytes);
-      const std::uint8_t* q = g.frames[it < g.d - 1 ? it + 1 : it] + offset;
-      __builtin_prefetch(q);
-      __builtin_prefetch(q + g.row_bytes);
-    }
-  }
-};
 
 template <int C>
 STFX_SSE41 void linear_run(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
@@ -211,21 +132,6 @@ void nearest_run(const RowGeometry& g, FixedWalk w, int first, int last, std::ui
       std::memcpy(out, p, C);
     }
   }
-}
-
-inline int round_to_int(float v) {
-  return static_cast<int>(v + (v >= 0.f ? 0.5f : -0.5f));
-}
-
-// Keys a = -0.5 weights in 14-bit fixed point, summing to exactly 1 << 14.
-inline void cubic_weights_fixed(float f, int w[4]) {
-  const float f2 = f * f;
-  const float f3 = f2 * f;
-  const float s = 1 << kWeightBits;
-  w[0] = round_to_int((-0.5f * f3 + f2 - 0.5f * f) * s);
-  w[2] = round_to_int((-1.5f * f3 + 2.0f * f2 + 0.5f * f) * s);
-  w[3] = round_to_int((0.5f * f3 - 0.5f * f2) * s);
-  w[1] = (1 << kWeightBits) - w[0] - w[2] - w[3];
 }
 
 inline __m128i pack_weights(int lo, int hi) {

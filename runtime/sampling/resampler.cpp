@@ -19,6 +19,8 @@
 #include "sampling/cubic_weights.h"
 #include "sampling/kernels_avx2.h"
 #include "sampling/kernels_avx512.h"
+#include "sampling/kernels_fixed.h"
+#include "sampling/kernels_hwy.h"
 #include "sampling/kernels_x86.h"
 
 namespace stfx {
@@ -289,8 +291,23 @@ void plan_row(const Geometry& g, const glm::dvec3& start, const glm::dvec3& u, i
   inside_range(g, start, u, width, plan.first, plan.last);
   plan.a = plan.first;
   plan.b = plan.last;
-#if defined(STFX_HAVE_X86_KERNELS)
   const double m = kernels::kFixedMargin;
+  if constexpr (C == 1 && I == Interpolation::Linear) {
+    // The portable grey kernels, on every CPU. Linear: x neighbours adjacent
+    // (x < W-1); y and t may reach the last row/frame.
+    clip_axis(start.x, u.x, m, g.w - 1 - m, plan.a, plan.b);
+    clip_axis(start.y, u.y, m, g.h - 1 - m, plan.a, plan.b);
+    clip_axis(start.z, u.z, m, g.d - 1 - m, plan.a, plan.b);
+    return;
+  }
+  if constexpr (C == 1 && I == Interpolation::Cubic) {
+    // Cubic: all 4x4x4 taps inside.
+    clip_axis(start.x, u.x, 1 + m, g.w - 2 - m, plan.a, plan.b);
+    clip_axis(start.y, u.y, 1 + m, g.h - 2 - m, plan.a, plan.b);
+    clip_axis(start.z, u.z, 1 + m, g.d - 2 - m, plan.a, plan.b);
+    return;
+  }
+#if defined(STFX_HAVE_X86_KERNELS)
   if (I == Interpolation::Nearest) {
     // The nearest kernel clamps; only keep fixed-point drift off the span's ends.
     clip_axis(start.x, u.x, -0.5 + m, g.w - 0.5 - m, plan.a, plan.b);
@@ -326,9 +343,19 @@ inline void sample_span(const Geometry& g, const glm::dvec3& u, const RowPlan& p
     return;
   }
   sample_generic<C, I>(g, start, u, lo, a - 1, plan.row);
+  [[maybe_unused]] const kernels::RowGeometry rg{g.w,     g.h,    g.d,           g.row_bytes,  g.frames,
+                                                 g.shift, g.mask, g.strip_bytes, g.frame_pitch};
+  [[maybe_unused]] const kernels::FixedWalk walk = kernels::fixed_walk(start.x, start.y, start.z, u.x, u.y, u.z, a);
+  if constexpr (C == 1 && I != Interpolation::Nearest) {
+    if constexpr (I == Interpolation::Linear) {
+      kernels::linear_run_grey_simd(rg, walk, a, b, plan.row);
+    } else {
+      kernels::cubic_run_grey_simd(rg, walk, a, b, plan.row);
+    }
+    sample_generic<C, I>(g, start, u, b + 1, hi, plan.row);
+    return;
+  }
 #if defined(STFX_HAVE_X86_KERNELS)
-  const kernels::RowGeometry rg{g.w, g.h, g.d, g.row_bytes, g.frames, g.shift, g.mask, g.strip_bytes, g.frame_pitch};
-  const kernels::FixedWalk walk = kernels::fixed_walk(start.x, start.y, start.z, u.x, u.y, u.z, a);
   const bool avx2 = kernels::cpu_has_avx2_fma() && kernels::fits_block_offsets(rg);
   const bool avx512 =
       avx2 && kernel_limit.load(std::memory_order_relaxed) == KernelLimit::Best && kernels::cpu_has_avx512();
@@ -449,7 +476,12 @@ bool avx512_kernels_run() {
 #endif
 }
 
-VoxelOrder fastest_voxel_order(Interpolation interpolation) {
+VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels) {
+  // Grey linear and cubic take the portable kernels on every CPU. A grey
+  // NarrowStrips row is only 16 bytes, so a linear pair straddles two strips
+  // once in 16 pixels and a gather is redone; wide strips measured fastest
+  // (bench: 1.24 ms a frame against 1.66 narrow and 4.54 in rows).
+  if (channels == 1 && interpolation != Interpolation::Nearest) return VoxelOrder::Strips;
 #if defined(STFX_HAVE_X86_KERNELS)
   if (kernels::cpu_has_avx2_fma()) {
     return interpolation == Interpolation::Cubic ? VoxelOrder::Strips : VoxelOrder::NarrowStrips;

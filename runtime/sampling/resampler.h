@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/result.h"
 #include "geometry/plane.h"
@@ -46,11 +47,12 @@ struct RowSpan {
 RowSpan row_span(int w, int h, int d, int channels, Interpolation interpolation, const glm::dvec3& start,
                  const glm::dvec3& step, int width);
 
-// The voxel order this machine's kernels sample fastest with `interpolation`:
-// where the AVX2 kernels run (they alone walk strips at full speed),
-// NarrowStrips for nearest and linear and Strips for cubic; else Rows. Every
-// order gives bit-identical output.
-VoxelOrder fastest_voxel_order(Interpolation interpolation);
+// The voxel order this machine's kernels sample fastest with `interpolation`
+// on volumes of `channels`: for grey linear and cubic (the portable kernels)
+// Strips on every CPU; else, where the AVX2 kernels run (they alone walk
+// strips at full speed), NarrowStrips for nearest and linear and Strips for
+// cubic; else Rows. Every order gives bit-identical output.
+VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels = 3);
 
 // Which kernels resample, process-wide, so that tests and benchmarks can
 // compare them: the best this CPU runs (the default), or at most the AVX2 ones.
@@ -58,6 +60,15 @@ VoxelOrder fastest_voxel_order(Interpolation interpolation);
 enum class KernelLimit { Best, Avx2 };
 void limit_kernels(KernelLimit limit);
 bool avx512_kernels_run();  // whether this CPU has the AVX-512 kernel
+
+// The portable (Highway) kernels: the SIMD targets they were built for that
+// this CPU runs, best first ("AVX3", "AVX2", "SSE4", "SSSE3", "EMU128" on
+// x86; "SVE", "NEON" on arm), and the one they run with now. Tests and
+// benchmarks may pin one ("" goes back to the best); every target gives the
+// same bytes.
+std::vector<std::string> portable_kernel_targets();
+std::string portable_kernel_target();
+void use_portable_kernel_target(const std::string& target);
 
 // `out` must be allocated with out.layout.channels == volume.channels.
 // The volume may be in either voxel order. No allocation: safe on the

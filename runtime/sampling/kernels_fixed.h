@@ -1,0 +1,198 @@
+// The fixed-point walk every resampling kernel shares, and the kernels that
+// need no particular instruction set (they build for every architecture:
+// x86-64 without SSE4.1, aarch64). Coordinates step in 32.32 fixed point;
+// the caller proves per row that every tap of [first, last] lies inside the
+// volume and sends the border pixels through the generic clamped path.
+//
+// Included by resampler.cpp and kernels_x86.h only.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "sampling/cubic_weights.h"
+
+namespace stfx::kernels {
+
+// Column x starts at (x >> shift) * strip_bytes + (x & mask) * C (see
+// resampler.cpp's Geometry); the SSE4.1 kernels take row order only
+// (strip_bytes 0), the AVX2 ones and linear_run_grey below strips too.
+struct RowGeometry {
+  int w, h, d;
+  std::size_t row_bytes;
+  const std::uint8_t* const* frames;
+  int shift;
+  int mask;
+  std::size_t strip_bytes;
+  // frames[t + 1] - frames[t] when that is the same for every t (an offline
+  // volume), else 0: the AVX-512 kernel then needs no frame table lookups.
+  std::size_t frame_pitch;
+};
+
+// The interior the kernels need, in voxel coordinates, per axis: points
+// outside it go through the generic path. The margin covers the drift of
+// fixed-point stepping (< 1e-5 voxel over 32768 pixels).
+inline constexpr double kFixedMargin = 1e-5;
+
+constexpr int kWeightBits = 14;
+constexpr float kWeightScale = 1.0f / (1 << kWeightBits);
+constexpr double kFixedOne = 4294967296.0;  // 2^32
+
+// A run's position and step in 32.32 fixed point.
+struct FixedWalk {
+  std::int64_t x, y, t, dx, dy, dt;
+};
+
+inline FixedWalk fixed_walk(double sx, double sy, double st, double ux, double uy, double ut, int first) {
+  FixedWalk w;
+  w.x = std::llround((sx + first * ux) * kFixedOne);
+  w.y = std::llround((sy + first * uy) * kFixedOne);
+  w.t = std::llround((st + first * ut) * kFixedOne);
+  w.dx = std::llround(ux * kFixedOne);
+  w.dy = std::llround(uy * kFixedOne);
+  w.dt = std::llround(ut * kFixedOne);
+  return w;
+}
+
+inline int whole(std::int64_t fixed) {
+  return static_cast<int>(fixed >> 32);
+}  // floor
+inline float fraction(std::int64_t fixed) {
+  return static_cast<float>(static_cast<std::int32_t>((fixed >> 8) & 0xFFFFFF)) * (1.0f / 16777216.0f);
+}
+inline int fraction_weight(std::int64_t fixed) {
+  return static_cast<int>((fixed >> (32 - kWeightBits)) & ((1 << kWeightBits) - 1));
+}
+
+inline int clampi(int v, int hi) {
+  return v < 0 ? 0 : (v > hi ? hi : v);
+}
+
+inline int round_to_int(float v) {
+  return static_cast<int>(v + (v >= 0.f ? 0.5f : -0.5f));
+}
+
+// Keys a = -0.5 weights in 14-bit fixed point, summing to exactly 1 << 14.
+inline void cubic_weights_fixed(float f, int w[4]) {
+  const float f2 = f * f;
+  const float f3 = f2 * f;
+  const float s = 1 << kWeightBits;
+  w[0] = round_to_int((-0.5f * f3 + f2 - 0.5f * f) * s);
+  w[2] = round_to_int((-1.5f * f3 + 2.0f * f2 + 0.5f * f) * s);
+  w[3] = round_to_int((0.5f * f3 - 0.5f * f2) * s);
+  w[1] = (1 << kWeightBits) - w[0] - w[2] - w[3];
+}
+
+inline std::size_t column_offset(const RowGeometry& g, int x, int channels) {
+  return static_cast<std::size_t>(x >> g.shift) * g.strip_bytes +
+         static_cast<std::size_t>(x & g.mask) * static_cast<std::size_t>(channels);
+}
+
+// An oblique plane enters a new frame every few pixels, at rows the previous
+// output row did not touch: cache misses no hardware prefetcher predicts, and
+// a loop this short cannot overlap on its own. So each pixel requests the
+// lines of the pixel kDistance ahead (only a hint: prefetch never faults).
+struct Lookahead {
+  static constexpr int kDistance = 16;
+  std::int64_t dx, dy, dt;
+
+  explicit Lookahead(const FixedWalk& w, int distance = kDistance)
+      : dx(w.dx * distance), dy(w.dy * distance), dt(w.dt * distance) {}
+
+  // Lines of rows y and y+1 of frames t and t+1 at the pixel ahead.
+  void fetch(const RowGeometry& g, const FixedWalk& w, int channels, bool two_frames) const {
+    const int it = clampi(whole(w.t + dt), g.d - 1);
+    const std::size_t offset =
+        static_cast<std::size_t>(whole(w.y + dy)) * g.row_bytes + column_offset(g, whole(w.x + dx), channels);
+    const std::uint8_t* p = g.frames[it] + offset;
+    __builtin_prefetch(p);
+    if (two_frames) {
+      __builtin_prefetch(p + g.row_bytes);
+      const std::uint8_t* q = g.frames[it < g.d - 1 ? it + 1 : it] + offset;
+      __builtin_prefetch(q);
+      __builtin_prefetch(q + g.row_bytes);
+    }
+  }
+};
+
+// Linear on one channel (grey volumes, every plane of a YUV input), rows or
+// strips: the SSE4.1 kernel's arithmetic on plain integers and floats, in the
+// same order (x with 14-bit integer weights, then y, then t), so a grey
+// volume gives exactly channel 0 of the same volume in RGB. The scalar twin
+// of kernels_hwy.cpp's vector kernel, and compiled only there (with
+// -ffp-contract=off: no fused multiply-add changes a rounding on any
+// architecture).
+inline void linear_run_grey(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
+  constexpr int kOne = 1 << kWeightBits;
+  const Lookahead ahead(w);
+  const int last_row = g.h - 1;
+  const int last_frame = g.d - 1;
+  for (int i = first; i <= last; ++i, w.x += w.dx, w.y += w.dy, w.t += w.dt) {
+    const int ix = whole(w.x);
+    const int iy = whole(w.y);
+    const int it = whole(w.t);
+    const int wx1 = fraction_weight(w.x);
+    const int wx0 = kOne - wx1;
+    const std::size_t x0 = column_offset(g, ix, 1);
+    const std::size_t x1 = column_offset(g, ix + 1, 1);
+    const std::size_t y0 = static_cast<std::size_t>(iy) * g.row_bytes;
+    const std::size_t y1 = y0 + (iy < last_row ? g.row_bytes : 0);
+    const std::uint8_t* f0 = g.frames[it];
+    const std::uint8_t* f1 = g.frames[it < last_frame ? it + 1 : it];
+    ahead.fetch(g, w, 1, true);
+    const auto pair = [&](const std::uint8_t* p) { return static_cast<float>(p[x0] * wx0 + p[x1] * wx1); };
+    const float a = pair(f0 + y0);
+    const float b = pair(f0 + y1);
+    const float c = pair(f1 + y0);
+    const float d = pair(f1 + y1);
+    const float fy = fraction(w.y);
+    const float near = a + (b - a) * fy;
+    const float far = c + (d - c) * fy;
+    const float value = (near + (far - near) * fraction(w.t)) * kWeightScale;
+    // value >= 0: truncation is floor, and floor(v + 0.5) is the contract (not lround).
+    const int rounded = static_cast<int>(value + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+    row[i] = static_cast<std::uint8_t>(rounded > 255 ? 255 : rounded);
+  }
+}
+
+// Cubic on one channel, rows or strips: the SSE4.1 kernel's arithmetic
+// (x with 14-bit integer weights, each frame's four rows summed in pairs,
+// then the four frames in pairs). Every tap of [first, last] is inside (the
+// caller clips to 1 .. size - 3 on each axis). Compiled only in
+// kernels_hwy.cpp, as linear_run_grey.
+inline void cubic_run_grey(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
+  const Lookahead ahead(w);
+  for (int i = first; i <= last; ++i, w.x += w.dx, w.y += w.dy, w.t += w.dt) {
+    const int ix = whole(w.x);
+    const int iy = whole(w.y);
+    const int it = whole(w.t);
+    ahead.fetch(g, w, 1, true);
+    int wx[4];
+    cubic_weights_fixed(fraction(w.x), wx);
+    float wy[4];
+    float wt[4];
+    cubic_weights(fraction(w.y), wy);
+    cubic_weights(fraction(w.t), wt);
+    std::size_t columns[4];
+    for (int k = 0; k < 4; ++k) columns[k] = column_offset(g, ix - 1 + k, 1);
+    float planes[4];
+    for (int k = 0; k < 4; ++k) {
+      const std::uint8_t* frame = g.frames[it - 1 + k] + static_cast<std::size_t>(iy - 1) * g.row_bytes;
+      float rows[4];
+      for (int r = 0; r < 4; ++r) {
+        const std::uint8_t* p = frame + static_cast<std::size_t>(r) * g.row_bytes;
+        const int sum =
+            (p[columns[0]] * wx[0] + p[columns[1]] * wx[1]) + (p[columns[2]] * wx[2] + p[columns[3]] * wx[3]);
+        rows[r] = static_cast<float>(sum) * wy[r];
+      }
+      planes[k] = ((rows[0] + rows[1]) + (rows[2] + rows[3])) * wt[k];
+    }
+    const float sum = (planes[0] + planes[1]) + (planes[2] + planes[3]);
+    float value = sum * kWeightScale;
+    value = value < 0.f ? 0.f : (value > 255.f ? 255.f : value);
+    row[i] = static_cast<std::uint8_t>(static_cast<int>(value + 0.5f));  // NOLINT(bugprone-incorrect-roundings)
+  }
+}
+
+}  // namespace stfx::kernels

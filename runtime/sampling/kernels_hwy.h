@@ -1,0 +1,21 @@
+// Kernels written once with Google Highway (libhwy) and compiled for every
+// SIMD target of the architecture, the best this CPU runs picked at run time
+// (x86: SSE4, AVX2, AVX-512; arm: NEON, SVE; anything else: scalar). Each
+// gives exactly the bytes of its scalar twin in kernels_fixed.h on every
+// target (tests/resampler_test.cpp checks each target this CPU runs).
+//
+// Included by resampler.cpp only.
+#pragma once
+
+#include <cstdint>
+
+#include "sampling/kernels_fixed.h"
+
+namespace stfx::kernels {
+
+// linear_run_grey (kernels_fixed.h), a vector of pixels at a time.
+void linear_run_grey_simd(const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row);
+// cubic_run_grey (kernels_fixed.h), a vector of pixels at a time.
+void cubic_run_grey_simd(const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row);
+
+}  // namespace stfx::kernels
