@@ -28,3 +28,10 @@ stfx_warnings(volumepro_bench)
 add_executable(capture_bench capture_bench.cpp)
 target_link_libraries(capture_bench PRIVATE stfx_capture stfx_live stfx_core benchmark::benchmark)
 stfx_warnings(capture_bench)
+
+# The render loop's per-frame cost with its writers (RGB -> .y4m, grey -> .raw)
+# beside the sampling alone.
+add_executable(render_bench render_bench.cpp)
+target_link_libraries(render_bench PRIVATE stfx_io stfx_core benchmark::benchmark)
+target_include_directories(render_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+stfx_warnings(render_bench)

@@ -465,10 +465,53 @@ TEST(VolumePro, ResamplingIsTheSoftwareRenderers) {
     ASSERT_TRUE(board->resample(plane, settings, actual));
     EXPECT_EQ(actual.pixels, expected.pixels);
   }
-  DelayRequest request;
+}
+
+// Time maps and Liquid Time's delays are no board feature: they are sampled
+// from the resident voxels with the software renderer's delay loop, so the
+// bytes are the same, after the ring wrapped, with a shutter, with delays past
+// the frames held; a board holding the volume downsampled refuses.
+TEST(VolumePro, DelaysAreTheSoftwareRenderers) {
+  const Volume reference = make_volume(48, 32, 12, 3, noise);
+  auto board = make_volumepro_renderer();
+  auto software = make_software_renderer();
+  for (Renderer* r : {board.get(), software.get()}) {
+    ASSERT_TRUE(r->allocate(reference.layout(), 8));
+    for (std::size_t t = 0; t < reference.size(); ++t) ASSERT_TRUE(r->push(reference.frame_at(t)));
+  }
+  std::vector<float> map(48 * 32);
+  for (std::size_t k = 0; k < map.size(); ++k) map[k] = static_cast<float>((k * 37) % 101) / 100.0f;
+  for (const int shutter : {1, 3}) {
+    DelayRequest request;
+    request.map = map.data();
+    request.scale = 9.5f;  // up to 9.5 frames back: past the 8 held
+    request.offset = 0.25f;
+    request.shutter = shutter;
+    request.threads = 2;
+    Image expected;
+    expected.allocate({48, 32, 3});
+    ASSERT_TRUE(software->sample_delays(request, expected));
+    Image actual;
+    actual.allocate({48, 32, 3});
+    const auto sampled = board->sample_delays(request, actual);
+    ASSERT_TRUE(sampled) << sampled.error().message;
+    EXPECT_EQ(actual.pixels, expected.pixels) << "shutter " << shutter;
+  }
   Image out;
   out.allocate({48, 32, 3});
-  EXPECT_FALSE(board->sample_delays(request, out));  // not a board feature
+  EXPECT_FALSE(board->sample_delays(DelayRequest{}, out));  // no map
+
+  BoardConfig small;
+  small.capacity = 24 * 16 * 8;
+  small.downsample = true;
+  auto downsampled = make_volumepro_renderer(small);
+  ASSERT_TRUE(downsampled->allocate(reference.layout(), 8));
+  ASSERT_TRUE(downsampled->push(reference.frame_at(0)));
+  DelayRequest request;
+  request.map = map.data();
+  const auto refused = downsampled->sample_delays(request, out);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find("downsampled"), std::string::npos) << refused.error().message;
 }
 
 TEST(VolumePro, OddShapesRenderFromEverywhereAndThreadsChangeNothing) {

@@ -55,15 +55,8 @@ class SoftwareRenderer final : public Renderer {
     args.max_age = static_cast<int>(ages_.size()) - 1;
     args.width = out.layout.width;
     args.shutter = request.shutter;
-    const std::size_t row_bytes = out.layout.row_bytes();
-    const int height = out.layout.height;
-    const int threads = request.threads;
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) firstprivate(args)
-    for (int y = 0; y < height; ++y) {
-      args.row_offset = static_cast<std::size_t>(y) * row_bytes;
-      sample_mapped_row(args, request.map + static_cast<std::size_t>(y) * out.layout.width, request.scale,
-                        request.offset, out.row(y));
-    }
+    sample_mapped_frame(args, request.map, request.scale, request.offset, out.layout.height, request.threads,
+                        out.pixels.data());
     return {};
   }
 

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
+#include "live/delay_sampler.h"
 #include "sampling/resampler.h"
 #include "view/view.h"
 
@@ -69,6 +72,7 @@ class VolumeProRenderer final : public Renderer {
     layout_ = layout;
     capacity_ = capacity;
     pushed_ = 0;
+    ages_.assign(static_cast<std::size_t>(capacity), nullptr);
     return {};
   }
 
@@ -95,6 +99,40 @@ class VolumeProRenderer final : public Renderer {
     mapped.u = plane.u / s;
     mapped.v = plane.v / s;
     stfx::resample(board_.voxels(), mapped, out, settings);
+    return {};
+  }
+
+  // Per-pixel delays are no board feature: the renderer samples them from
+  // the resident voxels with the shared delay loop (live/delay_sampler.h),
+  // as the software renderer does, so both give the same bytes. A board that
+  // holds the volume downsampled has no full-resolution frames to give.
+  Result<void> sample_delays(const DelayRequest& request, Image& out) override {
+    if (layout_.channels != 3 || out.layout.channels != 3) {
+      return bad_input("volumepro renderer: time maps sample RGB volumes");
+    }
+    if (pushed_ == 0) return internal_error("volumepro renderer: sample_delays before the first push");
+    if (request.map == nullptr) return bad_input("volumepro renderer: sample_delays without a delay map");
+    const VolumeView voxels = board_.voxels();
+    const std::size_t packed = static_cast<std::size_t>(out.layout.width) * 3;
+    if (voxels.width != out.layout.width || voxels.height != out.layout.height || !voxels.rows() ||
+        voxels.row_bytes != packed) {
+      return bad_input("volumepro renderer: the board holds " + std::to_string(voxels.width) + "x" +
+                       std::to_string(voxels.height) + " frames for a " + std::to_string(out.layout.width) + "x" +
+                       std::to_string(out.layout.height) +
+                       " time map (downsampled to fit its memory); time maps need them at full size");
+    }
+    const int held = voxels.depth;
+    for (std::size_t age = 0; age < ages_.size(); ++age) {
+      const int a = std::min(static_cast<int>(age), held - 1);
+      ages_[age] = voxels.frames[held - 1 - a];
+    }
+    DelayRowArgs args;
+    args.ages = ages_.data();
+    args.max_age = static_cast<int>(ages_.size()) - 1;
+    args.width = out.layout.width;
+    args.shutter = request.shutter;
+    sample_mapped_frame(args, request.map, request.scale, request.offset, out.layout.height, request.threads,
+                        out.pixels.data());
     return {};
   }
 
@@ -149,6 +187,7 @@ class VolumeProRenderer final : public Renderer {
   PlaneLayout layout_;
   int capacity_ = 0;
   long long pushed_ = 0;
+  std::vector<const std::uint8_t*> ages_;  // age-ordered resident frames, clamped to those held
   Classification classification_;
   bool classified_ = false;
 };

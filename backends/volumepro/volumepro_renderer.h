@@ -7,8 +7,10 @@
 // voxels with the CPU resampler's code, so their semantics are exactly those
 // of the software renderer (the thin-slab limit of the board's cut plane;
 // at the board's resolution when the volume was downsampled to fit).
-// Per-pixel delays (time maps) are not a board feature: sample_delays
-// refuses.
+// Per-pixel delays (time maps, Liquid Time) are not a board feature: they
+// are sampled from the resident voxels with the software renderer's delay
+// loop (live/delay_sampler.h), refused when the board holds the volume
+// downsampled.
 #pragma once
 
 #include <memory>

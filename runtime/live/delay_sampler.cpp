@@ -116,4 +116,15 @@ void sample_mapped_row(const DelayRowArgs& args, const float* map, float scale, 
   sample_row(args, map, scale, offset_frames, out);
 }
 
+void sample_mapped_frame(DelayRowArgs args, const float* map, float scale, float offset, int height, int threads,
+                         std::uint8_t* out) {
+  const std::size_t row_bytes = static_cast<std::size_t>(args.width) * 3;
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) firstprivate(args)
+  for (int y = 0; y < height; ++y) {
+    args.row_offset = static_cast<std::size_t>(y) * row_bytes;
+    sample_row(args, map + static_cast<std::size_t>(y) * static_cast<std::size_t>(args.width), scale, offset,
+               out + args.row_offset);
+  }
+}
+
 }  // namespace stfx

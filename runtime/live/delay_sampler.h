@@ -28,4 +28,11 @@ void sample_delay_row(const DelayRowArgs& args, const float* delay, std::uint8_t
 // per-pixel temporary).
 void sample_mapped_row(const DelayRowArgs& args, const float* map, float scale, float offset, std::uint8_t* out);
 
+// Every row of an RGB frame of args.width x `height` (rows packed, as the
+// frames in `args.ages`) at delay map[p] * scale + offset, rows shared by
+// `threads`: the loop the time-map effect and every renderer that samples
+// delays from memory use. args.row_offset is ignored.
+void sample_mapped_frame(DelayRowArgs args, const float* map, float scale, float offset, int height, int threads,
+                         std::uint8_t* out);
+
 }  // namespace stfx

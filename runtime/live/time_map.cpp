@@ -182,20 +182,12 @@ Result<void> TimeMapEffect::render(const RenderContext& ctx, Frame& out) {
   const auto offset = static_cast<float>(offset_);
   if (ctx.device != nullptr)
     return ctx.device->sample_delays({fraction_.data(), scale, offset, shutter_, ctx.threads}, out.planes[0]);
-  const std::size_t row_bytes = static_cast<std::size_t>(width_) * 3;
   DelayRowArgs args;
   args.ages = ctx.stv.ages();
   args.max_age = ctx.stv.capacity() - 1;
   args.width = width_;
   args.shutter = shutter_;
-  std::uint8_t* pixels = out.planes[0].pixels.data();
-  const float* fraction = fraction_.data();
-  const int height = height_;
-#pragma omp parallel for schedule(static) num_threads(ctx.threads) if (ctx.threads > 1) firstprivate(args)
-  for (int y = 0; y < height; ++y) {
-    args.row_offset = static_cast<std::size_t>(y) * row_bytes;
-    sample_mapped_row(args, fraction + static_cast<std::size_t>(y) * width_, scale, offset, pixels + args.row_offset);
-  }
+  sample_mapped_frame(args, fraction_.data(), scale, offset, height_, ctx.threads, out.planes[0].pixels.data());
   return {};
 }
 

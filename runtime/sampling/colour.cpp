@@ -1,7 +1,10 @@
 #include "sampling/colour.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
+
+#include "sampling/kernels_hwy.h"
 
 namespace stfx {
 
@@ -56,49 +59,89 @@ void interleaved_to_interleaved(const Image& in, Image& out) {
   }
 }
 
-void interleaved_to_yuv(const Image& in, Frame& out) {
-  const int ci = in.layout.channels;
+// BT.601 limited-range coefficients of rgb_to_yuv(), 16 fractional bits.
+constexpr double kYScale = 219.0 / 255.0;
+constexpr double kCScale = 224.0 / 255.0;
+constexpr int kYr = fix(0.299 * kYScale), kYg = fix(0.587 * kYScale), kYb = fix(0.114 * kYScale);
+constexpr int kUr = fix(-0.168736 * kCScale), kUg = fix(-0.331264 * kCScale), kUb = fix(0.5 * kCScale);
+constexpr int kVr = fix(0.5 * kCScale), kVg = fix(-0.418688 * kCScale), kVb = fix(-0.081312 * kCScale);
+
+// Y, U and V of `n` pixels of one row (C channels each; grey is R = G = B),
+// each as rgb_to_yuv() gives it. The channels are first spread into planar
+// arrays; the arithmetic then runs on int32 vectors (sampling/kernels_hwy.h:
+// baseline x86-64 has no 32-bit multiply for GCC to vectorise with).
+template <int C>
+void yuv_of_row(const std::uint8_t* src, int n, std::uint8_t* y, std::uint8_t* u, std::uint8_t* v) {
+  constexpr int kMax = 512;
+  std::int32_t r[kMax];
+  std::int32_t g[kMax];
+  std::int32_t b[kMax];
+  for (int i = 0; i < n; ++i) {
+    const std::uint8_t* p = src + static_cast<std::ptrdiff_t>(i) * C;
+    r[i] = p[0];
+    g[i] = C >= 3 ? p[1] : p[0];
+    b[i] = C >= 3 ? p[2] : p[0];
+  }
+  // Limited range: Y stays in 16..235 and U, V in 16..240 for every R, G, B,
+  // so no clamp is needed (rgb_to_yuv's clamps never act).
+  static constexpr std::int32_t kCoefficients[12] = {
+      16 * kOne + kHalf, kYr, kYg, kYb, 128 * kOne + kHalf, kUr, kUg, kUb, 128 * kOne + kHalf, kVr, kVg, kVb};
+  kernels::yuv_of_planar(r, g, b, n, kCoefficients, y, u, v);
+}
+
+// Rows of `in` into Y, and each 2x2 block's U and V averaged (the last row
+// and column repeat where the size is odd, so every mean is of four), a
+// chunk of columns at a time through stack buffers: each pixel converted
+// once, nothing allocated.
+template <int C>
+void interleaved_to_yuv(const Image& in, Frame& out, int threads) {
+  constexpr int kChunk = 512;  // pixels, even
   const int w = in.layout.width;
   const int h = in.layout.height;
   Image& py = out.planes[0];
   Image& pu = out.planes[1];
   Image& pv = out.planes[2];
-  for (int j = 0; j < h; ++j) {
-    const std::uint8_t* src = in.row(j);
-    std::uint8_t* dy = py.row(j);
-    for (int i = 0; i < w; ++i) {
-      std::uint8_t rgb[3];
-      rgb_of(src + static_cast<std::size_t>(i) * ci, ci, rgb);
-      std::uint8_t u = 0;
-      std::uint8_t v = 0;
-      rgb_to_yuv(rgb, dy[i], u, v);
+  const int ch = pu.layout.height;
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+  for (int cj = 0; cj < ch; ++cj) {
+    const int rows[2] = {std::min(2 * cj, h - 1), std::min(2 * cj + 1, h - 1)};
+    std::uint8_t y_scratch[kChunk];
+    std::uint8_t u[2][kChunk];
+    std::uint8_t v[2][kChunk];
+    for (int x0 = 0; x0 < w; x0 += kChunk) {
+      const int n = std::min(kChunk, w - x0);
+      for (int k = 0; k < 2; ++k) {
+        // A repeated last row is converted again into scratch, not written twice.
+        std::uint8_t* y = k == 1 && rows[1] == rows[0] ? y_scratch : py.row(rows[k]) + x0;
+        yuv_of_row<C>(in.row(rows[k]) + static_cast<std::ptrdiff_t>(x0) * C, n, y, u[k], v[k]);
+      }
+      std::uint8_t* du = pu.row(cj) + x0 / 2;
+      std::uint8_t* dv = pv.row(cj) + x0 / 2;
+      const int pairs = (n + 1) / 2;
+      for (int c = 0; c < pairs; ++c) {
+        const int left = 2 * c;
+        const int right = std::min(2 * c + 1, n - 1);  // n is odd only at the row's end
+        du[c] = static_cast<std::uint8_t>((u[0][left] + u[0][right] + u[1][left] + u[1][right] + 2) / 4);
+        dv[c] = static_cast<std::uint8_t>((v[0][left] + v[0][right] + v[1][left] + v[1][right] + 2) / 4);
+      }
     }
   }
-  const int cw = pu.layout.width;
-  const int ch = pu.layout.height;
-  for (int cj = 0; cj < ch; ++cj) {
-    for (int ci2 = 0; ci2 < cw; ++ci2) {
-      int su = 0;
-      int sv = 0;
-      int n = 0;
-      for (int dj = 0; dj < 2; ++dj) {
-        const int j = std::min(2 * cj + dj, h - 1);
-        for (int di = 0; di < 2; ++di) {
-          const int i = std::min(2 * ci2 + di, w - 1);
-          std::uint8_t rgb[3];
-          rgb_of(in.row(j) + static_cast<std::size_t>(i) * ci, ci, rgb);
-          std::uint8_t y = 0;
-          std::uint8_t u = 0;
-          std::uint8_t v = 0;
-          rgb_to_yuv(rgb, y, u, v);
-          su += u;
-          sv += v;
-          ++n;
-        }
-      }
-      pu.row(cj)[ci2] = static_cast<std::uint8_t>((su + n / 2) / n);
-      pv.row(cj)[ci2] = static_cast<std::uint8_t>((sv + n / 2) / n);
-    }
+}
+
+void interleaved_to_yuv(const Image& in, Frame& out, int threads) {
+  switch (in.layout.channels) {
+    case 1:
+      interleaved_to_yuv<1>(in, out, threads);
+      break;
+    case 2:
+      interleaved_to_yuv<2>(in, out, threads);
+      break;
+    case 3:
+      interleaved_to_yuv<3>(in, out, threads);
+      break;
+    default:
+      interleaved_to_yuv<4>(in, out, threads);
+      break;
   }
 }
 
@@ -138,11 +181,9 @@ void rgb_to_yuv(const std::uint8_t* rgb, std::uint8_t& y, std::uint8_t& u, std::
   const int r = rgb[0];
   const int g = rgb[1];
   const int b = rgb[2];
-  constexpr double ys = 219.0 / 255.0;
-  constexpr double cs = 224.0 / 255.0;
-  y = clamp_byte((16 * kOne + fix(0.299 * ys) * r + fix(0.587 * ys) * g + fix(0.114 * ys) * b + kHalf) >> 16);
-  u = clamp_byte((128 * kOne + fix(-0.168736 * cs) * r + fix(-0.331264 * cs) * g + fix(0.5 * cs) * b + kHalf) >> 16);
-  v = clamp_byte((128 * kOne + fix(0.5 * cs) * r + fix(-0.418688 * cs) * g + fix(-0.081312 * cs) * b + kHalf) >> 16);
+  y = clamp_byte((16 * kOne + kYr * r + kYg * g + kYb * b + kHalf) >> 16);
+  u = clamp_byte((128 * kOne + kUr * r + kUg * g + kUb * b + kHalf) >> 16);
+  v = clamp_byte((128 * kOne + kVr * r + kVg * g + kVb * b + kHalf) >> 16);
 }
 
 std::uint8_t rgb_to_grey(const std::uint8_t* rgb) {
@@ -165,7 +206,7 @@ void yuv_planes_to_rgb(const std::uint8_t* y, const std::uint8_t* u, const std::
   }
 }
 
-void convert_frame(const Frame& in, Frame& out) {
+void convert_frame(const Frame& in, Frame& out, int threads) {
   const ColourModel from = in.format.model;
   const ColourModel to = out.format.model;
   if (from == to) {
@@ -188,7 +229,7 @@ void convert_frame(const Frame& in, Frame& out) {
     return;
   }
   if (to == ColourModel::Yuv420) {
-    interleaved_to_yuv(in.planes[0], out);
+    interleaved_to_yuv(in.planes[0], out, threads);
     return;
   }
   interleaved_to_interleaved(in.planes[0], out.planes[0]);

@@ -23,8 +23,9 @@ std::uint8_t grey_to_y(std::uint8_t grey);
 std::uint8_t y_to_grey(std::uint8_t y);
 
 // Converts `in` into `out` (already allocate()d to the wanted format, same
-// width and height). Same model: plain copy. No allocation.
-void convert_frame(const Frame& in, Frame& out);
+// width and height). Same model: plain copy. No allocation. `threads` share
+// the conversion to YUV (the bytes do not depend on it).
+void convert_frame(const Frame& in, Frame& out, int threads = 1);
 
 // RGB pixels from Y, U, V planes of the same size (chroma already at full
 // resolution), `count` pixels, into `channels` (3 or 4; alpha 255) per pixel.

@@ -339,6 +339,35 @@ void CubicRunGrey(const RowGeometry& g, FixedWalk w, int first, int last, std::u
   cubic_run_grey(g, w, i, last, row);
 }
 
+// Y, U, V bytes of n pixels from planar R, G, B (int32 lanes) with 16-bit
+// fixed-point coefficients (colour.cpp's rgb_to_yuv): bias + cr*r + cg*g +
+// cb*b + 2^15, shifted right 16. The results lie in 16..240, so the demotion
+// never saturates.
+void YuvOfPlanar(const std::int32_t* r, const std::int32_t* g, const std::int32_t* b, int n,
+                 const std::int32_t* coefficients, std::uint8_t* y, std::uint8_t* u, std::uint8_t* v) {
+  const D d;
+  const int lanes = static_cast<int>(hn::Lanes(d));
+  std::uint8_t* outs[3] = {y, u, v};
+  int i = 0;
+  for (; i + lanes <= n; i += lanes) {
+    const V vr = hn::LoadU(d, r + i);
+    const V vg = hn::LoadU(d, g + i);
+    const V vb = hn::LoadU(d, b + i);
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t* c = coefficients + std::ptrdiff_t{4} * k;  // bias, cr, cg, cb
+      const V sum = hn::Add(hn::Add(hn::Set(d, c[0]), hn::Mul(hn::Set(d, c[1]), vr)),
+                            hn::Add(hn::Mul(hn::Set(d, c[2]), vg), hn::Mul(hn::Set(d, c[3]), vb)));
+      hn::StoreU(hn::DemoteTo(D8(), hn::ShiftRight<16>(sum)), D8(), outs[k] + i);
+    }
+  }
+  for (; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t* c = coefficients + std::ptrdiff_t{4} * k;
+      outs[k][i] = static_cast<std::uint8_t>((c[0] + c[1] * r[i] + c[2] * g[i] + c[3] * b[i]) >> 16);
+    }
+  }
+}
+
 std::int64_t CompiledTarget() {
   return HWY_TARGET;
 }
@@ -351,6 +380,7 @@ namespace stfx::kernels {
 
 HWY_EXPORT(LinearRunGrey);
 HWY_EXPORT(CubicRunGrey);
+HWY_EXPORT(YuvOfPlanar);
 HWY_EXPORT(CompiledTarget);
 
 void linear_run_grey_simd(const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row) {
@@ -372,6 +402,11 @@ void cubic_run_grey_simd(const RowGeometry& g, const FixedWalk& w, int first, in
     return;
   }
   HWY_DYNAMIC_DISPATCH(CubicRunGrey)(g, w, first, last, row);
+}
+
+void yuv_of_planar(const std::int32_t* r, const std::int32_t* g, const std::int32_t* b, int n,
+                   const std::int32_t* coefficients, std::uint8_t* y, std::uint8_t* u, std::uint8_t* v) {
+  HWY_DYNAMIC_DISPATCH(YuvOfPlanar)(r, g, b, n, coefficients, y, u, v);
 }
 
 }  // namespace stfx::kernels

@@ -38,7 +38,7 @@ void FrameRenderer::render(const Plane& plane, Frame& out) {
   if (from != ColourModel::Yuv420) {
     Frame& target = convert_ ? scratch_ : out;
     resample(clip_.components[0].view(), plane, target.planes[0], luma_settings_);
-    if (convert_) convert_frame(scratch_, out);
+    if (convert_) convert_frame(scratch_, out, luma_settings_.threads);
     return;
   }
   if (to == ColourModel::Yuv420) {
@@ -63,6 +63,7 @@ void FrameRenderer::render(const Plane& plane, Frame& out) {
   const Plane chroma = subsampled_plane(plane, 2, 2, 1);
   resample(clip_.components[1].view(), chroma, scratch_.planes[1], chroma_settings_);
   resample(clip_.components[2].view(), chroma, scratch_.planes[2], chroma_settings_);
+#pragma omp parallel for schedule(static) num_threads(luma_settings_.threads) if (luma_settings_.threads > 1)
   for (int j = 0; j < output_.height; ++j) {
     yuv_planes_to_rgb(scratch_.planes[0].row(j), scratch_.planes[1].row(j), scratch_.planes[2].row(j),
                       out.planes[0].row(j), output_.width, channels);
