@@ -21,7 +21,6 @@ target_include_directories(stfx_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stfx_core PUBLIC glm::glm PRIVATE OpenMP::OpenMP_CXX PkgConfig::HWY)
 # Every Highway target must round as the scalar kernels do (kernels_hwy.cpp).
 set_source_files_properties(sampling/kernels_hwy.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
-
 stfx_warnings(stfx_core)
 
 # stfx_io: every frame format (OpenImageIO, FFmpeg, YUV files, raw volumes).

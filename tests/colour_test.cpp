@@ -15,24 +15,11 @@
 namespace stfx {
 namespace {
 
-ColourModel model_of(int channels) {
-  switch (channels) {
-    case 1:
-      return ColourModel::Grey;
-    case 2:
-      return ColourModel::GreyAlpha;
-    case 3:
-      return ColourModel::Rgb;
-    default:
-      return ColourModel::Rgba;
-  }
-}
-
 TEST(Colour, InterleavedToYuvIsEveryPixelsRgbToYuvAndTheBlockMeans) {
   for (const auto& [w, h] : {std::tuple{1, 1}, {3, 5}, {17, 2}, {1031, 7}, {1280, 4}, {2, 9}}) {
     for (const int channels : {1, 2, 3, 4}) {
       Frame in;
-      in.allocate({w, h, model_of(channels)});
+      in.allocate({w, h, model_for_channels(channels)});
       std::uint32_t state = static_cast<std::uint32_t>(w * 131 + h * 7 + channels);
       for (auto& byte : in.planes[0].pixels) {
         state = state * 1664525u + 1013904223u;

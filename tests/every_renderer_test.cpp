@@ -26,18 +26,6 @@ namespace {
 
 constexpr int kFrames = 200;
 
-std::map<int, std::string> hashes_of(const std::string& output) {
-  std::map<int, std::string> hashes;
-  std::istringstream lines(output);
-  std::string word;
-  int index = 0;
-  std::string hash;
-  while (lines >> word) {
-    if (word == "frame" && lines >> index >> hash) hashes[index] = hash;
-  }
-  return hashes;
-}
-
 test::CommandResult run_on(const std::string& piece, const std::string& renderer, const std::string& frames = "") {
   return test::run_stfx("run " + test::source_path("config/" + piece + ".toml") +
                         " --source 'file:" + test::source_path("tests/data/media/car-detection.mp4") +
@@ -61,12 +49,12 @@ TEST_P(EveryRenderer, RunsThePieceWithTheSoftwareRenderersFrames) {
   test::ScratchDir dir;
   const auto software = run_on(piece, "software", dir.file("s%04d.png"));
   ASSERT_EQ(software.exit_code, 0) << software.output;
-  const auto expected = hashes_of(software.output);
+  const auto expected = test::frame_hashes(software.output);
   ASSERT_EQ(expected.size(), static_cast<std::size_t>(kFrames)) << software.output;
 
   const auto board = run_on(piece, "volumepro");
   ASSERT_EQ(board.exit_code, 0) << board.output;
-  EXPECT_EQ(hashes_of(board.output), expected) << "volumepro differs from software on " << piece;
+  EXPECT_EQ(test::frame_hashes(board.output), expected) << "volumepro differs from software on " << piece;
 
   const auto gles = run_on(piece, "gles", dir.file("g%04d.png"));
   if (gles.exit_code != 0 && gles.output.find("not available") != std::string::npos) {
@@ -74,7 +62,7 @@ TEST_P(EveryRenderer, RunsThePieceWithTheSoftwareRenderersFrames) {
     return;
   }
   ASSERT_EQ(gles.exit_code, 0) << gles.output;
-  const auto got = hashes_of(gles.output);
+  const auto got = test::frame_hashes(gles.output);
   ASSERT_EQ(got.size(), expected.size());
   int differing_frames = 0;
   for (const auto& [k, hash] : expected) {
@@ -92,7 +80,9 @@ TEST_P(EveryRenderer, RunsThePieceWithTheSoftwareRenderersFrames) {
   }
   std::cout << piece << ": gles hashes like software on " << kFrames - differing_frames << " of " << kFrames
             << " frames, the rest within one level\n";
-  if (piece != "thesis-effects") EXPECT_EQ(differing_frames, 0) << "time maps and delays are exact on the GPU";
+  if (piece != "thesis-effects") {
+    EXPECT_EQ(differing_frames, 0) << "time maps and delays are exact on the GPU";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedPieces, EveryRenderer, ::testing::Values("thesis-effects", "slit-scan", "liquid-time"),

@@ -241,6 +241,21 @@ TEST(GlesDmabufRefusal, TheEglImporterSaysWhyOrRefusesANonDmabuf) {
 
 // ---- the driver's own import --------------------------------------------
 
+// A descriptor closed when the test leaves, however it leaves.
+class OwnedFd {
+ public:
+  explicit OwnedFd(int fd) : fd_(fd) {}
+  OwnedFd(const OwnedFd&) = delete;
+  OwnedFd& operator=(const OwnedFd&) = delete;
+  ~OwnedFd() {
+    if (fd_ >= 0) close(fd_);
+  }
+  [[nodiscard]] int get() const { return fd_; }
+
+ private:
+  int fd_;
+};
+
 // A camera buffer as a real DMABUF: the bytes in a sealed memfd that
 // /dev/udmabuf turns into a dma-buf, as a driver's export would be.
 class Udmabuf {
@@ -307,7 +322,8 @@ TEST_P(GlesDmabufDriver, TheDriversImportEqualsTheCopyPath) {
   auto imported = open_or_skip({}, why);
   if (!imported) GTEST_SKIP() << "no GLES renderer here: " << why;
   if (!imported->accepts_dmabuf(why)) GTEST_SKIP() << "this EGL cannot import DMABUF: " << why;
-  const int device = open("/dev/udmabuf", O_RDWR | O_CLOEXEC);
+  const OwnedFd udmabuf(open("/dev/udmabuf", O_RDWR | O_CLOEXEC));
+  const int device = udmabuf.get();
   if (device < 0)
     GTEST_SKIP() << "/dev/udmabuf: " << std::strerror(errno) << " (modprobe udmabuf): no DMABUF to import";
   auto copied = open_or_skip(copy_only(), why);
@@ -344,7 +360,6 @@ TEST_P(GlesDmabufDriver, TheDriversImportEqualsTheCopyPath) {
       }
     }
   }
-  close(device);
 }
 
 INSTANTIATE_TEST_SUITE_P(Formats, GlesDmabufDriver,

@@ -37,18 +37,6 @@ void PrintTo(const Piece& piece, std::ostream* os) {
   *os << piece.name;
 }
 
-std::map<int, std::string> hashes_of(const std::string& output) {
-  std::map<int, std::string> hashes;
-  std::istringstream lines(output);
-  std::string word;
-  int index = 0;
-  std::string hash;
-  while (lines >> word) {
-    if (word == "frame" && lines >> index >> hash) hashes[index] = hash;
-  }
-  return hashes;
-}
-
 std::string run_piece(const Piece& piece, int threads) {
   const auto result = test::run_stfx("run " + test::source_path(std::string("config/") + piece.name + ".toml") +
                                      " --source '" + piece.source + "' --virtual-clock --frames " +
@@ -61,8 +49,8 @@ class GoldenReplay : public ::testing::TestWithParam<Piece> {};
 
 TEST_P(GoldenReplay, MatchesTheRecordedHashesOnOneAndTwoThreads) {
   const Piece& piece = GetParam();
-  const auto one = hashes_of(run_piece(piece, 1));
-  const auto two = hashes_of(run_piece(piece, 2));
+  const auto one = test::frame_hashes(run_piece(piece, 1));
+  const auto two = test::frame_hashes(run_piece(piece, 2));
   ASSERT_EQ(one.size(), static_cast<std::size_t>(piece.frames));
   EXPECT_EQ(one, two) << "the output depends on the thread count";
 
@@ -75,7 +63,7 @@ TEST_P(GoldenReplay, MatchesTheRecordedHashesOnOneAndTwoThreads) {
   }
   const std::string golden = test::read_file(golden_path);
   ASSERT_FALSE(golden.empty()) << golden_path << " is missing; record it with STFX_UPDATE_GOLDEN=1";
-  const auto expected = hashes_of(golden);
+  const auto expected = test::frame_hashes(golden);
   ASSERT_EQ(expected.size(), piece.checked.size());
   for (const auto& [k, hash] : expected) EXPECT_EQ(one.at(k), hash) << piece.name << " frame " << k;
 }

@@ -47,6 +47,18 @@ CommandResult run_command(const std::string& command_line) {
   return result;
 }
 
+std::map<int, std::string> frame_hashes(const std::string& output) {
+  std::map<int, std::string> hashes;
+  std::istringstream lines(output);
+  std::string word;
+  int index = 0;
+  std::string hash;
+  while (lines >> word) {
+    if (word == "frame" && lines >> index >> hash) hashes[index] = hash;
+  }
+  return hashes;
+}
+
 CommandResult run_stfx(const std::string& arguments) {
   return run_command(std::string(STFX_CLI) + " " + arguments);
 }

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,8 @@ struct CommandResult {
 CommandResult run_command(const std::string& command_line);
 // Runs build/bin/stfx with the given arguments (already shell-quoted as needed).
 CommandResult run_stfx(const std::string& arguments);
+// The "frame N HASH" lines of `stfx run --hash` output, by frame index.
+std::map<int, std::string> frame_hashes(const std::string& output);
 
 std::string read_file(const std::string& path);
 void write_file(const std::string& path, const std::string& contents);

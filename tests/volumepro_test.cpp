@@ -443,14 +443,17 @@ TEST(VolumePro, ASliceUpdateGivesTheImageOfAFullReencode) {
   EXPECT_EQ(board.stats().slices_encoded, full + 3);  // the new slice, the one before it, the new oldest
 }
 
+// `volume`'s frames pushed into a ring of `capacity` (wrapping when fewer).
+void push_all(Renderer& renderer, const Volume& volume, int capacity) {
+  ASSERT_TRUE(renderer.allocate(volume.layout(), capacity));
+  for (std::size_t t = 0; t < volume.size(); ++t) ASSERT_TRUE(renderer.push(volume.frame_at(t)));
+}
+
 TEST(VolumePro, ResamplingIsTheSoftwareRenderers) {
   const Volume reference = make_volume(48, 32, 12, 3, noise);
   auto board = make_volumepro_renderer();
   auto software = make_software_renderer();
-  for (Renderer* r : {board.get(), software.get()}) {
-    ASSERT_TRUE(r->allocate(reference.layout(), 8));
-    for (std::size_t t = 0; t < reference.size(); ++t) ASSERT_TRUE(r->push(reference.frame_at(t)));
-  }
+  for (Renderer* r : {board.get(), software.get()}) ASSERT_NO_FATAL_FAILURE(push_all(*r, reference, 8));
   EXPECT_EQ(board->depth(), 8);
   const Plane plane = plane_from_axes({-3.2, -1.5, 0.7}, {0.9, 0.1, 0.3}, {-0.05, 1.0, 0.2});
   for (Interpolation interpolation : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic}) {
@@ -475,10 +478,7 @@ TEST(VolumePro, DelaysAreTheSoftwareRenderers) {
   const Volume reference = make_volume(48, 32, 12, 3, noise);
   auto board = make_volumepro_renderer();
   auto software = make_software_renderer();
-  for (Renderer* r : {board.get(), software.get()}) {
-    ASSERT_TRUE(r->allocate(reference.layout(), 8));
-    for (std::size_t t = 0; t < reference.size(); ++t) ASSERT_TRUE(r->push(reference.frame_at(t)));
-  }
+  for (Renderer* r : {board.get(), software.get()}) ASSERT_NO_FATAL_FAILURE(push_all(*r, reference, 8));
   std::vector<float> map(48 * 32);
   for (std::size_t k = 0; k < map.size(); ++k) map[k] = static_cast<float>((k * 37) % 101) / 100.0f;
   for (const int shutter : {1, 3}) {

@@ -50,13 +50,9 @@ class SoftwareRenderer final : public Renderer {
       return bad_input("software renderer: time maps sample RGB volumes");
     }
     if (volume_.size() == 0) return internal_error("software renderer: sample_delays before the first push");
-    DelayRowArgs args;
-    args.ages = ages_.data();
-    args.max_age = static_cast<int>(ages_.size()) - 1;
-    args.width = out.layout.width;
-    args.shutter = request.shutter;
-    sample_mapped_frame(args, request.map, request.scale, request.offset, out.layout.height, request.threads,
-                        out.pixels.data());
+    sample_mapped_frame(
+        {ages_.data(), static_cast<int>(ages_.size()) - 1, out.layout.width, out.layout.height, request.shutter},
+        request.map, request.scale, request.offset, request.threads, out.pixels.data());
     return {};
   }
 

@@ -126,13 +126,9 @@ class VolumeProRenderer final : public Renderer {
       const int a = std::min(static_cast<int>(age), held - 1);
       ages_[age] = voxels.frames[held - 1 - a];
     }
-    DelayRowArgs args;
-    args.ages = ages_.data();
-    args.max_age = static_cast<int>(ages_.size()) - 1;
-    args.width = out.layout.width;
-    args.shutter = request.shutter;
-    sample_mapped_frame(args, request.map, request.scale, request.offset, out.layout.height, request.threads,
-                        out.pixels.data());
+    sample_mapped_frame(
+        {ages_.data(), static_cast<int>(ages_.size()) - 1, out.layout.width, out.layout.height, request.shutter},
+        request.map, request.scale, request.offset, request.threads, out.pixels.data());
     return {};
   }
 

@@ -227,19 +227,6 @@ Result<std::unique_ptr<OIIO::ImageInput>> open_image(const std::string& file) {
   return in;
 }
 
-ColourModel model_for_channels(int channels) {
-  switch (channels) {
-    case 1:
-      return ColourModel::Grey;
-    case 2:
-      return ColourModel::GreyAlpha;
-    case 3:
-      return ColourModel::Rgb;
-    default:
-      return ColourModel::Rgba;
-  }
-}
-
 class ImageSequenceReader final : public FrameReader {
  public:
   ImageSequenceReader(std::vector<std::string> files, int file_channels, StreamInfo info)

@@ -116,8 +116,14 @@ void sample_mapped_row(const DelayRowArgs& args, const float* map, float scale, 
   sample_row(args, map, scale, offset_frames, out);
 }
 
-void sample_mapped_frame(DelayRowArgs args, const float* map, float scale, float offset, int height, int threads,
+void sample_mapped_frame(const MappedFrame& frame, const float* map, float scale, float offset, int threads,
                          std::uint8_t* out) {
+  DelayRowArgs args;
+  args.ages = frame.ages;
+  args.max_age = frame.max_age;
+  args.width = frame.width;
+  args.shutter = frame.shutter;
+  const int height = frame.height;
   const std::size_t row_bytes = static_cast<std::size_t>(args.width) * 3;
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) firstprivate(args)
   for (int y = 0; y < height; ++y) {

@@ -28,11 +28,18 @@ void sample_delay_row(const DelayRowArgs& args, const float* delay, std::uint8_t
 // per-pixel temporary).
 void sample_mapped_row(const DelayRowArgs& args, const float* map, float scale, float offset, std::uint8_t* out);
 
-// Every row of an RGB frame of args.width x `height` (rows packed, as the
-// frames in `args.ages`) at delay map[p] * scale + offset, rows shared by
-// `threads`: the loop the time-map effect and every renderer that samples
-// delays from memory use. args.row_offset is ignored.
-void sample_mapped_frame(DelayRowArgs args, const float* map, float scale, float offset, int height, int threads,
+// A whole RGB frame of width x height (rows packed, as the frames in `ages`,
+// ages[0..max_age]) at delay map[p] * scale + offset, averaged over
+// `shutter` frames, rows shared by `threads`: the loop the time-map effect
+// and every renderer that samples delays from memory use.
+struct MappedFrame {
+  const std::uint8_t* const* ages = nullptr;
+  int max_age = 0;
+  int width = 0;
+  int height = 0;
+  int shutter = 1;
+};
+void sample_mapped_frame(const MappedFrame& frame, const float* map, float scale, float offset, int threads,
                          std::uint8_t* out);
 
 }  // namespace stfx

@@ -182,12 +182,8 @@ Result<void> TimeMapEffect::render(const RenderContext& ctx, Frame& out) {
   const auto offset = static_cast<float>(offset_);
   if (ctx.device != nullptr)
     return ctx.device->sample_delays({fraction_.data(), scale, offset, shutter_, ctx.threads}, out.planes[0]);
-  DelayRowArgs args;
-  args.ages = ctx.stv.ages();
-  args.max_age = ctx.stv.capacity() - 1;
-  args.width = width_;
-  args.shutter = shutter_;
-  sample_mapped_frame(args, fraction_.data(), scale, offset, height_, ctx.threads, out.planes[0].pixels.data());
+  sample_mapped_frame({ctx.stv.ages(), ctx.stv.capacity() - 1, width_, height_, shutter_}, fraction_.data(), scale,
+                      offset, ctx.threads, out.planes[0].pixels.data());
   return {};
 }
 

@@ -57,6 +57,17 @@ HWY_INLINE void lane_positions(std::int64_t at, std::int64_t step, V& whole, VU&
   fraction = hn::Load(DU(), fractions);
 }
 
+// One axis of a walk over a block of lanes: lane k's position at + k * step
+// (lane_positions) and the step from one block to the next, Lanes() * step,
+// split the same way.
+HWY_INLINE void axis_walk(std::int64_t at, std::int64_t step, V& whole, VU& fraction, V& block_whole,
+                          VU& block_fraction) {
+  lane_positions(at, step, whole, fraction);
+  const std::int64_t block = step * static_cast<std::int64_t>(hn::Lanes(D()));
+  block_whole = hn::Set(D(), static_cast<std::int32_t>(block >> 32));
+  block_fraction = hn::Set(DU(), static_cast<std::uint32_t>(block));
+}
+
 // whole.fraction += step on every lane, carrying from the low word.
 HWY_INLINE void advance(V& whole, VU& fraction, V step_whole, VU step_fraction) {
   const VU low = hn::Add(fraction, step_fraction);
@@ -143,15 +154,11 @@ void LinearRunGrey(const RowGeometry& g, FixedWalk w, int first, int last, std::
     linear_run_grey(g, w, i, last, row);
     return;
   }
-  V x_whole, y_whole, t_whole;
-  VU x_fraction, y_fraction, t_fraction;
-  lane_positions(w.x, w.dx, x_whole, x_fraction);
-  lane_positions(w.y, w.dy, y_whole, y_fraction);
-  lane_positions(w.t, w.dt, t_whole, t_fraction);
-  const auto whole_of = [n](std::int64_t step) { return hn::Set(D(), static_cast<std::int32_t>((step * n) >> 32)); };
-  const auto fraction_of = [n](std::int64_t step) { return hn::Set(DU(), static_cast<std::uint32_t>(step * n)); };
-  const V sx_whole = whole_of(w.dx), sy_whole = whole_of(w.dy), st_whole = whole_of(w.dt);
-  const VU sx_fraction = fraction_of(w.dx), sy_fraction = fraction_of(w.dy), st_fraction = fraction_of(w.dt);
+  V x_whole, y_whole, t_whole, sx_whole, sy_whole, st_whole;
+  VU x_fraction, y_fraction, t_fraction, sx_fraction, sy_fraction, st_fraction;
+  axis_walk(w.x, w.dx, x_whole, x_fraction, sx_whole, sx_fraction);
+  axis_walk(w.y, w.dy, y_whole, y_fraction, sy_whole, sy_fraction);
+  axis_walk(w.t, w.dt, t_whole, t_fraction, st_whole, st_fraction);
   const V row_bytes = hn::Set(d, static_cast<std::int32_t>(g.row_bytes));
   const V last_row = hn::Set(d, g.h - 1);
   const V last_frame = hn::Set(d, g.d - 1);
@@ -284,15 +291,11 @@ void CubicRunGrey(const RowGeometry& g, FixedWalk w, int first, int last, std::u
     return;
   }
   int i = first;
-  V x_whole, y_whole, t_whole;
-  VU x_fraction, y_fraction, t_fraction;
-  lane_positions(w.x, w.dx, x_whole, x_fraction);
-  lane_positions(w.y, w.dy, y_whole, y_fraction);
-  lane_positions(w.t, w.dt, t_whole, t_fraction);
-  const auto whole_of = [n](std::int64_t step) { return hn::Set(D(), static_cast<std::int32_t>((step * n) >> 32)); };
-  const auto fraction_of = [n](std::int64_t step) { return hn::Set(DU(), static_cast<std::uint32_t>(step * n)); };
-  const V sx_whole = whole_of(w.dx), sy_whole = whole_of(w.dy), st_whole = whole_of(w.dt);
-  const VU sx_fraction = fraction_of(w.dx), sy_fraction = fraction_of(w.dy), st_fraction = fraction_of(w.dt);
+  V x_whole, y_whole, t_whole, sx_whole, sy_whole, st_whole;
+  VU x_fraction, y_fraction, t_fraction, sx_fraction, sy_fraction, st_fraction;
+  axis_walk(w.x, w.dx, x_whole, x_fraction, sx_whole, sx_fraction);
+  axis_walk(w.y, w.dy, y_whole, y_fraction, sy_whole, sy_fraction);
+  axis_walk(w.t, w.dt, t_whole, t_fraction, st_whole, st_fraction);
   const V row_bytes = hn::Set(d, static_cast<std::int32_t>(g.row_bytes));
   const V pitch = hn::Set(d, static_cast<std::int32_t>(g.frame_pitch));
   const V one = hn::Set(d, 1);

@@ -34,6 +34,19 @@ int channels_of(ColourModel model) {
   return 1;
 }
 
+ColourModel model_for_channels(int channels) {
+  switch (channels) {
+    case 1:
+      return ColourModel::Grey;
+    case 2:
+      return ColourModel::GreyAlpha;
+    case 3:
+      return ColourModel::Rgb;
+    default:
+      return ColourModel::Rgba;
+  }
+}
+
 PlaneLayout FrameFormat::plane(int index) const {
   if (model == ColourModel::Yuv420 && index > 0) return {(width + 1) / 2, (height + 1) / 2, 1};
   return {width, height, channels_of(model)};

@@ -71,5 +71,7 @@ struct Frame {
 
 // Channel count for an interleaved model; YUV420 gives 1 (per plane).
 int channels_of(ColourModel model);
+// The interleaved model of 1, 2, 3 or 4 channels (more: RGBA, the first four kept).
+ColourModel model_for_channels(int channels);
 
 }  // namespace stfx
