@@ -77,6 +77,9 @@ class VtkReference : public ::testing::Test {
 
   // Runs both resamplers on the RGB volume (channels 3) or its first channel
   // (1); returns our image and VTK's bytes.
+  // Every oblique plane, RGB and grey, within `tolerance` of VTK.
+  static void expect_every_plane_within(Interpolation interp, int tolerance);
+
   static void run_both(const Plane& plane, int w, int h, Interpolation interp, Image& ours, std::string& theirs,
                        int channels = 3) {
     ours.allocate({w, h, channels});
@@ -175,40 +178,25 @@ void expect_within(const Image& ours, const std::string& theirs, int tolerance) 
   EXPECT_LE(worst, tolerance) << over << " samples over the tolerance";
 }
 
-TEST_F(VtkReference, LinearAgreesWithinOne) {
-  for (const Plane& plane : oblique_planes()) {
-    Image ours;
-    std::string theirs;
-    run_both(plane, 768, 432, Interpolation::Linear, ours, theirs);
-    expect_within(ours, theirs, 1);
+// Every plane, RGB and grey (each in every voxel order stfx render loads).
+void VtkReference::expect_every_plane_within(Interpolation interp, int tolerance) {
+  for (const int channels : {3, 1}) {
+    for (const Plane& plane : oblique_planes()) {
+      SCOPED_TRACE(channels == 3 ? "rgb" : "grey");
+      Image ours;
+      std::string theirs;
+      run_both(plane, 768, 432, interp, ours, theirs, channels);
+      expect_within(ours, theirs, tolerance);
+    }
   }
 }
 
-TEST_F(VtkReference, GreyLinearAgreesWithinOneInEveryVoxelOrder) {
-  for (const Plane& plane : oblique_planes()) {
-    Image ours;
-    std::string theirs;
-    run_both(plane, 768, 432, Interpolation::Linear, ours, theirs, 1);
-    expect_within(ours, theirs, 1);
-  }
+TEST_F(VtkReference, LinearAgreesWithinOneInRgbAndGrey) {
+  expect_every_plane_within(Interpolation::Linear, 1);
 }
 
-TEST_F(VtkReference, GreyCubicAgreesWithinTwoInEveryVoxelOrder) {
-  for (const Plane& plane : oblique_planes()) {
-    Image ours;
-    std::string theirs;
-    run_both(plane, 768, 432, Interpolation::Cubic, ours, theirs, 1);
-    expect_within(ours, theirs, 2);
-  }
-}
-
-TEST_F(VtkReference, CubicAgreesWithinTwo) {
-  for (const Plane& plane : oblique_planes()) {
-    Image ours;
-    std::string theirs;
-    run_both(plane, 768, 432, Interpolation::Cubic, ours, theirs);
-    expect_within(ours, theirs, 2);
-  }
+TEST_F(VtkReference, CubicAgreesWithinTwoInRgbAndGrey) {
+  expect_every_plane_within(Interpolation::Cubic, 2);
 }
 
 TEST_F(VtkReference, OutputLargerThanTheVolumeGetsTheSameBackground) {

@@ -42,6 +42,14 @@ using V = hn::Vec<D>;
 using VU = hn::Vec<DU>;
 using VF = hn::Vec<DF>;
 
+// Whether every tap of the volume is a 32-bit offset from frames[0]: frames
+// evenly spaced (an offline volume) within 2 GiB of the first, so one gather
+// with a common base reads a tap row.
+HWY_INLINE bool gathers_from_first_frame(const RowGeometry& g) {
+  const std::uint64_t span = static_cast<std::uint64_t>(g.frame_pitch) * static_cast<std::uint64_t>(g.d);
+  return g.frame_pitch != 0 && span < (std::uint64_t{1} << 31);
+}
+
 // Lane k's fixed-point coordinate at + k * step, as the whole part (int32,
 // floor) and the 32 fraction bits.
 HWY_INLINE void lane_positions(std::int64_t at, std::int64_t step, V& whole, VU& fraction) {
@@ -168,8 +176,7 @@ void LinearRunGrey(const RowGeometry& g, FixedWalk w, int first, int last, std::
   // tap is an offset from frames[0], and one 32-bit gather fetches a tap and
   // its x neighbour (the next byte, unless the pair straddles two strips).
   // The volume's tail padding covers the gather's 3 bytes past the last voxel.
-  const std::uint64_t span = static_cast<std::uint64_t>(g.frame_pitch) * static_cast<std::uint64_t>(g.d);
-  const bool gather = g.frame_pitch != 0 && span < (std::uint64_t{1} << 31);
+  const bool gather = gathers_from_first_frame(g);
   const Lookahead ahead(w, gather ? 4 * n : Lookahead::kDistance);
   const auto* base = reinterpret_cast<const std::int32_t*>(g.frames[0]);
   const V pitch = hn::Set(d, static_cast<std::int32_t>(g.frame_pitch));
@@ -285,8 +292,7 @@ HWY_INLINE VF cubic_row(const std::int32_t* base, V offset, V w0, V w1, V w2, V 
 void CubicRunGrey(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
   const D d;
   const int n = static_cast<int>(hn::Lanes(d));
-  const std::uint64_t span = static_cast<std::uint64_t>(g.frame_pitch) * static_cast<std::uint64_t>(g.d);
-  if (n > kMaxLanes || n < 4 || g.frame_pitch == 0 || span >= (std::uint64_t{1} << 31)) {
+  if (n > kMaxLanes || n < 4 || !gathers_from_first_frame(g)) {
     cubic_run_grey(g, w, first, last, row);
     return;
   }
@@ -386,24 +392,25 @@ HWY_EXPORT(CubicRunGrey);
 HWY_EXPORT(YuvOfPlanar);
 HWY_EXPORT(CompiledTarget);
 
-void linear_run_grey_simd(const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row) {
-  // The lanes carry byte offsets in 32 bits.
+namespace {
+
+// The lanes carry byte offsets within a frame in 32 bits; larger frames take
+// the scalar twin.
+bool frame_offsets_fit(const RowGeometry& g) {
   const std::uint64_t frame_bytes =
       static_cast<std::uint64_t>(g.h) * g.row_bytes + static_cast<std::uint64_t>(g.w >> g.shift) * g.strip_bytes;
-  if (frame_bytes >= (std::uint64_t{1} << 31)) {
-    linear_run_grey(g, w, first, last, row);
-    return;
-  }
+  return frame_bytes < (std::uint64_t{1} << 31);
+}
+
+}  // namespace
+
+void linear_run_grey_simd(const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row) {
+  if (!frame_offsets_fit(g)) return linear_run_grey(g, w, first, last, row);
   HWY_DYNAMIC_DISPATCH(LinearRunGrey)(g, w, first, last, row);
 }
 
 void cubic_run_grey_simd(const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row) {
-  const std::uint64_t frame_bytes =
-      static_cast<std::uint64_t>(g.h) * g.row_bytes + static_cast<std::uint64_t>(g.w >> g.shift) * g.strip_bytes;
-  if (frame_bytes >= (std::uint64_t{1} << 31)) {
-    cubic_run_grey(g, w, first, last, row);
-    return;
-  }
+  if (!frame_offsets_fit(g)) return cubic_run_grey(g, w, first, last, row);
   HWY_DYNAMIC_DISPATCH(CubicRunGrey)(g, w, first, last, row);
 }
 
