@@ -1,5 +1,5 @@
-# Renderer backends, one folder each, behind backends/renderer.h, and the
-# ordered table `--renderer auto` walks.
+# Renderer backends, one folder each, behind runtime/render/renderer.h, and the
+# ordered table `--renderer auto` walks (renderer_table.h).
 add_library(stfx_backends STATIC
   renderer_table.cpp
   software/software_renderer.cpp

@@ -2,7 +2,7 @@
 
 #include "gles/gles_renderer.h"
 #include "null/null_renderer.h"
-#include "renderer.h"
+#include "renderer_table.h"
 #include "software/software_renderer.h"
 #include "volumepro/volumepro_renderer.h"
 

@@ -6,7 +6,7 @@ target_include_directories(resample_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 stfx_warnings(resample_bench)
 
 add_executable(live_bench live_bench.cpp)
-target_link_libraries(live_bench PRIVATE stfx_live stfx_presence stfx_capture stfx_core benchmark::benchmark)
+target_link_libraries(live_bench PRIVATE stfx_backends stfx_live stfx_presence stfx_capture stfx_core benchmark::benchmark)
 stfx_warnings(live_bench)
 
 add_executable(view_bench view_bench.cpp)
@@ -15,7 +15,7 @@ stfx_warnings(view_bench)
 
 # Internal latency of the run loop (source -> sink), 1280x720, software renderer.
 add_executable(latency_bench latency_bench.cpp)
-target_link_libraries(latency_bench PRIVATE stfx_control stfx_capture stfx_live stfx_core)
+target_link_libraries(latency_bench PRIVATE stfx_backends stfx_control stfx_capture stfx_live stfx_core)
 stfx_warnings(latency_bench)
 
 # The VolumePro-style board model (shear-warp) against the software ray caster,
@@ -32,6 +32,6 @@ stfx_warnings(capture_bench)
 # The render loop's per-frame cost with its writers (RGB -> .y4m, grey -> .raw)
 # beside the sampling alone.
 add_executable(render_bench render_bench.cpp)
-target_link_libraries(render_bench PRIVATE stfx_io stfx_core benchmark::benchmark)
+target_link_libraries(render_bench PRIVATE stfx_backends stfx_io stfx_core benchmark::benchmark)
 target_include_directories(render_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 stfx_warnings(render_bench)

@@ -41,6 +41,7 @@
 #include "control/piece.h"
 #include "control/run_loop.h"
 #include "live/clock.h"
+#include "software/software_renderer.h"
 #include "sources.h"
 
 namespace {
@@ -172,7 +173,9 @@ int measure(const BenchPiece& piece, int frames, double fps, int threads, double
   }
   PacedSource source(std::move(inner.value()), paced);
   TimingSink sink(source, static_cast<std::size_t>(frames + kWarmUp));
+  SoftwareRenderer renderer;
   RunOptions options;
+  options.renderer = &renderer;
   options.max_frames = frames + kWarmUp;
   options.quiet = true;
   WarmCounters warm;
@@ -200,7 +203,7 @@ int measure(const BenchPiece& piece, int frames, double fps, int threads, double
   std::vector<double> ingest_ms;
   std::vector<double> render_ms;
   {
-    auto made = stfx::Piece::create(*config, source.info().format);
+    auto made = stfx::Piece::create(*config, source.info().format, renderer);
     if (!made) {
       std::fprintf(stderr, "latency_bench: %s\n", made.error().message.c_str());
       return 1;

@@ -12,10 +12,10 @@
 #include "control/config.h"
 #include "core/memory_budget.h"
 #include "live/liquid_time.h"
-#include "live/live_volume.h"
 #include "live/plane_effect.h"
 #include "live/time_map.h"
 #include "presence/tracker.h"
+#include "software/software_renderer.h"
 #include "sources.h"
 
 namespace {
@@ -40,20 +40,23 @@ Frame pattern_frame(int t) {
   return frame;
 }
 
-LiveVolume& shared_buffer() {
-  static LiveVolume buffer = [] {
-    MemoryBudget budget = MemoryBudget::from_physical_ram(0.9);
-    LiveVolume b = std::move(LiveVolume::create({kW, kH, ColourModel::Rgb}, {kFrames, 1, false}, budget).value());
-    for (int t = 0; t < kFrames; ++t) b.offer(pattern_frame(t));
+const FrameFormat kFormat{kW, kH, ColourModel::Rgb};
+
+// The rolling buffer as a piece has it: held by the software renderer.
+SoftwareRenderer& shared_buffer() {
+  static SoftwareRenderer buffer = [] {
+    SoftwareRenderer b;
+    (void)b.allocate(kFormat.plane(0), kFrames);
+    for (int t = 0; t < kFrames; ++t) (void)b.push(pattern_frame(t).planes[0].pixels.data());
     return b;
   }();
   return buffer;
 }
 
 void run_effect(benchmark::State& state, Effect& effect) {
-  const LiveVolume& buffer = shared_buffer();
+  SoftwareRenderer& buffer = shared_buffer();
   Frame out;
-  out.allocate(buffer.format());
+  out.allocate(kFormat);
   PresenceSnapshot presence;
   presence.add({0.3f, 0.5f, 1.0f, 1});
   presence.add({0.7f, 0.4f, 1.0f, 2});
@@ -69,7 +72,7 @@ void run_effect(benchmark::State& state, Effect& effect) {
 // The worst case: every row crosses the whole 240-frame depth.
 void BM_TimeMapRadialFullDepth(benchmark::State& state) {
   TimeMapConfig config;
-  config.generator = "radial";
+  config.generator = MapGenerator::Radial;
   auto effect = TimeMapEffect::create(config, nullptr, kW, kH, kFrames).value();
   run_effect(state, *effect);
 }
@@ -77,7 +80,7 @@ void BM_TimeMapRadialFullDepth(benchmark::State& state) {
 // A gentler map: a horizontal ramp over 30 frames (a second at 30 fps).
 void BM_TimeMapRamp30(benchmark::State& state) {
   TimeMapConfig config;
-  config.generator = "horizontal";
+  config.generator = MapGenerator::Horizontal;
   config.depth = 30;
   auto effect = TimeMapEffect::create(config, nullptr, kW, kH, kFrames).value();
   run_effect(state, *effect);
@@ -95,16 +98,16 @@ void BM_LiquidTime(benchmark::State& state) {
 
 void BM_AnimatedPlanes(benchmark::State& state) {
   PlanesConfig config;
-  config.mode = "interpolate";
+  config.mode = PlaneMode::Interpolate;
   config.front.tilt_x = 120;
   config.back.age = 200;
   config.back.tilt_y = -60;
   config.slices = 90;
   auto effect = PlaneEffect::create(config, Interpolation::Linear, kW, kH, kFrames).value();
   double* tilt = effect->param("front.tilt_x");
-  const LiveVolume& buffer = shared_buffer();
+  SoftwareRenderer& buffer = shared_buffer();
   Frame out;
-  out.allocate(buffer.format());
+  out.allocate(kFormat);
   PresenceSnapshot presence;
   const RenderContext ctx{buffer, 1.0, 1.0 / 30.0, presence, static_cast<int>(state.range(0))};
   double t = 0.0;
@@ -119,9 +122,9 @@ void BM_AnimatedPlanes(benchmark::State& state) {
 }
 
 void BM_Ingest(benchmark::State& state) {
-  LiveVolume& buffer = shared_buffer();
+  SoftwareRenderer& buffer = shared_buffer();
   const Frame frame = pattern_frame(3);
-  for (auto _ : state) buffer.offer(frame);
+  for (auto _ : state) (void)buffer.push(frame.planes[0].pixels.data());
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * kW * kH * 3);
 }
 

@@ -1,5 +1,5 @@
 // The per-frame cost of `stfx render` beside its sampling alone: the render
-// loop's own code (FrameRenderer, then the output's writer) on a 1280x720x64
+// loop's own code (FrameSampler on the software renderer, then the output's writer) on a 1280x720x64
 // volume, 2 threads, the bench's oblique plane, for an RGB input written as
 // .y4m (sampling, RGB -> YUV 4:2:0, writing) and a grey input written as
 // .raw (sampling, writing), each against the same sampling without output.
@@ -15,9 +15,9 @@
 #include "geometry/plane.h"
 #include "io/format.h"
 #include "sampling/colour.h"
-#include "sampling/render.h"
+#include "sampling/frame_sampler.h"
 #include "sampling/resampler.h"
-#include "stv/clip.h"
+#include "software/software_renderer.h"
 #include "volume.h"
 
 namespace {
@@ -30,17 +30,17 @@ constexpr int kN = 64;
 
 const Plane kOblique = plane_from_axes({-100.5, -50.5, 5}, {0.95, 0.05, 0.04}, {-0.04, 0.98, 0.03});
 
-const Clip& clip_of(ColourModel model) {
-  static std::unique_ptr<Clip> clips[2];
+// The input volume, held by the software renderer as `stfx render` has it.
+Renderer& volume_of(ColourModel model) {
+  static std::unique_ptr<SoftwareRenderer> held[2];
   const int k = model == ColourModel::Rgb ? 0 : 1;
-  if (!clips[k]) {
-    clips[k] = std::make_unique<Clip>();
-    clips[k]->format = FrameFormat{kW, kH, model};
+  if (!held[k]) {
+    held[k] = std::make_unique<SoftwareRenderer>();
     const int channels = model == ColourModel::Rgb ? 3 : 1;
-    clips[k]->components.push_back(
+    (void)held[k]->adopt(
         bench::synthetic_volume(kW, kH, kN, channels, fastest_voxel_order(Interpolation::Linear, channels)));
   }
-  return *clips[k];
+  return *held[k];
 }
 
 std::filesystem::path scratch_folder() {
@@ -50,9 +50,8 @@ std::filesystem::path scratch_folder() {
 
 // Renders into `extension` output (empty: sampling alone, no output).
 void run_render(benchmark::State& state, ColourModel input, ColourModel output, const std::string& extension) {
-  const Clip& clip = clip_of(input);
   const FrameFormat format{kW, kH, output};
-  FrameRenderer renderer(clip, format, Interpolation::Linear, 0, 2);
+  FrameSampler sampler({&volume_of(input)}, FrameFormat{kW, kH, input}, format, Interpolation::Linear, 0, 2);
   Frame frame;
   frame.allocate(format);
   const std::filesystem::path folder = scratch_folder();
@@ -69,7 +68,7 @@ void run_render(benchmark::State& state, ColourModel input, ColourModel output, 
     writer = std::move(opened.value());
   }
   for (auto _ : state) {
-    renderer.render(kOblique, frame);
+    (void)sampler.sample(kOblique, frame);
     if (writer) {
       auto written = writer->write(frame);
       if (!written) state.SkipWithError(written.error().message.c_str());

@@ -12,6 +12,8 @@ endif()
 
 add_library(stfx_capture STATIC
   sources.cpp
+  source_spec.cpp
+  source_table.cpp
   spec_params.cpp
   camera_request.cpp
   scaler.cpp

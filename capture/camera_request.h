@@ -6,7 +6,7 @@
 
 #include "core/result.h"
 #include "io/format.h"
-#include "sources.h"
+#include "source_spec.h"
 #include "v4l2/pixel_converter.h"
 
 namespace stfx::capture {

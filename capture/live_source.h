@@ -15,7 +15,7 @@
 
 #include "live/clock.h"
 #include "live/frame_source.h"
-#include "sources.h"
+#include "source_spec.h"
 
 namespace stfx::capture {
 

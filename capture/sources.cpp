@@ -1,158 +1,18 @@
-// The spec parser and the factory: which folder opens which scheme.
+// The factories: open a spec through the table, the fallback wrapper, and
+// the supervisor for live specs.
 #include "sources.h"
 
-#include <array>
 #include <optional>
-#include <string_view>
 
 #include <spdlog/spdlog.h>
 
 #include "fallback_source.h"
-#include "faulty/faulty_source.h"
-#include "file/file_source.h"
-#include "io/binary_file.h"
-#include "libcamera/libcamera_options.h"
-#include "libcamera/libcamera_source.h"
 #include "live_source.h"
+#include "source_table.h"
 #include "spec_params.h"
 #include "supervisor.h"
-#include "v4l2/v4l2_source.h"
-#include "virtual/virtual_source.h"
 
 namespace stfx {
-
-namespace {
-
-constexpr std::array<std::string_view, 5> kSchemes{"file", "virtual", "v4l2", "libcamera", "faulty"};
-
-// Length of the "scheme" in "scheme:rest" when the text starts with one (a
-// lowercase word then ':'); nullopt for a plain path such as "clips/a.mp4".
-std::optional<std::size_t> scheme_length(const std::string& text) {
-  const std::size_t colon = text.find(':');
-  if (colon == std::string::npos || colon == 0) return std::nullopt;
-  if (text[0] < 'a' || text[0] > 'z') return std::nullopt;
-  for (std::size_t i = 0; i < colon; ++i) {
-    const char c = text[i];
-    if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9'))) return std::nullopt;
-  }
-  return colon;
-}
-
-Result<void> parse_params(SourceSpec& spec, std::string_view query) {
-  using capture::spec_error;
-  if (query.empty()) return spec_error(spec, "nothing after '?' (expected key=value&key=value)");
-  for (;;) {
-    const std::size_t amp = query.find('&');
-    const std::string_view item = query.substr(0, amp);
-    const std::size_t equals = item.find('=');
-    if (item.empty()) return spec_error(spec, "empty parameter (a stray '&')");
-    if (equals == std::string_view::npos) {
-      return spec_error(spec, "parameter '" + io::printable(item) + "' has no value (expected key=value)");
-    }
-    std::string key(item.substr(0, equals));
-    std::string value(item.substr(equals + 1));
-    if (key.empty())
-      return spec_error(spec, "parameter '" + io::printable(item) + "' has no name (expected key=value)");
-    if (value.empty()) return spec_error(spec, "parameter '" + io::printable(key) + "' has an empty value");
-    if (spec.param(key) != nullptr) return spec_error(spec, "parameter '" + io::printable(key) + "' is given twice");
-    spec.params.emplace_back(std::move(key), std::move(value));
-    if (amp == std::string_view::npos) return {};
-    query = query.substr(amp + 1);
-  }
-}
-
-}  // namespace
-
-const std::string* SourceSpec::param(const std::string& key) const {
-  for (const auto& [name, value] : params) {
-    if (name == key) return &value;
-  }
-  return nullptr;
-}
-
-namespace {
-
-// faulty:INNER?QUERY: the wrapper's keys come out of the query, the rest go
-// back to the inner spec, which is then parsed as any spec.
-Result<void> parse_faulty(SourceSpec& spec, const std::string& rest) {
-  using capture::spec_error;
-  const std::size_t question = rest.find('?');
-  std::string inner = rest.substr(0, question);
-  if (inner.empty()) return spec_error(spec, "no source after 'faulty:'");
-  if (question != std::string::npos) {
-    SourceSpec all;
-    all.text = spec.text;
-    STFX_TRY(parse_params(all, std::string_view(rest).substr(question + 1)));
-    std::string inner_query;
-    for (auto& [key, value] : all.params) {
-      if (capture::is_fault_key(key)) {
-        spec.params.emplace_back(key, value);
-      } else {
-        inner_query += (inner_query.empty() ? "?" : "&") + key + "=" + value;
-      }
-    }
-    inner += inner_query;
-  }
-  auto parsed = parse_source_spec(inner);
-  if (!parsed) {
-    return spec_error(spec, "the source under faulty: does not parse: " + parsed.error().message);
-  }
-  if (parsed->scheme == "faulty") return spec_error(spec, "faulty: under faulty: (give all the faults to one)");
-  spec.target = inner;
-  auto plan = capture::fault_plan(spec);
-  if (!plan) return plan.error();
-  return {};
-}
-
-}  // namespace
-
-Result<SourceSpec> parse_source_spec(const std::string& text) {
-  SourceSpec spec;
-  spec.text = text;
-  if (text.empty()) return capture::spec_error(spec, "empty source (expected file:PATH or virtual:NAME)");
-  const auto scheme_end = scheme_length(text);
-  if (!scheme_end) {
-    // A plain path is taken whole, '?' included: parameters need file:.
-    spec.scheme = "file";
-    spec.target = text;
-    return spec;
-  }
-  spec.scheme = text.substr(0, *scheme_end);
-  bool known = false;
-  for (const std::string_view scheme : kSchemes) known = known || spec.scheme == scheme;
-  if (!known) {
-    return capture::spec_error(spec, "unknown scheme '" + io::printable(spec.scheme) +
-                                         ":' (known: file:, virtual:, v4l2:, libcamera:, faulty:; write a path "
-                                         "containing ':' as file:PATH)");
-  }
-  const std::string rest = text.substr(*scheme_end + 1);
-  if (spec.scheme == "faulty") {
-    STFX_TRY(parse_faulty(spec, rest));
-    return spec;
-  }
-  const std::size_t question = rest.find('?');
-  spec.target = rest.substr(0, question);
-  if (spec.target.empty()) {
-    const char* missing = spec.scheme == "file"      ? "no path after 'file:'"
-                          : spec.scheme == "virtual" ? "no scene after 'virtual:'"
-                          : spec.scheme == "v4l2"    ? "no device after 'v4l2:' (e.g. v4l2:/dev/video0)"
-                                                     : "no camera after 'libcamera:' (stfx devices lists them)";
-    return capture::spec_error(spec, missing);
-  }
-  if (question != std::string::npos) STFX_TRY(parse_params(spec, std::string_view(rest).substr(question + 1)));
-  // Check the values now, so a bad spec fails when the config is read rather
-  // than when the source is opened.
-  if (spec.scheme == "file") {
-    STFX_TRY(capture::file_source_options(spec));
-  } else if (spec.scheme == "virtual") {
-    STFX_TRY(capture::virtual_source_options(spec));
-  } else if (spec.scheme == "v4l2") {
-    STFX_TRY(capture::v4l2_source_options(spec));
-  } else {
-    STFX_TRY(capture::libcamera_source_options(spec));
-  }
-  return spec;
-}
 
 Result<std::unique_ptr<FrameSource>> open_source(const std::string& spec_text, const SourceOpenOptions& options) {
   auto spec = parse_source_spec(spec_text);
@@ -161,11 +21,7 @@ Result<std::unique_ptr<FrameSource>> open_source(const std::string& spec_text, c
     return capture::spec_error(*spec, "asked for frames of " + std::to_string(options.size->first) + "x" +
                                           std::to_string(options.size->second));
   }
-  if (spec->scheme == "file") return capture::open_file_source(*spec, options);
-  if (spec->scheme == "virtual") return capture::open_virtual_source(*spec, options);
-  if (spec->scheme == "v4l2") return capture::open_v4l2_source(*spec, options);
-  if (spec->scheme == "libcamera") return capture::open_libcamera_source(*spec, options);
-  return capture::open_faulty_source(*spec, options);
+  return capture::find_source(spec->scheme)->open(*spec, options);
 }
 
 std::unique_ptr<FrameSource> make_fallback_source(std::unique_ptr<FrameSource> primary,
@@ -175,20 +31,17 @@ std::unique_ptr<FrameSource> make_fallback_source(std::unique_ptr<FrameSource> p
 
 bool is_live_spec(const std::string& text) {
   auto spec = parse_source_spec(text);
-  return spec && (spec->scheme == "v4l2" || spec->scheme == "libcamera" || spec->scheme == "faulty");
+  return spec && capture::find_source(spec->scheme)->live_opener != nullptr;
 }
 
 namespace capture {
 
 Result<std::unique_ptr<LiveOpener>> make_live_opener(const SourceSpec& spec, Clock& clock) {
-  if (spec.scheme == "v4l2") {
-    auto opener = make_v4l2_opener(spec, v4l2::current_device_layer());
-    if (!opener) return internal_error("source \"" + spec.text + "\": not a v4l2: spec");
-    return opener;
+  const SourceEntry* entry = find_source(spec.scheme);
+  if (entry == nullptr || entry->live_opener == nullptr) {
+    return internal_error("source \"" + spec.text + "\" is not a camera (v4l2:, libcamera:, faulty:)");
   }
-  if (spec.scheme == "libcamera") return make_libcamera_opener(spec, clock);
-  if (spec.scheme == "faulty") return make_faulty_opener(spec, clock);
-  return internal_error("source \"" + spec.text + "\" is not a camera (v4l2:, libcamera:, faulty:)");
+  return entry->live_opener(spec, clock);
 }
 
 }  // namespace capture

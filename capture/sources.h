@@ -1,14 +1,5 @@
-// Source specs and the factory that opens them.
-//
-//   file:PATH[?loop=1&fps=25&format=qcif&yuv=176x144&size=WxH]
-//   virtual:NAME[?size=640x360&fps=30&seed=1]     NAME: shapes | walker | noise
-//   v4l2:/dev/videoN[?size=WxH&fps=F&format=yuyv|nv12|mjpeg|rgb24|bgr24|grey&buffers=N]
-//   libcamera:ID[?size=WxH&fps=F&format=...]       (when built with libcamera)
-//   faulty:INNER[?drop=P&delay-ms=D&error-every=K&unplug-at=F&replug-after=S&cycles=N&fault-seed=N]
-//
-// A spec without a scheme is a file path. `size=` scales any source to that
-// size (so a fallback matches its primary). Every error is BadInput naming
-// the spec and the problem.
+// The factories that open source specs (source_spec.h: the vocabulary, the
+// spec grammar; source_table.h: which folder opens which scheme).
 //
 // A camera (v4l2:, libcamera:) and anything under faulty: is live; `stfx run`
 // opens a live spec through open_supervised_source(), which survives the
@@ -28,31 +19,9 @@
 #include "core/memory_budget.h"
 #include "core/result.h"
 #include "live/frame_source.h"
+#include "source_spec.h"
 
 namespace stfx {
-
-class Clock;
-
-struct SourceSpec {
-  std::string text;    // as given, for messages
-  std::string scheme;  // "file", "virtual", "v4l2", "libcamera", "faulty"
-  std::string target;  // the path, the scene name, the camera; faulty: the inner spec
-  std::vector<std::pair<std::string, std::string>> params;  // in order given
-
-  [[nodiscard]] const std::string* param(const std::string& key) const;
-};
-
-Result<SourceSpec> parse_source_spec(const std::string& text);
-
-struct SourceOpenOptions {
-  // Deliver frames of exactly this size (scaled), e.g. a fallback matching its
-  // primary; nullopt: the source's own size (or its spec's size=).
-  std::optional<std::pair<int, int>> size;
-  // The time base of live sources, the fault wrapper's delays and unplug
-  // times, and the supervisor; nullptr: real time (a steady clock). Tests
-  // give a VirtualClock so that hours of outages take milliseconds.
-  Clock* clock = nullptr;
-};
 
 Result<std::unique_ptr<FrameSource>> open_source(const std::string& spec, const SourceOpenOptions& options = {});
 

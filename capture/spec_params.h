@@ -14,7 +14,7 @@
 
 #include "core/result.h"
 #include "io/format.h"
-#include "sources.h"
+#include "source_spec.h"
 
 namespace stfx::capture {
 

@@ -13,7 +13,7 @@ add_library(stfx_core STATIC
   sampling/resampler.cpp
   sampling/kernels_hwy.cpp
   sampling/colour.cpp
-  sampling/render.cpp
+  sampling/frame_sampler.cpp
   render/renderer.cpp
   view/view.cpp
 )
@@ -71,6 +71,10 @@ target_sources(stfx_control PRIVATE
   control/controller.cpp
   control/piece.cpp
   control/run_loop.cpp
+  control/frame_pacer.cpp
+  control/live_reload.cpp
+  control/service_heartbeat.cpp
+  control/status_line.cpp
   control/reloader.cpp
   control/status_board.cpp
   control/team_warmer.cpp

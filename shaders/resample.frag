@@ -23,7 +23,8 @@ uniform usampler2DArray u_volume;  // one layer per ring slot
 uniform usampler2D u_rows;         // kRowTexels texels per output row (row_plan.h)
 uniform uvec3 u_step_lo;           // 32.32 step per output pixel (plane.u)
 uniform uvec3 u_step_hi;
-uniform ivec3 u_size;              // width, height, frames held
+uniform ivec3 u_size;              // width, height, capacity (the ring's t extent, as the CPU's)
+uniform int u_held;                // frames held: t below capacity - held reads the oldest held
 uniform int u_capacity;            // layers in the ring
 uniform int u_head;                // layer the next push writes
 uniform bool u_linear;             // else nearest (or cubic)
@@ -56,8 +57,9 @@ float fraction(uvec2 p) {
 }
 
 int layer_of(int t) {
-  int oldest = (u_head - u_size.z + u_capacity) % u_capacity;
-  return (oldest + t) % u_capacity;
+  int first = u_size.z - u_held;  // t of the oldest frame held
+  int oldest = (u_head - u_held + u_capacity) % u_capacity;
+  return (oldest + max(t, first) - first) % u_capacity;
 }
 
 vec4 voxel(int x, int y, int layer) {

@@ -5,7 +5,9 @@
 
 #include "counting_new.h"
 #include "geometry/slicing.h"
-#include "sampling/render.h"
+#include "sampling/frame_sampler.h"
+#include "software/software_renderer.h"
+#include "stv/clip.h"
 #include "synthetic.h"
 
 namespace stfx {
@@ -27,24 +29,45 @@ Clip yuv_clip() {
   return clip;
 }
 
-long allocations_while_rendering(const Clip& clip, ColourModel out_model, Interpolation interp, int threads) {
+// A clip's components, each held by its own software renderer.
+struct HeldClip {
+  FrameFormat format;
+  std::vector<std::unique_ptr<SoftwareRenderer>> renderers;
+  [[nodiscard]] std::vector<Renderer*> borrowed() const {
+    std::vector<Renderer*> out;
+    for (const auto& r : renderers) out.push_back(r.get());
+    return out;
+  }
+};
+
+HeldClip held(Clip clip) {
+  HeldClip h;
+  h.format = clip.format;
+  for (Volume& component : clip.components) {
+    h.renderers.push_back(std::make_unique<SoftwareRenderer>());
+    EXPECT_TRUE(h.renderers.back()->adopt(std::move(component)));
+  }
+  return h;
+}
+
+long allocations_while_rendering(const HeldClip& clip, ColourModel out_model, Interpolation interp, int threads) {
   const auto planes = make_slices({plane_from_axes({-3, 2, 1}, {0.9, 0.1, 0.2}, {-0.1, 1.0, 0.15}),
                                    plane_from_axes({4, -2, 20}, {1.0, 0.0, -0.1}, {0.05, 0.95, 0.1})},
                                   {SliceMode::Interpolate, 24})
                           .value();
   const FrameFormat format{100, 70, out_model};
-  FrameRenderer renderer(clip, format, interp, 0, threads);
+  FrameSampler sampler(clip.borrowed(), clip.format, format, interp, 0, threads);
   Frame frame;
   frame.allocate(format);
-  renderer.render(planes[0], frame);  // warm-up (thread pool start)
+  EXPECT_TRUE(sampler.sample(planes[0], frame));  // warm-up (thread pool start)
   const long before = g_allocations.load();
-  for (const Plane& plane : planes) renderer.render(plane, frame);
+  for (const Plane& plane : planes) (void)sampler.sample(plane, frame);
   return g_allocations.load() - before;
 }
 
 TEST(Allocation, RenderingAFrameAllocatesNothing) {
-  const Clip rgb = rgb_clip();
-  const Clip yuv = yuv_clip();
+  const HeldClip rgb = held(rgb_clip());
+  const HeldClip yuv = held(yuv_clip());
   for (auto interp : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic}) {
     for (int threads : {1, 2}) {
       EXPECT_EQ(allocations_while_rendering(rgb, ColourModel::Rgb, interp, threads), 0);

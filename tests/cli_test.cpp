@@ -167,7 +167,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInvocation{"no_planes", "", "", "render DIR/in/%04d.png -o DIR/out.y4m", "no sampling planes"},
         BadInvocation{"budget", "", "",
                       "render DIR/in/%04d.png -o DIR/out.y4m --front '0,0,0;1,0,0;0,1,0' --memory-budget 1K",
-                      "needs 3.2 KiB but the memory budget is 1.0 KiB"},
+                      "needs 3.7 KiB but the memory budget is 1.0 KiB"},
         BadInvocation{"missing_input", "", "", "info DIR/nothing.mp4", "DIR/nothing.mp4: no such file"},
         BadInvocation{"unknown_option", "", "", "render DIR/in/%04d.png -o DIR/x.y4m --bogus", "--bogus"},
         BadInvocation{"bad_interp", "", "",

@@ -40,18 +40,18 @@ TEST(Config, EmptyFileIsAllDefaultsWithOnePassthroughScene) {
   EXPECT_EQ(c.buffer.step, 1);
   EXPECT_TRUE(c.buffer.prefill);
   EXPECT_EQ(c.render.threads, 0);
-  EXPECT_EQ(c.render.interpolation, "linear");
+  EXPECT_EQ(c.render.interpolation, Interpolation::Linear);
   EXPECT_EQ(c.output.status_file, "");
-  EXPECT_EQ(c.presence.mode, "none");
+  EXPECT_EQ(c.presence.mode, PresenceMode::None);
   EXPECT_EQ(c.presence.osc.port, 7770);
   EXPECT_EQ(c.presence.osc.address, "127.0.0.1");
   EXPECT_DOUBLE_EQ(c.presence.tracker.scale, 0.25);
   ASSERT_EQ(c.scenes.size(), 1U);
   EXPECT_EQ(c.scenes[0].name, "passthrough");
-  EXPECT_EQ(c.scenes[0].effect, "passthrough");
+  EXPECT_EQ(c.scenes[0].effect, EffectKind::Passthrough);
   EXPECT_DOUBLE_EQ(c.scenes[0].duration, 30.0);
   EXPECT_DOUBLE_EQ(c.scenes[0].transition, 1.0);
-  EXPECT_EQ(c.playlist.order, "sequence");
+  EXPECT_EQ(c.playlist.order, PlaylistOrder::Sequence);
   EXPECT_TRUE(c.playlist.loop);
   EXPECT_EQ(c.playlist.seed, 1U);
   EXPECT_TRUE(c.schedule.open.empty());
@@ -71,11 +71,11 @@ TEST(Config, ScenesGetNumberedNamesAndDefaults) {
   EXPECT_EQ(c.scenes[0].name, "scene-1");
   EXPECT_EQ(c.scenes[1].name, "sweep");
   EXPECT_EQ(c.scenes[2].name, "scene-3");
-  EXPECT_EQ(c.scenes[2].effect, "passthrough");
+  EXPECT_EQ(c.scenes[2].effect, EffectKind::Passthrough);
   EXPECT_DOUBLE_EQ(c.scenes[0].liquid.depth, 60.0);
   EXPECT_DOUBLE_EQ(c.scenes[0].liquid.radius, 0.15);
-  EXPECT_EQ(c.scenes[1].planes.mode, "fixed");
-  EXPECT_EQ(c.scenes[1].time_map.polarity, "black-oldest");
+  EXPECT_EQ(c.scenes[1].planes.mode, PlaneMode::Fixed);
+  EXPECT_EQ(c.scenes[1].time_map.polarity, MapPolarity::BlackOldest);
 }
 
 TEST(Config, DefaultsThatDependOnOtherValuesAreClamped) {
@@ -135,9 +135,9 @@ TEST(Config, FullFormPlaneAndPlaneLists) {
   EXPECT_FALSE(p.planes[1].short_form);
   EXPECT_EQ(p.planes[1].u, (std::array<double, 3>{1.0, 0.0, 0.0}));  // the default axes
   EXPECT_EQ(p.slices, 10);
-  EXPECT_EQ(p.axes, "slerp");
+  EXPECT_EQ(p.axes, AxesInterpolation::Slerp);
   EXPECT_TRUE(p.constrain);
-  EXPECT_EQ(p.cycle, "ping-pong");
+  EXPECT_EQ(p.cycle, PlaneCycle::PingPong);
 }
 
 // ---- durations and paths -----------------------------------------------------
@@ -216,11 +216,13 @@ TEST(Config, ScheduleAndClock) {
 }
 
 TEST(Config, AnimatableParamsPerEffect) {
-  EXPECT_EQ(animatable_params("planes"), (std::vector<std::string>{"front.age", "front.tilt_x", "front.tilt_y",
-                                                                   "back.age", "back.tilt_x", "back.tilt_y", "step"}));
-  EXPECT_EQ(animatable_params("time-map"), (std::vector<std::string>{"gain", "offset", "depth"}));
-  EXPECT_EQ(animatable_params("liquid-time"), (std::vector<std::string>{"depth", "radius", "attack", "relax"}));
-  EXPECT_TRUE(animatable_params("passthrough").empty());
+  EXPECT_EQ(animatable_params(EffectKind::Planes),
+            (std::vector<std::string>{"front.age", "front.tilt_x", "front.tilt_y", "back.age", "back.tilt_x",
+                                      "back.tilt_y", "step"}));
+  EXPECT_EQ(animatable_params(EffectKind::TimeMap), (std::vector<std::string>{"gain", "offset", "depth"}));
+  EXPECT_EQ(animatable_params(EffectKind::LiquidTime),
+            (std::vector<std::string>{"depth", "radius", "attack", "relax"}));
+  EXPECT_TRUE(animatable_params(EffectKind::Passthrough).empty());
 }
 
 TEST(Config, ScriptedVisitorsAndTracks) {
@@ -239,8 +241,8 @@ TEST(Config, ScriptedVisitorsAndTracks) {
   const EaseTrack& t = c.scenes[0].animate[0];
   EXPECT_EQ(t.param, "front.tilt_x");
   EXPECT_EQ(t.keys[1], (std::array<double, 2>{5.0, 60.5}));
-  EXPECT_EQ(t.ease, "linear");
-  EXPECT_EQ(t.repeat, "ping-pong");
+  EXPECT_EQ(t.ease, Ease::Linear);
+  EXPECT_EQ(t.repeat, Repeat::PingPong);
 }
 
 // ---- errors: one line, FILE:LINE:COLUMN: KEY.PATH: problem (expected ...) ------
@@ -527,6 +529,39 @@ TEST(ConfigDump, FullFormPlanesStayFull) {
   EXPECT_NE(text.find("front = { origin = [0.0, 0.0, 4.0], u = [1.0, 0.0, 0.0], v = [0.0, 1.0, 0.0] }"),
             std::string::npos)
       << text;
+}
+
+// Every choice a config can make has one spelling, read back to the same
+// value: the tables the reader, the dump and the messages share.
+template <class E, std::size_t N>
+void expect_one_spelling_each(const std::array<EnumName<E>, N>& names) {
+  for (std::size_t k = 0; k < N; ++k) {
+    EXPECT_FALSE(names[k].name.empty());
+    EXPECT_EQ(enum_from<E>(names, names[k].name), names[k].value) << names[k].name;
+    EXPECT_EQ(name_of<E>(names, names[k].value), names[k].name);
+    for (std::size_t j = 0; j < k; ++j) {
+      EXPECT_NE(names[j].name, names[k].name);
+      EXPECT_NE(names[j].value, names[k].value) << names[k].name;
+    }
+  }
+  EXPECT_FALSE(enum_from<E>(names, "no-such-choice"));
+}
+
+TEST(ConfigChoices, EveryChoiceHasOneSpellingThatReadsBack) {
+  expect_one_spelling_each(kInterpolations);
+  expect_one_spelling_each(kPresenceModes);
+  expect_one_spelling_each(kEffectKinds);
+  expect_one_spelling_each(kPlaylistOrders);
+  expect_one_spelling_each(kPlaneModes);
+  expect_one_spelling_each(kPlaneCycles);
+  expect_one_spelling_each(kAxesInterpolations);
+  expect_one_spelling_each(kMapGenerators);
+  expect_one_spelling_each(kMapPolarities);
+  expect_one_spelling_each(kMapFits);
+  expect_one_spelling_each(kFalloffs);
+  expect_one_spelling_each(kEases);
+  expect_one_spelling_each(kRepeats);
+  EXPECT_EQ(names_of<Ease>(kEases), "linear, in, out, in-out or step");
 }
 
 }  // namespace

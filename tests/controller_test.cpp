@@ -18,6 +18,7 @@
 #include "control/config.h"
 #include "control/controller.h"
 #include "control/piece.h"
+#include "software/software_renderer.h"
 
 namespace stfx {
 namespace {
@@ -256,7 +257,7 @@ constexpr int kShuffled = 5;
 Config shuffled(std::uint32_t seed, double transition) {
   Config c;
   for (int k = 0; k < kShuffled; ++k) c.scenes.push_back(scene("s" + std::to_string(k), 1.0, transition));
-  c.playlist.order = "shuffle";
+  c.playlist.order = PlaylistOrder::Shuffle;
   c.playlist.seed = seed;
   return c;
 }
@@ -465,7 +466,8 @@ std::unique_ptr<Piece> piece_of(const std::string& toml) {
   auto config = parse_config(toml, "piece.toml");
   EXPECT_TRUE(config) << config.error().message;
   if (!config) return nullptr;
-  auto piece = Piece::create(*config, {kW, kH, ColourModel::Rgb});
+  static SoftwareRenderer renderer;  // outlives every piece of this test binary
+  auto piece = Piece::create(*config, {kW, kH, ColourModel::Rgb}, renderer);
   EXPECT_TRUE(piece) << piece.error().message;
   return piece ? std::move(piece.value()) : nullptr;
 }

@@ -25,7 +25,7 @@
 #include "io/format.h"
 #include "live/clock.h"
 #include "presence/scripted_presence.h"
-#include "renderer.h"
+#include "renderer_table.h"
 #include "run_support.h"
 #include "software/software_renderer.h"
 #include "sources.h"
@@ -360,9 +360,9 @@ TEST_F(GlesDelayTest, AllocatesNothingPerCall) {
   EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
-// ---- whole pieces: run_piece with the GLES renderer as the device ---------
+// ---- whole pieces: run_piece on the GLES renderer against the software one ---
 
-std::vector<std::vector<std::uint8_t>> run(const std::string& toml, Renderer* device, int frames = 60) {
+std::vector<std::vector<std::uint8_t>> run(const std::string& toml, Renderer& renderer, int frames = 60) {
   auto config = parse_config(toml, "piece.toml");
   EXPECT_TRUE(config) << config.error().message;
   if (!config) return {};
@@ -375,11 +375,11 @@ std::vector<std::vector<std::uint8_t>> run(const std::string& toml, Renderer* de
   options.max_frames = frames;
   options.watch_config = false;
   options.quiet = true;
-  options.device = device;
+  options.renderer = &renderer;
   auto stats = run_piece(
       *config, *source.value(), sink, clock,
       [](const Config& c) -> Result<std::unique_ptr<PresenceProvider>> {
-        if (c.presence.mode == "script") return make_scripted_presence(c.presence.script);
+        if (c.presence.mode == PresenceMode::Script) return make_scripted_presence(c.presence.script);
         return std::unique_ptr<PresenceProvider>(std::make_unique<NoPresence>());
       },
       options);
@@ -390,8 +390,9 @@ std::vector<std::vector<std::uint8_t>> run(const std::string& toml, Renderer* de
 void expect_gles_piece_matches_cpu(const std::string& toml) {
   auto gles = open_gles_renderer();
   if (!gles) GTEST_SKIP() << "no GLES renderer here: " << gles.error().message;
-  const auto cpu = run(toml, nullptr);
-  const auto gpu = run(toml, gles.value().get());
+  SoftwareRenderer software;
+  const auto cpu = run(toml, software);
+  const auto gpu = run(toml, *gles.value());
   ASSERT_EQ(cpu.size(), 60U);
   ASSERT_EQ(gpu.size(), cpu.size());
   int max_diff = 0;

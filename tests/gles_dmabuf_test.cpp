@@ -36,7 +36,7 @@
 #include "geometry/plane.h"
 #include "gles/gles_renderer.h"
 #include "live/clock.h"
-#include "renderer.h"
+#include "renderer_table.h"
 #include "run_support.h"
 #include "sources.h"
 #include "test_support.h"
@@ -408,7 +408,7 @@ depth = 11
   options.max_frames = frames;
   options.watch_config = false;
   options.quiet = true;
-  options.device = &device;
+  options.renderer = &device;
   options.after_frame = [&](std::int64_t index) {
     if (index + 1 == unplug_at) rig.device->unplug("/dev/video0");
     if (index + 1 == replug_at) rig.device->replug("/dev/video0");

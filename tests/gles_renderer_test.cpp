@@ -19,7 +19,7 @@
 #include "geometry/plane.h"
 #include "gles/gles_renderer.h"
 #include "io/format.h"
-#include "renderer.h"
+#include "renderer_table.h"
 #include "software/software_renderer.h"
 
 namespace stfx {
@@ -131,7 +131,7 @@ class GlesRendererTest : public ::testing::Test {
       return 0;
     }
     const int channels = layout_.channels;
-    const int depth = cpu_->depth();
+    const int depth = cpu_->capacity();  // the ring's t extent, filled or not
     int max_diff = 0;
     std::size_t differing = 0;
     std::size_t background_wrong = 0;
@@ -236,12 +236,13 @@ TEST_F(GlesRendererTest, RingMatchesSoftwareAfterWrapping) {
   }
 }
 
-// Every time slice, by frame-parallel nearest planes (exact voxels).
+// Every time slice held, oldest first, by frame-parallel nearest planes
+// (exact voxels): the newest is at t = capacity - 1 whether the ring is full or not.
 std::vector<std::vector<std::uint8_t>> slices(Renderer& renderer, const PlaneLayout& layout) {
   std::vector<std::vector<std::uint8_t>> result;
   SampleSettings settings;
   settings.interpolation = Interpolation::Nearest;
-  for (int t = 0; t < renderer.depth(); ++t) {
+  for (int t = renderer.capacity() - renderer.depth(); t < renderer.capacity(); ++t) {
     Image out;
     out.allocate(layout);
     auto done = renderer.resample(plane_from_axes({-0.5, -0.5, t}, {1, 0, 0}, {0, 1, 0}), settings, out);
@@ -257,6 +258,18 @@ TEST_F(GlesRendererTest, OnePushUpdatesOneTimeSlice) {
   const auto before = slices(*gpu_, layout_);
   ASSERT_EQ(before.size(), 4U);
   for (int t = 0; t < 4; ++t) EXPECT_EQ(before[t], pattern(layout_, t)) << "slice " << t;
+  // While it fills, t below capacity - held reads the oldest frame held (as
+  // the CPU's rolling buffer does), never an unwritten layer.
+  {
+    SampleSettings nearest;
+    nearest.interpolation = Interpolation::Nearest;
+    for (Renderer* renderer : {static_cast<Renderer*>(gpu_.get()), static_cast<Renderer*>(cpu_.get())}) {
+      Image below;
+      below.allocate(layout_);
+      ASSERT_TRUE(renderer->resample(plane_from_axes({-0.5, -0.5, 0}, {1, 0, 0}, {0, 1, 0}), nearest, below));
+      EXPECT_EQ(below.pixels, pattern(layout_, 0)) << renderer->name();
+    }
+  }
 
   // Growing: the old slices stay, the new frame is the newest.
   const std::vector<std::uint8_t> distinct(layout_.bytes(), 201);

@@ -22,7 +22,7 @@
 #include "gles/gles_renderer.h"
 #include "io/format.h"
 #include "io/load.h"
-#include "renderer.h"
+#include "renderer_table.h"
 #include "software/software_renderer.h"
 #include "test_support.h"
 #include "view/view.h"

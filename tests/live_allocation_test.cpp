@@ -15,8 +15,11 @@
 #include "core/memory_budget.h"
 #include "counting_new.h"
 #include "live/clock.h"
+#include "live/frame_intake.h"
 #include "live/live_volume.h"
 #include "presence/scripted_presence.h"
+#include "run_support.h"
+#include "software/software_renderer.h"
 #include "sources.h"
 #include "test_support.h"
 
@@ -48,7 +51,8 @@ std::unique_ptr<Piece> piece_of(const std::string& toml, int threads) {
   EXPECT_TRUE(config) << config.error().message;
   if (!config) return nullptr;
   config->render.threads = threads;
-  auto piece = Piece::create(*config, kFormat);
+  static SoftwareRenderer renderer;  // outlives every piece of this test binary
+  auto piece = Piece::create(*config, kFormat, renderer);
   EXPECT_TRUE(piece) << piece.error().message;
   return piece ? std::move(piece.value()) : nullptr;
 }
@@ -248,18 +252,22 @@ TEST(LiveAllocation, ClosedHoursRenderWithoutAllocating) {
   }
 }
 
-TEST(LiveAllocation, OfferingIntoTheLiveVolumeAllocatesNothing) {
-  MemoryBudget budget(1 << 26);
+TEST(LiveAllocation, PushingIntoTheSoftwareRenderersBufferAllocatesNothing) {
   const std::vector<Frame> frames = input_frames(8);
   for (int step : {1, 3}) {
-    auto volume = LiveVolume::create(kFormat, {16, step, true}, budget);
-    ASSERT_TRUE(volume) << volume.error().message;
-    volume->offer(frames[0]);
+    SoftwareRenderer renderer;
+    ASSERT_TRUE(renderer.allocate(kFormat.plane(0), 16));
+    FrameIntake intake({16, step, true});
+    auto offer = [&](const Frame& frame) {
+      const int copies = intake.copies_of_next(renderer.depth());
+      for (int c = 0; c < copies; ++c) ASSERT_TRUE(renderer.push(frame.planes[0].pixels.data()));
+    };
+    offer(frames[0]);
     const long before = g_allocations.load();
     for (int k = 0; k < 100; ++k) {
-      volume->offer(frames[static_cast<std::size_t>(k % 8)]);
-      (void)volume->view();
-      (void)volume->frame_by_age(k % 20);
+      offer(frames[static_cast<std::size_t>(k % 8)]);
+      (void)renderer.frames().view();
+      (void)renderer.frames().frame_by_age(k % 20);
     }
     EXPECT_EQ(g_allocations.load() - before, 0) << "step " << step;
   }
@@ -268,7 +276,7 @@ TEST(LiveAllocation, OfferingIntoTheLiveVolumeAllocatesNothing) {
 // ---- the run loop ----------------------------------------------------------------
 
 Result<std::unique_ptr<PresenceProvider>> presence_for(const Config& config) {
-  if (config.presence.mode == "script") return make_scripted_presence(config.presence.script);
+  if (config.presence.mode == PresenceMode::Script) return make_scripted_presence(config.presence.script);
   return std::unique_ptr<PresenceProvider>(std::make_unique<NoPresence>());
 }
 
@@ -288,7 +296,7 @@ long allocations_in_the_run_loop(const std::string& toml, int threads, bool allo
   VirtualClock clock;
   long at_20 = -1;
   long at_80 = -1;
-  RunOptions options;
+  RunOptions options = test::software_run();
   options.max_frames = 100;
   options.quiet = true;
   options.watch_config = true;  // one stat() per frame

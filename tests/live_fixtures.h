@@ -19,10 +19,12 @@
 #include "io/map_image.h"
 #include "live/easing.h"
 #include "live/effect.h"
+#include "live/frame_intake.h"
 #include "live/liquid_time.h"
 #include "live/live_volume.h"
 #include "live/plane_effect.h"
 #include "live/time_map.h"
+#include "software/software_renderer.h"
 #include "synthetic.h"
 #include "test_support.h"
 
@@ -86,30 +88,60 @@ double centroid_x(const Frame& f) {
   return sum > 0 ? weighted / sum : std::nan("");
 }
 
-LiveVolume make_live(int capacity, int step = 1, bool prefill = false, int w = kW, int h = kH) {
-  MemoryBudget budget = MemoryBudget::from_physical_ram();
-  auto live = LiveVolume::create(rgb(w, h), {capacity, step, prefill}, budget);
-  EXPECT_TRUE(live) << live.error().message;
-  return std::move(live.value());
+// The rolling buffer of the live tests as the pieces have it: the software
+// renderer holds it (live/live_volume.h) and the piece's intake decides what
+// goes in (step, prefill). Effects sample it through renderer().
+class LiveRig {
+ public:
+  LiveRig(int capacity, int step, bool prefill, int w, int h) : intake_({capacity, step, prefill}), format_(rgb(w, h)) {
+    EXPECT_TRUE(renderer_.allocate(format_.plane(0), capacity));
+  }
+  // Offers one input frame; returns whether it was kept.
+  bool offer(const Frame& frame) {
+    const int copies = intake_.copies_of_next(renderer_.depth());
+    for (int k = 0; k < copies; ++k) EXPECT_TRUE(renderer_.push(frame.planes[0].pixels.data()));
+    return copies > 0;
+  }
+  [[nodiscard]] const FrameFormat& format() const { return format_; }
+  [[nodiscard]] const LiveVolume& ring() const { return renderer_.frames(); }
+  [[nodiscard]] int capacity() const { return ring().capacity(); }
+  [[nodiscard]] int size() const { return ring().size(); }
+  [[nodiscard]] bool empty() const { return ring().empty(); }
+  [[nodiscard]] int step() const { return intake_.options().step; }
+  [[nodiscard]] std::uint64_t offered() const { return intake_.offered(); }
+  [[nodiscard]] const std::uint8_t* frame_by_age(int age) const { return ring().frame_by_age(age); }
+  [[nodiscard]] const std::uint8_t* const* ages() const { return ring().ages(); }
+  [[nodiscard]] VolumeView view() const { return ring().view(); }
+  // Effects render through it (sampling changes nothing the tests read).
+  [[nodiscard]] Renderer& renderer() const { return renderer_; }
+
+ private:
+  FrameIntake intake_;
+  FrameFormat format_;
+  mutable SoftwareRenderer renderer_;
+};
+
+LiveRig make_live(int capacity, int step = 1, bool prefill = false, int w = kW, int h = kH) {
+  return LiveRig(capacity, step, prefill, w, h);
 }
 
 // A buffer of `capacity` coded frames 0 .. capacity - 1 (the newest is capacity - 1).
-LiveVolume coded_live(int capacity, int w = kW, int h = kH, int code_step = 8) {
-  LiveVolume live = make_live(capacity, 1, false, w, h);
+LiveRig coded_live(int capacity, int w = kW, int h = kH, int code_step = 8) {
+  LiveRig live = make_live(capacity, 1, false, w, h);
   for (int k = 0; k < capacity; ++k) live.offer(coded_frame(k, w, h, code_step));
   return live;
 }
 
-Frame render(Effect& effect, const LiveVolume& live, int threads = 1, double scene_time = 0.0, double dt = 0.0,
+Frame render(Effect& effect, const LiveRig& live, int threads = 1, double scene_time = 0.0, double dt = 0.0,
              const PresenceSnapshot& presence = PresenceSnapshot{}) {
   Frame out;
   out.allocate(live.format());
-  const RenderContext ctx{live, scene_time, dt, presence, threads};
+  const RenderContext ctx{live.renderer(), scene_time, dt, presence, threads};
   EXPECT_TRUE(effect.render(ctx, out));
   return out;
 }
 
-bool same_as_age(const Frame& out, const LiveVolume& live, int age) {
+bool same_as_age(const Frame& out, const LiveRig& live, int age) {
   return std::memcmp(out.planes[0].pixels.data(), live.frame_by_age(age), out.planes[0].pixels.size()) == 0;
 }
 
@@ -208,10 +240,10 @@ constexpr double kSpeed = 1.0;  // pixels per pushed frame
 // Renders `slices` outputs of an interpolate sweep, pushing one new frame of
 // the moving square before each; returns the centroids.
 std::vector<double> sweep_centroids(double back_age, int slices, int capacity = 32) {
-  LiveVolume live = make_live(capacity, 1, false);
+  LiveRig live = make_live(capacity, 1, false);
   for (int k = 0; k < capacity - 1; ++k) live.offer(square_frame(k, kSquareX0, kSpeed));
   PlanesConfig config;
-  config.mode = "interpolate";
+  config.mode = PlaneMode::Interpolate;
   config.front = short_plane(0.0);
   config.back = short_plane(back_age);
   config.slices = slices;
@@ -224,7 +256,7 @@ std::vector<double> sweep_centroids(double back_age, int slices, int capacity = 
   return xs;
 }
 
-std::vector<int> plane_ages_over(PlaneEffect& effect, const LiveVolume& live, int outputs) {
+std::vector<int> plane_ages_over(PlaneEffect& effect, const LiveRig& live, int outputs) {
   std::vector<int> ages;
   for (int n = 0; n < outputs; ++n) {
     const Frame out = render(effect, live);
@@ -244,8 +276,9 @@ Track track(std::vector<std::array<double, 2>> keys, const std::string& ease, co
   EaseTrack config;
   config.param = "front.age";
   config.keys = std::move(keys);
-  config.ease = ease;
-  config.repeat = repeat;
+  // By the names a config spells them (the tests read better so).
+  config.ease = enum_from<Ease>(kEases, ease).value();
+  config.repeat = enum_from<Repeat>(kRepeats, repeat).value();
   auto t = Track::create(config);
   EXPECT_TRUE(t) << t.error().message;
   return std::move(t.value());

@@ -32,7 +32,7 @@ TEST(LiquidTime, AVisitorStandingStillSinksWithTheAttackTimeConstant) {
 }
 
 TEST(LiquidTime, FarPixelsAreTheNewestFrameBitForBit) {
-  LiveVolume live = make_live(kLCap, 1, false, kLW, kLH);
+  LiveRig live = make_live(kLCap, 1, false, kLW, kLH);
   for (int k = 0; k < kLCap; ++k) live.offer(coded_frame(k, kLW, kLH, 4));
   auto effect = liquid(liquid_config());
   const PresenceSnapshot here = visitor_at(0.3f, 0.5f);
@@ -165,7 +165,7 @@ TEST(LiquidTime, RippleRingsButSettlesToTheStandingVisitorsDepth) {
 }
 
 TEST(LiquidTime, ResetClearsTheField) {
-  LiveVolume live = make_live(kLCap, 1, false, kLW, kLH);
+  LiveRig live = make_live(kLCap, 1, false, kLW, kLH);
   for (int k = 0; k < kLCap; ++k) live.offer(coded_frame(k, kLW, kLH, 4));
   LiquidConfig config = liquid_config();
   config.ripple = 0.05;  // leaves a velocity field that must be cleared too
@@ -192,9 +192,6 @@ TEST(LiquidTime, ParamsAndBadConfig) {
   effect->step(visitor_at(0.3f, 0.5f), kDt);
   EXPECT_DOUBLE_EQ(effect->delay_at(0.3, 0.5), 10.0);
   LiquidConfig config = liquid_config();
-  config.falloff = "cubic";
-  EXPECT_FALSE(LiquidTimeEffect::create(config, kLW, kLH, kLCap));
-  config = liquid_config();
   config.field_divisor = 0;
   EXPECT_FALSE(LiquidTimeEffect::create(config, kLW, kLH, kLCap));
 }
@@ -212,7 +209,7 @@ TEST(LiquidTime, FalloffShapes) {
   };
   for (const Case& c : {Case{"smooth", 0.5625}, Case{"linear", 0.5}, Case{"gaussian", std::exp(-0.5)}}) {
     SCOPED_TRACE(c.falloff);
-    config.falloff = c.falloff;
+    config.falloff = enum_from<Falloff>(kFalloffs, c.falloff).value();
     auto effect = liquid(config);
     effect->step(here, kDt);
     EXPECT_NEAR(effect->delay_at(20.5 / kLW, 20.5 / kLH), config.depth, 1e-4);
@@ -263,14 +260,14 @@ TEST(Crossfade, FillAndPassthrough) {
   for (std::size_t i = 0; i < out.planes[0].pixels.size(); ++i) {
     EXPECT_EQ(out.planes[0].pixels[i], i % 3 + 1);
   }
-  const LiveVolume live = coded_live(8);
+  const LiveRig live = coded_live(8);
   PassthroughEffect passthrough;
   EXPECT_TRUE(same_as_age(render(passthrough, live), live, 0));
 }
 
 TEST(Determinism, ThreadCountDoesNotChangeTheOutput) {
   // Frames with detail everywhere, so any row or pixel mix-up shows.
-  LiveVolume live = make_live(kCap);
+  LiveRig live = make_live(kCap);
   for (int k = 0; k < kCap; ++k) {
     Frame f = square_frame(k, kSquareX0, 1.3, 12, 10);
     for (std::size_t i = 0; i < f.planes[0].pixels.size(); ++i) {
@@ -279,7 +276,7 @@ TEST(Determinism, ThreadCountDoesNotChangeTheOutput) {
     live.offer(f);
   }
   TimeMapConfig noise;
-  noise.generator = "noise";
+  noise.generator = MapGenerator::Noise;
   noise.noise_scale = 0.2;
   noise.gain = 0.9;
   noise.offset = 0.37;
@@ -290,8 +287,7 @@ TEST(Determinism, ThreadCountDoesNotChangeTheOutput) {
   }
 
   // Liquid Time: two effects fed the same presence, rendered with 1 and 2 threads.
-  MemoryBudget budget = MemoryBudget::from_physical_ram();
-  LiveVolume big = LiveVolume::create(rgb(kW, kH), {kCap, 1, true}, budget).value();
+  LiveRig big = make_live(kCap, 1, true);
   LiquidConfig lc;
   lc.depth = 20.0;
   lc.radius = 0.3;
@@ -310,7 +306,7 @@ TEST(Determinism, ThreadCountDoesNotChangeTheOutput) {
 
   // Planes: a tilted, interpolated sweep.
   PlanesConfig pc;
-  pc.mode = "interpolate";
+  pc.mode = PlaneMode::Interpolate;
   pc.front = short_plane(3.0, 7.5, -2.0);
   pc.back = short_plane(20.0, -5.0, 4.0);
   pc.slices = 7;

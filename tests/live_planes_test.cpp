@@ -10,7 +10,7 @@ namespace {
 using namespace live_test;
 
 TEST(Planes, FixedFrontAtAgeZeroIsPassthrough) {
-  LiveVolume live = make_live(32, 1, true);
+  LiveRig live = make_live(32, 1, true);
   PlanesConfig config;
   config.front = short_plane(0.0);
   auto effect = planes(config, 32);
@@ -24,7 +24,7 @@ TEST(Planes, FixedFrontAtAgeZeroIsPassthrough) {
 }
 
 TEST(Planes, FixedFrontAtAgeFiveShowsTheFrameFivePushesAgo) {
-  LiveVolume live = make_live(32, 1, true);
+  LiveRig live = make_live(32, 1, true);
   PlanesConfig config;
   config.front = short_plane(5.0);
   auto effect = planes(config, 32);
@@ -57,7 +57,7 @@ TEST(Planes, SweepingAtThreeQuartersOfTimeIsSlowMotionByFour) {
 }
 
 TEST(Planes, TiltXShowsDifferentAgesAcrossTheWidth) {
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   PlanesConfig config;
   config.front = short_plane(8.0, 8.0);  // age 8 at the centre, 4 at the left edge, 12 at the right
   auto effect = planes(config, kCap);
@@ -80,7 +80,7 @@ TEST(Planes, TiltXShowsDifferentAgesAcrossTheWidth) {
 }
 
 TEST(Planes, FullFormFrameIsTheSameAsTheShortForm) {
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   PlanesConfig config;
   config.front.short_form = false;
   config.front.origin = {0.0, 0.0, 6.0};  // the frame of age 6
@@ -99,15 +99,15 @@ TEST(Planes, FullFormFrameIsTheSameAsTheShortForm) {
 }
 
 TEST(Planes, ParallelStepsTowardThePastAndCycles) {
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   PlanesConfig config;
-  config.mode = "parallel";
+  config.mode = PlaneMode::Parallel;
   config.front = short_plane(2.0);
   config.step = 3.0;
   config.slices = 4;
   auto loop = planes(config, kCap);
   EXPECT_EQ(plane_ages_over(*loop, live, 9), (std::vector<int>{2, 5, 8, 11, 2, 5, 8, 11, 2}));
-  config.cycle = "ping-pong";
+  config.cycle = PlaneCycle::PingPong;
   auto pong = planes(config, kCap);
   EXPECT_EQ(plane_ages_over(*pong, live, 9), (std::vector<int>{2, 5, 8, 11, 8, 5, 2, 5, 8}));
   // The step is animatable.
@@ -117,13 +117,13 @@ TEST(Planes, ParallelStepsTowardThePastAndCycles) {
 }
 
 TEST(Planes, ExplicitCyclesThroughTheListedPlanes) {
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   PlanesConfig config;
-  config.mode = "explicit";
+  config.mode = PlaneMode::Explicit;
   config.planes = {short_plane(3.0), short_plane(7.0), short_plane(1.0)};
   auto loop = planes(config, kCap);
   EXPECT_EQ(plane_ages_over(*loop, live, 7), (std::vector<int>{3, 7, 1, 3, 7, 1, 3}));
-  config.cycle = "ping-pong";
+  config.cycle = PlaneCycle::PingPong;
   auto pong = planes(config, kCap);
   EXPECT_EQ(plane_ages_over(*pong, live, 7), (std::vector<int>{3, 7, 1, 7, 3, 7, 1}));
   pong->reset();
@@ -131,9 +131,9 @@ TEST(Planes, ExplicitCyclesThroughTheListedPlanes) {
 }
 
 TEST(Planes, InterpolateThroughListedPlanesIsPiecewise) {
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   PlanesConfig config;
-  config.mode = "interpolate";
+  config.mode = PlaneMode::Interpolate;
   config.front = short_plane(0.0);
   config.planes = {short_plane(10.0)};
   config.back = short_plane(4.0);
@@ -142,16 +142,12 @@ TEST(Planes, InterpolateThroughListedPlanesIsPiecewise) {
   EXPECT_EQ(plane_ages_over(*effect, live, 5), (std::vector<int>{0, 5, 10, 7, 4}));
 }
 
-TEST(Planes, RejectsUnknownModes) {
+TEST(Planes, RejectsExplicitWithoutPlanes) {
   PlanesConfig config;
-  config.mode = "spiral";
+  config.mode = PlaneMode::Explicit;
   EXPECT_FALSE(PlaneEffect::create(config, Interpolation::Linear, kW, kH, kCap));
-  config = {};
-  config.mode = "explicit";  // without planes
-  EXPECT_FALSE(PlaneEffect::create(config, Interpolation::Linear, kW, kH, kCap));
-  config = {};
-  config.cycle = "bounce";
-  EXPECT_FALSE(PlaneEffect::create(config, Interpolation::Linear, kW, kH, kCap));
+  config.planes.push_back(short_plane(3.0));
+  EXPECT_TRUE(PlaneEffect::create(config, Interpolation::Linear, kW, kH, kCap));
 }
 
 TEST(Tracks, EasingsAtKeysAndMidpoints) {
@@ -205,12 +201,8 @@ TEST(Tracks, RejectsBadTracks) {
   config.keys = {{1.0, 0.0}, {1.0, 2.0}};
   EXPECT_FALSE(Track::create(config));  // times not increasing
   config.keys = {{0.0, 0.0}, {1.0, 2.0}};
-  config.ease = "bounce";
-  EXPECT_FALSE(Track::create(config));
-  config.ease = "linear";
-  config.repeat = "forever";
-  EXPECT_FALSE(Track::create(config));
-  config.repeat = "loop";
+  config.ease = Ease::Linear;
+  config.repeat = Repeat::Loop;
   EXPECT_TRUE(Track::create(config));
   // A single key is a constant.
   config.keys = {{2.0, 5.0}};
@@ -220,7 +212,7 @@ TEST(Tracks, RejectsBadTracks) {
 }
 
 TEST(Tracks, BoundParameterMovesThePlane) {
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   PlanesConfig config;
   config.front = short_plane(0.0);
   auto effect = planes(config, kCap);
@@ -246,9 +238,9 @@ TEST(Tracks, BoundParameterMovesThePlane) {
 }
 
 TEST(Tracks, AnimatedBackPlaneChangesTheSweep) {
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   PlanesConfig config;
-  config.mode = "interpolate";
+  config.mode = PlaneMode::Interpolate;
   config.front = short_plane(0.0);
   config.back = short_plane(4.0);
   config.slices = 3;
@@ -259,7 +251,7 @@ TEST(Tracks, AnimatedBackPlaneChangesTheSweep) {
 
 TEST(Tracks, CurrentPlaneReflectsAParameterWrittenSinceTheLastRender) {
   // plane_effect.h: current_plane() is "the plane the next render() samples".
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   PlanesConfig config;
   config.front = short_plane(0.0);
   auto effect = planes(config, kCap);

@@ -9,8 +9,8 @@ namespace {
 
 using namespace live_test;
 
-TEST(LiveVolume, AgesCountFromTheNewestAndClampToTheOldestWhileFilling) {
-  LiveVolume live = make_live(8);
+TEST(RollingBuffer, AgesCountFromTheNewestAndClampToTheOldestWhileFilling) {
+  LiveRig live = make_live(8);
   EXPECT_TRUE(live.empty());
   for (int k = 0; k < 5; ++k) EXPECT_TRUE(live.offer(coded_frame(k)));
   EXPECT_EQ(live.size(), 5);
@@ -30,8 +30,8 @@ TEST(LiveVolume, AgesCountFromTheNewestAndClampToTheOldestWhileFilling) {
   EXPECT_EQ(live.frame_by_age(100)[0], 8 * 4);
 }
 
-TEST(LiveVolume, PrefillFillsEveryAgeWithTheFirstFrame) {
-  LiveVolume live = make_live(8, 1, true);
+TEST(RollingBuffer, PrefillFillsEveryAgeWithTheFirstFrame) {
+  LiveRig live = make_live(8, 1, true);
   live.offer(coded_frame(7));
   EXPECT_EQ(live.size(), 8);
   for (int age = 0; age < 8; ++age) EXPECT_EQ(live.frame_by_age(age)[0], 56) << "age " << age;
@@ -40,8 +40,8 @@ TEST(LiveVolume, PrefillFillsEveryAgeWithTheFirstFrame) {
   for (int age = 1; age < 8; ++age) EXPECT_EQ(live.frame_by_age(age)[0], 56) << "age " << age;
 }
 
-TEST(LiveVolume, StepKeepsEveryKthFrameOnly) {
-  LiveVolume live = make_live(8, 3, false);
+TEST(RollingBuffer, StepKeepsEveryKthFrameOnly) {
+  LiveRig live = make_live(8, 3, false);
   std::vector<int> kept;
   for (int k = 0; k < 10; ++k) {
     if (live.offer(coded_frame(k))) kept.push_back(k);
@@ -53,8 +53,8 @@ TEST(LiveVolume, StepKeepsEveryKthFrameOnly) {
   for (int age = 0; age < 4; ++age) EXPECT_EQ(live.frame_by_age(age)[0], 8 * (9 - 3 * age)) << "age " << age;
 }
 
-TEST(LiveVolume, ViewIsInTimeOrder) {
-  LiveVolume live = make_live(6);
+TEST(RollingBuffer, ViewIsInTimeOrder) {
+  LiveRig live = make_live(6);
   for (int k = 0; k < 4; ++k) live.offer(coded_frame(k));
   const VolumeView view = live.view();
   EXPECT_EQ(view.width, kW);
@@ -67,15 +67,27 @@ TEST(LiveVolume, ViewIsInTimeOrder) {
   EXPECT_EQ(view.frames[0][0], 0);   // clamped to the oldest held
 }
 
-TEST(LiveVolume, RejectsBadOptions) {
+TEST(RollingBuffer, HoldsOneToFourChannelsAndRejectsTheRest) {
   MemoryBudget budget = MemoryBudget::from_physical_ram();
-  EXPECT_FALSE(LiveVolume::create({kW, kH, ColourModel::Grey}, {8, 1, true}, budget));
-  EXPECT_FALSE(LiveVolume::create(rgb(kW, kH), {1, 1, true}, budget));
-  EXPECT_FALSE(LiveVolume::create(rgb(kW, kH), {8, 0, true}, budget));
+  for (const int channels : {1, 2, 3, 4}) EXPECT_TRUE(LiveVolume::create({kW, kH, channels}, 8, budget));
+  EXPECT_FALSE(LiveVolume::create({kW, kH, 5}, 8, budget));
+  EXPECT_FALSE(LiveVolume::create(rgb(kW, kH).plane(0), 0, budget));
+  // Only the frames held are what a volume view shows, oldest first.
+  auto live = LiveVolume::create({kW, kH, 1}, 8, budget);
+  ASSERT_TRUE(live);
+  std::vector<std::uint8_t> frame(static_cast<std::size_t>(kW) * kH);
+  for (int k = 0; k < 3; ++k) {
+    std::fill(frame.begin(), frame.end(), static_cast<std::uint8_t>(10 * k));
+    live->push(frame.data());
+  }
+  const VolumeView held = live->held_view();
+  ASSERT_EQ(held.depth, 3);
+  for (int t = 0; t < 3; ++t) EXPECT_EQ(held.frames[t][0], 10 * t) << "t " << t;
+  EXPECT_EQ(live->view().depth, 8);
 }
 
 TEST(TimeMap, HorizontalBlackOldestFollowsTheFormula) {
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   TimeMapConfig config;  // horizontal, black-oldest, depth = capacity - 1
   auto effect = time_map(config, kCap);
   const Frame out = render(*effect, live);
@@ -90,9 +102,9 @@ TEST(TimeMap, HorizontalBlackOldestFollowsTheFormula) {
 }
 
 TEST(TimeMap, WhiteOldestIsTheReverseAndInvertSwapsPolarity) {
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   TimeMapConfig white;
-  white.polarity = "white-oldest";
+  white.polarity = MapPolarity::WhiteOldest;
   auto w = time_map(white, kCap);
   const Frame out = render(*w, live);
   expect_delays(out, delays([](int x, int, void*) { return 31.0 * (x + 0.5) / kW; }));
@@ -106,14 +118,14 @@ TEST(TimeMap, WhiteOldestIsTheReverseAndInvertSwapsPolarity) {
 }
 
 TEST(TimeMap, VerticalAndRadialGenerators) {
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   TimeMapConfig vertical;
-  vertical.generator = "vertical";
+  vertical.generator = MapGenerator::Vertical;
   auto v = time_map(vertical, kCap);
   expect_delays(render(*v, live), delays([](int, int y, void*) { return 31.0 * (1.0 - (y + 0.5) / kH); }));
 
   TimeMapConfig radial;
-  radial.generator = "radial";  // v = 1 at the centre: now; 0 at the corners: the oldest
+  radial.generator = MapGenerator::Radial;  // v = 1 at the centre: now; 0 at the corners: the oldest
   auto r = time_map(radial, kCap);
   expect_delays(render(*r, live), delays([](int x, int y, void*) {
                   return 31.0 * std::hypot(x + 0.5 - kW / 2.0, y + 0.5 - kH / 2.0) / std::hypot(kW / 2.0, kH / 2.0);
@@ -121,7 +133,7 @@ TEST(TimeMap, VerticalAndRadialGenerators) {
 }
 
 TEST(TimeMap, GainAndOffset) {
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   TimeMapConfig config;
   config.gain = 0.5;
   config.offset = 3.0;
@@ -149,7 +161,7 @@ TEST(TimeMap, GainAndOffset) {
 
 TEST(TimeMap, FractionalDelayIsTheExactMeanOfTheNeighbours) {
   // Frames with every byte different between neighbours, odd and even values.
-  LiveVolume live = make_live(16);
+  LiveRig live = make_live(16);
   for (int k = 0; k < 16; ++k) {
     Frame f;
     f.allocate(rgb(kW, kH));
@@ -175,7 +187,7 @@ TEST(TimeMap, FractionalDelayIsTheExactMeanOfTheNeighbours) {
 }
 
 TEST(TimeMap, ShutterAveragesConsecutiveFrames) {
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   TimeMapConfig config;
   config.gain = 0.0;
   config.offset = 2.0;
@@ -198,9 +210,9 @@ TEST(TimeMap, ShutterAveragesConsecutiveFrames) {
 }
 
 TEST(TimeMap, SlitScanStepsOneFramePerSlit) {
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   TimeMapConfig config;
-  config.generator = "slit-scan";
+  config.generator = MapGenerator::SlitScan;
   config.slit_width = 4;
   auto effect = time_map(config, kCap);
   const Frame out = render(*effect, live);
@@ -220,7 +232,7 @@ TEST(TimeMap, SlitScanStepsOneFramePerSlit) {
 
 TEST(TimeMap, NoiseIsSeededAndSmooth) {
   TimeMapConfig config;
-  config.generator = "noise";
+  config.generator = MapGenerator::Noise;
   config.noise_scale = 0.25;
   const auto a = age_fractions(config, nullptr, kW, kH, kCap).value();
   const auto b = age_fractions(config, nullptr, kW, kH, kCap).value();
@@ -243,17 +255,8 @@ TEST(TimeMap, NoiseIsSeededAndSmooth) {
   EXPECT_LT(jump, 0.2f);     // smoothly (16-pixel features)
 }
 
-TEST(TimeMap, RejectsUnknownNames) {
+TEST(TimeMap, RejectsAnImageThatWasNotLoaded) {
   TimeMapConfig config;
-  config.generator = "spiral";
-  EXPECT_FALSE(TimeMapEffect::create(config, nullptr, kW, kH, kCap));
-  config = {};
-  config.polarity = "sideways";
-  EXPECT_FALSE(TimeMapEffect::create(config, nullptr, kW, kH, kCap));
-  config = {};
-  config.fit = "cover";
-  EXPECT_FALSE(TimeMapEffect::create(config, nullptr, kW, kH, kCap));
-  config = {};
   config.image = "missing.png";  // set but not loaded
   EXPECT_FALSE(TimeMapEffect::create(config, nullptr, kW, kH, kCap));
 }
@@ -276,7 +279,7 @@ TEST(TimeMapImage, EightSixteenBitAndFloatMapsGiveTheSameDelays) {
     ASSERT_EQ(m->height, kH);
     for (std::size_t i = 0; i < ramp.size(); ++i) ASSERT_NEAR(m->values[i], ramp[i], 1e-6) << "value " << i;
   }
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   TimeMapConfig config;
   config.image = "map";  // any name: the map is passed in
   std::vector<Frame> outs;
@@ -373,10 +376,10 @@ TEST(TimeMapImage, GreyNowMeansNoShiftAtMidGrey) {
   std::vector<float> grey(static_cast<std::size_t>(kW) * kH, 128.0f / 255.0f);
   write_map(dir.file("grey.png"), kW, kH, OIIO::TypeDesc::UINT8, grey);
   const GreyMap mid = load_map(dir.file("grey.png"));
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   TimeMapConfig config;
   config.image = "grey.png";
-  config.polarity = "grey-now";
+  config.polarity = MapPolarity::GreyNow;
   EXPECT_TRUE(same_as_age(render(*time_map(config, kCap, &mid), live), live, 0));
   // Darker is older: 64 / 255 is half way to black, half the depth.
   const GreyMap darker = uniform_map(kW, kH, 64.0f / 255.0f);
@@ -389,14 +392,14 @@ TEST(TimeMapImage, GreyNowMeansNoShiftAtMidGrey) {
 }
 
 TEST(TimeMapImage, StretchAndCentreFits) {
-  const LiveVolume live = coded_live(kCap);
+  const LiveRig live = coded_live(kCap);
   TimeMapConfig config;
   config.image = "small";
   // A black map of half the size: black-oldest = the whole depth.
   const GreyMap black = uniform_map(kW / 2, kH / 2, 0.0f);
-  config.fit = "stretch";
+  config.fit = MapFit::Stretch;
   EXPECT_TRUE(same_as_age(render(*time_map(config, kCap, &black), live), live, kCap - 1));
-  config.fit = "centre";
+  config.fit = MapFit::Centre;
   const Frame centred = render(*time_map(config, kCap, &black), live);
   for (int y = 0; y < kH; ++y) {
     for (int x = 0; x < kW; ++x) {
@@ -410,7 +413,7 @@ TEST(TimeMapImage, StretchAndCentreFits) {
   for (int y = 0; y < kH / 2; ++y) {
     for (int x = kW / 4; x < kW / 2; ++x) halves.values[static_cast<std::size_t>(y) * (kW / 2) + x] = 1.0f;
   }
-  config.fit = "stretch";
+  config.fit = MapFit::Stretch;
   const Frame stretched = render(*time_map(config, kCap, &halves), live);
   for (int x = 0; x < kW; ++x) {
     // Map column of output x: (x + 0.5) / 2 - 0.5, bilinear between columns 15 and 16.

@@ -350,23 +350,36 @@ TEST(RealFiles, VideoOutputsTakeTheContainersCodecOrTheOneAsked) {
   EXPECT_FALSE(fs::exists(dir.file("i.mp4")));
 }
 
-// `--renderer auto` chooses a renderer that can do the job before loading:
-// YUV input (three volumes) goes to the CPU even where GLES works; naming a
-// renderer that cannot is refused before anything is loaded.
-TEST(RealFiles, AutoRendererFallsBackForYuvInput) {
+// A YUV input (three volumes: Y, U, V) renders on every renderer the table
+// offers: each component on its own renderer of the chosen kind. Nearest on
+// the identity plane gives the input's first frame byte for byte, and an
+// oblique plane the software renderer's bytes.
+TEST(RealFiles, YuvInputRendersOnEveryRenderer) {
   REQUIRE_FFMPEG();
   ScratchDir dir;
   const std::string y4m = dir.file("in.y4m");
   make("-f lavfi -i testsrc=size=64x48:rate=25 -frames:v 4 -pix_fmt yuv420p " + y4m);
-  const auto automatic = run_stfx("render " + y4m + " " + kIdentity + " --renderer auto -o " + dir.file("a.y4m"));
-  ASSERT_EQ(automatic.exit_code, 0) << automatic.output;
-  EXPECT_THAT(automatic.output, HasSubstr("renderer software chosen"));
-  // One frame (the front plane only): the input's first, byte for byte.
   const auto first = [](const std::string& text) { return text.substr(text.find("FRAME"), 6 + 64 * 48 * 3 / 2); };
-  EXPECT_TRUE(first(test::read_file(dir.file("a.y4m"))) == first(test::read_file(y4m))) << "not the input's frame";
-  const auto gles = run_stfx("render " + y4m + " " + kIdentity + " --renderer gles -o " + dir.file("g.y4m"));
-  EXPECT_EQ(gles.exit_code, 2) << gles.output;
-  EXPECT_FALSE(fs::exists(dir.file("g.y4m")));
+  const std::string oblique = " --front '-3.5,-2.5,0.2;0.93,0.05,0.04;-0.04,0.97,0.03' --interp nearest -o ";
+  const auto software = run_stfx("render " + y4m + oblique + dir.file("software.y4m"));
+  ASSERT_EQ(software.exit_code, 0) << software.output;
+  int ran = 0;
+  for (const std::string renderer : {"software", "auto", "gles", "volumepro"}) {
+    const std::string out = dir.file(renderer + ".identity.y4m");
+    const auto identity = run_stfx("render " + y4m + " " + kIdentity + " --renderer " + renderer + " -o " + out);
+    if (identity.exit_code != 0 && renderer == "gles") {
+      EXPECT_THAT(identity.output, HasSubstr("gles")) << identity.output;  // not here: says why
+      continue;
+    }
+    ASSERT_EQ(identity.exit_code, 0) << renderer << ": " << identity.output;
+    EXPECT_TRUE(first(test::read_file(out)) == first(test::read_file(y4m))) << renderer << ": not the input's frame";
+    const std::string tilted = dir.file(renderer + ".oblique.y4m");
+    const auto sampled = run_stfx("render " + y4m + oblique + tilted + " --renderer " + renderer);
+    ASSERT_EQ(sampled.exit_code, 0) << renderer << ": " << sampled.output;
+    EXPECT_TRUE(test::read_file(tilted) == test::read_file(dir.file("software.y4m"))) << renderer;
+    ++ran;
+  }
+  EXPECT_GE(ran, 3);
 }
 
 }  // namespace

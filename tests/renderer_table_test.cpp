@@ -7,7 +7,7 @@
 
 #include "geometry/plane.h"
 #include "null/null_renderer.h"
-#include "renderer.h"
+#include "renderer_table.h"
 #include "sampling/resampler.h"
 #include "software/software_renderer.h"
 #include "synthetic.h"

@@ -25,6 +25,7 @@
 #include "control/run_loop.h"
 #include "live/clock.h"
 #include "presence/scripted_presence.h"
+#include "run_support.h"
 #include "sources.h"
 #include "test_support.h"
 
@@ -50,7 +51,7 @@ class HashSink final : public FrameSink {
 };
 
 Result<std::unique_ptr<PresenceProvider>> presence_for(const Config& config) {
-  if (config.presence.mode == "script") return make_scripted_presence(config.presence.script);
+  if (config.presence.mode == PresenceMode::Script) return make_scripted_presence(config.presence.script);
   return std::unique_ptr<PresenceProvider>(std::make_unique<NoPresence>());
 }
 
@@ -82,7 +83,7 @@ Outcome run(const Config& config, const std::string& spec, RunOptions options) {
 }
 
 RunOptions frames(std::int64_t n) {
-  RunOptions o;
+  RunOptions o = test::software_run();
   o.max_frames = n;
   o.quiet = true;
   o.watch_config = false;

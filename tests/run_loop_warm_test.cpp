@@ -176,7 +176,7 @@ Config piece(const char* toml, int threads, double prewarm) {
 }
 
 RunOptions frames(std::int64_t n, WarmCounters& counters) {
-  RunOptions o;
+  RunOptions o = test::software_run();
   o.max_frames = n;
   o.quiet = true;
   o.watch_config = false;

@@ -1,6 +1,6 @@
-// Shared by the tests that drive run_piece(): sinks that record what the loop
-// wrote (hashes, or whole pixels) and the presence factory of a piece with no
-// visitors.
+// Shared by the tests that drive run_piece(): the software renderer a run
+// samples through, sinks that record what the loop wrote (hashes, or whole
+// pixels) and the presence factory of a piece with no visitors.
 #pragma once
 
 #include <cstdint>
@@ -8,8 +8,18 @@
 #include <vector>
 
 #include "control/run_loop.h"
+#include "software/software_renderer.h"
 
 namespace stfx::test {
+
+// Run options whose renderer is this test's software renderer (one per
+// process: every run's piece allocates its own buffer in it).
+inline RunOptions software_run() {
+  static SoftwareRenderer renderer;
+  RunOptions options;
+  options.renderer = &renderer;
+  return options;
+}
 
 // Each frame's frame_hash(), in order.
 class HashSink final : public FrameSink {

@@ -25,6 +25,7 @@
 #include "control/service_notifier.h"
 #include "control/status_board.h"
 #include "live/clock.h"
+#include "run_support.h"
 #include "service_support.h"
 #include "sources.h"
 #include "test_support.h"
@@ -138,7 +139,7 @@ TEST_F(ServiceLoop, ReadyOnceAfterTheFirstFrameAndWatchdogOnlyAfterShownFrames) 
   RecordingSink sink(events);
   auto source = shapes();
   VirtualClock clock;
-  RunOptions options;
+  RunOptions options = test::software_run();
   options.max_frames = 20;
   options.quiet = true;
   options.notifier = &notifier;
@@ -168,7 +169,7 @@ TEST_F(ServiceLoop, PingsAreSpacedByTheInterval) {
   RecordingSink sink(events);
   auto source = shapes();
   VirtualClock clock;
-  RunOptions options;
+  RunOptions options = test::software_run();
   options.max_frames = 30;
   options.quiet = true;
   options.notifier = &notifier;
@@ -191,7 +192,7 @@ TEST_F(ServiceLoop, NoPingsWhileEveryFrameIsDropped) {
   // is more than a frame late on the real clock and dropped.
   SlowSource source(shapes(), std::chrono::milliseconds(100));
   SteadyClock clock;
-  RunOptions options;
+  RunOptions options = test::software_run();
   options.max_seconds = 12.0 / 30.0;
   options.quiet = true;
   options.notifier = &notifier;
@@ -210,7 +211,7 @@ TEST_F(ServiceLoop, PingsStopWhileTheSourceHangs) {
   std::atomic<bool> release{false};
   SlowSource source(shapes(), std::chrono::milliseconds(0), 10, &release);
   VirtualClock clock;
-  RunOptions options;
+  RunOptions options = test::software_run();
   options.quiet = true;
   options.notifier = &notifier;
   std::thread run([&] { ASSERT_TRUE(run_piece(config_, source, sink, clock, no_presence, options)); });
@@ -231,7 +232,7 @@ TEST_F(ServiceLoop, AForcedReloadAppliesAnUnchangedFileBetweenReloadingAndReady)
   auto source = shapes();
   VirtualClock clock;
   std::atomic<bool> reload{false};
-  RunOptions options;
+  RunOptions options = test::software_run();
   options.max_frames = 10;
   options.quiet = true;
   options.notifier = &notifier;
@@ -259,7 +260,7 @@ TEST_F(ServiceLoop, AForcedReloadOfABrokenFileKeepsThePieceAndStillEndsWithReady
   auto source = shapes();
   VirtualClock clock;
   std::atomic<bool> reload{false};
-  RunOptions options;
+  RunOptions options = test::software_run();
   options.max_frames = 10;
   options.quiet = true;
   options.watch_config = false;  // only SIGHUP reloads
@@ -285,7 +286,7 @@ TEST_F(ServiceLoop, StoppingIsToldOnceAlsoWhenTheRunFails) {
   RecordingSink sink(events, /*fail_at=*/3);
   auto source = shapes();
   VirtualClock clock;
-  RunOptions options;
+  RunOptions options = test::software_run();
   options.max_frames = 10;
   options.quiet = true;
   options.notifier = &notifier;
@@ -303,7 +304,7 @@ TEST_F(ServiceLoop, StatusLineWithFpsAndSceneOnceASecondAlsoWhenQuiet) {
   auto source = shapes();
   VirtualClock clock;
   StatusBoard board;
-  RunOptions options;
+  RunOptions options = test::software_run();
   options.max_frames = 60;
   options.quiet = true;  // no line on stderr, but systemd and the board still hear it
   options.notifier = &notifier;

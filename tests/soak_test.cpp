@@ -22,6 +22,7 @@
 #include "control/run_loop.h"
 #include "live/clock.h"
 #include "presence/scripted_presence.h"
+#include "run_support.h"
 #include "sources.h"
 #include "test_support.h"
 
@@ -207,7 +208,7 @@ TEST(Soak, MillionFramesKeepResidentMemoryAndOpenFilesFlat) {
   const int fds_before = open_fds();
 
   Samples s;
-  RunOptions options;
+  RunOptions options = test::software_run();
   options.max_frames = kFrames;
   options.quiet = true;
   options.watch_config = true;  // one stat() per frame, as in a gallery

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "io/format.h"
-#include "renderer.h"
+#include "renderer_table.h"
 #include "test_support.h"
 
 namespace stfx {

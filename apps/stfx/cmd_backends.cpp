@@ -5,7 +5,7 @@
 
 #include "cli_common.h"
 #include "commands.h"
-#include "renderer.h"
+#include "renderer_table.h"
 
 namespace stfx::cli {
 

@@ -1,5 +1,5 @@
 // stfx preview INPUT: an interactive window for finding sampling planes. The
-// left half is the software volume view (MIP) with the planes drawn into it,
+// left half is the volume view (MIP, on --renderer) with the planes drawn into it,
 // the right half the front plane's resampled frame. Keys: arrows orbit
 // (azimuth / elevation +-5 degrees), +/- zoom, w/s move the front plane +-1
 // frame along t, a/d tilt it about x (+-5 degrees), space plays the sliced
@@ -19,13 +19,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli_common.h"
+#include "clip_renderers.h"
 #include "commands.h"
 #include "geometry/plane_file.h"
 #include "io/load.h"
 #include "presenters/window_presenter.h"
 #include "sampling/colour.h"
-#include "sampling/render.h"
-#include "software/ray_caster.h"
+#include "sampling/frame_sampler.h"
 #include "view/view.h"
 
 namespace stfx::cli {
@@ -67,6 +67,7 @@ struct PreviewArguments {
   std::string frames;
   std::string planes_file;
   std::string save_planes = "preview.plane";
+  std::string renderer = "software";
   bool fullscreen = false;
   int threads = 0;
   InputArguments in;
@@ -109,21 +110,31 @@ int run_preview(const PreviewArguments& args) {
   }
   auto reader = open_reader(args.input, *options);
   if (!reader) return report(reader.error());
+  const bool yuv = (*reader)->info().format.model == ColourModel::Yuv420;
+  // The view's renderer, and for a YUV clip three more for its components
+  // (an interleaved clip's slice is sampled on the viewer itself).
+  auto viewer = open_clip_renderers(args.renderer, 1);
+  if (!viewer) return report(viewer.error());
+  ClipRenderers components;
+  if (yuv) {
+    auto opened = open_clip_renderers(args.renderer == "auto" ? viewer->first().name() : args.renderer, 3);
+    if (!opened) return report(opened.error());
+    components = std::move(opened.value());
+  }
   auto loaded = load_clip(**reader, args.input, range, *budget);
   if (!loaded) return report(loaded.error());
-  const Clip& clip = *loaded;
+  Clip& clip = *loaded;
   const int width = clip.format.width;
   const int height = clip.format.height;
   const int depth = clip.depth();
   if (depth < 1) return report(bad_input(args.input + ": no frames to preview"));
-
-  Volume converted;
-  const Volume* volume = &clip.components[0];
-  if (clip.format.model == ColourModel::Yuv420) {
+  if (yuv) {
     auto rgb = rgb_volume(clip, *budget);
     if (!rgb) return report(rgb.error());
-    converted = std::move(rgb.value());
-    volume = &converted;
+    if (auto held = viewer->first().adopt(std::move(rgb.value())); !held) return report(held.error());
+    if (auto held = hand_over(clip, components); !held) return report(held.error());
+  } else {
+    if (auto held = hand_over(clip, *viewer); !held) return report(held.error());
   }
 
   // Without a plane file the front plane starts as the middle frame.
@@ -142,14 +153,14 @@ int run_preview(const PreviewArguments& args) {
   std::fprintf(stderr, "stfx: %s\n", kPreviewKeys);
 
   const int threads = worker_threads(args.threads);
-  const SoftwareVolumeViewer viewer(volume->view(), args.threads);
   ViewSettings settings;
   settings.mode = ViewMode::Mip;
   settings.outline = true;
   settings.width = width;
   settings.height = height;
   settings.threads = args.threads;
-  FrameRenderer sampler(clip, clip.format, Interpolation::Linear, 0, threads);
+  FrameSampler sampler(yuv ? components.borrowed() : viewer->borrowed(), clip.format, clip.format,
+                       Interpolation::Linear, 0, threads);
 
   // The window shows one RGB frame: the view on the left, the slice on the right.
   Frame shown_frame;
@@ -241,9 +252,9 @@ int run_preview(const PreviewArguments& args) {
     if (dirty) {
       planes.front() = front.plane();
       settings.planes = planes;
-      auto rendered = viewer.render(settings, view);
+      auto rendered = viewer->first().render_view(settings, view);
       if (!rendered) return report(rendered.error());
-      sampler.render(planes.front(), slice);
+      if (auto sampled = sampler.sample(planes.front(), slice); !sampled) return report(sampled.error());
       convert_frame(slice, slice_rgb);
       const std::size_t half = static_cast<std::size_t>(width) * 3;
       for (int y = 0; y < height; ++y) {
@@ -268,6 +279,8 @@ Command add_preview_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("preview", "Interactive window: volume view and the front plane's frame");
   sub->add_option("INPUT", args->input, "video, image sequence, .y4m, .qcif, .y, .raw")->required();
   sub->add_option("--frames", args->frames, "input frames A:B (A to B-1)");
+  sub->add_option("--renderer", args->renderer,
+                  "software (default) | gles | volumepro[?options] | auto: what renders the view and the slice");
   sub->add_option("--planes", args->planes_file, "plane file to start from (default: the middle frame)");
   sub->add_option("--save-planes", args->save_planes, "where p saves the planes (default preview.plane)");
   sub->add_flag("--fullscreen", args->fullscreen, "fullscreen on the desktop");

@@ -10,15 +10,15 @@
 #include <spdlog/spdlog.h>
 
 #include "cli_common.h"
+#include "clip_renderers.h"
 #include "commands.h"
 #include "core/atomic_output.h"
 #include "core/interrupt.h"
 #include "geometry/plane_file.h"
 #include "geometry/slicing.h"
 #include "io/load.h"
-#include "renderer.h"
 #include "sampling/colour.h"
-#include "sampling/render.h"
+#include "sampling/frame_sampler.h"
 
 namespace stfx::cli {
 
@@ -95,57 +95,17 @@ Result<SliceOptions> slice_options(const RenderArguments& args, std::size_t key_
   return options;
 }
 
-// The software renderer: the clip in memory, sampled per component (YUV
-// clips keep three volumes, thesis 3.1) by FrameRenderer.
-Result<void> render_in_memory(const Clip& clip, const std::vector<Plane>& planes, Interpolation interpolation,
-                              int background, int threads, Frame& frame, FrameWriter& writer, Progress& progress) {
-  FrameRenderer renderer(clip, frame.format, interpolation, static_cast<std::uint8_t>(background), threads);
+// The clip's frames along each plane, through the renderers that hold its
+// components, into the writer.
+Result<void> render_planes(FrameSampler& sampler, const std::vector<Plane>& planes, Frame& frame, FrameWriter& writer,
+                           Progress& progress) {
   for (std::size_t k = 0; k < planes.size(); ++k) {
     if (interrupted()) return interrupted_error(std::string(interrupt_name()) + "; no output was written");
-    renderer.render(planes[k], frame);
+    STFX_TRY(sampler.sample(planes[k], frame));
     STFX_TRY(writer.write(frame));
     progress.update(k + 1);
   }
   return {};
-}
-
-// A device renderer (GLES): the clip's frames pushed into its volume once,
-// then one resample per plane, converted when the output's model differs.
-Result<void> render_on_device(Renderer& device, const Clip& clip, const std::vector<Plane>& planes,
-                              Interpolation interpolation, int background, Frame& frame, FrameWriter& writer,
-                              Progress& progress) {
-  if (clip.components.size() != 1) {
-    return bad_input(std::string("--renderer ") + device.name() +
-                     " samples grey, RGB and RGBA volumes; YUV inputs need --renderer software for now");
-  }
-  const Volume& volume = clip.components[0];
-  STFX_TRY(device.allocate(volume.layout(), clip.depth()));
-  if (volume.order() != VoxelOrder::Rows) return internal_error("render: a device is pushed frames in row order");
-  for (int t = 0; t < clip.depth(); ++t) STFX_TRY(device.push(volume.frame_at(static_cast<std::size_t>(t))));
-  SampleSettings settings;
-  settings.interpolation = interpolation;
-  settings.background.fill(static_cast<std::uint8_t>(background));
-  const bool convert = frame.format.model != clip.format.model;
-  Frame sampled;
-  sampled.allocate({frame.format.width, frame.format.height, clip.format.model});
-  for (std::size_t k = 0; k < planes.size(); ++k) {
-    if (interrupted()) return interrupted_error(std::string(interrupt_name()) + "; no output was written");
-    Frame& target = convert ? sampled : frame;
-    STFX_TRY(device.resample(planes[k], settings, target.planes[0]));
-    if (convert) convert_frame(sampled, frame);
-    STFX_TRY(writer.write(frame));
-    progress.update(k + 1);
-  }
-  return {};
-}
-
-// The CPU path samples every clip; a device samples one interleaved volume, so
-// a YUV clip (three volumes) stays on the CPU. Asked before loading.
-RendererCheck job_check(ColourModel model) {
-  return [model](const Renderer& renderer) -> std::string {
-    if (model != ColourModel::Yuv420 || renderer.samples_in_place()) return {};
-    return "samples grey, RGB and RGBA volumes; YUV inputs (QCIF, .yuv, .y, y4m) need --renderer software for now";
-  };
 }
 
 int run_render(const RenderArguments& args) {
@@ -209,24 +169,17 @@ int run_render(const RenderArguments& args) {
   if (!model) return report(model.error());
   out_format.model = *model;
 
-  // The renderer and the output are chosen before loading: a refusal costs nothing.
-  auto choice = open_renderer(args.renderer, job_check(info.format.model));
-  if (!choice) return report(choice.error());
-  Renderer& device = *choice->renderer;
-  if (args.renderer == "auto") {
-    std::string passed;
-    for (const std::string& reason : choice->passed_over) passed += "; " + reason;
-    spdlog::info("renderer {} chosen{}", device.name(),
-                 passed.empty() ? "" : " (passed over: " + passed.substr(2) + ")");
-  }
-  const bool in_memory = device.samples_in_place();
-  // The output frames (and a device's frame in the volume's model) are held
-  // beside the clip: claimed from the same budget before anything is allocated.
-  const FrameFormat sampled_format{out_format.width, out_format.height, info.format.model};
+  // The renderers (one per component) and the output are chosen before
+  // loading: a refusal costs nothing.
+  auto renderers = open_clip_renderers(args.renderer, info.format.plane_count());
+  if (!renderers) return report(renderers.error());
+  // The output frame (and a frame in the clip's model when the output's
+  // differs) are held beside the clip: claimed from the same budget before
+  // anything is allocated.
   const auto clip_size = info.frame_count ? clip_bytes(info, range) : std::optional<std::uint64_t>(0);
   if (!clip_size) return report(bad_input(args.input + ": its size overflows"));
   // Sides are at most 32768 (parse_size): these products fit in 64 bits.
-  const std::uint64_t frames_held = out_format.frame_bytes() + (in_memory ? 0 : sampled_format.frame_bytes());
+  const std::uint64_t frames_held = out_format.frame_bytes() + FrameSampler::scratch_bytes(info.format, out_format);
   if (auto fits = budget->reserve(frames_held + *clip_size, "the clip and the output frame (--size " +
                                                                 std::to_string(out_format.width) + "x" +
                                                                 std::to_string(out_format.height) + ")");
@@ -252,22 +205,25 @@ int run_render(const RenderArguments& args) {
   Clip clip;
   {
     Progress progress("loading", input_frames, show);
-    // The CPU resampler samples strips fastest; a device is pushed rows.
+    // Loaded in the order the renderer samples fastest (strips for the CPU
+    // resampler, rows for a device that copies them in).
     auto loaded = load_clip(
         **reader, args.input, range, *budget, [&](std::size_t done, std::size_t) { progress.update(done); },
-        in_memory ? fastest_voxel_order(*interpolation, info.format.channels()) : VoxelOrder::Rows);
+        renderers->first().preferred_order(*interpolation, info.format.channels()));
     if (!loaded) return report(loaded.error());
     clip = std::move(loaded.value());
   }
+  const int depth = clip.depth();
+  if (auto held = hand_over(clip, *renderers); !held) return report(held.error());
 
-  const int threads = worker_threads(args.threads);
+  FrameSampler sampler(renderers->borrowed(), clip.format, out_format, *interpolation,
+                       static_cast<std::uint8_t>(args.background), worker_threads(args.threads));
   Frame frame;
   frame.allocate(out_format);
   Progress progress("rendering", planes->size(), show);
-  auto written =
-      in_memory ? render_in_memory(clip, *planes, *interpolation, args.background, threads, frame, **writer, progress)
-                : render_on_device(device, clip, *planes, *interpolation, args.background, frame, **writer, progress);
-  if (!written) return report(written.error());
+  if (auto written = render_planes(sampler, *planes, frame, **writer, progress); !written) {
+    return report(written.error());
+  }
   // The plane file is written with the frames, after every check: a failed
   // render leaves neither.
   if (!args.save_planes.empty()) {
@@ -279,7 +235,7 @@ int run_render(const RenderArguments& args) {
   progress.done();
   std::printf("stfx: wrote %s of %dx%d %s to %s (from %s)\n", count_of(planes->size(), "frame").c_str(),
               out_format.width, out_format.height, to_string(out_format.model).c_str(), args.output.c_str(),
-              count_of(static_cast<std::size_t>(clip.depth()), "input frame").c_str());
+              count_of(static_cast<std::size_t>(depth), "input frame").c_str());
   return kExitOk;
 }
 

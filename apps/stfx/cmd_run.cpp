@@ -26,7 +26,7 @@
 #include "presence/scripted_presence.h"
 #include "presence/tracker.h"
 #include "presenters/presenter.h"
-#include "renderer.h"
+#include "renderer_table.h"
 #include "sd_notifier.h"
 #include "sources.h"
 #include "status_server.h"
@@ -125,12 +125,18 @@ class PresentSink final : public FrameSink {
 
 Result<std::unique_ptr<PresenceProvider>> make_presence(const Config& config) {
   const PresenceConfig& p = config.presence;
-  if (p.mode == "script") return make_scripted_presence(p.script);
-  if (p.mode == "tracker") return make_tracker_presence(p.tracker);
-  if (p.mode == "osc") {
-    auto osc = make_osc_presence(p.osc);
-    if (!osc) return osc.error();
-    return std::unique_ptr<PresenceProvider>(std::move(osc.value()));
+  switch (p.mode) {
+    case PresenceMode::Script:
+      return make_scripted_presence(p.script);
+    case PresenceMode::Tracker:
+      return make_tracker_presence(p.tracker);
+    case PresenceMode::Osc: {
+      auto osc = make_osc_presence(p.osc);
+      if (!osc) return osc.error();
+      return std::unique_ptr<PresenceProvider>(std::move(osc.value()));
+    }
+    case PresenceMode::None:
+      break;
   }
   return std::unique_ptr<PresenceProvider>(std::make_unique<NoPresence>());
 }
@@ -183,10 +189,14 @@ int run_command(const RunArguments& args) {
   const auto overrides = [args](Config& piece) -> Result<void> {
     if (args.threads >= 0) piece.render.threads = args.threads;
     if (!args.presence.empty()) {
-      if (args.presence == "script" && piece.presence.script.empty()) {
+      const auto mode = enum_from<PresenceMode>(kPresenceModes, args.presence);
+      if (!mode) {
+        return bad_input("--presence " + args.presence + ": not one of " + names_of<PresenceMode>(kPresenceModes));
+      }
+      if (*mode == PresenceMode::Script && piece.presence.script.empty()) {
         return bad_input("--presence script: " + piece.path + " has no [[presence.script]] visitors");
       }
-      piece.presence.mode = args.presence;
+      piece.presence.mode = *mode;
     }
     if (!args.scene.empty()) STFX_TRY(solo_scene(piece, args.scene));
     return {};
@@ -276,11 +286,9 @@ int run_command(const RunArguments& args) {
     spdlog::info("renderer {} chosen{}", choice->renderer->name(),
                  passed.empty() ? "" : " (passed over: " + passed.substr(2) + ")");
   }
-  // The CPU path itself (samples_in_place): effects sample the rolling buffer
-  // directly, no mirror.
-  std::unique_ptr<Renderer> device;
-  if (!choice->renderer->samples_in_place()) device = std::move(choice->renderer);
-  options.device = device.get();
+  // It holds the rolling buffer and samples every effect, whichever it is.
+  const std::unique_ptr<Renderer> renderer = std::move(choice->renderer);
+  options.renderer = renderer.get();
 
   // systemd: READY after the first shown frame, WATCHDOG while frames are shown.
   std::unique_ptr<ServiceNotifier> notifier = make_systemd_notifier();

@@ -10,14 +10,13 @@
 #include <spdlog/spdlog.h>
 
 #include "cli_common.h"
+#include "clip_renderers.h"
 #include "commands.h"
 #include "core/interrupt.h"
 #include "geometry/plane_file.h"
 #include "io/load.h"
-#include "renderer.h"
 #include "sampling/colour.h"
-#include "sampling/render.h"
-#include "software/ray_caster.h"
+#include "sampling/frame_sampler.h"
 #include "view/view.h"
 
 namespace stfx::cli {
@@ -104,16 +103,6 @@ Result<void> write_one(FrameWriter& writer, const Frame& frame) {
   return writer.write(*out);
 }
 
-// The CPU path views the loaded volume where it lies; any other renderer is
-// given the frames first (its own copy: GPU memory, a board's memory).
-Result<void> render_with(Renderer& device, const Volume& volume, const ViewSettings& settings, Image& image) {
-  if (device.samples_in_place()) return render_view(volume.view(), settings, image);
-  const VolumeView view = volume.view();
-  STFX_TRY(device.allocate({view.width, view.height, view.channels}, view.depth));
-  for (int t = 0; t < view.depth; ++t) STFX_TRY(device.push(view.frames[t]));
-  return device.render_view(settings, image);
-}
-
 int run_view(const ViewArguments& args) {
   if (args.threshold_min != ViewSettings::kUnset && args.threshold_max != ViewSettings::kUnset &&
       args.threshold_min > args.threshold_max) {
@@ -148,16 +137,11 @@ int run_view(const ViewArguments& args) {
     return report(bad_input(args.planes_file + ": no planes, so no front plane for --front-plane-image"));
   }
 
-  // The renderer and the outputs are chosen before loading: a refusal costs nothing.
-  auto choice = open_renderer(args.renderer);
-  if (!choice) return report(choice.error());
-  Renderer& device = *choice->renderer;
-  if (args.renderer == "auto") {
-    std::string passed;
-    for (const std::string& reason : choice->passed_over) passed += "; " + reason;
-    spdlog::info("renderer {} chosen{}", device.name(),
-                 passed.empty() ? "" : " (passed over: " + passed.substr(2) + ")");
-  }
+  // The renderer and the outputs are chosen before loading: a refusal costs
+  // nothing. It views an RGB (or grey) volume; a YUV clip is viewed
+  // converted to RGB.
+  auto viewer = open_clip_renderers(args.renderer, 1);
+  if (!viewer) return report(viewer.error());
   FrameFormat view_format;
   auto writer =
       open_image_writer(args.output, {settings->width, settings->height, ColourModel::Rgb}, args.force, view_format);
@@ -174,18 +158,27 @@ int run_view(const ViewArguments& args) {
   install_interrupt_handlers();
   auto loaded = load_clip(**reader, args.input, range, *budget);
   if (!loaded) return report(loaded.error());
-  const Clip& clip = *loaded;
-  Volume converted;
-  const Volume* volume = &clip.components[0];
+  Clip& clip = *loaded;
+  const int depth = clip.depth();
+  // The front plane is sampled from the clip's own components: on the viewer
+  // itself for an interleaved clip, on three more of its kind (Y, U, V) for YUV.
+  ClipRenderers sampled;
   if (clip.format.model == ColourModel::Yuv420) {
     auto rgb = rgb_volume(clip, *budget);
     if (!rgb) return report(rgb.error());
-    converted = std::move(rgb.value());
-    volume = &converted;
+    if (auto held = viewer->first().adopt(std::move(rgb.value())); !held) return report(held.error());
+    if (front_writer) {
+      auto opened = open_clip_renderers(args.renderer == "auto" ? viewer->first().name() : args.renderer, 3);
+      if (!opened) return report(opened.error());
+      sampled = std::move(opened.value());
+      if (auto held = hand_over(clip, sampled); !held) return report(held.error());
+    }
+  } else {
+    if (auto held = hand_over(clip, *viewer); !held) return report(held.error());
   }
 
   Image image;
-  auto rendered = render_with(device, *volume, *settings, image);
+  auto rendered = viewer->first().render_view(*settings, image);
   if (!rendered) return report(rendered.error());
   Frame frame;
   frame.format = {image.layout.width, image.layout.height, ColourModel::Rgb};
@@ -194,11 +187,12 @@ int run_view(const ViewArguments& args) {
   if (!written) return report(written.error());
 
   if (front_writer) {
-    const int threads = worker_threads(args.threads);
-    FrameRenderer renderer(clip, front_format, Interpolation::Linear, 0, threads);
+    const ClipRenderers& holders = sampled.components.empty() ? *viewer : sampled;
+    FrameSampler sampler(holders.borrowed(), clip.format, front_format, Interpolation::Linear, 0,
+                         worker_threads(args.threads));
     Frame front;
     front.allocate(front_format);
-    renderer.render(settings->planes.front(), front);
+    if (auto done = sampler.sample(settings->planes.front(), front); !done) return report(done.error());
     auto front_written = write_one(*front_writer, front);
     if (!front_written) return report(front_written.error());
   }
@@ -208,7 +202,7 @@ int run_view(const ViewArguments& args) {
     if (auto finished = front_writer->finish(); !finished) return report(finished.error());
   }
   std::printf("stfx: wrote a %dx%d %s view of %dx%dx%d to %s\n", settings->width, settings->height,
-              to_string(settings->mode), clip.format.width, clip.format.height, clip.depth(), args.output.c_str());
+              to_string(settings->mode), clip.format.width, clip.format.height, depth, args.output.c_str());
   return kExitOk;
 }
 

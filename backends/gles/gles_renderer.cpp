@@ -106,6 +106,7 @@ class GlesRenderer final : public Renderer {
     loc_step_hi_ = glGetUniformLocation(program_, "u_step_hi");
     loc_size_ = glGetUniformLocation(program_, "u_size");
     loc_capacity_ = glGetUniformLocation(program_, "u_capacity");
+    loc_held_ = glGetUniformLocation(program_, "u_held");
     loc_head_ = glGetUniformLocation(program_, "u_head");
     loc_linear_ = glGetUniformLocation(program_, "u_linear");
     loc_cubic_ = glGetUniformLocation(program_, "u_cubic");
@@ -236,6 +237,7 @@ class GlesRenderer final : public Renderer {
   }
 
   [[nodiscard]] int depth() const override { return depth_; }
+  [[nodiscard]] int capacity() const override { return capacity_; }
 
   Result<void> resample(const Plane& plane, const SampleSettings& settings, Image& out) override {
     if (out.layout.channels != layout_.channels) {
@@ -261,7 +263,10 @@ class GlesRenderer final : public Renderer {
     glUniform3ui(loc_step_lo_, static_cast<GLuint>(sx), static_cast<GLuint>(sy), static_cast<GLuint>(st));
     glUniform3ui(loc_step_hi_, static_cast<GLuint>(sx >> 32), static_cast<GLuint>(sy >> 32),
                  static_cast<GLuint>(st >> 32));
-    glUniform3i(loc_size_, layout_.width, layout_.height, depth_);
+    // The ring's whole time extent, as the CPU's; the shader clamps t below
+    // the frames held to the oldest one.
+    glUniform3i(loc_size_, layout_.width, layout_.height, capacity_);
+    glUniform1i(loc_held_, depth_);
     glUniform1i(loc_capacity_, capacity_);
     glUniform1i(loc_head_, head_);
     glUniform1i(loc_linear_, settings.interpolation == Interpolation::Linear ? 1 : 0);
@@ -482,7 +487,7 @@ class GlesRenderer final : public Renderer {
 
   // The CPU resampler's per-row plan (gles/row_plan.h), one texture row each.
   void upload_rows(const Plane& plane, Interpolation interpolation, int width, int height) {
-    gles::plan_rows(plane, interpolation, layout_.channels, width, height, layout_.width, layout_.height, depth_,
+    gles::plan_rows(plane, interpolation, layout_.channels, width, height, layout_.width, layout_.height, capacity_,
                     row_words_);
     glBindTexture(GL_TEXTURE_2D, rows_);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
@@ -509,6 +514,7 @@ class GlesRenderer final : public Renderer {
   GLint max_size_ = 0;
   std::array<GLint, 2> max_output_{0, 0};
   GLuint program_ = 0;
+  GLint loc_held_ = -1;
   GLint loc_step_lo_ = -1, loc_step_hi_ = -1, loc_size_ = -1, loc_capacity_ = -1, loc_head_ = -1, loc_linear_ = -1,
         loc_cubic_ = -1, loc_background_ = -1;
   GLuint vertex_array_ = 0;

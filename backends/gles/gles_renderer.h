@@ -9,7 +9,7 @@
 
 #include "core/result.h"
 #include "gles/dmabuf_importer.h"
-#include "renderer.h"
+#include "render/renderer.h"
 
 namespace stfx {
 

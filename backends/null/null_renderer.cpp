@@ -18,6 +18,7 @@ class NullRenderer final : public Renderer {
     return {};
   }
   [[nodiscard]] int depth() const override { return depth_; }
+  [[nodiscard]] int capacity() const override { return capacity_; }
   Result<void> resample(const Plane& /*plane*/, const SampleSettings& settings, Image& out) override {
     const int c = out.layout.channels;
     for (std::size_t i = 0; i + static_cast<std::size_t>(c) <= out.pixels.size(); i += static_cast<std::size_t>(c)) {

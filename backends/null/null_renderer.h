@@ -5,7 +5,7 @@
 
 #include <memory>
 
-#include "renderer.h"
+#include "render/renderer.h"
 
 namespace stfx {
 

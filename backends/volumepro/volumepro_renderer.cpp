@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "live/delay_sampler.h"
+#include "live/live_volume.h"
 #include "sampling/resampler.h"
 #include "view/view.h"
 
@@ -73,6 +74,7 @@ class VolumeProRenderer final : public Renderer {
     capacity_ = capacity;
     pushed_ = 0;
     ages_.assign(static_cast<std::size_t>(capacity), nullptr);
+    in_order_.assign(static_cast<std::size_t>(capacity), nullptr);
     return {};
   }
 
@@ -84,6 +86,7 @@ class VolumeProRenderer final : public Renderer {
   }
 
   [[nodiscard]] int depth() const override { return static_cast<int>(std::min<long long>(pushed_, capacity_)); }
+  [[nodiscard]] int capacity() const override { return capacity_; }
 
   // The plane in board voxels (the identity unless downsampled), sampled by
   // the CPU resampler from the resident voxels.
@@ -98,7 +101,15 @@ class VolumeProRenderer final : public Renderer {
     mapped.origin = (plane.origin - o) / s;
     mapped.u = plane.u / s;
     mapped.v = plane.v / s;
-    stfx::resample(board_.voxels(), mapped, out, settings);
+    VolumeView voxels = board_.voxels();
+    if (s.z == 1.0 && o.z == 0.0) {
+      // Frames kept whole along t: the ring's extent with the rolling
+      // buffer's clamping while it fills, as every renderer samples it.
+      fill_ring_tables(voxels, ages_, in_order_);
+      voxels.depth = capacity_;
+      voxels.frames = in_order_.data();
+    }
+    stfx::resample(voxels, mapped, out, settings);
     return {};
   }
 
@@ -121,11 +132,7 @@ class VolumeProRenderer final : public Renderer {
                        std::to_string(out.layout.height) +
                        " time map (downsampled to fit its memory); time maps need them at full size");
     }
-    const int held = voxels.depth;
-    for (std::size_t age = 0; age < ages_.size(); ++age) {
-      const int a = std::min(static_cast<int>(age), held - 1);
-      ages_[age] = voxels.frames[held - 1 - a];
-    }
+    fill_ring_tables(voxels, ages_, in_order_);
     sample_mapped_frame(
         {ages_.data(), static_cast<int>(ages_.size()) - 1, out.layout.width, out.layout.height, request.shutter},
         request.map, request.scale, request.offset, request.threads, out.pixels.data());
@@ -183,7 +190,8 @@ class VolumeProRenderer final : public Renderer {
   PlaneLayout layout_;
   int capacity_ = 0;
   long long pushed_ = 0;
-  std::vector<const std::uint8_t*> ages_;  // age-ordered resident frames, clamped to those held
+  std::vector<const std::uint8_t*> ages_;      // age-ordered resident frames, clamped to those held
+  std::vector<const std::uint8_t*> in_order_;  // the same in time order over the capacity
   Classification classification_;
   bool classified_ = false;
 };

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <utility>
 
+#include "sources.h"
 #include "spec_params.h"
 #include "v4l2/v4l2_source.h"
 

@@ -30,7 +30,7 @@
 #include "core/result.h"
 #include "live/clock.h"
 #include "live_source.h"
-#include "sources.h"
+#include "source_spec.h"
 #include "v4l2/v4l2_device.h"
 
 namespace stfx::capture {

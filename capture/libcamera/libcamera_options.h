@@ -22,7 +22,7 @@
 #include "camera_request.h"
 #include "core/result.h"
 #include "io/format.h"
-#include "sources.h"
+#include "source_spec.h"
 #include "v4l2/pixel_converter.h"
 
 namespace stfx::capture {

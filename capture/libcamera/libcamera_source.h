@@ -16,7 +16,7 @@
 
 #include "core/result.h"
 #include "live_source.h"
-#include "sources.h"
+#include "source_spec.h"
 
 namespace stfx::capture {
 

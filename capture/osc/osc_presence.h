@@ -18,9 +18,9 @@
 #include <cstdint>
 #include <memory>
 
-#include "control/config.h"
 #include "core/result.h"
 #include "live/presence.h"
+#include "presence/presence_settings.h"
 
 namespace stfx {
 

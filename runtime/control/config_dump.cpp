@@ -32,6 +32,11 @@ class Writer {
   void value(const std::string& key, int number) { raw(key, std::to_string(number)); }
   void value(const std::string& key, std::uint32_t number) { raw(key, std::to_string(number)); }
   void value(const std::string& key, bool flag) { raw(key, flag ? "true" : "false"); }
+  // A choice, spelled by its module's names.
+  template <class E, std::size_t N>
+  void value(const std::string& key, E choice, const std::array<EnumName<E>, N>& names) {
+    raw(key, str(std::string(name_of<E>(names, choice))));
+  }
 
   // An array whose elements are already TOML text; one a line when long.
   void list(const std::string& key, const std::vector<std::string>& items) {
@@ -119,7 +124,7 @@ std::string plane_text(const PlaneConfig& plane) {
 
 void write_presence(Writer& w, const PresenceConfig& presence) {
   w.header("presence");
-  w.value("mode", presence.mode);
+  w.value("mode", presence.mode, kPresenceModes);
   w.header("presence.tracker");
   w.value("scale", presence.tracker.scale);
   w.value("history", presence.tracker.history);
@@ -147,13 +152,13 @@ void write_presence(Writer& w, const PresenceConfig& presence) {
 void write_scene(Writer& w, const SceneConfig& scene) {
   w.array_header("scene");
   w.value("name", scene.name);
-  w.value("effect", scene.effect);
+  w.value("effect", scene.effect, kEffectKinds);
   w.value("duration", scene.duration);
   w.value("transition", scene.transition);
 
   const PlanesConfig& planes = scene.planes;
   w.header("scene.planes");
-  w.value("mode", planes.mode);
+  w.value("mode", planes.mode, kPlaneModes);
   w.raw("front", plane_text(planes.front));
   w.raw("back", plane_text(planes.back));
   std::vector<std::string> list;
@@ -162,20 +167,20 @@ void write_scene(Writer& w, const SceneConfig& scene) {
   w.list("planes", list);
   w.value("slices", planes.slices);
   w.value("step", planes.step);
-  w.value("axes", planes.axes);
+  w.value("axes", planes.axes, kAxesInterpolations);
   w.value("constrain", planes.constrain);
-  w.value("cycle", planes.cycle);
+  w.value("cycle", planes.cycle, kPlaneCycles);
 
   const TimeMapConfig& map = scene.time_map;
   w.header("scene.time_map");
   w.value("image", map.image);
-  w.value("generator", map.generator);
-  w.value("polarity", map.polarity);
+  w.value("generator", map.generator, kMapGenerators);
+  w.value("polarity", map.polarity, kMapPolarities);
   w.value("depth", map.depth);
   w.value("gain", map.gain);
   w.value("offset", map.offset);
   w.value("invert", map.invert);
-  w.value("fit", map.fit);
+  w.value("fit", map.fit, kMapFits);
   w.value("shutter", map.shutter);
   w.value("noise_scale", map.noise_scale);
   w.value("seed", map.seed);
@@ -185,7 +190,7 @@ void write_scene(Writer& w, const SceneConfig& scene) {
   w.header("scene.liquid");
   w.value("depth", liquid.depth);
   w.value("radius", liquid.radius);
-  w.value("falloff", liquid.falloff);
+  w.value("falloff", liquid.falloff, kFalloffs);
   w.value("attack", liquid.attack);
   w.value("relax", liquid.relax);
   w.value("diffusion", liquid.diffusion);
@@ -200,8 +205,8 @@ void write_scene(Writer& w, const SceneConfig& scene) {
     keys.reserve(track.keys.size());
     for (const std::array<double, 2>& key : track.keys) keys.push_back(Writer::numbers(key.data(), key.size()));
     w.list("keys", keys);
-    w.value("ease", track.ease);
-    w.value("repeat", track.repeat);
+    w.value("ease", track.ease, kEases);
+    w.value("repeat", track.repeat, kRepeats);
   }
 }
 
@@ -225,7 +230,7 @@ std::string dump_config(const Config& config) {
 
   w.header("render");
   w.value("threads", config.render.threads);
-  w.value("interpolation", config.render.interpolation);
+  w.value("interpolation", config.render.interpolation, kInterpolations);
   w.value("prewarm", config.render.prewarm);
 
   w.header("output");
@@ -235,7 +240,7 @@ std::string dump_config(const Config& config) {
   for (const SceneConfig& scene : config.scenes) write_scene(w, scene);
 
   w.header("playlist");
-  w.value("order", config.playlist.order);
+  w.value("order", config.playlist.order, kPlaylistOrders);
   w.value("loop", config.playlist.loop);
   w.value("seed", config.playlist.seed);
 

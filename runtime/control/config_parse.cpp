@@ -29,11 +29,17 @@
 
 namespace stfx {
 
-std::vector<std::string> animatable_params(const std::string& effect) {
-  if (effect == "planes")
-    return {"front.age", "front.tilt_x", "front.tilt_y", "back.age", "back.tilt_x", "back.tilt_y", "step"};
-  if (effect == "time-map") return {"gain", "offset", "depth"};
-  if (effect == "liquid-time") return {"depth", "radius", "attack", "relax"};
+std::vector<std::string> animatable_params(EffectKind effect) {
+  switch (effect) {
+    case EffectKind::Planes:
+      return {"front.age", "front.tilt_x", "front.tilt_y", "back.age", "back.tilt_x", "back.tilt_y", "step"};
+    case EffectKind::TimeMap:
+      return {"gain", "offset", "depth"};
+    case EffectKind::LiquidTime:
+      return {"depth", "radius", "attack", "relax"};
+    case EffectKind::Passthrough:
+      break;
+  }
   return {};
 }
 
@@ -125,7 +131,7 @@ Result<void> read_buffer(const TableReader& t, BufferConfig& buffer) {
 Result<void> read_render(const TableReader& t, RenderConfig& render) {
   STFX_TRY(t.allow_only({"threads", "interpolation", "prewarm"}));
   STFX_TRY(t.get("threads", render.threads, 0, 1024));
-  STFX_TRY(t.get_enum("interpolation", render.interpolation, {"nearest", "linear", "cubic"}));
+  STFX_TRY(t.get_enum("interpolation", render.interpolation, kInterpolations));
   STFX_TRY(t.get_duration("prewarm", render.prewarm, Range{0.0, 0.1}));
   return {};
 }
@@ -216,7 +222,7 @@ Result<void> read_visitor(const TableReader& t, ScriptedVisitor& visitor) {
 Result<void> read_presence(const TableReader& t, PresenceConfig& presence) {
   const Context& ctx = t.context();
   STFX_TRY(t.allow_only({"mode", "tracker", "osc", "script"}));
-  STFX_TRY(t.get_enum("mode", presence.mode, {"none", "tracker", "osc", "script"}));
+  STFX_TRY(t.get_enum("mode", presence.mode, kPresenceModes));
   auto tracker = t.table("tracker");
   if (!tracker) return tracker.error();
   if (*tracker != nullptr) STFX_TRY(read_tracker(TableReader(ctx, **tracker, t.sub("tracker")), presence.tracker));
@@ -237,14 +243,14 @@ Result<void> read_presence(const TableReader& t, PresenceConfig& presence) {
       presence.script.push_back(std::move(visitor));
     }
   }
-  if (presence.mode == "script" && presence.script.empty())
+  if (presence.mode == PresenceMode::Script && presence.script.empty())
     return t.error_at_key("mode", "mode script without visitors (expected at least one [[presence.script]])");
   return {};
 }
 
 Result<void> read_playlist(const TableReader& t, PlaylistConfig& playlist) {
   STFX_TRY(t.allow_only({"order", "loop", "seed"}));
-  STFX_TRY(t.get_enum("order", playlist.order, {"sequence", "shuffle"}));
+  STFX_TRY(t.get_enum("order", playlist.order, kPlaylistOrders));
   STFX_TRY(t.get("loop", playlist.loop));
   STFX_TRY(t.get("seed", playlist.seed));
   return {};
@@ -351,7 +357,7 @@ Result<void> read_scenes(const TableReader& root, int buffer_frames, std::vector
   if (node == nullptr) {
     SceneConfig scene;
     scene.name = "passthrough";
-    scene.effect = "passthrough";
+    scene.effect = EffectKind::Passthrough;
     // The same clamp as a written [[scene]] gets (read_scene): without it the
     // dump of a short buffer's config did not parse (found by fuzz/config_fuzz).
     scene.liquid.depth = std::min(scene.liquid.depth, static_cast<double>(buffer_frames - 1));

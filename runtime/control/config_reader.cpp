@@ -320,15 +320,15 @@ Result<void> TableReader::get_duration(std::string_view key, double& out, const 
   return {};
 }
 
-Result<void> TableReader::get_enum(std::string_view key, std::string& out,
-                                   std::initializer_list<std::string_view> allowed) const {
+Result<void> TableReader::get_choice(std::string_view key, std::string& out, const std::string& expected,
+                                     const std::function<bool(const std::string&)>& known) const {
   const toml::node* n = table_.get(key);
   if (n == nullptr) return {};
   auto value = string_value(ctx_, *n, sub(key));
   if (!value) return value.error();
-  if (std::find(allowed.begin(), allowed.end(), *value) == allowed.end())
-    return error_at(ctx_, n->source(), sub(key),
-                    in_quotes(*value) + " is not a choice (expected " + one_of(allowed) + ")");
+  if (!known(*value)) {
+    return error_at(ctx_, n->source(), sub(key), in_quotes(*value) + " is not a choice (expected " + expected + ")");
+  }
   out = std::move(*value);
   return {};
 }

@@ -4,7 +4,9 @@
 // (a missing key: at its table's position). Not part of the public API.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <functional>
 #include <initializer_list>
 #include <limits>
 #include <string>
@@ -13,6 +15,7 @@
 
 #include <toml++/toml.h>
 
+#include "core/enum_names.h"
 #include "core/result.h"
 
 namespace stfx::config_detail {
@@ -72,8 +75,16 @@ class TableReader {
   [[nodiscard]] Result<void> get(std::string_view key, bool& out) const;
   [[nodiscard]] Result<void> get(std::string_view key, std::string& out) const;
   [[nodiscard]] Result<void> get_duration(std::string_view key, double& out, const Range& range) const;
-  [[nodiscard]] Result<void> get_enum(std::string_view key, std::string& out,
-                                      std::initializer_list<std::string_view> allowed) const;
+  // A choice, named as the setting's module spells it (core/enum_names.h):
+  // parsed here, once.
+  template <class E, std::size_t N>
+  [[nodiscard]] Result<void> get_enum(std::string_view key, E& out, const std::array<EnumName<E>, N>& names) const {
+    std::string text;
+    STFX_TRY(get_choice(key, text, names_of<E>(names),
+                        [&](const std::string& t) { return enum_from<E>(names, t).has_value(); }));
+    if (!text.empty()) out = *enum_from<E>(names, text);
+    return {};
+  }
   // A file path, resolved against the config's folder.
   [[nodiscard]] Result<void> get_path(std::string_view key, std::string& out) const;
   // get_path(), and where the key is ("FILE:LINE:COLUMN: path.key") for a
@@ -94,6 +105,11 @@ class TableReader {
   [[nodiscard]] Error error_at_key(std::string_view key, const std::string& problem) const;
 
  private:
+  // The string under `key` into `out` when `known(it)`; else the error
+  // "... is not a choice (expected EXPECTED)" at the key. Absent: nothing.
+  [[nodiscard]] Result<void> get_choice(std::string_view key, std::string& out, const std::string& expected,
+                                        const std::function<bool(const std::string&)>& known) const;
+
   const Context& ctx_;
   const toml::table& table_;
   std::string path_;

@@ -82,7 +82,7 @@ Result<PlaneConfig> read_plane(const Context& ctx, const toml::node& node, const
 
 Result<void> read_planes(const TableReader& t, PlanesConfig& planes) {
   STFX_TRY(t.allow_only({"mode", "front", "back", "planes", "slices", "step", "axes", "constrain", "cycle"}));
-  STFX_TRY(t.get_enum("mode", planes.mode, {"fixed", "explicit", "parallel", "interpolate"}));
+  STFX_TRY(t.get_enum("mode", planes.mode, kPlaneModes));
   if (const toml::node* n = t.node("front")) {
     auto plane = read_plane(t.context(), *n, t.sub("front"));
     if (!plane) return plane.error();
@@ -104,13 +104,14 @@ Result<void> read_planes(const TableReader& t, PlanesConfig& planes) {
   }
   STFX_TRY(t.get("slices", planes.slices, 1, 100000));
   STFX_TRY(t.get("step", planes.step, Range{}));
-  STFX_TRY(t.get_enum("axes", planes.axes, {"linear", "slerp"}));
+  STFX_TRY(t.get_enum("axes", planes.axes, kAxesInterpolations));
   STFX_TRY(t.get("constrain", planes.constrain));
-  STFX_TRY(t.get_enum("cycle", planes.cycle, {"loop", "ping-pong"}));
-  const std::size_t needed = planes.mode == "explicit" ? 1 : 0;  // interpolate runs front -> planes... -> back
+  STFX_TRY(t.get_enum("cycle", planes.cycle, kPlaneCycles));
+  const std::size_t needed = planes.mode == PlaneMode::Explicit ? 1 : 0;  // interpolate runs front -> planes... -> back
   if (planes.planes.size() < needed) {
-    const std::string problem = "mode " + planes.mode + " needs at least " + std::to_string(needed) + " plane" +
-                                (needed == 1 ? "" : "s") + ", got " + std::to_string(planes.planes.size()) +
+    const std::string problem = "mode " + std::string(name_of<PlaneMode>(kPlaneModes, planes.mode)) +
+                                " needs at least " + std::to_string(needed) + " plane" + (needed == 1 ? "" : "s") +
+                                ", got " + std::to_string(planes.planes.size()) +
                                 " (expected planes = [ { age = ... }, ... ])";
     if (t.has("planes")) return t.error_at_key("planes", problem);
     return t.error(t.sub("planes"), problem);
@@ -122,13 +123,13 @@ Result<void> read_time_map(const TableReader& t, TimeMapConfig& map) {
   STFX_TRY(t.allow_only({"image", "generator", "polarity", "depth", "gain", "offset", "invert", "fit", "shutter",
                          "noise_scale", "seed", "slit_width"}));
   STFX_TRY(t.get_path_with_place("image", map.image, map.image_place));
-  STFX_TRY(t.get_enum("generator", map.generator, {"horizontal", "vertical", "radial", "noise", "slit-scan"}));
-  STFX_TRY(t.get_enum("polarity", map.polarity, {"black-oldest", "white-oldest", "grey-now"}));
+  STFX_TRY(t.get_enum("generator", map.generator, kMapGenerators));
+  STFX_TRY(t.get_enum("polarity", map.polarity, kMapPolarities));
   STFX_TRY(t.get("depth", map.depth, Range{}));
   STFX_TRY(t.get("gain", map.gain, Range{}));
   STFX_TRY(t.get("offset", map.offset, Range{}));
   STFX_TRY(t.get("invert", map.invert));
-  STFX_TRY(t.get_enum("fit", map.fit, {"stretch", "centre"}));
+  STFX_TRY(t.get_enum("fit", map.fit, kMapFits));
   STFX_TRY(t.get("shutter", map.shutter, 1, 64));
   STFX_TRY(t.get("noise_scale", map.noise_scale, Range{0.001, 1.0}));
   STFX_TRY(t.get("seed", map.seed));
@@ -141,7 +142,7 @@ Result<void> read_liquid(const TableReader& t, int buffer_frames, LiquidConfig& 
       {"depth", "radius", "falloff", "attack", "relax", "diffusion", "ripple", "field_divisor", "shutter"}));
   STFX_TRY(t.get("depth", liquid.depth, Range{0.0, static_cast<double>(buffer_frames - 1)}));
   STFX_TRY(t.get("radius", liquid.radius, Range{0.0, 1.0}));
-  STFX_TRY(t.get_enum("falloff", liquid.falloff, {"smooth", "linear", "gaussian"}));
+  STFX_TRY(t.get_enum("falloff", liquid.falloff, kFalloffs));
   STFX_TRY(t.get_duration("attack", liquid.attack, Range{0.0, 60.0}));
   STFX_TRY(t.get_duration("relax", liquid.relax, Range{0.01, 600.0}));
   STFX_TRY(t.get("diffusion", liquid.diffusion, Range{0.0, 1.0}));
@@ -152,8 +153,8 @@ Result<void> read_liquid(const TableReader& t, int buffer_frames, LiquidConfig& 
 }
 
 // The values an animated parameter may take (the same as its key's range).
-Range param_range(const std::string& effect, const std::string& param, int buffer_frames) {
-  if (effect == "liquid-time") {
+Range param_range(EffectKind effect, const std::string& param, int buffer_frames) {
+  if (effect == EffectKind::LiquidTime) {
     if (param == "depth") return Range{0.0, static_cast<double>(buffer_frames - 1)};
     if (param == "radius") return Range{0.0, 1.0};
     if (param == "attack") return Range{0.0, 60.0};
@@ -176,14 +177,14 @@ Result<void> read_track(const TableReader& t, const std::string& scene_path, con
   const Context& ctx = t.context();
   STFX_TRY(t.allow_only({"param", "keys", "ease", "repeat"}));
   const std::vector<std::string> params = animatable_params(scene.effect);
+  const std::string effect(name_of<EffectKind>(kEffectKinds, scene.effect));
   const std::string expected =
-      params.empty() ? "(expected no [[scene.animate]]: effect " + scene.effect + " has no animatable parameters)"
+      params.empty() ? "(expected no [[scene.animate]]: effect " + effect + " has no animatable parameters)"
                      : "(expected " + names_list(params) + ")";
   if (!t.has("param")) return t.error(t.sub("param"), "missing " + expected);
   STFX_TRY(t.get("param", track.param));
   if (std::find(params.begin(), params.end(), track.param) == params.end())
-    return t.error_at_key("param",
-                          in_quotes(track.param) + " cannot be animated in effect " + scene.effect + " " + expected);
+    return t.error_at_key("param", in_quotes(track.param) + " cannot be animated in effect " + effect + " " + expected);
   const bool front = track.param.rfind("front.", 0) == 0;
   const bool back = track.param.rfind("back.", 0) == 0;
   if ((front && !scene.planes.front.short_form) || (back && !scene.planes.back.short_form))
@@ -213,8 +214,8 @@ Result<void> read_track(const TableReader& t, const std::string& scene_path, con
     if (!value) return value.error();
     track.keys.push_back({*at, *value});
   }
-  STFX_TRY(t.get_enum("ease", track.ease, {"linear", "in", "out", "in-out", "step"}));
-  STFX_TRY(t.get_enum("repeat", track.repeat, {"hold", "loop", "ping-pong"}));
+  STFX_TRY(t.get_enum("ease", track.ease, kEases));
+  STFX_TRY(t.get_enum("repeat", track.repeat, kRepeats));
   return {};
 }
 
@@ -227,7 +228,7 @@ Result<void> read_scene(const Context& ctx, const toml::table& table, std::size_
   scene.name = "scene-" + std::to_string(index + 1);
   STFX_TRY(t.get("name", scene.name));
   if (scene.name.empty()) return t.error_at_key("name", "empty name (expected a name, or no name key)");
-  STFX_TRY(t.get_enum("effect", scene.effect, {"passthrough", "planes", "time-map", "liquid-time"}));
+  STFX_TRY(t.get_enum("effect", scene.effect, kEffectKinds));
   STFX_TRY(t.get_duration("duration", scene.duration, Range{0.0, kInf, true}));
   if (t.has("transition")) {
     STFX_TRY(t.get_duration("transition", scene.transition, Range{0.0, kInf}));

@@ -97,7 +97,7 @@ Result<Timeline> Timeline::create(const Config& config) {
   }
   t.cycle_length_ = std::accumulate(t.durations_.begin(), t.durations_.end(), 0.0);
   t.loop_ = config.playlist.loop;
-  t.shuffle_ = config.playlist.order == "shuffle";
+  t.shuffle_ = config.playlist.order == PlaylistOrder::Shuffle;
   t.seed_ = config.playlist.seed;
   for (std::vector<int>* order : {&t.previous_order_, &t.order_, &t.next_order_, &t.scratch_}) {
     order->resize(config.scenes.size());

@@ -13,6 +13,20 @@
 namespace stfx {
 namespace {
 
+// The time map with its image (when it has one) loaded against the budget.
+Result<std::unique_ptr<Effect>> make_time_map(const TimeMapConfig& config, int w, int h, int capacity,
+                                              MemoryBudget& budget) {
+  GreyMap map;
+  if (!config.image.empty()) {
+    auto loaded = load_map_image(config.image, budget);
+    if (!loaded) return loaded.error();
+    map = std::move(loaded.value());
+  }
+  auto e = TimeMapEffect::create(config, &map, w, h, capacity);
+  if (!e) return e.error();
+  return std::unique_ptr<Effect>(std::move(e.value()));
+}
+
 Result<std::unique_ptr<Effect>> make_effect(const Config& config, const SceneConfig& scene, const FrameFormat& format,
                                             MemoryBudget& budget) {
   const int w = format.width;
@@ -20,46 +34,49 @@ Result<std::unique_ptr<Effect>> make_effect(const Config& config, const SceneCon
   const int capacity = config.buffer.frames;
   const std::string where = config.path + ": scene " + scene.name + ": ";
   auto fail = [&](const Error& e) -> Error { return Error{e.kind, where + e.message}; };
-  if (scene.effect == "passthrough") return std::unique_ptr<Effect>(std::make_unique<PassthroughEffect>());
-  if (scene.effect == "planes") {
-    auto interp = parse_interpolation(config.render.interpolation);
-    if (!interp) return fail(interp.error());
-    auto e = PlaneEffect::create(scene.planes, *interp, w, h, capacity);
-    if (!e) return fail(e.error());
-    return std::unique_ptr<Effect>(std::move(e.value()));
-  }
-  if (scene.effect == "time-map") {
-    GreyMap map;
-    if (!scene.time_map.image.empty()) {
-      auto loaded = load_map_image(scene.time_map.image, budget);
-      if (!loaded) return fail(loaded.error());
-      map = std::move(loaded.value());
+  switch (scene.effect) {
+    case EffectKind::Passthrough:
+      return std::unique_ptr<Effect>(std::make_unique<PassthroughEffect>());
+    case EffectKind::Planes: {
+      auto e = PlaneEffect::create(scene.planes, config.render.interpolation, w, h, capacity);
+      if (!e) return fail(e.error());
+      return std::unique_ptr<Effect>(std::move(e.value()));
     }
-    auto e = TimeMapEffect::create(scene.time_map, &map, w, h, capacity);
-    if (!e) return fail(e.error());
-    return std::unique_ptr<Effect>(std::move(e.value()));
+    case EffectKind::TimeMap: {
+      auto e = make_time_map(scene.time_map, w, h, capacity, budget);
+      if (!e) return fail(e.error());
+      return e;
+    }
+    case EffectKind::LiquidTime: {
+      auto e = LiquidTimeEffect::create(scene.liquid, w, h, capacity);
+      if (!e) return fail(e.error());
+      return std::unique_ptr<Effect>(std::move(e.value()));
+    }
   }
-  if (scene.effect == "liquid-time") {
-    auto e = LiquidTimeEffect::create(scene.liquid, w, h, capacity);
-    if (!e) return fail(e.error());
-    return std::unique_ptr<Effect>(std::move(e.value()));
-  }
-  return bad_input(where + "unknown effect \"" + scene.effect + "\"");
+  return internal_error(where + "an effect without a maker");
 }
 
 }  // namespace
 
-Result<std::unique_ptr<Piece>> Piece::create(const Config& config, const FrameFormat& format, Renderer* device,
+Result<std::unique_ptr<Piece>> Piece::create(const Config& config, const FrameFormat& format, Renderer& renderer,
                                              std::uint64_t memory_budget) {
+  if (format.model != ColourModel::Rgb) {
+    return internal_error("rolling buffer: the live pipeline works in RGB, got " + to_string(format.model));
+  }
+  if (config.buffer.frames < 2) return bad_input("buffer.frames must be at least 2");
+  if (config.buffer.step < 1) return bad_input("buffer.step must be at least 1");
   auto piece = std::make_unique<Piece>();
   Piece& p = *piece;
-  p.device_ = device;
+  p.renderer_ = &renderer;
   p.config_ = config;
   p.format_ = format;
+  p.intake_ = FrameIntake({config.buffer.frames, config.buffer.step, config.buffer.prefill});
   MemoryBudget budget = memory_budget > 0 ? MemoryBudget(memory_budget) : MemoryBudget::from_physical_ram();
-  auto buffer = LiveVolume::create(format, {config.buffer.frames, config.buffer.step, config.buffer.prefill}, budget);
-  if (!buffer) return buffer.error();
-  p.buffer_ = std::move(buffer.value());
+  // The renderer holds the buffer (in main memory for software): it counts
+  // against the budget before the effects' maps are loaded.
+  const auto ring_bytes = Volume::bytes_needed(format.plane(0), static_cast<std::uint64_t>(config.buffer.frames));
+  if (!ring_bytes) return bad_input("rolling buffer: its size overflows");
+  STFX_TRY(budget.reserve(*ring_bytes, "rolling buffer"));
   for (const SceneConfig& scene : config.scenes) {
     auto effect = make_effect(config, scene, format, budget);
     if (!effect) return effect.error();
@@ -68,7 +85,8 @@ Result<std::unique_ptr<Piece>> Piece::create(const Config& config, const FrameFo
     for (const EaseTrack& animate : scene.animate) {
       double* target = runtime.effect->param(animate.param);
       if (target == nullptr) {
-        return bad_input(config.path + ": scene " + scene.name + ": " + scene.effect + " has no parameter " +
+        return bad_input(config.path + ": scene " + scene.name + ": " +
+                         std::string(name_of<EffectKind>(kEffectKinds, scene.effect)) + " has no parameter " +
                          animate.param + " to animate");
       }
       auto track = Track::create(animate);
@@ -96,38 +114,36 @@ Result<std::unique_ptr<Piece>> Piece::create(const Config& config, const FrameFo
 }
 
 bool Piece::adopt_buffer(Piece& previous) {
-  if (previous.format_ != format_ || previous.buffer_.capacity() != buffer_.capacity() ||
-      previous.buffer_.step() != buffer_.step() || previous.buffer_.empty()) {
+  if (previous.renderer_ != renderer_ || previous.stale_ || previous.format_ != format_ ||
+      previous.buffer_capacity() != buffer_capacity() || previous.intake_.options().step != intake_.options().step) {
     return false;
   }
-  buffer_ = std::move(previous.buffer_);
-  // The device already mirrors that buffer when it is the same device.
-  device_stale_ = previous.device_ != device_ || previous.device_stale_;
+  intake_ = previous.intake_;  // the step keeps its phase
+  stale_ = false;
+  previous.stale_ = true;  // the buffer is this piece's now
   return true;
 }
 
 Result<void> Piece::ingest(const Frame& frame, const DmabufFrame* camera) {
-  const bool kept = buffer_.offer(frame);
-  if (device_ == nullptr) return {};
-  if (device_stale_) {
-    // (Re)fill the device from the buffer, oldest first: at start, and after a
-    // reload that changed the buffer's shape. Not on the per-frame path.
-    STFX_TRY(device_->allocate(format_.plane(0), buffer_.capacity()));
-    for (int age = buffer_.size() - 1; age >= 0; --age) STFX_TRY(device_->push(buffer_.frame_by_age(age)));
-    device_stale_ = false;
-    return {};
+  if (stale_) {
+    // At start, and after a reload that changed the buffer's shape: not on
+    // the per-frame path.
+    STFX_TRY(renderer_->allocate(format_.plane(0), buffer_capacity()));
+    stale_ = false;
   }
-  if (!kept) return {};
-  if (camera != nullptr && !import_failed_) {
-    auto imported = device_->push_dmabuf(*camera);
+  const int copies = intake_.copies_of_next(renderer_->depth());
+  if (copies == 0) return {};
+  if (copies == 1 && camera != nullptr && !import_failed_) {
+    auto imported = renderer_->push_dmabuf(*camera);
     if (imported) {
       ++imported_frames_;
       return {};
     }
-    spdlog::warn("{}: camera frames are copied from now on: {}", device_->name(), imported.error().message);
+    spdlog::warn("{}: camera frames are copied from now on: {}", renderer_->name(), imported.error().message);
     import_failed_ = true;
   }
-  return device_->push(buffer_.frame_by_age(0));
+  for (int k = 0; k < copies; ++k) STFX_TRY(renderer_->push(frame.planes[0].pixels.data()));
+  return {};
 }
 
 Result<void> Piece::render_scene(SceneRuntime& scene, double scene_time, std::int64_t instance, double dt,
@@ -137,7 +153,7 @@ Result<void> Piece::render_scene(SceneRuntime& scene, double scene_time, std::in
     scene.instance = instance;
   }
   for (BoundTrack& bound : scene.tracks) *bound.target = bound.track.at(scene_time);
-  const RenderContext ctx{buffer_, scene_time, dt, presence, threads_, device_};
+  const RenderContext ctx{*renderer_, scene_time, dt, presence, threads_};
   return scene.effect->render(ctx, out);
 }
 

@@ -1,11 +1,17 @@
-// A piece: one loaded config made runnable. Owns the rolling buffer, one
-// effect per scene (with its keyframe tracks bound to the effect's
-// parameters), the timeline and the schedule, and the scratch frames of a
-// crossfade; everything is allocated here, nothing per frame.
+// A piece: one loaded config made runnable. Owns one effect per scene (with
+// its keyframe tracks bound to the effect's parameters), the timeline and the
+// schedule, the intake that decides which input frames enter the rolling
+// buffer, and the scratch frame of a crossfade; everything is allocated here,
+// nothing per frame. The rolling buffer itself is the renderer's (software,
+// GLES, VolumePro alike): the piece pushes frames into it and its effects
+// sample it, all through the Renderer interface.
 //
-// Ownership: create() returns a unique_ptr the run loop owns; adopt_buffer()
-// moves the previous piece's rolling buffer in on a hot reload, so the past
-// survives a config edit when the buffer's shape did not change.
+// Ownership: create() returns a unique_ptr the run loop owns; the renderer is
+// borrowed and outlives every piece made with it. create() does not call the
+// renderer (a reload builds pieces off the frame thread); the first ingest()
+// (re)allocates its buffer unless adopt_buffer() kept the previous piece's:
+// on a hot reload the past survives a config edit when the buffer's shape did
+// not change.
 #pragma once
 
 #include <cstdint>
@@ -19,12 +25,12 @@
 #include "core/result.h"
 #include "live/easing.h"
 #include "live/effect.h"
-#include "live/live_volume.h"
+#include "live/frame_intake.h"
 
 namespace stfx {
 
 struct FrameReport {
-  // A device renderer failed this frame (the CPU path cannot fail).
+  // The renderer failed this frame.
   std::optional<Error> failure;
   const std::string* scene = nullptr;  // what is showing (the idle scene's name or "black" when closed)
   const std::string* next = nullptr;   // fading in, or nullptr
@@ -36,31 +42,33 @@ struct FrameReport {
 
 class Piece {
  public:
-  // `format`: the source's (RGB). `threads`: 0 = every core.
-  // `device`: a device renderer the effects sample through (borrowed, must
-  // outlive the piece), or nullptr for the CPU path.
-  // `memory_budget`: bytes the buffer and the effects' maps may take (0: 75 %
-  // of physical RAM; run --memory-budget).
-  static Result<std::unique_ptr<Piece>> create(const Config& config, const FrameFormat& format,
-                                               Renderer* device = nullptr, std::uint64_t memory_budget = 0);
+  // `format`: the source's (RGB). `renderer`: holds the rolling buffer and
+  // samples every effect (borrowed). `memory_budget`: bytes the buffer and
+  // the effects' maps may take (0: 75 % of physical RAM; run --memory-budget).
+  static Result<std::unique_ptr<Piece>> create(const Config& config, const FrameFormat& format, Renderer& renderer,
+                                               std::uint64_t memory_budget = 0);
 
-  // One input frame into the rolling buffer (kept or skipped by buffer.step),
-  // mirrored to the device renderer: one slice per kept frame. `camera`: the
-  // same frame as the camera's DMABUF (or nullptr): a device that takes them
-  // imports it instead of the copy; once an import fails (logged once), this
-  // piece copies every frame, that one included.
+  // One input frame into the renderer's rolling buffer (kept or skipped by
+  // buffer.step, the first one prefilled): one slice per kept frame.
+  // `camera`: the same frame as the camera's DMABUF (or nullptr): a renderer
+  // that takes them imports it instead of the copy; once an import fails
+  // (logged once), this piece copies every frame, that one included.
   Result<void> ingest(const Frame& frame, const DmabufFrame* camera = nullptr);
-  // Frames the device took as DMABUF (the rest were copied).
+  // Frames the renderer took as DMABUF (the rest were copied).
   [[nodiscard]] std::int64_t imported_frames() const { return imported_frames_; }
   // The output frame at `seconds` of run time; `dt` since the previous one.
   // Requires at least one ingest(). `out` must be allocated to the format.
   FrameReport render(double seconds, double dt, const LocalTime& when, const PresenceSnapshot& presence, Frame& out);
 
-  // Takes `previous`'s rolling buffer when both have the same shape.
+  // Keeps `previous`'s rolling buffer (in the same renderer) when both have
+  // the same shape.
   bool adopt_buffer(Piece& previous);
 
   [[nodiscard]] const Config& config() const { return config_; }
-  [[nodiscard]] const LiveVolume& buffer() const { return buffer_; }
+  // Frames the rolling buffer holds (0 until this piece's first ingest()
+  // when it did not adopt a buffer), and how many it can.
+  [[nodiscard]] int buffer_fill() const { return stale_ ? 0 : renderer_->depth(); }
+  [[nodiscard]] int buffer_capacity() const { return intake_.options().capacity; }
   // The render's team size (render.threads, 0 resolved to every core).
   [[nodiscard]] int threads() const { return threads_; }
   // The effect of scene `index` (tests reach into Liquid Time's field).
@@ -81,7 +89,9 @@ class Piece {
 
   Config config_;
   FrameFormat format_;
-  LiveVolume buffer_;
+  Renderer* renderer_ = nullptr;  // never null
+  FrameIntake intake_;
+  bool stale_ = true;  // the renderer does not hold this piece's buffer yet
   std::vector<SceneRuntime> scenes_;
   Timeline timeline_;
   Schedule schedule_;
@@ -91,8 +101,6 @@ class Piece {
   std::int64_t closures_ = 0;
   int threads_ = 1;
   Frame incoming_;  // the scene fading in
-  Renderer* device_ = nullptr;
-  bool device_stale_ = true;  // the device does not hold this buffer's frames yet
   bool import_failed_ = false;
   std::int64_t imported_frames_ = 0;
   std::string black_ = "black";

@@ -14,11 +14,11 @@ FileStamp stamp_of(const std::string& path) {
           static_cast<std::int64_t>(st.st_size)};
 }
 
-Reloader::Reloader(std::string path, FrameFormat format, Renderer* device, std::uint64_t memory_budget,
+Reloader::Reloader(std::string path, FrameFormat format, Renderer& renderer, std::uint64_t memory_budget,
                    bool synchronous, std::function<Result<void>(Config&)> adjust, double delay)
     : path_(std::move(path)),
       format_(format),
-      device_(device),
+      renderer_(renderer),
       memory_budget_(memory_budget),
       synchronous_(synchronous),
       adjust_(std::move(adjust)),
@@ -40,20 +40,15 @@ ReloadOutcome Reloader::work(FileStamp stamp, bool forced) const {
   if (outcome.config && adjust_) {
     if (auto adjusted = adjust_(*outcome.config); !adjusted) outcome.config = adjusted.error();
   }
-  // The CPU path builds the piece here too (its maps, its buffer); a device's
-  // pieces are built on the frame thread, in take().
-  if (device_ == nullptr) build_piece(outcome);
-  return outcome;
-}
-
-void Reloader::build_piece(ReloadOutcome& outcome) const {
-  if (!outcome.config || outcome.piece) return;
-  auto piece = Piece::create(*outcome.config, format_, device_, memory_budget_);
-  if (piece) {
-    outcome.piece = std::move(piece.value());
-  } else {
-    outcome.config = piece.error();
+  if (outcome.config) {
+    auto piece = Piece::create(*outcome.config, format_, renderer_, memory_budget_);
+    if (piece) {
+      outcome.piece = std::move(piece.value());
+    } else {
+      outcome.config = piece.error();
+    }
   }
+  return outcome;
 }
 
 void Reloader::start(FileStamp stamp, bool forced) {
@@ -70,9 +65,7 @@ void Reloader::start(FileStamp stamp, bool forced) {
 std::optional<ReloadOutcome> Reloader::take() {
   if (!job_.valid()) return std::nullopt;
   if (job_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return std::nullopt;
-  ReloadOutcome outcome = job_.get();
-  build_piece(outcome);
-  return outcome;
+  return job_.get();
 }
 
 }  // namespace stfx

@@ -1,13 +1,13 @@
 // Reloading an edited piece without stalling the frames: the config is read,
-// checked and (on the CPU path) built into a Piece on a worker thread while the
-// run loop keeps showing frames; the loop swaps it in at a frame boundary
+// checked and built into a Piece on a worker thread while the run loop keeps
+// showing frames; the loop swaps it in at a frame boundary
 // (run_loop.cpp). A config of 20k scenes then never freezes the output nor
 // starves the watchdog. Under the virtual clock the work is done at once, on
 // the frame thread, so that replays stay bit-identical.
 //
 // Ownership: take() transfers the built Piece (a unique_ptr) to the caller.
-// The device renderer is borrowed; pieces that sample through it are built on
-// the frame thread (take()), as the device's context belongs to that thread.
+// The renderer is borrowed; building a piece never calls it (piece.h), so a
+// GPU context that belongs to the frame thread is only used there.
 #pragma once
 
 #include <cstdint>
@@ -47,7 +47,7 @@ class Reloader {
  public:
   // `delay`: seconds the worker waits before reading (tests of a slow reload).
   // `adjust`: applied to each config read (the command line's overrides), may be null.
-  Reloader(std::string path, FrameFormat format, Renderer* device, std::uint64_t memory_budget, bool synchronous,
+  Reloader(std::string path, FrameFormat format, Renderer& renderer, std::uint64_t memory_budget, bool synchronous,
            std::function<Result<void>(Config&)> adjust = {}, double delay = 0.0);
   ~Reloader();  // waits for a job under way
   Reloader(const Reloader&) = delete;
@@ -61,12 +61,10 @@ class Reloader {
 
  private:
   ReloadOutcome work(FileStamp stamp, bool forced) const;
-  // The outcome's piece from its config, unless it has one or no config.
-  void build_piece(ReloadOutcome& outcome) const;
 
   std::string path_;
   FrameFormat format_;
-  Renderer* device_;
+  Renderer& renderer_;
   std::uint64_t memory_budget_;
   bool synchronous_;
   std::function<Result<void>(Config&)> adjust_;

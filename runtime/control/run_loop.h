@@ -83,9 +83,10 @@ struct RunOptions {
   ServiceNotifier* notifier = nullptr;
   // Where the status page reads the run's numbers, borrowed; nullptr: none.
   StatusBoard* board = nullptr;
-  // A device renderer the effects sample through (GLES), borrowed for the
-  // run; nullptr: the CPU.
-  Renderer* device = nullptr;
+  // The renderer that holds the rolling buffer and samples every effect
+  // (software, GLES, VolumePro: the caller opens it from the table),
+  // borrowed for the run. Required.
+  Renderer* renderer = nullptr;
   // Bytes the piece's buffer and maps may take (0: 75 % of physical RAM).
   std::uint64_t memory_budget = 0;
   // Tests: seconds a reload's worker waits before reading the file (a slow

@@ -7,6 +7,14 @@
 namespace stfx {
 namespace {
 
+struct DelayRowArgs {
+  const std::uint8_t* const* ages = nullptr;  // age-ordered frames (LiveVolume::ages())
+  int max_age = 0;                            // ages[0..max_age] exist
+  std::size_t row_offset = 0;                 // byte offset of this row in a frame
+  int width = 0;
+  int shutter = 1;  // frames averaged, >= 1
+};
+
 // Pixels per chunk: their fixed-point delays are computed in one vectorisable
 // pass into a small stack array, then the gather-and-blend pass reads them.
 constexpr int kChunk = 2048;
@@ -106,15 +114,6 @@ void sample_row(const DelayRowArgs& args, const float* delay, float scale, float
 }
 
 }  // namespace
-
-void sample_delay_row(const DelayRowArgs& args, const float* delay, std::uint8_t* out) {
-  sample_row(args, delay, 1.0f, 0.0f, out);
-}
-
-void sample_mapped_row(const DelayRowArgs& args, const float* map, float scale, float offset_frames,
-                       std::uint8_t* out) {
-  sample_row(args, map, scale, offset_frames, out);
-}
 
 void sample_mapped_frame(const MappedFrame& frame, const float* map, float scale, float offset, int threads,
                          std::uint8_t* out) {

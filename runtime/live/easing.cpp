@@ -4,22 +4,6 @@
 
 namespace stfx {
 
-Result<Ease> parse_ease(const std::string& name) {
-  if (name == "linear") return Ease::Linear;
-  if (name == "in") return Ease::In;
-  if (name == "out") return Ease::Out;
-  if (name == "in-out") return Ease::InOut;
-  if (name == "step") return Ease::Step;
-  return bad_input("ease \"" + name + "\" is not one of linear, in, out, in-out, step");
-}
-
-Result<Repeat> parse_repeat(const std::string& name) {
-  if (name == "hold") return Repeat::Hold;
-  if (name == "loop") return Repeat::Loop;
-  if (name == "ping-pong") return Repeat::PingPong;
-  return bad_input("repeat \"" + name + "\" is not one of hold, loop, ping-pong");
-}
-
 double ease(Ease kind, double s) {
   switch (kind) {
     case Ease::Linear:
@@ -46,12 +30,8 @@ Result<Track> Track::create(const EaseTrack& config) {
     }
     track.keys_.emplace_back(key[0], key[1]);
   }
-  auto e = parse_ease(config.ease);
-  if (!e) return e.error();
-  auto r = parse_repeat(config.repeat);
-  if (!r) return r.error();
-  track.ease_ = *e;
-  track.repeat_ = *r;
+  track.ease_ = config.ease;
+  track.repeat_ = config.repeat;
   return track;
 }
 

@@ -2,14 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 namespace stfx {
 
 Result<void> PassthroughEffect::render(const RenderContext& ctx, Frame& out) {
-  // The newest frame is in main memory on every backend: a copy, no device round trip.
-  std::memcpy(out.planes[0].pixels.data(), ctx.stv.frame_by_age(0), out.planes[0].pixels.size());
-  return {};
+  return ctx.renderer.copy_newest(out.planes[0]);
 }
 
 void crossfade(const Frame& a, const Frame& b, double weight, Frame& out, int threads) {

@@ -1,7 +1,8 @@
 // An effect turns the rolling STV into one output frame: each is a kind of
-// sampling surface (planes, a per-pixel time map, the Liquid-Time field), the
-// software renderer evaluates it. Effects are made when a config is loaded
-// and then allocate nothing per frame.
+// sampling surface (planes, a per-pixel time map, the Liquid-Time field) that
+// the renderer evaluates, whichever it is (software, GLES, VolumePro): effects
+// only ever call the Renderer interface. Effects are made when a config is
+// loaded and then allocate nothing per frame.
 //
 // Ownership: the controller owns its effects (unique_ptr); the context's
 // references are borrowed for the call.
@@ -10,7 +11,6 @@
 #include <cstdint>
 #include <string>
 
-#include "live/live_volume.h"
 #include "live/presence.h"
 #include "render/renderer.h"
 #include "stv/frame.h"
@@ -18,21 +18,20 @@
 namespace stfx {
 
 struct RenderContext {
-  const LiveVolume& stv;
+  // Holds the rolling buffer (capacity frames once filled, see
+  // live/frame_intake.h) and samples it.
+  Renderer& renderer;
   double scene_time = 0.0;  // seconds since the scene started
   double dt = 0.0;          // seconds since the previous output frame
   const PresenceSnapshot& presence;
   int threads = 1;
-  // A device renderer holding a mirror of `stv` (GLES): effects sample
-  // through it. nullptr: the CPU samples `stv` directly (the software path).
-  Renderer* device = nullptr;
 };
 
 class Effect {
  public:
   virtual ~Effect() = default;
-  // `out` is allocated to ctx.stv.format() by the caller. Fails only when a
-  // device renderer fails (the CPU path cannot).
+  // `out` is allocated to the buffer's format by the caller. Fails only when
+  // the renderer fails.
   virtual Result<void> render(const RenderContext& ctx, Frame& out) = 0;
   // The scene (re)starts: forget any state (the Liquid-Time field).
   virtual void reset() {}

@@ -5,23 +5,13 @@
 #include <algorithm>
 #include <cmath>
 
-#include "live/delay_sampler.h"
-
 namespace stfx {
 
 Result<std::unique_ptr<LiquidTimeEffect>> LiquidTimeEffect::create(const LiquidConfig& config, int width, int height,
                                                                    int capacity) {
   auto effect = std::make_unique<LiquidTimeEffect>();
   LiquidTimeEffect& e = *effect;
-  if (config.falloff == "smooth") {
-    e.falloff_ = Falloff::Smooth;
-  } else if (config.falloff == "linear") {
-    e.falloff_ = Falloff::Linear;
-  } else if (config.falloff == "gaussian") {
-    e.falloff_ = Falloff::Gaussian;
-  } else {
-    return bad_input("liquid.falloff \"" + config.falloff + "\" is not one of smooth, linear, gaussian");
-  }
+  e.falloff_ = config.falloff;
   if (config.field_divisor < 1) return bad_input("liquid.field_divisor must be at least 1");
   e.width_ = width;
   e.height_ = height;
@@ -52,7 +42,7 @@ Result<std::unique_ptr<LiquidTimeEffect>> LiquidTimeEffect::create(const LiquidC
     e.column_weight_[static_cast<std::size_t>(x)] = e.field_w_ > 1 ? static_cast<float>(f - cell) : 0.0f;
   }
   e.max_threads_ = std::max(1, omp_get_max_threads());
-  e.rows_.assign(static_cast<std::size_t>(e.max_threads_) * width, 0.0f);
+  e.delays_.assign(static_cast<std::size_t>(width) * height, 0.0f);
   return effect;
 }
 
@@ -186,20 +176,10 @@ double LiquidTimeEffect::delay_at(double x, double y) const {
 
 Result<void> LiquidTimeEffect::render(const RenderContext& ctx, Frame& out) {
   step(ctx.presence, ctx.dt);
-  DelayRowArgs args;
-  args.ages = ctx.stv.ages();
-  args.max_age = ctx.stv.capacity() - 1;
-  args.width = width_;
-  args.shutter = shutter_;
-  const std::size_t row_bytes = static_cast<std::size_t>(width_) * 3;
-  std::uint8_t* pixels = out.planes[0].pixels.data();
   const int threads = std::min(ctx.threads, max_threads_);
-  const bool on_device = ctx.device != nullptr;
-  if (on_device && device_delays_.empty()) device_delays_.resize(static_cast<std::size_t>(width_) * height_);
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) firstprivate(args)
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (int y = 0; y < height_; ++y) {
-    float* row = on_device ? device_delays_.data() + static_cast<std::size_t>(y) * width_
-                           : rows_.data() + static_cast<std::size_t>(omp_get_thread_num()) * width_;
+    float* row = delays_.data() + static_cast<std::size_t>(y) * width_;
     const double fy = std::clamp((y + 0.5) / divisor_ - 0.5, 0.0, field_h_ - 1.0);
     const int y0 = std::min(static_cast<int>(fy), std::max(0, field_h_ - 2));
     const int y1 = std::min(y0 + 1, field_h_ - 1);
@@ -214,13 +194,8 @@ Result<void> LiquidTimeEffect::render(const RenderContext& ctx, Frame& out) {
       const float b = bottom[c0] + (bottom[c1] - bottom[c0]) * ax;
       row[x] = t + (b - t) * ay;
     }
-    if (on_device) continue;  // the device samples the whole frame below
-    args.row_offset = static_cast<std::size_t>(y) * row_bytes;
-    sample_delay_row(args, row, pixels + args.row_offset);
   }
-  if (on_device)
-    return ctx.device->sample_delays({device_delays_.data(), 1.0f, 0.0f, shutter_, ctx.threads}, out.planes[0]);
-  return {};
+  return ctx.renderer.sample_delays({delays_.data(), 1.0f, 0.0f, shutter_, ctx.threads}, out.planes[0]);
 }
 
 }  // namespace stfx

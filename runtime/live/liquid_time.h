@@ -20,13 +20,11 @@
 #include <memory>
 #include <vector>
 
-#include "control/config.h"
 #include "core/result.h"
 #include "live/effect.h"
+#include "live/liquid_settings.h"
 
 namespace stfx {
-
-enum class Falloff { Smooth, Linear, Gaussian };
 
 class LiquidTimeEffect final : public Effect {
  public:
@@ -68,8 +66,7 @@ class LiquidTimeEffect final : public Effect {
   std::vector<float> scratch_;        // diffusion pass
   std::vector<int> column_cell_;      // per output column: left field cell
   std::vector<float> column_weight_;  // and the weight of the right one
-  std::vector<float> rows_;           // per thread: one row of per-pixel delays
-  std::vector<float> device_delays_;  // the whole frame's delays for a device renderer (sized on first use)
+  std::vector<float> delays_;         // width x height: the frame's per-pixel delays, what the renderer samples
   int max_threads_ = 1;
 };
 

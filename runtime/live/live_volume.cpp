@@ -4,51 +4,57 @@
 
 namespace stfx {
 
-Result<LiveVolume> LiveVolume::create(const FrameFormat& format, const LiveVolumeOptions& options,
-                                      MemoryBudget& budget) {
-  if (format.model != ColourModel::Rgb) {
-    return internal_error("rolling buffer: the live pipeline works in RGB, got " + to_string(format.model));
+Result<LiveVolume> LiveVolume::create(const PlaneLayout& layout, int capacity, MemoryBudget& budget, VoxelOrder order) {
+  if (layout.channels < 1 || layout.channels > 4) {
+    return internal_error("rolling buffer: 1 to 4 channels, got " + std::to_string(layout.channels));
   }
-  if (options.capacity < 2) return bad_input("buffer.frames must be at least 2");
-  if (options.step < 1) return bad_input("buffer.step must be at least 1");
-  auto volume = Volume::create(format.plane(0), static_cast<std::size_t>(options.capacity), budget, "rolling buffer");
+  if (capacity < 1) return bad_input("rolling buffer: capacity must be at least 1");
+  auto volume = Volume::create(layout, static_cast<std::size_t>(capacity), budget, "rolling buffer", order);
   if (!volume) return volume.error();
+  return adopt(std::move(volume.value()));
+}
+
+LiveVolume LiveVolume::adopt(Volume&& volume) {
   LiveVolume live;
-  live.format_ = format;
-  live.volume_ = std::move(volume.value());
-  live.capacity_ = options.capacity;
-  live.step_ = options.step;
-  live.prefill_ = options.prefill;
-  live.ages_.assign(static_cast<std::size_t>(options.capacity), nullptr);
-  live.in_order_.assign(static_cast<std::size_t>(options.capacity), nullptr);
+  live.capacity_ = static_cast<int>(volume.capacity());
+  live.volume_ = std::move(volume);
+  live.ages_.assign(static_cast<std::size_t>(live.capacity_), nullptr);
+  live.in_order_.assign(static_cast<std::size_t>(live.capacity_), nullptr);
+  if (!live.empty()) live.rebuild_tables();
   return live;
 }
 
-bool LiveVolume::offer(const Frame& frame) {
-  const std::uint64_t index = offered_++;
-  if (index % static_cast<std::uint64_t>(step_) != 0) return false;
-  const std::uint8_t* pixels = frame.planes[0].pixels.data();
-  if (volume_.size() == 0 && prefill_) {
-    for (int k = 0; k < capacity_; ++k) volume_.push(pixels);
-  } else {
-    volume_.push(pixels);
-  }
+void LiveVolume::push(const std::uint8_t* pixels) {
+  volume_.push(pixels);
   rebuild_tables();
-  return true;
+}
+
+void fill_ring_tables(const VolumeView& held, std::vector<const std::uint8_t*>& ages,
+                      std::vector<const std::uint8_t*>& in_order) {
+  const int capacity = static_cast<int>(ages.size());
+  for (int age = 0; age < capacity; ++age) {
+    ages[static_cast<std::size_t>(age)] = held.frames[held.depth - 1 - (age < held.depth ? age : held.depth - 1)];
+  }
+  for (int t = 0; t < capacity && t < static_cast<int>(in_order.size()); ++t)
+    in_order[static_cast<std::size_t>(t)] = ages[static_cast<std::size_t>(capacity - 1 - t)];
 }
 
 void LiveVolume::rebuild_tables() {
-  const int held = size();
-  for (int age = 0; age < capacity_; ++age) {
-    ages_[static_cast<std::size_t>(age)] = volume_.frame_by_age(static_cast<std::size_t>(age < held ? age : held - 1));
-  }
-  for (int t = 0; t < capacity_; ++t)
-    in_order_[static_cast<std::size_t>(t)] = ages_[static_cast<std::size_t>(capacity_ - 1 - t)];
+  fill_ring_tables(volume_.view(), ages_, in_order_);
 }
 
 VolumeView LiveVolume::view() const {
-  const PlaneLayout& layout = volume_.layout();
-  return VolumeView{layout.width, layout.height, layout.channels, layout.row_bytes(), capacity_, in_order_.data()};
+  VolumeView v = volume_.view();  // the storage's strides, our own frame table
+  v.depth = capacity_;
+  v.frames = in_order_.data();
+  return v;
+}
+
+VolumeView LiveVolume::held_view() const {
+  VolumeView v = volume_.view();
+  v.depth = size();
+  v.frames = in_order_.data() + (capacity_ - size());
+  return v;
 }
 
 }  // namespace stfx

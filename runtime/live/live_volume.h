@@ -1,13 +1,10 @@
-// The rolling STV of the live runtime: the last `capacity` kept frames of the
-// input, addressed by age (0 = the newest). Wraps the foundation's ring
-// Volume (one copy per kept frame, no allocation) and adds what live mode
-// needs:
-//  - step K: only every K-th offered frame is kept (a longer time window for
-//    the same memory);
-//  - prefill: the first frame fills the whole buffer, so effects reaching
-//    deep into the past see the scene from the first output frame;
-//  - clamping while the buffer fills: an age beyond the frames held gives the
-//    oldest frame held, never uninitialised memory.
+// The rolling STV: the last `capacity` frames pushed, addressed by age (0 =
+// the newest). Wraps the foundation's ring Volume (one copy per frame, no
+// allocation) and keeps the one age table every CPU sampler reads (the
+// software renderer's planes, time maps and Liquid Time): an age beyond the
+// frames held gives the oldest frame held, never uninitialised memory.
+// Which input frames are pushed (buffer.step, buffer.prefill) is the
+// intake's business (live/frame_intake.h), not the ring's.
 #pragma once
 
 #include <cstdint>
@@ -20,27 +17,33 @@
 
 namespace stfx {
 
-struct LiveVolumeOptions {
-  int capacity = 120;
-  int step = 1;
-  bool prefill = true;
-};
+// The ring's two frame tables over `held` (frames in time order, t = 0 the
+// oldest held, depth >= 1): ages[a] = the frame of age a, in_order[t] = the
+// frame at t of a ring of ages.size() frames (t = size - 1 the newest),
+// both clamped to the oldest frame held. No allocation: both keep their
+// size (the ring's capacity). Every CPU sampler of a ring builds its tables
+// here (LiveVolume, the VolumePro board's resident voxels).
+void fill_ring_tables(const VolumeView& held, std::vector<const std::uint8_t*>& ages,
+                      std::vector<const std::uint8_t*>& in_order);
 
 class LiveVolume {
  public:
-  // `format` must be ColourModel::Rgb (the live pipeline's format).
-  static Result<LiveVolume> create(const FrameFormat& format, const LiveVolumeOptions& options, MemoryBudget& budget);
+  // `layout`: 1 to 4 channels of 8 bits; capacity >= 1. `order`: how
+  // the frames are stored (stv/volume.h: Rows, or the strips the CPU
+  // resampler reads fastest).
+  static Result<LiveVolume> create(const PlaneLayout& layout, int capacity, MemoryBudget& budget,
+                                   VoxelOrder order = VoxelOrder::Rows);
+  // A loaded volume taken over whole (an offline clip): no copy.
+  static LiveVolume adopt(Volume&& volume);
 
-  // Offers one input frame (planes[0], rows packed); keeps it when it is the
-  // step-th since the last kept one (always the very first). Returns whether
-  // it was kept. No allocation.
-  bool offer(const Frame& frame);
+  // The newest frame (layout().bytes() bytes, rows packed) replaces the
+  // oldest once full. No allocation.
+  void push(const std::uint8_t* pixels);
 
-  [[nodiscard]] const FrameFormat& format() const { return format_; }
+  [[nodiscard]] const PlaneLayout& layout() const { return volume_.layout(); }
+  [[nodiscard]] VoxelOrder order() const { return volume_.order(); }
   [[nodiscard]] int capacity() const { return capacity_; }
   [[nodiscard]] int size() const { return static_cast<int>(volume_.size()); }
-  [[nodiscard]] int step() const { return step_; }
-  [[nodiscard]] std::uint64_t offered() const { return offered_; }
   [[nodiscard]] bool empty() const { return volume_.size() == 0; }
 
   // The frame of age `age`, clamped to [0, size() - 1]. Requires !empty().
@@ -49,22 +52,21 @@ class LiveVolume {
   }
   // Age-ordered frame table (ages()[a] = frame of age a), capacity() entries,
   // the ones past size() pointing at the oldest frame held. Valid until the
-  // next offer().
+  // next push(). Frames are stored in order(): rows packed only for Rows.
   [[nodiscard]] const std::uint8_t* const* ages() const { return ages_.data(); }
 
   // The volume in time order for the resampler: depth = capacity(),
-  // t = capacity() - 1 - age, clamped as frame_by_age. Valid until the next offer().
+  // t = capacity() - 1 - age, clamped as frame_by_age. Valid until the next push().
   [[nodiscard]] VolumeView view() const;
+  // Only the frames held, in time order (depth = size(), t = 0 the oldest
+  // held): what a volume view shows. Valid until the next push().
+  [[nodiscard]] VolumeView held_view() const;
 
  private:
   void rebuild_tables();
 
-  FrameFormat format_;
   Volume volume_;
   int capacity_ = 0;
-  int step_ = 1;
-  bool prefill_ = true;
-  std::uint64_t offered_ = 0;
   std::vector<const std::uint8_t*> ages_;      // capacity entries
   std::vector<const std::uint8_t*> in_order_;  // capacity entries, oldest first
 };

@@ -37,26 +37,24 @@ Result<std::unique_ptr<PlaneEffect>> PlaneEffect::create(const PlanesConfig& con
   e.back_ = {config.back.age, config.back.tilt_x, config.back.tilt_y};
   e.step_ = config.step;
   e.slices_ = std::max(1, config.slices);
-  e.ping_pong_ = config.cycle == "ping-pong";
-  if (config.cycle != "loop" && config.cycle != "ping-pong") return bad_input("planes.cycle must be loop or ping-pong");
-  e.options_.axes = config.axes == "slerp" ? AxesInterpolation::Slerp : AxesInterpolation::Linear;
+  e.ping_pong_ = config.cycle == PlaneCycle::PingPong;
+  e.options_.axes = config.axes;
   e.options_.constrain_t = config.constrain;
   e.options_.mode = SliceMode::Interpolate;
+  e.mode_ = config.mode;
   std::size_t keys = 1;
-  if (config.mode == "fixed") {
-    e.mode_ = Mode::Fixed;
-  } else if (config.mode == "explicit") {
-    if (config.planes.empty()) return bad_input("planes.mode explicit needs a list of planes");
-    e.mode_ = Mode::Explicit;
-    keys = config.planes.size();
-    e.slices_ = static_cast<int>(keys);
-  } else if (config.mode == "parallel") {
-    e.mode_ = Mode::Parallel;
-  } else if (config.mode == "interpolate") {
-    e.mode_ = Mode::Interpolate;
-    keys = config.planes.size() + 2;
-  } else {
-    return bad_input("planes.mode \"" + config.mode + "\" is not one of fixed, explicit, parallel, interpolate");
+  switch (config.mode) {
+    case PlaneMode::Fixed:
+    case PlaneMode::Parallel:
+      break;
+    case PlaneMode::Explicit:
+      if (config.planes.empty()) return bad_input("planes.mode explicit needs a list of planes");
+      keys = config.planes.size();
+      e.slices_ = static_cast<int>(keys);
+      break;
+    case PlaneMode::Interpolate:
+      keys = config.planes.size() + 2;
+      break;
   }
   e.keys_.resize(keys);
   e.refresh_keys();
@@ -79,17 +77,17 @@ void PlaneEffect::refresh_keys() const {
   const PlaneConfig front = with_short_form(config_.front, front_.age, front_.tilt_x, front_.tilt_y);
   const PlaneConfig back = with_short_form(config_.back, back_.age, back_.tilt_x, back_.tilt_y);
   switch (mode_) {
-    case Mode::Fixed:
-    case Mode::Parallel:
+    case PlaneMode::Fixed:
+    case PlaneMode::Parallel:
       keys_[0] = voxel_plane(front, width_, height_, capacity_);
       break;
-    case Mode::Explicit:
+    case PlaneMode::Explicit:
       for (std::size_t k = 0; k < keys_.size(); ++k) {
         const PlaneConfig& p = config_.planes[k];
         keys_[k] = voxel_plane(with_short_form(p, p.age, p.tilt_x, p.tilt_y), width_, height_, capacity_);
       }
       break;
-    case Mode::Interpolate:
+    case PlaneMode::Interpolate:
       keys_.front() = voxel_plane(front, width_, height_, capacity_);
       for (std::size_t k = 0; k < config_.planes.size(); ++k) {
         const PlaneConfig& p = config_.planes[k];
@@ -114,11 +112,11 @@ Plane PlaneEffect::current_plane() const {
   }
   const int slice = static_cast<int>(k);
   switch (mode_) {
-    case Mode::Fixed:
+    case PlaneMode::Fixed:
       return keys_[0];
-    case Mode::Explicit:
+    case PlaneMode::Explicit:
       return keys_[static_cast<std::size_t>(slice)];
-    case Mode::Parallel: {
+    case PlaneMode::Parallel: {
       // Toward the past: the normal's t component made non-positive.
       Plane p = keys_[0];
       glm::dvec3 n = p.normal;
@@ -126,7 +124,7 @@ Plane PlaneEffect::current_plane() const {
       p.origin += static_cast<double>(slice) * step_ * n;
       return p;
     }
-    case Mode::Interpolate:
+    case PlaneMode::Interpolate:
       return slice_plane(keys_, options_, slices_, slice);
   }
   return keys_[0];
@@ -136,9 +134,7 @@ Result<void> PlaneEffect::render(const RenderContext& ctx, Frame& out) {
   settings_.threads = ctx.threads;
   const Plane plane = current_plane();
   ++frame_;
-  if (ctx.device != nullptr) return ctx.device->resample(plane, settings_, out.planes[0]);
-  resample(ctx.stv.view(), plane, out.planes[0], settings_);
-  return {};
+  return ctx.renderer.resample(plane, settings_, out.planes[0]);
 }
 
 }  // namespace stfx

@@ -18,11 +18,11 @@
 #include <memory>
 #include <vector>
 
-#include "control/config.h"
 #include "core/result.h"
 #include "geometry/plane.h"
 #include "geometry/slicing.h"
 #include "live/effect.h"
+#include "live/plane_settings.h"
 #include "sampling/resampler.h"
 
 namespace stfx {
@@ -50,8 +50,7 @@ class PlaneEffect final : public Effect {
   };
   void refresh_keys() const;
 
-  enum class Mode { Fixed, Explicit, Parallel, Interpolate };
-  Mode mode_ = Mode::Fixed;
+  PlaneMode mode_ = PlaneMode::Fixed;
   PlanesConfig config_;
   ShortForm front_;
   ShortForm back_;

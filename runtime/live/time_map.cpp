@@ -4,8 +4,6 @@
 #include <cmath>
 #include <cstdint>
 
-#include "live/delay_sampler.h"
-
 namespace stfx {
 namespace {
 
@@ -64,44 +62,33 @@ double image_value(const GreyMap& map, bool centre, int x, int y, int width, int
 }
 
 enum class Source { Image, Horizontal, Vertical, Radial, Noise, SlitScan };
-enum class Polarity { BlackOldest, WhiteOldest, GreyNow };
+
+Source source_of(MapGenerator generator) {
+  switch (generator) {
+    case MapGenerator::Horizontal:
+      return Source::Horizontal;
+    case MapGenerator::Vertical:
+      return Source::Vertical;
+    case MapGenerator::Radial:
+      return Source::Radial;
+    case MapGenerator::Noise:
+      return Source::Noise;
+    case MapGenerator::SlitScan:
+      return Source::SlitScan;
+  }
+  return Source::Horizontal;
+}
 
 }  // namespace
 
 Result<std::vector<float>> age_fractions(const TimeMapConfig& config, const GreyMap* image, int width, int height,
                                          int capacity) {
-  const bool centre = config.fit == "centre";
-  if (!centre && config.fit != "stretch") return bad_input("time_map.fit must be stretch or centre");
-  // The names are read once here, not per pixel.
-  Polarity polarity = Polarity::GreyNow;
-  if (config.polarity == "black-oldest") {
-    polarity = Polarity::BlackOldest;
-  } else if (config.polarity == "white-oldest") {
-    polarity = Polarity::WhiteOldest;
-  } else if (config.polarity != "grey-now") {
-    return bad_input("time_map.polarity must be black-oldest, white-oldest or grey-now");
-  }
+  const bool centre = config.fit == MapFit::Centre;
+  const MapPolarity polarity = config.polarity;
   if (!config.image.empty() && (image == nullptr || image->width <= 0 || image->height <= 0)) {
     return internal_error("time_map.image " + config.image + " was not loaded");
   }
-  const std::string& gen = config.generator;
-  Source source = Source::Image;
-  if (config.image.empty()) {
-    if (gen == "horizontal") {
-      source = Source::Horizontal;
-    } else if (gen == "vertical") {
-      source = Source::Vertical;
-    } else if (gen == "radial") {
-      source = Source::Radial;
-    } else if (gen == "noise") {
-      source = Source::Noise;
-    } else if (gen == "slit-scan") {
-      source = Source::SlitScan;
-    } else {
-      return bad_input("time_map.generator \"" + gen +
-                       "\" is not one of horizontal, vertical, radial, noise, slit-scan");
-    }
-  }
+  const Source source = config.image.empty() ? source_of(config.generator) : Source::Image;
   const double depth = config.depth < 0 ? capacity - 1 : config.depth;
   std::vector<float> out(static_cast<std::size_t>(width) * height);
   const double cx = width / 2.0;
@@ -139,13 +126,13 @@ Result<std::vector<float>> age_fractions(const TimeMapConfig& config, const Grey
       if (config.invert) v = 1.0 - v;
       double a = 0.0;
       switch (polarity) {
-        case Polarity::BlackOldest:
+        case MapPolarity::BlackOldest:
           a = 1.0 - v;
           break;
-        case Polarity::WhiteOldest:
+        case MapPolarity::WhiteOldest:
           a = v;
           break;
-        case Polarity::GreyNow:
+        case MapPolarity::GreyNow:
           a = std::clamp((128.0 / 255.0 - v) / (128.0 / 255.0), 0.0, 1.0);
           break;
       }
@@ -180,11 +167,7 @@ double* TimeMapEffect::param(const std::string& name) {
 Result<void> TimeMapEffect::render(const RenderContext& ctx, Frame& out) {
   const auto scale = static_cast<float>(gain_ * depth_);
   const auto offset = static_cast<float>(offset_);
-  if (ctx.device != nullptr)
-    return ctx.device->sample_delays({fraction_.data(), scale, offset, shutter_, ctx.threads}, out.planes[0]);
-  sample_mapped_frame({ctx.stv.ages(), ctx.stv.capacity() - 1, width_, height_, shutter_}, fraction_.data(), scale,
-                      offset, ctx.threads, out.planes[0].pixels.data());
-  return {};
+  return ctx.renderer.sample_delays({fraction_.data(), scale, offset, shutter_, ctx.threads}, out.planes[0]);
 }
 
 }  // namespace stfx

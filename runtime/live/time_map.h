@@ -17,9 +17,9 @@
 #include <memory>
 #include <vector>
 
-#include "control/config.h"
 #include "core/result.h"
 #include "live/effect.h"
+#include "live/time_map_settings.h"
 #include "stv/grey_map.h"
 
 namespace stfx {

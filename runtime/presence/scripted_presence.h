@@ -5,8 +5,8 @@
 #include <memory>
 #include <vector>
 
-#include "control/config.h"
 #include "live/presence.h"
+#include "presence/presence_settings.h"
 
 namespace stfx {
 

@@ -6,9 +6,9 @@
 
 #include <memory>
 
-#include "control/config.h"
 #include "core/result.h"
 #include "live/presence.h"
+#include "presence/presence_settings.h"
 
 namespace stfx {
 

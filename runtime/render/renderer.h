@@ -3,8 +3,11 @@
 // its side (main memory for software, a 3D texture ring for GLES) and is told
 // about each new frame, which updates one slice, never the whole volume.
 // Semantics are the resampler's (runtime/sampling/resampler.h, docs/formats.md)
-// on every backend: a plane in voxel coordinates of the volume in time order
-// (t = 0 the oldest frame held, depth - 1 the newest).
+// on every backend: a plane in voxel coordinates of the ring in time order,
+// t = 0 .. capacity - 1 (capacity - 1 the newest frame); while the ring
+// fills, t below capacity - depth reads the oldest frame held (the rolling
+// buffer's age clamping, live/live_volume.h), never uninitialised memory.
+// An offline clip fills its ring exactly (capacity = its frames).
 //
 // Ownership: open_renderer() transfers a unique_ptr; pixels and images passed
 // to a call are borrowed for that call.
@@ -20,6 +23,7 @@
 #include "sampling/resampler.h"
 #include "stv/dmabuf_frame.h"
 #include "stv/frame.h"
+#include "stv/volume.h"
 #include "view/view.h"
 
 namespace stfx {
@@ -36,15 +40,18 @@ class Renderer {
  public:
   virtual ~Renderer() = default;
   [[nodiscard]] virtual const char* name() const = 0;
-  // Whether this renderer is the CPU path itself: it samples the caller's own
-  // memory, so callers give it nothing (the loaded clip, YUV ones with three
-  // volumes included, or the rolling buffer are sampled where they lie) and
-  // sample through the CPU resampler and caster. False (the default): frames
-  // are pushed into the renderer's own memory (a GPU, a board).
-  [[nodiscard]] virtual bool samples_in_place() const { return false; }
   // Makes room for `capacity` frames of `layout` (1, 3 or 4 channels of 8
   // bits). Fails with a clear reason when the device cannot hold them.
   virtual Result<void> allocate(const PlaneLayout& layout, int capacity) = 0;
+  // How a whole clip sampled with `interpolation` is best loaded for adopt()
+  // (stv/volume.h): Rows (the default, what push() takes) or the strips the
+  // CPU resampler reads fastest.
+  [[nodiscard]] virtual VoxelOrder preferred_order(Interpolation interpolation, int channels) const;
+  // A whole loaded volume (an offline clip, time order, any voxel order)
+  // becomes this renderer's: allocate(its layout, its frames) and one push()
+  // per frame by default (the volume is freed when the call returns); the
+  // software renderer keeps the memory itself, no copy.
+  virtual Result<void> adopt(Volume&& volume);
   // The newest frame (layout.bytes() bytes, rows packed) replaces the oldest
   // once the volume is full: one slice uploaded.
   virtual Result<void> push(const std::uint8_t* pixels) = 0;
@@ -59,6 +66,13 @@ class Renderer {
   virtual Result<void> push_dmabuf(const DmabufFrame& frame);
   // Frames held (grows to capacity, then stays).
   [[nodiscard]] virtual int depth() const = 0;
+  // Frames the ring can hold (allocate()'s capacity; 0 before it).
+  [[nodiscard]] virtual int capacity() const = 0;
+  // The newest frame, unchanged, into `out` (allocated by the caller, the
+  // volume's layout). The default samples it on the plane t = capacity() - 1
+  // with nearest interpolation (exact on every renderer); a renderer that
+  // holds it in memory copies it.
+  virtual Result<void> copy_newest(Image& out);
   // Samples the volume on `plane` into `out` (allocated by the caller, its
   // channels those of the volume).
   virtual Result<void> resample(const Plane& plane, const SampleSettings& settings, Image& out) = 0;

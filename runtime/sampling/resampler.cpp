@@ -26,9 +26,7 @@
 namespace stfx {
 
 Result<Interpolation> parse_interpolation(const std::string& name) {
-  if (name == "nearest") return Interpolation::Nearest;
-  if (name == "linear") return Interpolation::Linear;
-  if (name == "cubic") return Interpolation::Cubic;
+  if (auto value = enum_from<Interpolation>(kInterpolations, name)) return *value;
   return bad_input("--interp: '" + name + "' is not one of nearest, linear, cubic");
 }
 

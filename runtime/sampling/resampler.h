@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/enum_names.h"
 #include "core/result.h"
 #include "geometry/plane.h"
 #include "stv/frame.h"
@@ -24,7 +25,10 @@
 namespace stfx {
 
 enum class Interpolation { Nearest, Linear, Cubic };  // cubic: Catmull-Rom (Keys a = -0.5), as VTK's
+inline constexpr std::array<EnumName<Interpolation>, 3> kInterpolations{
+    {{Interpolation::Nearest, "nearest"}, {Interpolation::Linear, "linear"}, {Interpolation::Cubic, "cubic"}}};
 
+// --interp's value (BadInput naming the choices).
 Result<Interpolation> parse_interpolation(const std::string& name);
 
 struct SampleSettings {

@@ -1,23 +1,23 @@
-#include "sampling/render.h"
+#include "sampling/frame_sampler.h"
 
 #include "sampling/colour.h"
 
 namespace stfx {
 
-FrameRenderer::FrameRenderer(const Clip& clip, FrameFormat output, Interpolation interpolation,
-                             std::uint8_t background_level, int threads)
-    : clip_(clip), output_(output) {
+FrameSampler::FrameSampler(std::vector<Renderer*> components, const FrameFormat& source, const FrameFormat& output,
+                           Interpolation interpolation, std::uint8_t background_level, int threads)
+    : components_(std::move(components)), source_(source), output_(output) {
   luma_settings_.interpolation = interpolation;
   luma_settings_.threads = threads;
   chroma_settings_ = luma_settings_;
-  if (clip.format.model == ColourModel::Yuv420) {
+  if (source.model == ColourModel::Yuv420) {
     luma_settings_.background.fill(grey_to_y(background_level));
     chroma_settings_.background.fill(128);
   } else {
     luma_settings_.background.fill(background_level);
   }
 
-  const ColourModel from = clip.format.model;
+  const ColourModel from = source.model;
   const ColourModel to = output.model;
   // Cases that sample straight into the output: same model, or YUV -> RGB(A)
   // (chroma sampled at full resolution into scratch, converted per pixel),
@@ -32,23 +32,32 @@ FrameRenderer::FrameRenderer(const Clip& clip, FrameFormat output, Interpolation
   }
 }
 
-void FrameRenderer::render(const Plane& plane, Frame& out) {
-  const ColourModel from = clip_.format.model;
+std::uint64_t FrameSampler::scratch_bytes(const FrameFormat& source, const FrameFormat& output) {
+  if (source.model == output.model) return 0;
+  const auto pixels = static_cast<std::uint64_t>(output.width) * static_cast<std::uint64_t>(output.height);
+  if (source.model == ColourModel::Yuv420) return 3 * pixels;  // Y, U, V at output resolution
+  return FrameFormat{output.width, output.height, source.model}.frame_bytes();
+}
+
+Result<void> FrameSampler::sample(const Plane& plane, Frame& out) {
+  if (components_.size() != static_cast<std::size_t>(source_.plane_count())) {
+    return internal_error("frame sampler: one renderer per component of the clip");
+  }
+  const ColourModel from = source_.model;
   const ColourModel to = output_.model;
   if (from != ColourModel::Yuv420) {
     Frame& target = convert_ ? scratch_ : out;
-    resample(clip_.components[0].view(), plane, target.planes[0], luma_settings_);
+    STFX_TRY(components_[0]->resample(plane, luma_settings_, target.planes[0]));
     if (convert_) convert_frame(scratch_, out, luma_settings_.threads);
-    return;
+    return {};
   }
   if (to == ColourModel::Yuv420) {
-    resample(clip_.components[0].view(), plane, out.planes[0], luma_settings_);
+    STFX_TRY(components_[0]->resample(plane, luma_settings_, out.planes[0]));
     const Plane chroma = subsampled_plane(plane, 2, 2, 2);
-    resample(clip_.components[1].view(), chroma, out.planes[1], chroma_settings_);
-    resample(clip_.components[2].view(), chroma, out.planes[2], chroma_settings_);
-    return;
+    STFX_TRY(components_[1]->resample(chroma, chroma_settings_, out.planes[1]));
+    return components_[2]->resample(chroma, chroma_settings_, out.planes[2]);
   }
-  resample(clip_.components[0].view(), plane, scratch_.planes[0], luma_settings_);
+  STFX_TRY(components_[0]->resample(plane, luma_settings_, scratch_.planes[0]));
   const int channels = out.format.channels();
   if (to == ColourModel::Grey || to == ColourModel::GreyAlpha) {  // luma only
     const std::uint8_t* y = scratch_.planes[0].pixels.data();
@@ -58,16 +67,17 @@ void FrameRenderer::render(const Plane& plane, Frame& out) {
       dst[0] = y_to_grey(y[k]);
       if (channels == 2) dst[1] = 255;
     }
-    return;
+    return {};
   }
   const Plane chroma = subsampled_plane(plane, 2, 2, 1);
-  resample(clip_.components[1].view(), chroma, scratch_.planes[1], chroma_settings_);
-  resample(clip_.components[2].view(), chroma, scratch_.planes[2], chroma_settings_);
+  STFX_TRY(components_[1]->resample(chroma, chroma_settings_, scratch_.planes[1]));
+  STFX_TRY(components_[2]->resample(chroma, chroma_settings_, scratch_.planes[2]));
 #pragma omp parallel for schedule(static) num_threads(luma_settings_.threads) if (luma_settings_.threads > 1)
   for (int j = 0; j < output_.height; ++j) {
     yuv_planes_to_rgb(scratch_.planes[0].row(j), scratch_.planes[1].row(j), scratch_.planes[2].row(j),
                       out.planes[0].row(j), output_.width, channels);
   }
+  return {};
 }
 
 }  // namespace stfx

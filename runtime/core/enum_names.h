@@ -1,0 +1,47 @@
+// The names of an enum's values as a config file spells them, declared once
+// beside the enum (in the module that owns the setting) and used by the
+// config reader (parsed once, at load), the config dump and messages.
+#pragma once
+
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+namespace stfx {
+
+template <class E>
+struct EnumName {
+  E value;
+  std::string_view name;
+};
+
+// The spelling of `value` ("" if the table lacks it: a bug caught by tests).
+template <class E>
+constexpr std::string_view name_of(std::span<const EnumName<E>> names, E value) {
+  for (const EnumName<E>& n : names) {
+    if (n.value == value) return n.name;
+  }
+  return {};
+}
+
+template <class E>
+std::optional<E> enum_from(std::span<const EnumName<E>> names, std::string_view text) {
+  for (const EnumName<E>& n : names) {
+    if (n.name == text) return n.value;
+  }
+  return std::nullopt;
+}
+
+// "a, b or c" for messages.
+template <class E>
+std::string names_of(std::span<const EnumName<E>> names) {
+  std::string out;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (k > 0) out += k + 1 == names.size() ? " or " : ", ";
+    out += names[k].name;
+  }
+  return out;
+}
+
+}  // namespace stfx
