@@ -150,6 +150,19 @@ TEST_F(CliRun, AMissingConfigIsExit2) {
   EXPECT_NE(result.output.find(missing + ": no such file"), std::string::npos) << result.output;
 }
 
+// --presence takes the config's presence modes, by the same spellings; an
+// unknown one is refused before a frame is shown.
+TEST_F(CliRun, AnUnknownPresenceModeIsExit2) {
+  const auto result = run("--virtual-clock --frames 3 --hash -q --presence sonar");
+  EXPECT_EQ(result.exit_code, 2) << result.output;
+  EXPECT_NE(result.output.find("--presence: sonar not in {none,tracker,osc,script}"), std::string::npos)
+      << result.output;
+  EXPECT_TRUE(hash_lines(result.output).empty());
+  const auto none = run("--virtual-clock --frames 3 --hash -q --presence none");
+  EXPECT_EQ(none.exit_code, 0) << none.output;
+  EXPECT_EQ(hash_lines(none.output).size(), 3U);
+}
+
 TEST_F(CliRun, ABrokenConfigIsExit2WithFileLineColumn) {
   test::write_file(config_, "[buffer]\nframes = \"many\"\n");
   const auto result = run("--virtual-clock --frames 3 -q");

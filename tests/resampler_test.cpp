@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -181,6 +182,66 @@ TEST(Resampler, GreyLinearIsChannelZeroOfTheSameVolumeInRgb) {
 #endif
       const Image two_threads = sample(*grey, plane, 101, 67, Interpolation::Linear, 2);
       EXPECT_EQ(one.pixels, two_threads.pixels);
+    }
+  }
+}
+
+// Nearest on planes stepping exactly one voxel along x (x-t cross-sections,
+// frames) copies runs of voxels: byte for byte what the contract's per-pixel
+// rule gives (index = floor(p + 0.5), clamped; outside: background), in every
+// channel count and voxel order, at half-voxel offsets, across strip
+// boundaries, with the run clamped at the volume's edges, and off by a hair
+// from an index boundary (where the copy must step aside).
+TEST(Resampler, NearestAlongXCopiesRunsWithThePerPixelRule) {
+  const int w = 70, h = 23, n = 9;
+  const Plane planes[] = {
+      plane_from_axes({-0.5, 10.0, -0.5}, {1, 0, 0}, {0, 0, 0.3}),       // x-t, rows between voxels
+      plane_from_axes({-6.25, -2.0, 3.2}, {1, 0, 0}, {0.01, 1.1, 0.2}),  // starts outside, tilted v
+      plane_from_axes({3.5 - 1e-12, 0.0, 0.0}, {1, 0, 0}, {0, 1, 0.4}),  // x + 0.5 a hair below an integer
+      plane_from_axes({40.0, 0.0, 8.0}, {1, 0, 0}, {0, 1, 0}),           // runs off the right edge
+  };
+  for (const int channels : {1, 2, 3, 4}) {
+    for (const VoxelOrder order : {VoxelOrder::Rows, VoxelOrder::Strips, VoxelOrder::NarrowStrips}) {
+      MemoryBudget budget(std::uint64_t{1} << 28);
+      auto volume = Volume::create({w, h, channels}, n, budget, "runs", order);
+      ASSERT_TRUE(volume);
+      std::vector<std::vector<std::uint8_t>> frames(
+          n, std::vector<std::uint8_t>(static_cast<std::size_t>(w) * h * channels));
+      std::uint32_t state = 7;
+      for (auto& frame : frames) {
+        for (auto& byte : frame) {
+          state = state * 1664525u + 1013904223u;
+          byte = static_cast<std::uint8_t>(state >> 24);
+        }
+        volume->push(frame.data());
+      }
+      for (const Plane& plane : planes) {
+        const int ow = 90;
+        const int oh = 17;
+        const Image got = sample(*volume, plane, ow, oh, Interpolation::Nearest, 1, 33);
+        for (int j = 0; j < oh; ++j) {
+          for (int i = 0; i < ow; ++i) {
+            const glm::dvec3 p = sample_point(plane, i, j);
+            const bool inside =
+                p.x >= -0.5 && p.x <= w - 0.5 && p.y >= -0.5 && p.y <= h - 0.5 && p.z >= -0.5 && p.z <= n - 0.5;
+            for (int c = 0; c < channels; ++c) {
+              const std::uint8_t value = got.pixels[(static_cast<std::size_t>(j) * ow + i) * channels + c];
+              if (!inside) {
+                // Within VTK's tolerance of the border either may hold; only check clear outsiders.
+                if (p.x < -0.51 || p.x > w - 0.49 || p.y < -0.51 || p.y > h - 0.49 || p.z < -0.51 || p.z > n - 0.49)
+                  ASSERT_EQ(value, 33) << "outside, pixel " << i << "," << j;
+                continue;
+              }
+              const int x = std::clamp(static_cast<int>(std::floor(p.x + 0.5)), 0, w - 1);
+              const int y = std::clamp(static_cast<int>(std::floor(p.y + 0.5)), 0, h - 1);
+              const int t = std::clamp(static_cast<int>(std::floor(p.z + 0.5)), 0, n - 1);
+              const std::uint8_t want = frames[t][(static_cast<std::size_t>(y) * w + x) * channels + c];
+              ASSERT_EQ(value, want) << channels << " channels, order " << static_cast<int>(order) << ", pixel " << i
+                                     << "," << j;
+            }
+          }
+        }
+      }
     }
   }
 }

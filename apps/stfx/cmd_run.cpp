@@ -341,8 +341,12 @@ Command add_run_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("run", "Run a piece: a config of scenes on a live or replayed source");
   cmd->add_option("config", args->config, "The piece's TOML config (see docs/config.md)")->required();
   cmd->add_option("--source", args->source, "Source spec instead of the config's (file:PATH?loop=1, virtual:NAME)");
-  cmd->add_option("--presence", args->presence, "Presence instead of the config's: none, tracker, osc or script")
-      ->check(CLI::IsMember({"none", "tracker", "osc", "script"}));
+  std::vector<std::string> presence_modes;  // the config's own spellings
+  presence_modes.reserve(kPresenceModes.size());
+  for (const auto& mode : kPresenceModes) presence_modes.emplace_back(mode.name);
+  cmd->add_option("--presence", args->presence,
+                  "Presence instead of the config's: " + names_of<PresenceMode>(kPresenceModes))
+      ->check(CLI::IsMember(presence_modes));
   // A count here, while render and view take a range A:B of input frames:
   // --count is the name; --frames N (hidden) still works, and a range given
   // to it is refused with that said.

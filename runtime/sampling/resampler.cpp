@@ -391,12 +391,44 @@ inline void sample_span(const Geometry& g, const glm::dvec3& u, const RowPlan& p
   sample_generic<C, I>(g, start, u, b + 1, hi, plan.row);
 }
 
+// Nearest on a plane whose x step is exactly one voxel along x (x-t
+// cross-sections, a frame itself): the row's pixels [first, last] are one run
+// of consecutive voxels of one row of one frame, copied (per strip in strip
+// order), the same bytes as sample_nearest() pixel by pixel. False (nothing
+// written) where that cannot be proven cheaply: a run clamped at an edge, or
+// x + 0.5 within 1e-9 of an integer without being one (where a double's
+// rounding could move one index).
+template <int C>
+bool copy_voxel_run(const Geometry& g, const glm::dvec3& start, int first, int last, std::uint8_t* row) {
+  const double x0 = (start.x + first) + 0.5;
+  const double frac = x0 - std::floor(x0);
+  if (!(frac == 0.0 || (frac > 1e-9 && frac < 1.0 - 1e-9)) || std::abs(x0) > 1e9) return false;
+  const int ix_first = floor_pos(x0);
+  const int ix_last = floor_pos((start.x + last) + 0.5);
+  if (ix_first < 0 || ix_last > g.w - 1 || ix_last - ix_first != last - first) return false;
+  const int iy = clampi(floor_pos(start.y + 0.5), g.h - 1);
+  const int it = clampi(floor_pos(start.z + 0.5), g.d - 1);
+  const std::uint8_t* from = g.frames[it] + static_cast<std::size_t>(iy) * g.row_bytes;
+  std::uint8_t* to = row + static_cast<std::size_t>(first) * C;
+  int x = ix_first;
+  int left = last - first + 1;
+  while (left > 0) {
+    const int run = g.strip_bytes == 0 ? left : std::min(left, (g.mask + 1) - (x & g.mask));
+    std::memcpy(to, from + column<C>(g, x), static_cast<std::size_t>(run) * C);
+    to += static_cast<std::size_t>(run) * C;
+    x += run;
+    left -= run;
+  }
+  return true;
+}
+
 template <int C, Interpolation I>
 void resample_rows(const Geometry& g, const Plane& plane, Image& out, const SampleSettings& settings) {
   const int width = out.layout.width;
   const int height = out.layout.height;
   std::uint8_t background[4];
   std::memcpy(background, settings.background.data(), 4);
+  const bool voxel_runs = I == Interpolation::Nearest && plane.u == glm::dvec3(1.0, 0.0, 0.0);
 
 #pragma omp parallel for schedule(static) num_threads(settings.threads) if (settings.threads > 1)
   for (int j = 0; j < height; ++j) {
@@ -408,7 +440,9 @@ void resample_rows(const Geometry& g, const Plane& plane, Image& out, const Samp
     const int bg_last = empty ? width - 1 : plan.last;
     for (int i = 0; i < bg_first; ++i) std::memcpy(plan.row + static_cast<std::size_t>(i) * C, background, C);
     for (int i = bg_last + 1; i < width; ++i) std::memcpy(plan.row + static_cast<std::size_t>(i) * C, background, C);
-    if (!empty) sample_span<C, I>(g, plane.u, plan, plan.first, plan.last);
+    if (empty) continue;
+    if (voxel_runs && copy_voxel_run<C>(g, plan.start, plan.first, plan.last, plan.row)) continue;
+    sample_span<C, I>(g, plane.u, plan, plan.first, plan.last);
   }
 }
 
