@@ -69,6 +69,9 @@ Result<void> SoftwareRenderer::sample_delays(const DelayRequest& request, Image&
 
 Result<void> SoftwareRenderer::render_view(const ViewSettings& settings, Image& out) {
   if (frames_.empty()) return bad_input("software renderer: a volume view needs at least one frame");
+  if (frames_.order() != VoxelOrder::Rows) {
+    return internal_error("software renderer: volume views read a volume stored in rows");
+  }
   // Built on the first view after a push (its brick map reads every voxel
   // once) and kept for further views of the same frames.
   if (!viewer_) {
