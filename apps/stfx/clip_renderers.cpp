@@ -13,7 +13,7 @@ std::vector<Renderer*> ClipRenderers::borrowed() const {
   return out;
 }
 
-Result<ClipRenderers> open_clip_renderers(const std::string& name, int planes) {
+Result<std::unique_ptr<Renderer>> open_logged_renderer(const std::string& name) {
   auto choice = open_renderer(name);
   if (!choice) return choice.error();
   if (name == "auto") {
@@ -22,12 +22,17 @@ Result<ClipRenderers> open_clip_renderers(const std::string& name, int planes) {
     spdlog::info("renderer {} chosen{}", choice->renderer->name(),
                  passed.empty() ? "" : " (passed over: " + passed.substr(2) + ")");
   }
+  return std::move(choice->renderer);
+}
+
+Result<ClipRenderers> open_clip_renderers(const std::string& name, int planes) {
+  auto first = open_logged_renderer(name);
+  if (!first) return first.error();
   ClipRenderers renderers;
-  // The further components on the same kind (and options) as the first.
-  const std::string same = name == "auto" ? std::string(choice->renderer->name()) : name;
-  renderers.components.push_back(std::move(choice->renderer));
+  renderers.kind = name == "auto" ? std::string((*first)->name()) : name;
+  renderers.components.push_back(std::move(first.value()));
   for (int k = 1; k < planes; ++k) {
-    auto more = open_renderer(same);
+    auto more = open_renderer(renderers.kind);
     if (!more) return more.error();
     renderers.components.push_back(std::move(more->renderer));
   }

@@ -20,13 +20,19 @@ namespace stfx::cli {
 
 struct ClipRenderers {
   std::vector<std::unique_ptr<Renderer>> components;
+  // The name the renderers were opened by, `auto` resolved to the entry it
+  // chose (options kept): what more renderers of the same kind are opened by.
+  std::string kind;
 
   [[nodiscard]] Renderer& first() const { return *components.front(); }
   [[nodiscard]] std::vector<Renderer*> borrowed() const;
 };
 
-// `name` as --renderer takes it (an entry, options after '?', or auto: the
-// choice is logged with what was passed over). `planes`: renderers wanted.
+// One renderer by `name` as --renderer takes it (an entry, options after
+// '?', or auto: the choice is logged with what was passed over).
+Result<std::unique_ptr<Renderer>> open_logged_renderer(const std::string& name);
+
+// `planes` renderers of one kind, the first by open_logged_renderer(name).
 Result<ClipRenderers> open_clip_renderers(const std::string& name, int planes);
 
 // Hands clip.components[k] to renderer k (the clip keeps only its format).

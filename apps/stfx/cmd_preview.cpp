@@ -117,7 +117,7 @@ int run_preview(const PreviewArguments& args) {
   if (!viewer) return report(viewer.error());
   ClipRenderers components;
   if (yuv) {
-    auto opened = open_clip_renderers(args.renderer == "auto" ? viewer->first().name() : args.renderer, 3);
+    auto opened = open_clip_renderers(viewer->kind, 3);
     if (!opened) return report(opened.error());
     components = std::move(opened.value());
   }

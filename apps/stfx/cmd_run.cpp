@@ -16,6 +16,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli_common.h"
+#include "clip_renderers.h"
 #include "commands.h"
 #include "control/config.h"
 #include "control/run_loop.h"
@@ -26,7 +27,6 @@
 #include "presence/scripted_presence.h"
 #include "presence/tracker.h"
 #include "presenters/presenter.h"
-#include "renderer_table.h"
 #include "sd_notifier.h"
 #include "sources.h"
 #include "status_server.h"
@@ -278,16 +278,10 @@ int run_command(const RunArguments& args) {
     sink = std::make_unique<PresentSink>(std::move(presenter.value()), std::move(sink));
   }
 
-  auto choice = open_renderer(args.renderer);
-  if (!choice) return report(choice.error());
-  if (args.renderer == "auto") {
-    std::string passed;
-    for (const std::string& reason : choice->passed_over) passed += "; " + reason;
-    spdlog::info("renderer {} chosen{}", choice->renderer->name(),
-                 passed.empty() ? "" : " (passed over: " + passed.substr(2) + ")");
-  }
   // It holds the rolling buffer and samples every effect, whichever it is.
-  const std::unique_ptr<Renderer> renderer = std::move(choice->renderer);
+  auto opened = open_logged_renderer(args.renderer);
+  if (!opened) return report(opened.error());
+  const std::unique_ptr<Renderer> renderer = std::move(opened.value());
   options.renderer = renderer.get();
 
   // systemd: READY after the first shown frame, WATCHDOG while frames are shown.

@@ -168,7 +168,7 @@ int run_view(const ViewArguments& args) {
     if (!rgb) return report(rgb.error());
     if (auto held = viewer->first().adopt(std::move(rgb.value())); !held) return report(held.error());
     if (front_writer) {
-      auto opened = open_clip_renderers(args.renderer == "auto" ? viewer->first().name() : args.renderer, 3);
+      auto opened = open_clip_renderers(viewer->kind, 3);
       if (!opened) return report(opened.error());
       sampled = std::move(opened.value());
       if (auto held = hand_over(clip, sampled); !held) return report(held.error());

@@ -92,14 +92,7 @@ std::string in_quotes(std::string_view text) {
 }
 
 std::string one_of(std::initializer_list<std::string_view> names) {
-  std::string out;
-  std::size_t k = 0;
-  for (const std::string_view name : names) {
-    if (k > 0) out += (k + 1 == names.size()) ? " or " : ", ";
-    out += name;
-    ++k;
-  }
-  return out;
+  return or_list(names);
 }
 
 Error error_at(const Context& ctx, const toml::source_region& where, const std::string& path,

@@ -163,15 +163,6 @@ Range param_range(EffectKind effect, const std::string& param, int buffer_frames
   return Range{};
 }
 
-std::string names_list(const std::vector<std::string>& names) {
-  std::string out;
-  for (std::size_t k = 0; k < names.size(); ++k) {
-    if (k > 0) out += (k + 1 == names.size()) ? " or " : ", ";
-    out += names[k];
-  }
-  return out;
-}
-
 Result<void> read_track(const TableReader& t, const std::string& scene_path, const SceneConfig& scene,
                         int buffer_frames, EaseTrack& track) {
   const Context& ctx = t.context();
@@ -180,7 +171,7 @@ Result<void> read_track(const TableReader& t, const std::string& scene_path, con
   const std::string effect(name_of<EffectKind>(kEffectKinds, scene.effect));
   const std::string expected =
       params.empty() ? "(expected no [[scene.animate]]: effect " + effect + " has no animatable parameters)"
-                     : "(expected " + names_list(params) + ")";
+                     : "(expected " + or_list(params) + ")";
   if (!t.has("param")) return t.error(t.sub("param"), "missing " + expected);
   STFX_TRY(t.get("param", track.param));
   if (std::find(params.begin(), params.end(), track.param) == params.end())

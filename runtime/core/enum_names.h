@@ -3,7 +3,9 @@
 // config reader (parsed once, at load), the config dump and messages.
 #pragma once
 
+#include <iterator>
 #include <optional>
+#include <ranges>
 #include <span>
 #include <string>
 #include <string_view>
@@ -33,15 +35,23 @@ std::optional<E> enum_from(std::span<const EnumName<E>> names, std::string_view 
   return std::nullopt;
 }
 
-// "a, b or c" for messages.
-template <class E>
-std::string names_of(std::span<const EnumName<E>> names) {
+// "a, b or c" for messages: any sized range of strings or string views.
+template <class Names>
+std::string or_list(const Names& names) {
   std::string out;
-  for (std::size_t k = 0; k < names.size(); ++k) {
-    if (k > 0) out += k + 1 == names.size() ? " or " : ", ";
-    out += names[k].name;
+  std::size_t k = 0;
+  for (const auto& name : names) {
+    if (k > 0) out += k + 1 == std::size(names) ? " or " : ", ";
+    out += name;
+    ++k;
   }
   return out;
+}
+
+// The spellings of an enum's values as or_list() writes them.
+template <class E>
+std::string names_of(std::span<const EnumName<E>> names) {
+  return or_list(std::views::transform(names, [](const EnumName<E>& n) { return n.name; }));
 }
 
 }  // namespace stfx
