@@ -5,10 +5,10 @@
 
 #include <iterator>
 #include <optional>
-#include <ranges>
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace stfx {
 
@@ -49,9 +49,14 @@ std::string or_list(const Names& names) {
 }
 
 // The spellings of an enum's values as or_list() writes them.
+// (No std::views here: Debian 12's clang cannot compile libstdc++ 12's
+// ranges, and the fuzz build is clang.)
 template <class E>
 std::string names_of(std::span<const EnumName<E>> names) {
-  return or_list(std::views::transform(names, [](const EnumName<E>& n) { return n.name; }));
+  std::vector<std::string_view> spellings;
+  spellings.reserve(names.size());
+  for (const EnumName<E>& n : names) spellings.push_back(n.name);
+  return or_list(spellings);
 }
 
 }  // namespace stfx
