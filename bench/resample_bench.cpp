@@ -124,6 +124,15 @@ void BM_ComparedOrder(benchmark::State& state, Interpolation interpolation) {
   const VoxelOrder orders[] = {VoxelOrder::Rows, VoxelOrder::Strips, VoxelOrder::NarrowStrips};
   run_compared(state, interpolation, volume_in(orders[state.range(2)], static_cast<int>(state.range(1))).view());
 }
+// The same under KernelLimit::Portable: the Highway kernels alone, where the
+// hand-written x86 ones would run; with BM_ComparedOrder in the same run,
+// the measure of whether a hand-written kernel still wins. Range 1 takes
+// 1 to 4 channels here.
+void BM_ComparedPortable(benchmark::State& state, Interpolation interpolation) {
+  limit_kernels(KernelLimit::Portable);
+  BM_ComparedOrder(state, interpolation);
+  limit_kernels(KernelLimit::Best);
+}
 // The grey volume's frames through a frame table that is not evenly spaced
 // (as a wrapped ring's): the portable kernels read taps lane by lane there.
 void BM_ResampleGreyRing(benchmark::State& state, Interpolation interpolation) {
@@ -230,6 +239,18 @@ BENCHMARK_CAPTURE(BM_ComparedOrder, linear, Interpolation::Linear)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_ComparedOrder, cubic, Interpolation::Cubic)
     ->ArgsProduct({{0, 1, 2}, {3, 1}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ComparedPortable, nearest, Interpolation::Nearest)
+    ->ArgsProduct({{0, 1, 2}, {4, 3, 2, 1}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ComparedPortable, linear, Interpolation::Linear)
+    ->ArgsProduct({{0, 1, 2}, {4, 3, 2, 1}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ComparedPortable, cubic, Interpolation::Cubic)
+    ->ArgsProduct({{0, 1, 2}, {4, 3, 2, 1}, {0, 1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_ResampleGreyRing, linear, Interpolation::Linear)

@@ -12,6 +12,7 @@ add_library(stfx_core STATIC
   geometry/slicing.cpp
   sampling/resampler.cpp
   sampling/kernels_hwy.cpp
+  sampling/kernels_hwy_cubic.cpp
   sampling/colour.cpp
   sampling/frame_sampler.cpp
   render/renderer.cpp
@@ -20,7 +21,8 @@ add_library(stfx_core STATIC
 target_include_directories(stfx_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stfx_core PUBLIC glm::glm PRIVATE OpenMP::OpenMP_CXX PkgConfig::HWY)
 # Every Highway target must round as the scalar kernels do (kernels_hwy.cpp).
-set_source_files_properties(sampling/kernels_hwy.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+set_source_files_properties(sampling/kernels_hwy.cpp sampling/kernels_hwy_cubic.cpp PROPERTIES COMPILE_OPTIONS
+                                                                                         -ffp-contract=off)
 stfx_warnings(stfx_core)
 
 # stfx_io: every frame format (OpenImageIO, FFmpeg, YUV files, raw volumes).

@@ -228,8 +228,9 @@ TEST(Resampler, NearestAlongXCopiesRunsWithThePerPixelRule) {
               const std::uint8_t value = got.pixels[(static_cast<std::size_t>(j) * ow + i) * channels + c];
               if (!inside) {
                 // Within VTK's tolerance of the border either may hold; only check clear outsiders.
-                if (p.x < -0.51 || p.x > w - 0.49 || p.y < -0.51 || p.y > h - 0.49 || p.z < -0.51 || p.z > n - 0.49)
+                if (p.x < -0.51 || p.x > w - 0.49 || p.y < -0.51 || p.y > h - 0.49 || p.z < -0.51 || p.z > n - 0.49) {
                   ASSERT_EQ(value, 33) << "outside, pixel " << i << "," << j;
+                }
                 continue;
               }
               const int x = std::clamp(static_cast<int>(std::floor(p.x + 0.5)), 0, w - 1);
@@ -246,11 +247,29 @@ TEST(Resampler, NearestAlongXCopiesRunsWithThePerPixelRule) {
   }
 }
 
-// The portable (grey) kernels give the same bytes on every SIMD target this
-// CPU runs (each pinned in turn), in every voxel order, on an offline volume
-// (evenly spaced frames: the gather path) and on a wrapped ring holding the
-// same frames (the lane-by-lane path), across row ends that leave a partial
-// vector.
+// Frames `from` .. `to - 1` of a fixed sequence of noise frames (noise in
+// every byte, so a channel mixed up, a strip crossed wrongly or a lane
+// misplaced shows) pushed into `volume`.
+void push_noise(Volume& volume, int from, int to) {
+  const PlaneLayout& layout = volume.layout();
+  std::vector<std::uint8_t> frame(static_cast<std::size_t>(layout.width) * layout.height * layout.channels);
+  for (int t = from; t < to; ++t) {
+    std::uint32_t state = 2654435761u * static_cast<std::uint32_t>(t + 1);
+    for (auto& byte : frame) {
+      state = state * 1664525u + 1013904223u;
+      byte = static_cast<std::uint8_t>(state >> 24);
+    }
+    volume.push(frame.data());
+  }
+}
+
+// The portable kernels give the same bytes on every SIMD target this CPU
+// runs (each pinned in turn), for 1 to 4 channels and every interpolation, in
+// every voxel order, on an offline volume (evenly spaced frames: the gather
+// path) and on a wrapped ring holding the same frames (the lane-by-lane
+// path), across row ends that leave a partial vector; and the hand-written
+// x86 kernels give the same bytes (cubic: within one, as they fuse
+// multiply-adds).
 TEST(Resampler, EveryPortableTargetGivesTheSameBytes) {
   const std::vector<std::string> targets = portable_kernel_targets();
   ASSERT_FALSE(targets.empty());
@@ -259,31 +278,50 @@ TEST(Resampler, EveryPortableTargetGivesTheSameBytes) {
   std::cout << " (running: " << portable_kernel_target() << ")\n";
   EXPECT_EQ(portable_kernel_target(), targets.front()) << "the best target runs by default";
   const int w = 96, h = 61, n = 40;
-  const Volume source = test::moving_square(w, h, n + 9, 3.3, 1.7, 9, 20, 1);
-  const Plane plane = plane_from_axes({-3.2, 1.1, 4.0}, {0.93, 0.11, 0.31}, {-0.05, 1.02, 0.12});
-  for (const Interpolation interp : {Interpolation::Linear, Interpolation::Cubic}) {
-    std::vector<std::uint8_t> first;
-    for (const VoxelOrder order : {VoxelOrder::Rows, VoxelOrder::Strips, VoxelOrder::NarrowStrips}) {
-      MemoryBudget budget(std::uint64_t{1} << 30);
-      auto offline = Volume::create({w, h, 1}, n, budget, "offline", order);
-      auto ring = Volume::create({w, h, 1}, n, budget, "ring", order);
-      ASSERT_TRUE(offline && ring);
-      for (std::size_t t = 9; t < n + 9; ++t) offline->push(source.frame_at(t));
-      for (std::size_t t = 0; t < n + 9; ++t) ring->push(source.frame_at(t));  // wraps: frames 9 .. 48 held
-      for (const std::string& target : targets) {
-        use_portable_kernel_target(target);
-        ASSERT_EQ(portable_kernel_target(), target);
-        for (const Volume* volume : {&*offline, &*ring}) {
-          const Image out = sample(*volume, plane, 103, 67, interp);
-          if (first.empty()) {
-            first = out.pixels;
-          } else {
-            EXPECT_EQ(out.pixels, first) << target << (volume == &*ring ? ", ring" : ", offline") << ", order "
-                                         << static_cast<int>(order) << ", cubic " << (interp == Interpolation::Cubic);
+  const Plane planes[] = {
+      plane_from_axes({-3.2, 1.1, 4.0}, {0.93, 0.11, 0.31}, {-0.05, 1.02, 0.12}),  // steep in t
+      plane_from_axes({-7.7, -1.6, 2.5}, {0.71, -0.02, 0.03}, {0.04, 0.64, 0.2}),  // slow in t, magnified
+  };
+  for (const int channels : {1, 2, 3, 4}) {
+    for (const Interpolation interp : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic}) {
+      for (const Plane& plane : planes) {
+        std::vector<std::uint8_t> first;
+        for (const VoxelOrder order : {VoxelOrder::Rows, VoxelOrder::Strips, VoxelOrder::NarrowStrips}) {
+          MemoryBudget budget(std::uint64_t{1} << 30);
+          auto offline = Volume::create({w, h, channels}, n, budget, "offline", order);
+          auto ring = Volume::create({w, h, channels}, n, budget, "ring", order);
+          ASSERT_TRUE(offline && ring);
+          push_noise(*offline, 9, n + 9);
+          push_noise(*ring, 0, n + 9);  // wraps: frames 9 .. 48 held
+          const auto where = [&](const std::string& target, const Volume* volume) {
+            return target + (volume == &*ring ? ", ring" : ", offline") + ", order " +
+                   std::to_string(static_cast<int>(order)) + ", " + std::to_string(channels) + " channels, interp " +
+                   std::to_string(static_cast<int>(interp));
+          };
+          limit_kernels(KernelLimit::Portable);
+          for (const std::string& target : targets) {
+            use_portable_kernel_target(target);
+            ASSERT_EQ(portable_kernel_target(), target);
+            for (const Volume* volume : {&*offline, &*ring}) {
+              const Image out = sample(*volume, plane, 103, 67, interp);
+              if (first.empty()) {
+                first = out.pixels;
+              } else {
+                ASSERT_EQ(out.pixels, first) << where(target, volume);
+              }
+            }
+          }
+          use_portable_kernel_target("");
+          limit_kernels(KernelLimit::Best);
+          for (const Volume* volume : {&*offline, &*ring}) {
+            const Image out = sample(*volume, plane, 103, 67, interp);
+            ASSERT_EQ(out.pixels.size(), first.size());
+            int most = 0;
+            for (std::size_t i = 0; i < first.size(); ++i) most = std::max(most, std::abs(out.pixels[i] - first[i]));
+            EXPECT_LE(most, interp == Interpolation::Cubic ? 1 : 0) << where("best kernels", volume);
           }
         }
       }
-      use_portable_kernel_target("");
     }
   }
   EXPECT_EQ(portable_kernel_target(), targets.front());

@@ -1,5 +1,5 @@
-// AVX2 + FMA kernels for all three interpolations (kernels_x86.h keeps the
-// SSE4.1 ones and cubic_run_avx2, used where a frame exceeds 2 GiB). The per-pixel scalar work of the SSE4.1 kernels
+// AVX2 + FMA kernels for all three interpolations (where a frame exceeds
+// 2 GiB, or the CPU lacks AVX2, the portable kernels run). The per-pixel scalar work of a per-pixel kernel
 // (three 64-bit fixed-point coordinates, their fractions, the byte offset) is done here for eight pixels at once in
 // vector registers, one block ahead of the lookahead distance: the block a prefetch is issued for is the block the
 // loads consume two blocks later, so the addresses are computed only once.
@@ -111,39 +111,6 @@ STFX_AVX2 inline void block_offsets(const RowGeometry& g, const Walk8& w, int ma
   _mm256_store_si256(reinterpret_cast<__m256i*>(b.column), column);
   const __m256i last_fitting = _mm256_set1_epi32(g.mask - (taps - 1));
   b.straddle = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(column, last_fitting)));
-}
-
-// Nearest: the walk is biased by half a voxel, so flooring rounds; the caller
-// keeps the run where that lands inside the volume on every axis.
-template <int C>
-STFX_AVX2 void nearest_run_avx2(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
-  Block ring[16];
-  const int ahead = kAheadBlocks;
-  Walk8 walk(w, std::int64_t{1} << 31);
-  const int count = last - first + 1;
-  const int blocks = (count + 7) / 8;
-  const std::uint8_t* const* frames = g.frames;
-  for (int k = 0; k < ahead; ++k, walk.advance()) block_offsets<C>(g, walk, g.d - 1, 1, ring[k]);
-  std::uint8_t* out = row + static_cast<std::size_t>(first) * C;
-  for (int k = 0; k < blocks; ++k) {
-    // Two blocks ahead: one frame change of an oblique plane is a few pixels.
-    Block& next = ring[(k + ahead) & 15];
-    block_offsets<C>(g, walk, g.d - 1, 1, next);
-    walk.advance();
-    // Every other pixel: a pixel's voxel lies between its neighbours' (in
-    // address, on the same row and frame), so the lines are still covered.
-    for (int p = 0; p < 8; p += 2) __builtin_prefetch(frames[next.frame[p]] + next.offset[p]);
-    const Block& b = ring[k & 15];
-    const int n = std::min(8, count - 8 * k);
-    for (int p = 0; p < n; ++p, out += C) {
-      const std::uint8_t* src = frames[b.frame[p]] + b.offset[p];
-      if (C == 3 && (p + 1 < n || k + 1 < blocks)) {
-        std::memcpy(out, src, 4);  // the 4th byte is overwritten by the next pixel
-      } else {
-        std::memcpy(out, src, C);
-      }
-    }
-  }
 }
 
 // Linear: the block also carries the weights.

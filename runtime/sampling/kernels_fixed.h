@@ -4,20 +4,21 @@
 // the caller proves per row that every tap of [first, last] lies inside the
 // volume and sends the border pixels through the generic clamped path.
 //
-// Included by resampler.cpp and kernels_x86.h only.
+// Included by resampler.cpp, kernels_hwy.cpp and kernels_x86.h only.
 #pragma once
 
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include "sampling/cubic_weights.h"
 
 namespace stfx::kernels {
 
 // Column x starts at (x >> shift) * strip_bytes + (x & mask) * C (see
-// resampler.cpp's Geometry); the SSE4.1 kernels take row order only
-// (strip_bytes 0), the AVX2 ones and linear_run_grey below strips too.
+// resampler.cpp's Geometry); every kernel takes rows (strip_bytes 0) and
+// strips.
 struct RowGeometry {
   int w, h, d;
   std::size_t row_bytes;
@@ -116,14 +117,15 @@ struct Lookahead {
   }
 };
 
-// Linear on one channel (grey volumes, every plane of a YUV input), rows or
-// strips: the SSE4.1 kernel's arithmetic on plain integers and floats, in the
-// same order (x with 14-bit integer weights, then y, then t), so a grey
-// volume gives exactly channel 0 of the same volume in RGB. The scalar twin
-// of kernels_hwy.cpp's vector kernel, and compiled only there (with
-// -ffp-contract=off: no fused multiply-add changes a rounding on any
-// architecture).
-inline void linear_run_grey(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
+// The scalar twins of kernels_hwy.cpp's vector kernels, for C = 1..4
+// channels, rows or strips. Compiled only there (with -ffp-contract=off: no
+// fused multiply-add changes a rounding on any architecture), so every
+// target, the scalar one included, gives the same bytes: each channel as a
+// grey volume of that channel would give it.
+
+// Linear: x with 14-bit integer weights, then y, then t, in float.
+template <int C>
+inline void linear_run_fixed(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
   constexpr int kOne = 1 << kWeightBits;
   const Lookahead ahead(w);
   const int last_row = g.h - 1;
@@ -134,40 +136,42 @@ inline void linear_run_grey(const RowGeometry& g, FixedWalk w, int first, int la
     const int it = whole(w.t);
     const int wx1 = fraction_weight(w.x);
     const int wx0 = kOne - wx1;
-    const std::size_t x0 = column_offset(g, ix, 1);
-    const std::size_t x1 = column_offset(g, ix + 1, 1);
+    const std::size_t x0 = column_offset(g, ix, C);
+    const std::size_t x1 = column_offset(g, ix + 1, C);
     const std::size_t y0 = static_cast<std::size_t>(iy) * g.row_bytes;
     const std::size_t y1 = y0 + (iy < last_row ? g.row_bytes : 0);
     const std::uint8_t* f0 = g.frames[it];
     const std::uint8_t* f1 = g.frames[it < last_frame ? it + 1 : it];
-    ahead.fetch(g, w, 1, true);
-    const auto pair = [&](const std::uint8_t* p) { return static_cast<float>(p[x0] * wx0 + p[x1] * wx1); };
-    const float a = pair(f0 + y0);
-    const float b = pair(f0 + y1);
-    const float c = pair(f1 + y0);
-    const float d = pair(f1 + y1);
+    ahead.fetch(g, w, C, true);
     const float fy = fraction(w.y);
-    const float near = a + (b - a) * fy;
-    const float far = c + (d - c) * fy;
-    const float value = (near + (far - near) * fraction(w.t)) * kWeightScale;
-    // value >= 0: truncation is floor, and floor(v + 0.5) is the contract (not lround).
-    const int rounded = static_cast<int>(value + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
-    row[i] = static_cast<std::uint8_t>(rounded > 255 ? 255 : rounded);
+    const float ft = fraction(w.t);
+    for (int c = 0; c < C; ++c) {
+      const auto pair = [&](const std::uint8_t* p) { return static_cast<float>(p[x0 + c] * wx0 + p[x1 + c] * wx1); };
+      const float a = pair(f0 + y0);
+      const float b = pair(f0 + y1);
+      const float cc = pair(f1 + y0);
+      const float d = pair(f1 + y1);
+      const float near = a + (b - a) * fy;
+      const float far = cc + (d - cc) * fy;
+      const float value = (near + (far - near) * ft) * kWeightScale;
+      // value >= 0: truncation is floor, and floor(v + 0.5) is the contract (not lround).
+      const int rounded = static_cast<int>(value + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+      row[static_cast<std::size_t>(i) * C + c] = static_cast<std::uint8_t>(rounded > 255 ? 255 : rounded);
+    }
   }
 }
 
-// Cubic on one channel, rows or strips: the SSE4.1 kernel's arithmetic
-// (x with 14-bit integer weights, each frame's four rows summed in pairs,
-// then the four frames in pairs). Every tap of [first, last] is inside (the
-// caller clips to 1 .. size - 3 on each axis). Compiled only in
-// kernels_hwy.cpp, as linear_run_grey.
-inline void cubic_run_grey(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
+// Cubic: x with 14-bit integer weights, each frame's four rows summed in
+// pairs, then the four frames in pairs. Every tap of [first, last] is inside
+// (the caller clips to 1 .. size - 3 on each axis).
+template <int C>
+inline void cubic_run_fixed(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
   const Lookahead ahead(w);
   for (int i = first; i <= last; ++i, w.x += w.dx, w.y += w.dy, w.t += w.dt) {
     const int ix = whole(w.x);
     const int iy = whole(w.y);
     const int it = whole(w.t);
-    ahead.fetch(g, w, 1, true);
+    ahead.fetch(g, w, C, true);
     int wx[4];
     cubic_weights_fixed(fraction(w.x), wx);
     float wy[4];
@@ -175,23 +179,48 @@ inline void cubic_run_grey(const RowGeometry& g, FixedWalk w, int first, int las
     cubic_weights(fraction(w.y), wy);
     cubic_weights(fraction(w.t), wt);
     std::size_t columns[4];
-    for (int k = 0; k < 4; ++k) columns[k] = column_offset(g, ix - 1 + k, 1);
-    float planes[4];
-    for (int k = 0; k < 4; ++k) {
-      const std::uint8_t* frame = g.frames[it - 1 + k] + static_cast<std::size_t>(iy - 1) * g.row_bytes;
-      float rows[4];
-      for (int r = 0; r < 4; ++r) {
-        const std::uint8_t* p = frame + static_cast<std::size_t>(r) * g.row_bytes;
-        const int sum =
-            (p[columns[0]] * wx[0] + p[columns[1]] * wx[1]) + (p[columns[2]] * wx[2] + p[columns[3]] * wx[3]);
-        rows[r] = static_cast<float>(sum) * wy[r];
+    for (int k = 0; k < 4; ++k) columns[k] = column_offset(g, ix - 1 + k, C);
+    for (int c = 0; c < C; ++c) {
+      float planes[4];
+      for (int k = 0; k < 4; ++k) {
+        const std::uint8_t* frame = g.frames[it - 1 + k] + static_cast<std::size_t>(iy - 1) * g.row_bytes + c;
+        float rows[4];
+        for (int r = 0; r < 4; ++r) {
+          const std::uint8_t* p = frame + static_cast<std::size_t>(r) * g.row_bytes;
+          const int sum =
+              (p[columns[0]] * wx[0] + p[columns[1]] * wx[1]) + (p[columns[2]] * wx[2] + p[columns[3]] * wx[3]);
+          rows[r] = static_cast<float>(sum) * wy[r];
+        }
+        planes[k] = ((rows[0] + rows[1]) + (rows[2] + rows[3])) * wt[k];
       }
-      planes[k] = ((rows[0] + rows[1]) + (rows[2] + rows[3])) * wt[k];
+      const float sum = (planes[0] + planes[1]) + (planes[2] + planes[3]);
+      float value = sum * kWeightScale;
+      value = value < 0.f ? 0.f : (value > 255.f ? 255.f : value);
+      row[static_cast<std::size_t>(i) * C + c] =
+          static_cast<std::uint8_t>(static_cast<int>(value + 0.5f));  // NOLINT(bugprone-incorrect-roundings)
     }
-    const float sum = (planes[0] + planes[1]) + (planes[2] + planes[3]);
-    float value = sum * kWeightScale;
-    value = value < 0.f ? 0.f : (value > 255.f ? 255.f : value);
-    row[i] = static_cast<std::uint8_t>(static_cast<int>(value + 0.5f));  // NOLINT(bugprone-incorrect-roundings)
+  }
+}
+
+// Nearest: the voxel at floor(p + 0.5), clamped (the half-voxel border).
+template <int C>
+inline void nearest_run_fixed(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
+  const std::int64_t half = std::int64_t{1} << 31;
+  FixedWalk centre = w;  // rounding = flooring the walk shifted by half a voxel
+  centre.x += half;
+  centre.y += half;
+  centre.t += half;
+  const Lookahead ahead(w);
+  for (int i = first; i <= last; ++i) {
+    const int ix = clampi(whole(centre.x), g.w - 1);
+    const int iy = clampi(whole(centre.y), g.h - 1);
+    const int it = clampi(whole(centre.t), g.d - 1);
+    ahead.fetch(g, centre, C, false);
+    centre.x += w.dx;
+    centre.y += w.dy;
+    centre.t += w.dt;
+    const std::uint8_t* p = g.frames[it] + static_cast<std::size_t>(iy) * g.row_bytes + column_offset(g, ix, C);
+    std::memcpy(row + static_cast<std::size_t>(i) * C, p, C);
   }
 }
 

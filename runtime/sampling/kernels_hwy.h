@@ -4,7 +4,7 @@
 // gives exactly the bytes of its scalar twin in kernels_fixed.h on every
 // target (tests/resampler_test.cpp checks each target this CPU runs).
 //
-// Included by resampler.cpp and colour.cpp only.
+// Included by resampler.cpp, colour.cpp and the kernels_hwy*.cpp files only.
 #pragma once
 
 #include <cstdint>
@@ -13,10 +13,29 @@
 
 namespace stfx::kernels {
 
-// linear_run_grey (kernels_fixed.h), a vector of pixels at a time.
-void linear_run_grey_simd(const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row);
-// cubic_run_grey (kernels_fixed.h), a vector of pixels at a time.
-void cubic_run_grey_simd(const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row);
+// nearest_run_fixed, linear_run_fixed and cubic_run_fixed (kernels_fixed.h)
+// for `channels` (1..4) channels, a vector of pixels at a time, on the best
+// target this CPU runs.
+void nearest_run_simd(int channels, const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row);
+void linear_run_simd(int channels, const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row);
+void cubic_run_simd(int channels, const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row);
+
+// What the *_run_simd dispatchers share (kernels_hwy.cpp, kernels_hwy_cubic.cpp).
+using ChannelKernel = void (*)(const RowGeometry&, FixedWalk, int, int, std::uint8_t*);
+
+// Runs kernel `channels` (1..4) of a per-channel table.
+inline void run_for_channels(const ChannelKernel (&kernels)[4], int channels, const RowGeometry& g, const FixedWalk& w,
+                             int first, int last, std::uint8_t* row) {
+  kernels[channels < 1 || channels > 4 ? 3 : channels - 1](g, w, first, last, row);
+}
+
+// The vector kernels carry byte offsets within a frame in 32-bit lanes;
+// larger frames take the scalar twins.
+inline bool frame_offsets_fit(const RowGeometry& g) {
+  const std::uint64_t frame_bytes =
+      static_cast<std::uint64_t>(g.h) * g.row_bytes + static_cast<std::uint64_t>(g.w >> g.shift) * g.strip_bytes;
+  return frame_bytes < (std::uint64_t{1} << 31);
+}
 
 // Y, U and V bytes of n pixels from planar R, G, B: for each of the three
 // outputs, coefficients holds {bias, cr, cg, cb} in 16-bit fixed point

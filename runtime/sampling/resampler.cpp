@@ -290,44 +290,50 @@ void plan_row(const Geometry& g, const glm::dvec3& start, const glm::dvec3& u, i
   plan.a = plan.first;
   plan.b = plan.last;
   const double m = kernels::kFixedMargin;
-  if constexpr (C == 1 && I == Interpolation::Linear) {
-    // The portable grey kernels, on every CPU. Linear: x neighbours adjacent
-    // (x < W-1); y and t may reach the last row/frame.
+  if constexpr (I == Interpolation::Nearest) {
+    // The nearest kernels clamp; only keep fixed-point drift off the span's ends.
+    clip_axis(start.x, u.x, -0.5 + m, g.w - 0.5 - m, plan.a, plan.b);
+    clip_axis(start.y, u.y, -0.5 + m, g.h - 0.5 - m, plan.a, plan.b);
+    clip_axis(start.z, u.z, -0.5 + m, g.d - 0.5 - m, plan.a, plan.b);
+  } else if constexpr (I == Interpolation::Linear) {
+    // x neighbours adjacent (x < W-1); y and t may reach the last row/frame.
     clip_axis(start.x, u.x, m, g.w - 1 - m, plan.a, plan.b);
     clip_axis(start.y, u.y, m, g.h - 1 - m, plan.a, plan.b);
     clip_axis(start.z, u.z, m, g.d - 1 - m, plan.a, plan.b);
-    return;
-  }
-  if constexpr (C == 1 && I == Interpolation::Cubic) {
+  } else {
     // Cubic: all 4x4x4 taps inside.
     clip_axis(start.x, u.x, 1 + m, g.w - 2 - m, plan.a, plan.b);
     clip_axis(start.y, u.y, 1 + m, g.h - 2 - m, plan.a, plan.b);
     clip_axis(start.z, u.z, 1 + m, g.d - 2 - m, plan.a, plan.b);
-    return;
   }
+}
+
+// The hand-written x86 kernel for this run, if one runs here and measured
+// faster than the portable one (bench/resample_bench: Portable against
+// Best); false: the portable kernel.
+template <int C, Interpolation I>
+bool run_x86_kernel(const kernels::RowGeometry& rg, const kernels::FixedWalk& walk, int a, int b, std::uint8_t* row) {
 #if defined(STFX_HAVE_X86_KERNELS)
-  if (I == Interpolation::Nearest) {
-    // The nearest kernel clamps; only keep fixed-point drift off the span's ends.
-    clip_axis(start.x, u.x, -0.5 + m, g.w - 0.5 - m, plan.a, plan.b);
-    clip_axis(start.y, u.y, -0.5 + m, g.h - 0.5 - m, plan.a, plan.b);
-    clip_axis(start.z, u.z, -0.5 + m, g.d - 0.5 - m, plan.a, plan.b);
-    return;
+  const KernelLimit limit = kernel_limit.load(std::memory_order_relaxed);
+  if (limit == KernelLimit::Portable || !kernels::cpu_has_avx2_fma() || !kernels::fits_block_offsets(rg)) {
+    return false;
   }
-  if (C >= 3 && kernels::cpu_has_sse41()) {
-    if (I == Interpolation::Linear) {
-      // x neighbours adjacent (x < W-1); y and t may reach the last row/frame.
-      clip_axis(start.x, u.x, m, g.w - 1 - m, plan.a, plan.b);
-      clip_axis(start.y, u.y, m, g.h - 1 - m, plan.a, plan.b);
-      clip_axis(start.z, u.z, m, g.d - 1 - m, plan.a, plan.b);
+  const bool avx512 = limit == KernelLimit::Best && kernels::cpu_has_avx512();
+  // Nearest: none (the portable kernel measured 22-35% faster on RGB).
+  if constexpr (C >= 3 && I == Interpolation::Linear) {
+    if (avx512) {
+      kernels::linear_run_avx512<C>(rg, walk, a, b, row);
     } else {
-      clip_axis(start.x, u.x, 1 + m, g.w - 2 - m, plan.a, plan.b);
-      clip_axis(start.y, u.y, 1 + m, g.h - 2 - m, plan.a, plan.b);
-      clip_axis(start.z, u.z, 1 + m, g.d - 2 - m, plan.a, plan.b);
+      kernels::linear_run_avx2<C>(rg, walk, a, b, row);
     }
-    return;
+    return true;
+  } else if constexpr (C >= 3 && I == Interpolation::Cubic) {
+    kernels::cubic_run_blocks<C>(rg, walk, a, b, row);
+    return true;
   }
 #endif
-  plan.b = plan.a - 1;  // no kernel: everything through the generic path
+  (void)rg, (void)walk, (void)a, (void)b, (void)row;
+  return false;
 }
 
 // Pixels [lo, hi] of a planned row (a sub-range of [first, last]).
@@ -341,53 +347,17 @@ inline void sample_span(const Geometry& g, const glm::dvec3& u, const RowPlan& p
     return;
   }
   sample_generic<C, I>(g, start, u, lo, a - 1, plan.row);
-  [[maybe_unused]] const kernels::RowGeometry rg{g.w,     g.h,    g.d,           g.row_bytes,  g.frames,
-                                                 g.shift, g.mask, g.strip_bytes, g.frame_pitch};
-  [[maybe_unused]] const kernels::FixedWalk walk = kernels::fixed_walk(start.x, start.y, start.z, u.x, u.y, u.z, a);
-  if constexpr (C == 1 && I != Interpolation::Nearest) {
-    if constexpr (I == Interpolation::Linear) {
-      kernels::linear_run_grey_simd(rg, walk, a, b, plan.row);
+  const kernels::RowGeometry rg{g.w, g.h, g.d, g.row_bytes, g.frames, g.shift, g.mask, g.strip_bytes, g.frame_pitch};
+  const kernels::FixedWalk walk = kernels::fixed_walk(start.x, start.y, start.z, u.x, u.y, u.z, a);
+  if (!run_x86_kernel<C, I>(rg, walk, a, b, plan.row)) {
+    if constexpr (I == Interpolation::Nearest) {
+      kernels::nearest_run_simd(C, rg, walk, a, b, plan.row);
+    } else if constexpr (I == Interpolation::Linear) {
+      kernels::linear_run_simd(C, rg, walk, a, b, plan.row);
     } else {
-      kernels::cubic_run_grey_simd(rg, walk, a, b, plan.row);
+      kernels::cubic_run_simd(C, rg, walk, a, b, plan.row);
     }
-    sample_generic<C, I>(g, start, u, b + 1, hi, plan.row);
-    return;
   }
-#if defined(STFX_HAVE_X86_KERNELS)
-  const bool avx2 = kernels::cpu_has_avx2_fma() && kernels::fits_block_offsets(rg);
-  const bool avx512 =
-      avx2 && kernel_limit.load(std::memory_order_relaxed) == KernelLimit::Best && kernels::cpu_has_avx512();
-  if (!avx2 && g.strip_bytes != 0) {
-    // Only the AVX2 kernels know strips (Volume gives strips only where they run).
-    sample_generic<C, I>(g, start, u, a, b, plan.row);
-  } else if constexpr (I == Interpolation::Nearest) {
-    if (avx2) {
-      kernels::nearest_run_avx2<C>(rg, walk, a, b, plan.row);
-    } else {
-      kernels::nearest_run<C>(rg, walk, a, b, plan.row);
-    }
-  } else if constexpr (C >= 3 && I == Interpolation::Linear) {
-    if (avx512) {
-      kernels::linear_run_avx512<C>(rg, walk, a, b, plan.row);
-    } else if (avx2) {
-      kernels::linear_run_avx2<C>(rg, walk, a, b, plan.row);
-    } else {
-      kernels::linear_run<C>(rg, walk, a, b, plan.row);
-    }
-  } else if constexpr (C >= 3) {
-    if (avx2) {
-      kernels::cubic_run_blocks<C>(rg, walk, a, b, plan.row);
-    } else if (kernels::cpu_has_avx2_fma()) {
-      kernels::cubic_run_avx2<C>(rg, walk, a, b, plan.row);
-    } else {
-      kernels::cubic_run<C>(rg, walk, a, b, plan.row);
-    }
-  } else {
-    sample_generic<C, I>(g, start, u, a, b, plan.row);
-  }
-#else
-  sample_generic<C, I>(g, start, u, a, b, plan.row);
-#endif
   sample_generic<C, I>(g, start, u, b + 1, hi, plan.row);
 }
 
@@ -509,18 +479,21 @@ bool avx512_kernels_run() {
 }
 
 VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels) {
-  // Grey linear and cubic take the portable kernels on every CPU. A grey
-  // NarrowStrips row is only 16 bytes, so a linear pair straddles two strips
-  // once in 16 pixels and a gather is redone; wide strips measured fastest
-  // (bench: 1.24 ms a frame against 1.66 narrow and 4.54 in rows).
+  // Grey linear and cubic (the portable kernels): a grey NarrowStrips row is
+  // only 16 bytes, so a linear pair straddles two strips once in 16 pixels
+  // and a gather is redone; wide strips measured fastest (bench: 1.24 ms a
+  // frame against 1.66 narrow and 4.54 in rows).
   if (channels == 1 && interpolation != Interpolation::Nearest) return VoxelOrder::Strips;
 #if defined(STFX_HAVE_X86_KERNELS)
-  if (kernels::cpu_has_avx2_fma()) {
+  // The hand-written AVX2 kernels (RGB, RGBA linear and cubic).
+  if (kernels::cpu_has_avx2_fma() && channels >= 3 && interpolation != Interpolation::Nearest) {
     return interpolation == Interpolation::Cubic ? VoxelOrder::Strips : VoxelOrder::NarrowStrips;
   }
 #endif
-  (void)interpolation;
-  return VoxelOrder::Rows;
+  // The portable kernels otherwise (bench BM_ComparedPortable, RGB, oblique
+  // plane, AVX2 target): narrow strips 0.91 ms nearest, 3.1 linear, 16.9
+  // cubic, against 2.9, 11.0 and 32.7 in rows.
+  return VoxelOrder::NarrowStrips;
 }
 
 void resample(const VolumeView& volume, const Plane& plane, Image& out, const SampleSettings& settings) {

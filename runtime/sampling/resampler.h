@@ -52,16 +52,18 @@ RowSpan row_span(int w, int h, int d, int channels, Interpolation interpolation,
                  const glm::dvec3& step, int width);
 
 // The voxel order this machine's kernels sample fastest with `interpolation`
-// on volumes of `channels`: for grey linear and cubic (the portable kernels)
-// Strips on every CPU; else, where the AVX2 kernels run (they alone walk
-// strips at full speed), NarrowStrips for nearest and linear and Strips for
-// cubic; else Rows. Every order gives bit-identical output.
+// on volumes of `channels`: Strips for grey linear and cubic; where the
+// hand-written AVX2 kernels run (3 or 4 channels, linear or cubic)
+// NarrowStrips for linear and Strips for cubic; NarrowStrips for the portable
+// kernels everywhere else. Every order gives bit-identical output.
 VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels = 3);
 
 // Which kernels resample, process-wide, so that tests and benchmarks can
-// compare them: the best this CPU runs (the default), or at most the AVX2 ones.
-// Both give the same bytes.
-enum class KernelLimit { Best, Avx2 };
+// compare them: the best this CPU runs (the default: hand-written x86 ones
+// where they measured faster), at most the AVX2 ones, or the portable
+// (Highway) ones only. Nearest and linear give the same bytes on all three;
+// cubic within one (the hand-written kernels fuse multiply-adds).
+enum class KernelLimit { Best, Avx2, Portable };
 void limit_kernels(KernelLimit limit);
 bool avx512_kernels_run();  // whether this CPU has the AVX-512 kernel
 

@@ -1,0 +1,233 @@
+// Per-target helpers of the portable kernels (kernels_hwy.cpp,
+// kernels_hwy_cubic.cpp), in Highway's re-includable form: each file's
+// foreach_target.h includes this once per target, and the toggled guard
+// lets it through each time.
+//
+// The fixed-point walk is carried as (high, low) 32-bit lane pairs with the
+// carry done by hand (the shader's add64), so indices, weights and fractions
+// are exactly the scalar twins' (kernels_fixed.h). A tap's C channel bytes
+// come from one 32-bit word, gathered with a common base on an offline volume
+// or read lane by lane on a ring (its frames have no common base).
+
+// NOLINTNEXTLINE(llvm-header-guard): Highway's per-target toggle, not a guard.
+#if defined(STFX_SAMPLING_KERNELS_HWY_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef STFX_SAMPLING_KERNELS_HWY_INL_H_
+#undef STFX_SAMPLING_KERNELS_HWY_INL_H_
+#else
+#define STFX_SAMPLING_KERNELS_HWY_INL_H_
+#endif
+
+#include <hwy/highway.h>
+
+#include <cstdint>
+#include <cstring>
+
+#include "sampling/kernels_fixed.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace stfx::kernels::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+// The most lanes of any target (AVX-512: 16 int32; SVE up to 2048 bits).
+constexpr int kMaxLanes = 64;
+
+// Vectors are plain locals throughout (never members or array elements):
+// SVE's vectors are sizeless types.
+using D = hn::ScalableTag<std::int32_t>;
+using DU = hn::RebindToUnsigned<D>;
+using DF = hn::Rebind<float, D>;
+using D8 = hn::Rebind<std::uint8_t, D>;
+using V = hn::Vec<D>;
+using VU = hn::Vec<DU>;
+using VF = hn::Vec<DF>;
+
+// Whether every tap of the volume is a 32-bit offset from frames[0]: frames
+// evenly spaced (an offline volume) within 2 GiB of the first, so one gather
+// with a common base reads a tap row.
+HWY_INLINE bool gathers_from_first_frame(const RowGeometry& g) {
+  const std::uint64_t span = static_cast<std::uint64_t>(g.frame_pitch) * static_cast<std::uint64_t>(g.d);
+  return g.frame_pitch != 0 && span < (std::uint64_t{1} << 31);
+}
+
+// Lane k's fixed-point coordinate at + k * step, as the whole part (int32,
+// floor) and the 32 fraction bits.
+HWY_INLINE void lane_positions(std::int64_t at, std::int64_t step, V& whole, VU& fraction) {
+  HWY_ALIGN std::int32_t wholes[kMaxLanes];
+  HWY_ALIGN std::uint32_t fractions[kMaxLanes];
+  const std::size_t n = hn::Lanes(D());
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::int64_t p = at + static_cast<std::int64_t>(k) * step;
+    wholes[k] = static_cast<std::int32_t>(p >> 32);
+    fractions[k] = static_cast<std::uint32_t>(p);
+  }
+  whole = hn::Load(D(), wholes);
+  fraction = hn::Load(DU(), fractions);
+}
+
+// One axis of a walk over a block of lanes: lane k's position at + k * step
+// (lane_positions) and the step from one block to the next, Lanes() * step,
+// split the same way.
+HWY_INLINE void axis_walk(std::int64_t at, std::int64_t step, V& whole, VU& fraction, V& block_whole,
+                          VU& block_fraction) {
+  lane_positions(at, step, whole, fraction);
+  const std::int64_t block = step * static_cast<std::int64_t>(hn::Lanes(D()));
+  block_whole = hn::Set(D(), static_cast<std::int32_t>(block >> 32));
+  block_fraction = hn::Set(DU(), static_cast<std::uint32_t>(block));
+}
+
+// whole.fraction += step on every lane, carrying from the low word.
+HWY_INLINE void advance(V& whole, VU& fraction, V step_whole, VU step_fraction) {
+  const VU low = hn::Add(fraction, step_fraction);
+  const auto carry = hn::RebindMask(D(), hn::Lt(low, fraction));
+  fraction = low;
+  whole = hn::Add(hn::Add(whole, step_whole), hn::IfThenElseZero(carry, hn::Set(D(), 1)));
+}
+
+// The 24 fraction bits a float holds, as fraction() in kernels_fixed.h.
+HWY_INLINE VF fraction24(VU fraction) {
+  const VF bits = hn::ConvertTo(DF(), hn::BitCast(D(), hn::ShiftRight<8>(fraction)));
+  return hn::Mul(bits, hn::Set(DF(), 1.0f / 16777216.0f));
+}
+
+#if HWY_TARGET != HWY_SCALAR
+// Byte offset of column x in a row: strip * strip_bytes + (x & mask) * C.
+template <int C>
+HWY_INLINE V column(V x, const RowGeometry& g) {
+  const V strip = hn::ShiftRightSame(x, g.shift);
+  const V inside = hn::And(x, hn::Set(D(), g.mask));
+  return hn::Add(hn::Mul(strip, hn::Set(D(), static_cast<std::int32_t>(g.strip_bytes))),
+                 C == 1 ? inside : hn::Mul(inside, hn::Set(D(), C)));
+}
+
+// Byte c of every lane's 32-bit word.
+HWY_INLINE V byte_of(V word, int c) {
+  return hn::And(hn::ShiftRightSame(word, 8 * c), hn::Set(D(), 0xFF));
+}
+
+// One row of taps filtered along x with the 14-bit weights, as a float.
+HWY_INLINE VF filter_x(V left, V right, V wx0, V wx1) {
+  return hn::ConvertTo(DF(), hn::Add(hn::Mul(left, wx0), hn::Mul(right, wx1)));
+}
+
+// y then t, in the scalar kernel's order; rounded to 0..255.
+HWY_INLINE V blend(VF a, VF b, VF c, VF e, VF fy, VF ft) {
+  const VF near = hn::Add(a, hn::Mul(hn::Sub(b, a), fy));
+  const VF far = hn::Add(c, hn::Mul(hn::Sub(e, c), fy));
+  const VF value = hn::Mul(hn::Add(near, hn::Mul(hn::Sub(far, near), ft)), hn::Set(DF(), kWeightScale));
+  // value >= 0: truncation is floor.
+  return hn::Min(hn::ConvertTo(D(), hn::Add(value, hn::Set(DF(), 0.5f))), hn::Set(D(), 255));
+}
+
+// Stores a vector of pixels whose C channel bytes are packed into each
+// lane's word (channel c in byte c; the bytes above C are ignored).
+template <int C>
+HWY_INLINE void store_pixels(V packed, std::uint8_t* out) {
+  const D8 d8;
+  if constexpr (C == 1) {
+    hn::StoreU(hn::DemoteTo(d8, hn::And(packed, hn::Set(D(), 0xFF))), d8, out);
+  } else if constexpr (C == 2) {
+    const V byte = hn::Set(D(), 0xFF);
+    hn::StoreInterleaved2(hn::DemoteTo(d8, hn::And(packed, byte)), hn::DemoteTo(d8, byte_of(packed, 1)), d8, out);
+  } else if constexpr (C == 3) {
+    const V byte = hn::Set(D(), 0xFF);
+    hn::StoreInterleaved3(hn::DemoteTo(d8, hn::And(packed, byte)), hn::DemoteTo(d8, byte_of(packed, 1)),
+                          hn::DemoteTo(d8, byte_of(packed, 2)), d8, out);
+  } else {
+    hn::StoreU(hn::BitCast(hn::Repartition<std::uint8_t, D>(), packed), hn::Repartition<std::uint8_t, D>(), out);
+  }
+}
+
+// Prefetches for every fourth pixel of the block at `w` (the lookahead's
+// distance ahead of it), then moves `w` past the block.
+template <int C>
+HWY_INLINE void prefetch_block(const RowGeometry& g, const Lookahead& ahead, FixedWalk& w, int n, bool two_frames) {
+  for (int k = 0; k < n; k += 4) {
+    ahead.fetch(g, w, C, two_frames);
+    w.x += 4 * w.dx;
+    w.y += 4 * w.dy;
+    w.t += 4 * w.dt;
+  }
+}
+
+// Pixels i + k of the block at `at` (its first pixel's walk) whose lanes are
+// set in `redo`, recomputed one by one by `scalar` (the scalar twin, so the
+// bytes are what it gives): the lanes whose taps straddle two strips, whose
+// gathered words held the wrong bytes.
+template <class Scalar>
+HWY_INLINE void redo_lanes(hn::Mask<D> redo, const FixedWalk& at, int i, std::uint8_t* row, const RowGeometry& g,
+                           Scalar scalar) {
+  if (hn::AllFalse(D(), redo)) return;
+  HWY_ALIGN std::int32_t lanes[kMaxLanes];
+  hn::Store(hn::VecFromMask(D(), redo), D(), lanes);
+  const int n = static_cast<int>(hn::Lanes(D()));
+  for (int k = 0; k < n; ++k) {
+    if (lanes[k] == 0) continue;
+    FixedWalk p = at;
+    p.x += k * at.dx;
+    p.y += k * at.dy;
+    p.t += k * at.dt;
+    scalar(g, p, i + k, i + k, row);
+  }
+}
+
+// The 32-bit word at each lane's byte offset in its own frame, read lane by
+// lane (a ring's frames lie anywhere). The volume's tail padding covers the
+// 3 bytes a word may read past the last voxel.
+HWY_INLINE V words_by_lane(const RowGeometry& g, const std::int32_t* frame, V offset) {
+  HWY_ALIGN std::int32_t offsets[kMaxLanes];
+  HWY_ALIGN std::int32_t words[kMaxLanes];
+  hn::Store(offset, D(), offsets);
+  const int n = static_cast<int>(hn::Lanes(D()));
+  for (int k = 0; k < n; ++k) {
+    std::memcpy(&words[k], g.frames[frame[k]] + static_cast<std::uint32_t>(offsets[k]), 4);
+  }
+  return hn::Load(D(), words);
+}
+
+// Where the taps of a block come from: one gather with a common base (an
+// offline volume, frames evenly spaced within 2 GiB of the first: offsets
+// include the frame), or lane by lane through the frame table (a ring).
+struct TapSource {
+  const RowGeometry& g;
+  bool gather;
+  const std::int32_t* base;
+  std::int32_t pitch;                          // gather: frame_pitch
+  HWY_ALIGN std::int32_t frame[4][kMaxLanes];  // ring: frame index per lane, per frame tap
+
+  explicit TapSource(const RowGeometry& geometry)
+      : g(geometry),
+        gather(gathers_from_first_frame(geometry)),
+        base(reinterpret_cast<const std::int32_t*>(geometry.frames[0])),
+        pitch(static_cast<std::int32_t>(geometry.frame_pitch)) {}
+
+  // Offset of frame t from frames[0] (gather only).
+  [[nodiscard]] HWY_INLINE V frame_offset(V t) const { return hn::Mul(t, hn::Set(D(), pitch)); }
+
+  // The word at offset `at` (within frame tap `k`'s frame) of every lane.
+  HWY_INLINE V word(int k, V frame_offset, V at) const {
+    if (gather) return hn::GatherOffset(D(), base, hn::Add(frame_offset, at));
+    return words_by_lane(g, frame[k], at);
+  }
+};
+
+#endif  // HWY_TARGET != HWY_SCALAR
+
+// A kernel for each channel count, as plain functions (what HWY_EXPORT takes).
+#define STFX_PER_CHANNELS(kernel)                                                             \
+  void kernel##1(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) { \
+    kernel<1>(g, w, first, last, row);                                                        \
+  }                                                                                           \
+  void kernel##2(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) { \
+    kernel<2>(g, w, first, last, row);                                                        \
+  }                                                                                           \
+  void kernel##3(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) { \
+    kernel<3>(g, w, first, last, row);                                                        \
+  }                                                                                           \
+  void kernel##4(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) { \
+    kernel<4>(g, w, first, last, row);                                                        \
+  }
+
+}  // namespace stfx::kernels::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#endif  // STFX_SAMPLING_KERNELS_HWY_INL_H_ toggle
