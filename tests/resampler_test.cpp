@@ -267,7 +267,9 @@ void push_noise(Volume& volume, int from, int to) {
 // runs (each pinned in turn), for 1 to 4 channels and every interpolation, in
 // every voxel order, on an offline volume (evenly spaced frames: the gather
 // path) and on a wrapped ring holding the same frames (the lane-by-lane
-// path), across row ends that leave a partial vector; and the hand-written
+// path), across row ends that leave a partial vector, on planes stepping
+// one voxel along x (read as rows of bytes, the SCALAR target per pixel);
+// and the hand-written
 // x86 kernels give the same bytes (cubic: within one, as they fuse
 // multiply-adds).
 TEST(Resampler, EveryPortableTargetGivesTheSameBytes) {
@@ -281,6 +283,8 @@ TEST(Resampler, EveryPortableTargetGivesTheSameBytes) {
   const Plane planes[] = {
       plane_from_axes({-3.2, 1.1, 4.0}, {0.93, 0.11, 0.31}, {-0.05, 1.02, 0.12}),  // steep in t
       plane_from_axes({-7.7, -1.6, 2.5}, {0.71, -0.02, 0.03}, {0.04, 0.64, 0.2}),  // slow in t, magnified
+      plane_from_axes({-0.2, 30.25, -0.5}, {1, 0, 0}, {0, 0, 0.55}),               // x-t, rows of bytes
+      plane_from_axes({-3.5, -0.5, 7.25}, {1, 0, 0}, {0, 1, 0.1}),                 // along x, voxel centres
   };
   for (const int channels : {1, 2, 3, 4}) {
     for (const Interpolation interp : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic}) {

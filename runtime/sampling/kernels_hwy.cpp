@@ -9,6 +9,7 @@
 // runs on whole vectors in the scalar twin's order. This file is compiled
 // with -ffp-contract=off (runtime/CMakeLists.txt): no fused multiply-add may
 // change a rounding, so every target gives the twin's bytes.
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <cstring>
@@ -37,6 +38,10 @@ void LinearRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint
 template <int C>
 void NearestRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
   nearest_run_fixed<C>(g, w, first, last, row);
+}
+template <int C>
+void LinearAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
+  linear_run_fixed<C>(g, w, first, last, row);
 }
 #else
 // Linear for C channels, a vector of pixels at a time: every channel of a
@@ -168,6 +173,60 @@ void NearestRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uin
   nearest_run_fixed<C>(g, w, i, last, row);
 }
 
+// Linear where the walk steps exactly one voxel along x (x-t cross-sections,
+// frames): every pixel of the row has the same y, t and weights, so the C
+// channels of consecutive pixels are consecutive bytes of four tap rows and
+// the blend runs on bytes, a vector at a time, with no gathers; each byte as
+// the scalar twin computes its channel. A strip's last column (its x
+// neighbour in the next strip) and strips narrower than a vector go through
+// the twin. The loads read at most C bytes past a strip's row: inside the
+// volume or its tail padding.
+template <int C>
+void LinearAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
+  const D d;
+  const D8 d8;
+  const int n = static_cast<int>(hn::Lanes(d));
+  const int iy = whole(w.y);
+  const int it = whole(w.t);
+  const std::size_t y0 = static_cast<std::size_t>(iy) * g.row_bytes;
+  const std::size_t y1 = y0 + (iy < g.h - 1 ? g.row_bytes : 0);
+  const std::uint8_t* f0 = g.frames[it];
+  const std::uint8_t* f1 = g.frames[it < g.d - 1 ? it + 1 : it];
+  const V wx1 = hn::Set(d, fraction_weight(w.x));
+  const V wx0 = hn::Sub(hn::Set(d, 1 << kWeightBits), wx1);
+  const VF fy = hn::Set(DF(), fraction(w.y));
+  const VF ft = hn::Set(DF(), fraction(w.t));
+  const auto tap = [&](const std::uint8_t* p) { return hn::PromoteTo(d, hn::LoadU(d8, p)); };
+  const auto twin = [&](int from, int to) {
+    FixedWalk at = w;
+    at.x += static_cast<std::int64_t>(from - first) * w.dx;
+    linear_run_fixed<C>(g, at, from, to, row);
+  };
+  for (int i = first; i <= last;) {
+    const int x = whole(w.x) + (i - first);
+    // Pixels [i, end]: the columns of one strip (rows: one strip). Their
+    // bytes are consecutive; the x neighbour of a strip's last column is in
+    // the next strip, so that pixel is read wrong here and redone by the twin.
+    const int end = std::min(last, i + (g.mask - (x & g.mask)));
+    const int bytes = (end - i + 1) * C;
+    if (bytes < n) {
+      twin(i, end);
+    } else {
+      const std::size_t column = column_offset(g, x, C);
+      std::uint8_t* out = row + static_cast<std::size_t>(i) * C;
+      for (int k = 0; k < bytes; k += n) {
+        const int from = std::min(k, bytes - n);  // the last vector overlaps, with the same bytes
+        const std::size_t at = column + static_cast<std::size_t>(from);
+        const auto pair = [&](const std::uint8_t* p) { return filter_x(tap(p + at), tap(p + at + C), wx0, wx1); };
+        const V value = blend(pair(f0 + y0), pair(f0 + y1), pair(f1 + y0), pair(f1 + y1), fy, ft);
+        hn::StoreU(hn::DemoteTo(d8, value), d8, out + from);
+      }
+      if (((x + (end - i)) & g.mask) == g.mask) twin(end, end);
+    }
+    i = end + 1;
+  }
+}
+
 #endif  // HWY_TARGET == HWY_SCALAR
 
 // Y, U, V bytes of n pixels from planar R, G, B (int32 lanes) with 16-bit
@@ -205,6 +264,7 @@ std::int64_t CompiledTarget() {
 
 STFX_PER_CHANNELS(LinearRun)
 STFX_PER_CHANNELS(NearestRun)
+STFX_PER_CHANNELS(LinearAlongX)
 
 }  // namespace stfx::kernels::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
@@ -220,6 +280,7 @@ namespace stfx::kernels {
   HWY_EXPORT(kernel##4)
 STFX_EXPORT_CHANNELS(LinearRun);
 STFX_EXPORT_CHANNELS(NearestRun);
+STFX_EXPORT_CHANNELS(LinearAlongX);
 HWY_EXPORT(YuvOfPlanar);
 HWY_EXPORT(CompiledTarget);
 
@@ -239,6 +300,13 @@ void linear_run_simd(int channels, const RowGeometry& g, const FixedWalk& w, int
   const ChannelKernel simd[] = {HWY_DYNAMIC_DISPATCH(LinearRun1), HWY_DYNAMIC_DISPATCH(LinearRun2),
                                 HWY_DYNAMIC_DISPATCH(LinearRun3), HWY_DYNAMIC_DISPATCH(LinearRun4)};
   run_for_channels(frame_offsets_fit(g) ? simd : kTwins, channels, g, w, first, last, row);
+}
+
+void linear_along_x_simd(int channels, const RowGeometry& g, const FixedWalk& w, int first, int last,
+                         std::uint8_t* row) {
+  const ChannelKernel simd[] = {HWY_DYNAMIC_DISPATCH(LinearAlongX1), HWY_DYNAMIC_DISPATCH(LinearAlongX2),
+                                HWY_DYNAMIC_DISPATCH(LinearAlongX3), HWY_DYNAMIC_DISPATCH(LinearAlongX4)};
+  run_for_channels(simd, channels, g, w, first, last, row);
 }
 
 void yuv_of_planar(const std::int32_t* r, const std::int32_t* g, const std::int32_t* b, int n,

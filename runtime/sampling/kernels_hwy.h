@@ -20,6 +20,16 @@ void nearest_run_simd(int channels, const RowGeometry& g, const FixedWalk& w, in
 void linear_run_simd(int channels, const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row);
 void cubic_run_simd(int channels, const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row);
 
+// linear_run_simd and cubic_run_simd where the walk steps exactly one voxel
+// along x and not at all along y and t (w.dx == 2^32, w.dy == w.dt == 0):
+// the same bytes, read as whole rows.
+void linear_along_x_simd(int channels, const RowGeometry& g, const FixedWalk& w, int first, int last,
+                         std::uint8_t* row);
+void cubic_along_x_simd(int channels, const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row);
+inline bool walks_along_x(const FixedWalk& w) {
+  return w.dx == (std::int64_t{1} << 32) && w.dy == 0 && w.dt == 0;
+}
+
 // What the *_run_simd dispatchers share (kernels_hwy.cpp, kernels_hwy_cubic.cpp).
 using ChannelKernel = void (*)(const RowGeometry&, FixedWalk, int, int, std::uint8_t*);
 

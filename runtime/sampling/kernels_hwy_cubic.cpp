@@ -1,6 +1,7 @@
 // The portable cubic kernel (Google Highway), for 1 to 4 channels: see
 // kernels_hwy.cpp and kernels_hwy-inl.h. Compiled with -ffp-contract=off
 // (runtime/CMakeLists.txt), so every target gives the scalar twin's bytes.
+#include <algorithm>
 #include <cstdint>
 
 #undef HWY_TARGET_INCLUDE
@@ -19,6 +20,10 @@ namespace stfx::kernels::HWY_NAMESPACE {
 // One lane a vector: the scalar twin is the kernel.
 template <int C>
 void CubicRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
+  cubic_run_fixed<C>(g, w, first, last, row);
+}
+template <int C>
+void CubicAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
   cubic_run_fixed<C>(g, w, first, last, row);
 }
 #else
@@ -159,9 +164,80 @@ void CubicRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8
   cubic_run_fixed<C>(g, w, i, last, row);
 }
 
+// Cubic where the walk steps exactly one voxel along x (see LinearAlongX in
+// kernels_hwy.cpp): the weights are the row's, the taps consecutive bytes of
+// sixteen tap rows, each byte as the scalar twin computes its channel.
+// Pixels whose four x taps span two strips, and strips narrower than a
+// vector, go through the twin. The loads read at most 2C bytes past a
+// strip's row (and C before it): inside the volume or its tail padding.
+template <int C>
+void CubicAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
+  const D d;
+  const DF df;
+  const D8 d8;
+  const int n = static_cast<int>(hn::Lanes(d));
+  int wx[4];
+  cubic_weights_fixed(fraction(w.x), wx);
+  float wy[4];
+  float wt[4];
+  cubic_weights(fraction(w.y), wy);
+  cubic_weights(fraction(w.t), wt);
+  const V wx0 = hn::Set(d, wx[0]);
+  const V wx1 = hn::Set(d, wx[1]);
+  const V wx2 = hn::Set(d, wx[2]);
+  const V wx3 = hn::Set(d, wx[3]);
+  const std::size_t first_row = static_cast<std::size_t>(whole(w.y) - 1) * g.row_bytes;
+  const std::uint8_t* const* frames = g.frames + (whole(w.t) - 1);
+  const auto tap = [&](const std::uint8_t* p) { return hn::PromoteTo(d, hn::LoadU(d8, p)); };
+  const auto twin = [&](int from, int to) {
+    FixedWalk at = w;
+    at.x += static_cast<std::int64_t>(from - first) * w.dx;
+    cubic_run_fixed<C>(g, at, from, to, row);
+  };
+  for (int i = first; i <= last;) {
+    const int x = whole(w.x) + (i - first);
+    // Pixels [i, end]: the columns of one strip (rows: one strip), read as
+    // consecutive bytes; where tap x - 1 or x + 1, x + 2 lies in the
+    // neighbouring strip (a strip's first column, its last two) the pixel
+    // is read wrong here and redone by the twin.
+    const int end = std::min(last, i + (g.mask - (x & g.mask)));
+    const int bytes = (end - i + 1) * C;
+    if (bytes < n) {
+      twin(i, end);
+    } else {
+      const std::size_t at_column = first_row + column_offset(g, x, C) - C;
+      std::uint8_t* out = row + static_cast<std::size_t>(i) * C;
+      for (int k = 0; k < bytes; k += n) {
+        const int from = std::min(k, bytes - n);  // the last vector overlaps, with the same bytes
+        const std::size_t at = at_column + static_cast<std::size_t>(from);
+        const auto plane = [&](const std::uint8_t* frame, float weight) {
+          const auto row_sum = [&](int r) {
+            const std::uint8_t* p = frame + at + static_cast<std::size_t>(r) * g.row_bytes;
+            const V sum = hn::Add(hn::Add(hn::Mul(tap(p), wx0), hn::Mul(tap(p + C), wx1)),
+                                  hn::Add(hn::Mul(tap(p + 2 * C), wx2), hn::Mul(tap(p + 3 * C), wx3)));
+            return hn::Mul(hn::ConvertTo(df, sum), hn::Set(df, wy[r]));
+          };
+          return hn::Mul(hn::Add(hn::Add(row_sum(0), row_sum(1)), hn::Add(row_sum(2), row_sum(3))),
+                         hn::Set(df, weight));
+        };
+        const VF sum = hn::Add(hn::Add(plane(frames[0], wt[0]), plane(frames[1], wt[1])),
+                               hn::Add(plane(frames[2], wt[2]), plane(frames[3], wt[3])));
+        const VF value = hn::Min(hn::Max(hn::Mul(sum, hn::Set(df, kWeightScale)), hn::Zero(df)), hn::Set(df, 255.f));
+        hn::StoreU(hn::DemoteTo(d8, hn::ConvertTo(d, hn::Add(value, hn::Set(df, 0.5f)))), d8, out + from);
+      }
+      if ((x & g.mask) == 0) twin(i, i);
+      const int x_end = x + (end - i);
+      if ((x_end & g.mask) == g.mask) twin(std::max(i, end - 1), end);
+      if (((x_end + 1) & g.mask) == g.mask) twin(end, end);
+    }
+    i = end + 1;
+  }
+}
+
 #endif  // HWY_TARGET == HWY_SCALAR
 
 STFX_PER_CHANNELS(CubicRun)
+STFX_PER_CHANNELS(CubicAlongX)
 
 }  // namespace stfx::kernels::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
@@ -176,6 +252,7 @@ namespace stfx::kernels {
   HWY_EXPORT(kernel##3);             \
   HWY_EXPORT(kernel##4)
 STFX_EXPORT_CHANNELS(CubicRun);
+STFX_EXPORT_CHANNELS(CubicAlongX);
 
 // Frames over 2 GiB (offsets beyond 32 bits) take the scalar twins.
 void cubic_run_simd(int channels, const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row) {
@@ -184,6 +261,13 @@ void cubic_run_simd(int channels, const RowGeometry& g, const FixedWalk& w, int 
   const ChannelKernel simd[] = {HWY_DYNAMIC_DISPATCH(CubicRun1), HWY_DYNAMIC_DISPATCH(CubicRun2),
                                 HWY_DYNAMIC_DISPATCH(CubicRun3), HWY_DYNAMIC_DISPATCH(CubicRun4)};
   run_for_channels(frame_offsets_fit(g) ? simd : kTwins, channels, g, w, first, last, row);
+}
+
+void cubic_along_x_simd(int channels, const RowGeometry& g, const FixedWalk& w, int first, int last,
+                        std::uint8_t* row) {
+  const ChannelKernel simd[] = {HWY_DYNAMIC_DISPATCH(CubicAlongX1), HWY_DYNAMIC_DISPATCH(CubicAlongX2),
+                                HWY_DYNAMIC_DISPATCH(CubicAlongX3), HWY_DYNAMIC_DISPATCH(CubicAlongX4)};
+  run_for_channels(simd, channels, g, w, first, last, row);
 }
 
 }  // namespace stfx::kernels

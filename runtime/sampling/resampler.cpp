@@ -349,7 +349,14 @@ inline void sample_span(const Geometry& g, const glm::dvec3& u, const RowPlan& p
   sample_generic<C, I>(g, start, u, lo, a - 1, plan.row);
   const kernels::RowGeometry rg{g.w, g.h, g.d, g.row_bytes, g.frames, g.shift, g.mask, g.strip_bytes, g.frame_pitch};
   const kernels::FixedWalk walk = kernels::fixed_walk(start.x, start.y, start.z, u.x, u.y, u.z, a);
-  if (!run_x86_kernel<C, I>(rg, walk, a, b, plan.row)) {
+  if (I != Interpolation::Nearest && kernels::walks_along_x(walk)) {
+    // x-t cross-sections, frames: whole rows of bytes, no gathers.
+    if constexpr (I == Interpolation::Linear) {
+      kernels::linear_along_x_simd(C, rg, walk, a, b, plan.row);
+    } else if constexpr (I == Interpolation::Cubic) {
+      kernels::cubic_along_x_simd(C, rg, walk, a, b, plan.row);
+    }
+  } else if (!run_x86_kernel<C, I>(rg, walk, a, b, plan.row)) {
     if constexpr (I == Interpolation::Nearest) {
       kernels::nearest_run_simd(C, rg, walk, a, b, plan.row);
     } else if constexpr (I == Interpolation::Linear) {
