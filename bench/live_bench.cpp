@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "control/config.h"
@@ -15,6 +16,7 @@
 #include "live/plane_effect.h"
 #include "live/time_map.h"
 #include "presence/tracker.h"
+#include "sampling/resampler.h"
 #include "software/software_renderer.h"
 #include "sources.h"
 
@@ -75,6 +77,17 @@ void BM_TimeMapRadialFullDepth(benchmark::State& state) {
   config.generator = MapGenerator::Radial;
   auto effect = TimeMapEffect::create(config, nullptr, kW, kH, kFrames).value();
   run_effect(state, *effect);
+}
+
+// The same with the delay sampler's portable kernels pinned to the weakest
+// target this CPU has (Highway's scalar one on x86: the scalar blend, no
+// vectors), in the same run: what the vector blend gains.
+void BM_TimeMapRadialFullDepthWeakest(benchmark::State& state) {
+  const std::vector<std::string> targets = portable_kernel_targets();
+  use_portable_kernel_target(targets.back());
+  state.SetLabel(targets.back());
+  BM_TimeMapRadialFullDepth(state);
+  use_portable_kernel_target("");
 }
 
 // A gentler map: a horizontal ramp over 30 frames (a second at 30 fps).
@@ -169,6 +182,7 @@ void BM_MemcpyFrame(benchmark::State& state) {
 }
 
 BENCHMARK(BM_TimeMapRadialFullDepth)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TimeMapRadialFullDepthWeakest)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TimeMapRamp30)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_LiquidTime)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_AnimatedPlanes)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -50,6 +50,7 @@ stfx_warnings(stfx_io)
 add_library(stfx_live STATIC
   live/live_volume.cpp
   live/delay_sampler.cpp
+  live/delay_kernels_hwy.cpp
   live/effect.cpp
   live/easing.cpp
   live/time_map.cpp
@@ -57,7 +58,7 @@ add_library(stfx_live STATIC
   live/plane_effect.cpp
 )
 target_include_directories(stfx_live PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(stfx_live PUBLIC stfx_core PRIVATE OpenMP::OpenMP_CXX)
+target_link_libraries(stfx_live PUBLIC stfx_core PRIVATE OpenMP::OpenMP_CXX PkgConfig::HWY)
 stfx_warnings(stfx_live)
 
 # stfx_control: the config (TOML schema, check, dump) and the controller

@@ -1,15 +1,22 @@
 #include "live/delay_sampler.h"
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <cstring>
+
+#include "live/delay_kernels.h"
 
 namespace stfx {
 namespace {
 
+using delay::kAhead;
+using delay::kPrefetchEvery;
+
 struct DelayRowArgs {
   const std::uint8_t* const* ages = nullptr;  // age-ordered frames (LiveVolume::ages())
   int max_age = 0;                            // ages[0..max_age] exist
+  delay::DelayFrames vector;                  // the same frames for blend_pixels(); slots null: none
   std::size_t row_offset = 0;                 // byte offset of this row in a frame
   int width = 0;
   int shutter = 1;  // frames averaged, >= 1
@@ -18,14 +25,6 @@ struct DelayRowArgs {
 // Pixels per chunk: their fixed-point delays are computed in one vectorisable
 // pass into a small stack array, then the gather-and-blend pass reads them.
 constexpr int kChunk = 2048;
-
-// Where the delay varies, a row crosses a new frame every few pixels and each
-// frame lies megabytes from the next: no hardware prefetcher follows that, and
-// under a hypervisor every new 4 KiB page is a nested page walk. So every 4th
-// pixel (a cache line holds 21) requests the lines of the pixel kAhead
-// further on. Measured on the time-map bench: 96 and 4 beat 16..48 and 1..2.
-constexpr int kAhead = 96;
-constexpr int kPrefetchEvery = 4;
 
 // Delays in 1/256 frames, clamped to [0, max_age] (NaN -> 0). Written as
 // min/max on floats so GCC vectorises it.
@@ -80,6 +79,12 @@ void sample_chunk(const DelayRowArgs& args, const std::int32_t* q, int n, std::s
       shutter_pixel(args, q[i], offset + static_cast<std::size_t>(i) * 3, out + std::ptrdiff_t{3} * i);
     return;
   }
+  // A vector of pixels at a time where the frames allow (the same bytes).
+  const int done = args.vector.slots == nullptr ? 0 : delay::blend_pixels(args.vector, q, n, offset, out);
+  q += done;
+  n -= done;
+  offset += std::size_t{3} * static_cast<std::size_t>(done);
+  out += std::ptrdiff_t{3} * done;
   // Every pixel but the row's last stores four bytes (the fourth is rewritten by the next pixel).
   const int wide = row_end ? n - 1 : n;
   for (int i = 0; i < wide; ++i, offset += 3, out += 3) {
@@ -113,6 +118,28 @@ void sample_row(const DelayRowArgs& args, const float* delay, float scale, float
   }
 }
 
+// Ages the vector blend takes (slot offsets on the stack: no allocation).
+constexpr int kMaxVectorAges = 4096;
+
+// The frames as offsets from the lowest, for delay::blend_pixels(): none
+// (slots null) where there are too many or they span 2 GiB or more.
+delay::DelayFrames vector_frames(const MappedFrame& frame, std::size_t frame_bytes,
+                                 std::array<std::int32_t, kMaxVectorAges>& slots) {
+  if (frame.ages == nullptr || frame.max_age < 0 || frame.max_age >= kMaxVectorAges) return {};
+  // As integers: the frames need not share one allocation.
+  const auto address = [&](int age) { return reinterpret_cast<std::uintptr_t>(frame.ages[age]); };
+  std::uintptr_t low = address(0);
+  std::uintptr_t high = low;
+  for (int age = 0; age <= frame.max_age; ++age) {
+    low = std::min(low, address(age));
+    high = std::max(high, address(age));
+  }
+  if (high - low + frame_bytes + 4 >= (std::uintptr_t{1} << 31)) return {};
+  const std::uint8_t* base = frame.ages[0] - (address(0) - low);
+  for (int age = 0; age <= frame.max_age; ++age) slots[age] = static_cast<std::int32_t>(address(age) - low);
+  return {base, slots.data(), frame.max_age};
+}
+
 }  // namespace
 
 void sample_mapped_frame(const MappedFrame& frame, const float* map, float scale, float offset, int threads,
@@ -124,6 +151,8 @@ void sample_mapped_frame(const MappedFrame& frame, const float* map, float scale
   args.shutter = frame.shutter;
   const int height = frame.height;
   const std::size_t row_bytes = static_cast<std::size_t>(args.width) * 3;
+  std::array<std::int32_t, kMaxVectorAges> slots{};
+  args.vector = vector_frames(frame, row_bytes * static_cast<std::size_t>(height), slots);
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) firstprivate(args)
   for (int y = 0; y < height; ++y) {
     args.row_offset = static_cast<std::size_t>(y) * row_bytes;
