@@ -67,26 +67,15 @@ constexpr int kUr = fix(-0.168736 * kCScale), kUg = fix(-0.331264 * kCScale), kU
 constexpr int kVr = fix(0.5 * kCScale), kVg = fix(-0.418688 * kCScale), kVb = fix(-0.081312 * kCScale);
 
 // Y, U and V of `n` pixels of one row (C channels each; grey is R = G = B),
-// each as rgb_to_yuv() gives it. The channels are first spread into planar
-// arrays; the arithmetic then runs on int32 vectors (sampling/kernels_hwy.h:
+// each as rgb_to_yuv() gives it, on int32 vectors (sampling/kernels_hwy.h:
 // baseline x86-64 has no 32-bit multiply for GCC to vectorise with).
 template <int C>
 void yuv_of_row(const std::uint8_t* src, int n, std::uint8_t* y, std::uint8_t* u, std::uint8_t* v) {
-  constexpr int kMax = 512;
-  std::int32_t r[kMax];
-  std::int32_t g[kMax];
-  std::int32_t b[kMax];
-  for (int i = 0; i < n; ++i) {
-    const std::uint8_t* p = src + static_cast<std::ptrdiff_t>(i) * C;
-    r[i] = p[0];
-    g[i] = C >= 3 ? p[1] : p[0];
-    b[i] = C >= 3 ? p[2] : p[0];
-  }
   // Limited range: Y stays in 16..235 and U, V in 16..240 for every R, G, B,
   // so no clamp is needed (rgb_to_yuv's clamps never act).
   static constexpr std::int32_t kCoefficients[12] = {
       16 * kOne + kHalf, kYr, kYg, kYb, 128 * kOne + kHalf, kUr, kUg, kUb, 128 * kOne + kHalf, kVr, kVg, kVb};
-  kernels::yuv_of_planar(r, g, b, n, kCoefficients, y, u, v);
+  kernels::yuv_of_pixels(C, src, n, kCoefficients, y, u, v);
 }
 
 // Rows of `in` into Y, and each 2x2 block's U and V averaged (the last row

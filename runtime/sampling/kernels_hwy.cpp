@@ -229,34 +229,63 @@ void LinearAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::u
 
 #endif  // HWY_TARGET == HWY_SCALAR
 
-// Y, U, V bytes of n pixels from planar R, G, B (int32 lanes) with 16-bit
-// fixed-point coefficients (colour.cpp's rgb_to_yuv): bias + cr*r + cg*g +
-// cb*b + 2^15, shifted right 16. The results lie in 16..240, so the demotion
-// never saturates.
-void YuvOfPlanar(const std::int32_t* r, const std::int32_t* g, const std::int32_t* b, int n,
-                 const std::int32_t* coefficients, std::uint8_t* y, std::uint8_t* u, std::uint8_t* v) {
+// Y, U, V bytes of n pixels of C interleaved channels (grey and grey +
+// alpha: R = G = B; RGBA: the alpha ignored) with 16-bit fixed-point
+// coefficients (colour.cpp's rgb_to_yuv): bias + cr*r + cg*g + cb*b, shifted
+// right 16. The results lie in 16..240, so the demotion never saturates.
+template <int C>
+void YuvOfPixels(const std::uint8_t* src, int n, const std::int32_t* coefficients, std::uint8_t* y, std::uint8_t* u,
+                 std::uint8_t* v) {
   const D d;
+  const D8 d8;
   const int lanes = static_cast<int>(hn::Lanes(d));
   std::uint8_t* outs[3] = {y, u, v};
   int i = 0;
   for (; i + lanes <= n; i += lanes) {
-    const V vr = hn::LoadU(d, r + i);
-    const V vg = hn::LoadU(d, g + i);
-    const V vb = hn::LoadU(d, b + i);
+    const std::uint8_t* p = src + static_cast<std::ptrdiff_t>(i) * C;
+    hn::Vec<D8> r8, g8, b8, a8;
+    if constexpr (C == 1) {
+      r8 = g8 = b8 = hn::LoadU(d8, p);
+    } else if constexpr (C == 2) {
+      hn::LoadInterleaved2(d8, p, r8, a8);
+      g8 = b8 = r8;
+    } else if constexpr (C == 3) {
+      hn::LoadInterleaved3(d8, p, r8, g8, b8);
+    } else {
+      hn::LoadInterleaved4(d8, p, r8, g8, b8, a8);
+    }
+    const V vr = hn::PromoteTo(d, r8);
+    const V vg = hn::PromoteTo(d, g8);
+    const V vb = hn::PromoteTo(d, b8);
     for (int k = 0; k < 3; ++k) {
       const std::int32_t* c = coefficients + std::ptrdiff_t{4} * k;  // bias, cr, cg, cb
       const V sum = hn::Add(hn::Add(hn::Set(d, c[0]), hn::Mul(hn::Set(d, c[1]), vr)),
                             hn::Add(hn::Mul(hn::Set(d, c[2]), vg), hn::Mul(hn::Set(d, c[3]), vb)));
-      hn::StoreU(hn::DemoteTo(D8(), hn::ShiftRight<16>(sum)), D8(), outs[k] + i);
+      hn::StoreU(hn::DemoteTo(d8, hn::ShiftRight<16>(sum)), d8, outs[k] + i);
     }
   }
   for (; i < n; ++i) {
+    const std::uint8_t* p = src + static_cast<std::ptrdiff_t>(i) * C;
+    const int r = p[0];
+    const int g = C >= 3 ? p[1] : p[0];
+    const int b = C >= 3 ? p[2] : p[0];
     for (int k = 0; k < 3; ++k) {
       const std::int32_t* c = coefficients + std::ptrdiff_t{4} * k;
-      outs[k][i] = static_cast<std::uint8_t>((c[0] + c[1] * r[i] + c[2] * g[i] + c[3] * b[i]) >> 16);
+      outs[k][i] = static_cast<std::uint8_t>((c[0] + c[1] * r + c[2] * g + c[3] * b) >> 16);
     }
   }
 }
+
+#define STFX_YUV_OF_PIXELS(C)                                                                            \
+  void YuvOfPixels##C(const std::uint8_t* src, int n, const std::int32_t* coefficients, std::uint8_t* y, \
+                      std::uint8_t* u, std::uint8_t* v) {                                                \
+    YuvOfPixels<C>(src, n, coefficients, y, u, v);                                                       \
+  }
+STFX_YUV_OF_PIXELS(1)
+STFX_YUV_OF_PIXELS(2)
+STFX_YUV_OF_PIXELS(3)
+STFX_YUV_OF_PIXELS(4)
+#undef STFX_YUV_OF_PIXELS
 
 std::int64_t CompiledTarget() {
   return HWY_TARGET;
@@ -281,7 +310,10 @@ namespace stfx::kernels {
 STFX_EXPORT_CHANNELS(LinearRun);
 STFX_EXPORT_CHANNELS(NearestRun);
 STFX_EXPORT_CHANNELS(LinearAlongX);
-HWY_EXPORT(YuvOfPlanar);
+HWY_EXPORT(YuvOfPixels1);
+HWY_EXPORT(YuvOfPixels2);
+HWY_EXPORT(YuvOfPixels3);
+HWY_EXPORT(YuvOfPixels4);
 HWY_EXPORT(CompiledTarget);
 
 // Frames over 2 GiB (offsets beyond 32 bits) take the scalar twins.
@@ -309,9 +341,18 @@ void linear_along_x_simd(int channels, const RowGeometry& g, const FixedWalk& w,
   run_for_channels(simd, channels, g, w, first, last, row);
 }
 
-void yuv_of_planar(const std::int32_t* r, const std::int32_t* g, const std::int32_t* b, int n,
-                   const std::int32_t* coefficients, std::uint8_t* y, std::uint8_t* u, std::uint8_t* v) {
-  HWY_DYNAMIC_DISPATCH(YuvOfPlanar)(r, g, b, n, coefficients, y, u, v);
+void yuv_of_pixels(int channels, const std::uint8_t* src, int n, const std::int32_t* coefficients, std::uint8_t* y,
+                   std::uint8_t* u, std::uint8_t* v) {
+  switch (channels) {
+    case 1:
+      return HWY_DYNAMIC_DISPATCH(YuvOfPixels1)(src, n, coefficients, y, u, v);
+    case 2:
+      return HWY_DYNAMIC_DISPATCH(YuvOfPixels2)(src, n, coefficients, y, u, v);
+    case 3:
+      return HWY_DYNAMIC_DISPATCH(YuvOfPixels3)(src, n, coefficients, y, u, v);
+    default:
+      return HWY_DYNAMIC_DISPATCH(YuvOfPixels4)(src, n, coefficients, y, u, v);
+  }
 }
 
 }  // namespace stfx::kernels

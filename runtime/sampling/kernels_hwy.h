@@ -47,11 +47,12 @@ inline bool frame_offsets_fit(const RowGeometry& g) {
   return frame_bytes < (std::uint64_t{1} << 31);
 }
 
-// Y, U and V bytes of n pixels from planar R, G, B: for each of the three
+// Y, U and V bytes of n pixels of `channels` (1..4) interleaved channels
+// (1 and 2: grey, R = G = B; 4: the alpha ignored): for each of the three
 // outputs, coefficients holds {bias, cr, cg, cb} in 16-bit fixed point
 // (bias including the rounding half), and out = (bias + cr*r + cg*g + cb*b)
 // >> 16, which must lie in 0..255.
-void yuv_of_planar(const std::int32_t* r, const std::int32_t* g, const std::int32_t* b, int n,
-                   const std::int32_t* coefficients, std::uint8_t* y, std::uint8_t* u, std::uint8_t* v);
+void yuv_of_pixels(int channels, const std::uint8_t* src, int n, const std::int32_t* coefficients, std::uint8_t* y,
+                   std::uint8_t* u, std::uint8_t* v);
 
 }  // namespace stfx::kernels
