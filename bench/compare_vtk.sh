@@ -8,7 +8,8 @@
 # on both cores (its cpu time is twice its wall time even with
 # SetNumberOfThreads(1)), so stfx is timed with 2 threads too.
 # STFX_KERNELS=avx2 holds stfx to its AVX2 kernels (what an AVX2-only CPU
-# runs) on a CPU with AVX-512.
+# runs) on a CPU with AVX-512; STFX_KERNELS=portable to its portable
+# (Highway) kernels alone, what an arm CPU runs.
 # Usage: bench/compare_vtk.sh [BUILD_DIR] [ROUNDS]
 set -euo pipefail
 build=${1:-build}
@@ -26,6 +27,7 @@ plane_names=(steep slow x-t)
 
 "$bench" --benchmark_filter=BM_MemcpyFrame 2>&1 | grep -E '^(cpu_simd_flags|portable_kernels|avx512_kernels):' || true
 [ "${STFX_KERNELS:-}" = avx2 ] && echo "kernels held to AVX2 (STFX_KERNELS=avx2)"
+[ "${STFX_KERNELS:-}" = portable ] && echo "portable kernels only (STFX_KERNELS=portable)"
 
 declare -A ours vtk
 for round in $(seq "$rounds"); do

@@ -322,13 +322,17 @@ BENCHMARK(BM_MemcpyFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The run's header names the SIMD the CPU has and the kernels use, so that
 // numbers from different machines can be told apart.
-// STFX_KERNELS=avx2 holds every kernel to AVX2 (the fixed ones and the
-// portable ones), to measure what an AVX2-only CPU gets on an AVX-512 one.
+// STFX_KERNELS=avx2 holds every kernel to AVX2 (the hand-written ones and
+// the portable ones), to measure what an AVX2-only CPU gets on an AVX-512
+// one; STFX_KERNELS=portable runs the portable kernels alone (what an arm
+// CPU runs, here on this CPU's best target).
 int main(int argc, char** argv) {
   const char* limit = std::getenv("STFX_KERNELS");
   if (limit != nullptr && std::string(limit) == "avx2") {
     limit_kernels(KernelLimit::Avx2);
     use_portable_kernel_target("AVX2");
+  } else if (limit != nullptr && std::string(limit) == "portable") {
+    limit_kernels(KernelLimit::Portable);
   }
   benchmark::AddCustomContext("cpu_simd_flags", bench::cpu_simd_flags());
   benchmark::AddCustomContext("portable_kernels", portable_kernel_target());

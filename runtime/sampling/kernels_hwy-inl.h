@@ -213,6 +213,8 @@ struct TapSource {
 #endif  // HWY_TARGET != HWY_SCALAR
 
 // A kernel for each channel count, as plain functions (what HWY_EXPORT takes).
+// (The argument is pasted into names: it cannot be parenthesised.)
+// NOLINTBEGIN(bugprone-macro-parentheses)
 #define STFX_PER_CHANNELS(kernel)                                                             \
   void kernel##1(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) { \
     kernel<1>(g, w, first, last, row);                                                        \
@@ -226,6 +228,7 @@ struct TapSource {
   void kernel##4(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) { \
     kernel<4>(g, w, first, last, row);                                                        \
   }
+// NOLINTEND(bugprone-macro-parentheses)
 
 }  // namespace stfx::kernels::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();

@@ -213,8 +213,9 @@ void CubicAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::ui
         const auto plane = [&](const std::uint8_t* frame, float weight) {
           const auto row_sum = [&](int r) {
             const std::uint8_t* p = frame + at + static_cast<std::size_t>(r) * g.row_bytes;
-            const V sum = hn::Add(hn::Add(hn::Mul(tap(p), wx0), hn::Mul(tap(p + C), wx1)),
-                                  hn::Add(hn::Mul(tap(p + 2 * C), wx2), hn::Mul(tap(p + 3 * C), wx3)));
+            constexpr std::ptrdiff_t kTap = C;  // bytes from one x tap to the next
+            const V sum = hn::Add(hn::Add(hn::Mul(tap(p), wx0), hn::Mul(tap(p + kTap), wx1)),
+                                  hn::Add(hn::Mul(tap(p + 2 * kTap), wx2), hn::Mul(tap(p + 3 * kTap), wx3)));
             return hn::Mul(hn::ConvertTo(df, sum), hn::Set(df, wy[r]));
           };
           return hn::Mul(hn::Add(hn::Add(row_sum(0), row_sum(1)), hn::Add(row_sum(2), row_sum(3))),
