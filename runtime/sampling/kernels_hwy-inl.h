@@ -19,6 +19,7 @@
 
 #include <hwy/highway.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 
@@ -209,6 +210,49 @@ struct TapSource {
     return words_by_lane(g, frame[k], at);
   }
 };
+
+// For the kernels of walks stepping exactly one voxel along x (x-t
+// cross-sections, frames), whose pixels share their weights: pixels
+// [first, last] cut into runs of one strip's columns (rows: one run), whose
+// bytes are consecutive. Runs of a vector's bytes or more go to
+// `block(byte offset of the run's column x in a row + k, out + k)` a vector
+// of bytes at a time (the last vector overlapping the one before, with the
+// same bytes), then to `edges(i, end, x)`, which redoes the pixels whose taps
+// reached into a neighbouring strip; shorter runs go to `twin(i, end)`.
+template <int C, class Twin, class Block, class Edges>
+HWY_INLINE void along_x_strips(const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row,
+                               Twin twin, Block block, Edges edges) {
+  const int n = static_cast<int>(hn::Lanes(D()));
+  for (int i = first; i <= last;) {
+    const int x = whole(w.x) + (i - first);
+    const int end = std::min(last, i + (g.mask - (x & g.mask)));
+    const int bytes = (end - i + 1) * C;
+    if (bytes < n) {
+      twin(i, end);
+    } else {
+      const std::size_t column = column_offset(g, x, C);
+      std::uint8_t* out = row + static_cast<std::size_t>(i) * C;
+      for (int k = 0; k < bytes; k += n) {
+        const int from = std::min(k, bytes - n);
+        block(column + static_cast<std::size_t>(from), out + from);
+      }
+      edges(i, end, x);
+    }
+    i = end + 1;
+  }
+}
+
+// Pixels [from, to] by the scalar twin `scalar`, of the walk `w` whose pixel
+// is `first`.
+template <class Scalar>
+HWY_INLINE void twin_pixels(Scalar scalar, const RowGeometry& g, const FixedWalk& w, int first, int from, int to,
+                            std::uint8_t* row) {
+  FixedWalk at = w;
+  at.x += static_cast<std::int64_t>(from - first) * w.dx;
+  at.y += static_cast<std::int64_t>(from - first) * w.dy;
+  at.t += static_cast<std::int64_t>(from - first) * w.dt;
+  scalar(g, at, from, to, row);
+}
 
 #endif  // HWY_TARGET != HWY_SCALAR
 

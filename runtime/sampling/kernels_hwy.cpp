@@ -185,7 +185,6 @@ template <int C>
 void LinearAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
   const D d;
   const D8 d8;
-  const int n = static_cast<int>(hn::Lanes(d));
   const int iy = whole(w.y);
   const int it = whole(w.t);
   const std::size_t y0 = static_cast<std::size_t>(iy) * g.row_bytes;
@@ -197,34 +196,17 @@ void LinearAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::u
   const VF fy = hn::Set(DF(), fraction(w.y));
   const VF ft = hn::Set(DF(), fraction(w.t));
   const auto tap = [&](const std::uint8_t* p) { return hn::PromoteTo(d, hn::LoadU(d8, p)); };
-  const auto twin = [&](int from, int to) {
-    FixedWalk at = w;
-    at.x += static_cast<std::int64_t>(from - first) * w.dx;
-    linear_run_fixed<C>(g, at, from, to, row);
+  const auto twin = [&](int from, int to) { twin_pixels(linear_run_fixed<C>, g, w, first, from, to, row); };
+  const auto block = [&](std::size_t at, std::uint8_t* out) {
+    const auto pair = [&](const std::uint8_t* p) { return filter_x(tap(p + at), tap(p + at + C), wx0, wx1); };
+    const V value = blend(pair(f0 + y0), pair(f0 + y1), pair(f1 + y0), pair(f1 + y1), fy, ft);
+    hn::StoreU(hn::DemoteTo(d8, value), d8, out);
   };
-  for (int i = first; i <= last;) {
-    const int x = whole(w.x) + (i - first);
-    // Pixels [i, end]: the columns of one strip (rows: one strip). Their
-    // bytes are consecutive; the x neighbour of a strip's last column is in
-    // the next strip, so that pixel is read wrong here and redone by the twin.
-    const int end = std::min(last, i + (g.mask - (x & g.mask)));
-    const int bytes = (end - i + 1) * C;
-    if (bytes < n) {
-      twin(i, end);
-    } else {
-      const std::size_t column = column_offset(g, x, C);
-      std::uint8_t* out = row + static_cast<std::size_t>(i) * C;
-      for (int k = 0; k < bytes; k += n) {
-        const int from = std::min(k, bytes - n);  // the last vector overlaps, with the same bytes
-        const std::size_t at = column + static_cast<std::size_t>(from);
-        const auto pair = [&](const std::uint8_t* p) { return filter_x(tap(p + at), tap(p + at + C), wx0, wx1); };
-        const V value = blend(pair(f0 + y0), pair(f0 + y1), pair(f1 + y0), pair(f1 + y1), fy, ft);
-        hn::StoreU(hn::DemoteTo(d8, value), d8, out + from);
-      }
-      if (((x + (end - i)) & g.mask) == g.mask) twin(end, end);
-    }
-    i = end + 1;
-  }
+  // A strip's last column has its x neighbour in the next strip.
+  const auto edges = [&](int i, int end, int x) {
+    if (((x + (end - i)) & g.mask) == g.mask) twin(end, end);
+  };
+  along_x_strips<C>(g, w, first, last, row, twin, block, edges);
 }
 
 #endif  // HWY_TARGET == HWY_SCALAR

@@ -175,7 +175,6 @@ void CubicAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::ui
   const D d;
   const DF df;
   const D8 d8;
-  const int n = static_cast<int>(hn::Lanes(d));
   int wx[4];
   cubic_weights_fixed(fraction(w.x), wx);
   float wy[4];
@@ -189,50 +188,34 @@ void CubicAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::ui
   const std::size_t first_row = static_cast<std::size_t>(whole(w.y) - 1) * g.row_bytes;
   const std::uint8_t* const* frames = g.frames + (whole(w.t) - 1);
   const auto tap = [&](const std::uint8_t* p) { return hn::PromoteTo(d, hn::LoadU(d8, p)); };
-  const auto twin = [&](int from, int to) {
-    FixedWalk at = w;
-    at.x += static_cast<std::int64_t>(from - first) * w.dx;
-    cubic_run_fixed<C>(g, at, from, to, row);
+  const auto twin = [&](int from, int to) { twin_pixels(cubic_run_fixed<C>, g, w, first, from, to, row); };
+  // Taps x - 1 .. x + 2 of a pixel at byte `at` of a row of the first frame.
+  const auto block = [&](std::size_t at_x, std::uint8_t* out) {
+    const std::size_t at = first_row + at_x - C;
+    const auto plane = [&](const std::uint8_t* frame, float weight) {
+      const auto row_sum = [&](int r) {
+        const std::uint8_t* p = frame + at + static_cast<std::size_t>(r) * g.row_bytes;
+        constexpr std::ptrdiff_t kTap = C;  // bytes from one x tap to the next
+        const V sum = hn::Add(hn::Add(hn::Mul(tap(p), wx0), hn::Mul(tap(p + kTap), wx1)),
+                              hn::Add(hn::Mul(tap(p + 2 * kTap), wx2), hn::Mul(tap(p + 3 * kTap), wx3)));
+        return hn::Mul(hn::ConvertTo(df, sum), hn::Set(df, wy[r]));
+      };
+      return hn::Mul(hn::Add(hn::Add(row_sum(0), row_sum(1)), hn::Add(row_sum(2), row_sum(3))), hn::Set(df, weight));
+    };
+    const VF sum = hn::Add(hn::Add(plane(frames[0], wt[0]), plane(frames[1], wt[1])),
+                           hn::Add(plane(frames[2], wt[2]), plane(frames[3], wt[3])));
+    const VF value = hn::Min(hn::Max(hn::Mul(sum, hn::Set(df, kWeightScale)), hn::Zero(df)), hn::Set(df, 255.f));
+    hn::StoreU(hn::DemoteTo(d8, hn::ConvertTo(d, hn::Add(value, hn::Set(df, 0.5f)))), d8, out);
   };
-  for (int i = first; i <= last;) {
-    const int x = whole(w.x) + (i - first);
-    // Pixels [i, end]: the columns of one strip (rows: one strip), read as
-    // consecutive bytes; where tap x - 1 or x + 1, x + 2 lies in the
-    // neighbouring strip (a strip's first column, its last two) the pixel
-    // is read wrong here and redone by the twin.
-    const int end = std::min(last, i + (g.mask - (x & g.mask)));
-    const int bytes = (end - i + 1) * C;
-    if (bytes < n) {
-      twin(i, end);
-    } else {
-      const std::size_t at_column = first_row + column_offset(g, x, C) - C;
-      std::uint8_t* out = row + static_cast<std::size_t>(i) * C;
-      for (int k = 0; k < bytes; k += n) {
-        const int from = std::min(k, bytes - n);  // the last vector overlaps, with the same bytes
-        const std::size_t at = at_column + static_cast<std::size_t>(from);
-        const auto plane = [&](const std::uint8_t* frame, float weight) {
-          const auto row_sum = [&](int r) {
-            const std::uint8_t* p = frame + at + static_cast<std::size_t>(r) * g.row_bytes;
-            constexpr std::ptrdiff_t kTap = C;  // bytes from one x tap to the next
-            const V sum = hn::Add(hn::Add(hn::Mul(tap(p), wx0), hn::Mul(tap(p + kTap), wx1)),
-                                  hn::Add(hn::Mul(tap(p + 2 * kTap), wx2), hn::Mul(tap(p + 3 * kTap), wx3)));
-            return hn::Mul(hn::ConvertTo(df, sum), hn::Set(df, wy[r]));
-          };
-          return hn::Mul(hn::Add(hn::Add(row_sum(0), row_sum(1)), hn::Add(row_sum(2), row_sum(3))),
-                         hn::Set(df, weight));
-        };
-        const VF sum = hn::Add(hn::Add(plane(frames[0], wt[0]), plane(frames[1], wt[1])),
-                               hn::Add(plane(frames[2], wt[2]), plane(frames[3], wt[3])));
-        const VF value = hn::Min(hn::Max(hn::Mul(sum, hn::Set(df, kWeightScale)), hn::Zero(df)), hn::Set(df, 255.f));
-        hn::StoreU(hn::DemoteTo(d8, hn::ConvertTo(d, hn::Add(value, hn::Set(df, 0.5f)))), d8, out + from);
-      }
-      if ((x & g.mask) == 0) twin(i, i);
-      const int x_end = x + (end - i);
-      if ((x_end & g.mask) == g.mask) twin(std::max(i, end - 1), end);
-      if (((x_end + 1) & g.mask) == g.mask) twin(end, end);
-    }
-    i = end + 1;
-  }
+  // Tap x - 1 of a strip's first column, and x + 1, x + 2 of its last two,
+  // lie in the neighbouring strip.
+  const auto edges = [&](int i, int end, int x) {
+    if ((x & g.mask) == 0) twin(i, i);
+    const int x_end = x + (end - i);
+    if ((x_end & g.mask) == g.mask) twin(std::max(i, end - 1), end);
+    if (((x_end + 1) & g.mask) == g.mask) twin(end, end);
+  };
+  along_x_strips<C>(g, w, first, last, row, twin, block, edges);
 }
 
 #endif  // HWY_TARGET == HWY_SCALAR
