@@ -169,6 +169,7 @@ case "${1:-}" in
     build
     bench/compare_vtk.sh build "${2:-3}"
     STFX_KERNELS=avx2 bench/compare_vtk.sh build "${2:-3}"
+    STFX_KERNELS=portable bench/compare_vtk.sh build "${2:-3}"
     build/bin/render_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
     build/bin/live_bench --benchmark_min_time=0.3 --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
     bench/compare_view_vtk.sh build "${2:-3}"
