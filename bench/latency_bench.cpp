@@ -11,6 +11,10 @@
 // latency: it is not in these numbers. Target: <= 5 ms.
 //
 //   latency_bench [--frames N] [--fps F] [--threads T] [--prewarm MS] [--unpaced] [--piece NAME]...
+//                 [--target NAME]
+//
+// --target pins the portable (Highway) kernels to one SIMD target this CPU
+// runs (e.g. SCALAR: the scalar delay blend), to compare against the best.
 //
 // Prints the median, p90, p99 and max per piece over N output frames (the
 // first 30 left out as warm-up: the prefill of the buffer, first touches),
@@ -41,6 +45,7 @@
 #include "control/piece.h"
 #include "control/run_loop.h"
 #include "live/clock.h"
+#include "sampling/resampler.h"
 #include "software/software_renderer.h"
 #include "sources.h"
 
@@ -271,10 +276,18 @@ int main(int argc, char** argv) {
       paced = false;
     } else if (arg == "--piece") {
       only.emplace_back(value());
+    } else if (arg == "--target") {
+      const std::string target = value();
+      use_portable_kernel_target(target);
+      if (portable_kernel_target() != target) {
+        std::fprintf(stderr, "latency_bench: --target: '%s' is not a target this CPU runs\n", target.c_str());
+        return 2;
+      }
     } else {
       std::fprintf(
           stderr,
-          "usage: latency_bench [--frames N] [--fps F] [--threads T] [--prewarm MS] [--unpaced] [--piece NAME]...\n");
+          "usage: latency_bench [--frames N] [--fps F] [--threads T] [--prewarm MS] [--unpaced] [--piece NAME]... "
+          "[--target NAME]\n");
       return 2;
     }
   }
@@ -293,8 +306,10 @@ int main(int argc, char** argv) {
   char prewarm[32];
   std::snprintf(prewarm, sizeof prewarm, prewarm_ms < 0.0 ? "default" : "%g ms", prewarm_ms);
   std::printf(
-      "latency_bench: 1280x720 RGB, software renderer, %s at %g fps, threads %d (0 = every core: %u), prewarm %s\n",
-      paced ? "paced like a camera" : "unpaced", fps, threads, std::thread::hardware_concurrency(), prewarm);
+      "latency_bench: 1280x720 RGB, software renderer, %s at %g fps, threads %d (0 = every core: %u), prewarm %s, "
+      "portable kernels %s\n",
+      paced ? "paced like a camera" : "unpaced", fps, threads, std::thread::hardware_concurrency(), prewarm,
+      portable_kernel_target().c_str());
   for (const BenchPiece& piece : pieces) {
     if (!only.empty() && std::find(only.begin(), only.end(), piece.name) == only.end()) continue;
     if (measure(piece, frames, fps, threads, prewarm_ms, paced) != 0) return 1;

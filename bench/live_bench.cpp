@@ -82,12 +82,15 @@ void BM_TimeMapRadialFullDepth(benchmark::State& state) {
 // The same with the delay sampler's portable kernels pinned to the weakest
 // target this CPU has (Highway's scalar one on x86: the scalar blend, no
 // vectors), in the same run: what the vector blend gains.
-void BM_TimeMapRadialFullDepthWeakest(benchmark::State& state) {
+void on_weakest_target(benchmark::State& state, void (*bench)(benchmark::State&)) {
   const std::vector<std::string> targets = portable_kernel_targets();
   use_portable_kernel_target(targets.back());
   state.SetLabel(targets.back());
-  BM_TimeMapRadialFullDepth(state);
+  bench(state);
   use_portable_kernel_target("");
+}
+void BM_TimeMapRadialFullDepthWeakest(benchmark::State& state) {
+  on_weakest_target(state, BM_TimeMapRadialFullDepth);
 }
 
 // A gentler map: a horizontal ramp over 30 frames (a second at 30 fps).
@@ -107,6 +110,10 @@ void BM_LiquidTime(benchmark::State& state) {
   config.attack = 0.0;
   auto effect = LiquidTimeEffect::create(config, kW, kH, kFrames).value();
   run_effect(state, *effect);
+}
+
+void BM_LiquidTimeWeakest(benchmark::State& state) {
+  on_weakest_target(state, BM_LiquidTime);
 }
 
 void BM_AnimatedPlanes(benchmark::State& state) {
@@ -185,6 +192,7 @@ BENCHMARK(BM_TimeMapRadialFullDepth)->Arg(1)->Arg(2)->Unit(benchmark::kMilliseco
 BENCHMARK(BM_TimeMapRadialFullDepthWeakest)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TimeMapRamp30)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_LiquidTime)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LiquidTimeWeakest)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_AnimatedPlanes)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Ingest)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Tracker)->Unit(benchmark::kMillisecond)->UseRealTime();

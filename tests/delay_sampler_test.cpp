@@ -1,6 +1,7 @@
 // The delay sampler (runtime/live/delay_sampler.cpp): its vector blend
 // (live/delay_kernels_hwy.cpp) gives the scalar formula's bytes on every
-// SIMD target this CPU runs, at every delay the clamp allows.
+// SIMD target this CPU runs, at every delay the clamp allows, and where a
+// whole vector copies one frame.
 #include "live/delay_sampler.h"
 
 #include <gtest/gtest.h>
@@ -57,6 +58,12 @@ TEST(DelaySampler, EveryTargetGivesTheScalarBytes) {
     for (std::size_t p = 0; p < map.size(); ++p) {
       state = state * 1664525u + 1013904223u;
       const float r = static_cast<float>(state >> 8) / 16777216.0f;
+      // The left half of each row one whole frame back (vectors that copy one
+      // frame), the rest mixed.
+      if (static_cast<int>(p % static_cast<std::size_t>(width)) < width / 2) {
+        map[p] = 2.0f;
+        continue;
+      }
       switch (p % 6) {
         case 0:
           map[p] = 0.0f;  // the newest frame, bit for bit

@@ -7,6 +7,7 @@
 // the scalar path's integer formula, so every target gives its bytes.
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "live/delay_kernels_hwy.cpp"
@@ -48,10 +49,19 @@ int BlendPixels(const DelayFrames& frames, const std::int32_t* q, int n, std::si
       __builtin_prefetch(frames.base + frames.slots[g < frames.max_age ? g + 1 : g] + ahead);
     }
     const auto fixed = hn::LoadU(d, q + i);
+    const std::int32_t first = hn::GetLane(fixed);
+    const std::size_t at = offset + std::size_t{3} * static_cast<std::size_t>(i);
+    if ((first & 255) == 0 && hn::AllTrue(d, hn::Eq(fixed, hn::Set(d, first)))) {
+      // One whole frame for the whole vector (Liquid Time's settled field,
+      // a constant delay): the blend is that frame's bytes.
+      std::memcpy(out + std::ptrdiff_t{3} * i, frames.base + frames.slots[first >> 8] + at,
+                  std::size_t{3} * static_cast<std::size_t>(lanes));
+      continue;
+    }
     const auto age = hn::ShiftRight<8>(fixed);
     const auto w = hn::And(fixed, byte);
     const auto iw = hn::Sub(full, w);
-    const auto pixel = hn::Add(hn::Set(d, static_cast<std::int32_t>(offset + std::size_t{3} * i)), step);
+    const auto pixel = hn::Add(hn::Set(d, static_cast<std::int32_t>(at)), step);
     const auto near = hn::GatherIndex(d, frames.slots, age);
     const auto far = hn::GatherIndex(d, frames.slots, hn::Min(hn::Add(age, hn::Set(d, 1)), last_age));
     const auto a = hn::GatherOffset(d, base, hn::Add(near, pixel));
