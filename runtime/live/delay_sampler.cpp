@@ -151,7 +151,7 @@ void sample_mapped_frame(const MappedFrame& frame, const float* map, float scale
   args.shutter = frame.shutter;
   const int height = frame.height;
   const std::size_t row_bytes = static_cast<std::size_t>(args.width) * 3;
-  std::array<std::int32_t, kMaxVectorAges> slots{};
+  std::array<std::int32_t, kMaxVectorAges> slots;  // not cleared: only [0, max_age] is written and read
   args.vector = vector_frames(frame, row_bytes * static_cast<std::size_t>(height), slots);
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) firstprivate(args)
   for (int y = 0; y < height; ++y) {

@@ -161,6 +161,21 @@ inline void linear_run_fixed(const RowGeometry& g, FixedWalk w, int first, int l
   }
 }
 
+// A pixel's cubic weights at walk position w: along x in 14-bit fixed point
+// (cubic_weights_fixed), along y and t in float.
+struct CubicWeights {
+  int x[4];
+  float y[4];
+  float t[4];
+};
+inline CubicWeights cubic_weights_at(const FixedWalk& w) {
+  CubicWeights weights{};
+  cubic_weights_fixed(fraction(w.x), weights.x);
+  cubic_weights(fraction(w.y), weights.y);
+  cubic_weights(fraction(w.t), weights.t);
+  return weights;
+}
+
 // Cubic: x with 14-bit integer weights, each frame's four rows summed in
 // pairs, then the four frames in pairs. Every tap of [first, last] is inside
 // (the caller clips to 1 .. size - 3 on each axis).
@@ -172,12 +187,10 @@ inline void cubic_run_fixed(const RowGeometry& g, FixedWalk w, int first, int la
     const int iy = whole(w.y);
     const int it = whole(w.t);
     ahead.fetch(g, w, C, true);
-    int wx[4];
-    cubic_weights_fixed(fraction(w.x), wx);
-    float wy[4];
-    float wt[4];
-    cubic_weights(fraction(w.y), wy);
-    cubic_weights(fraction(w.t), wt);
+    const CubicWeights weights = cubic_weights_at(w);
+    const int* wx = weights.x;
+    const float* wy = weights.y;
+    const float* wt = weights.t;
     std::size_t columns[4];
     for (int k = 0; k < 4; ++k) columns[k] = column_offset(g, ix - 1 + k, C);
     for (int c = 0; c < C; ++c) {

@@ -175,12 +175,10 @@ void CubicAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::ui
   const D d;
   const DF df;
   const D8 d8;
-  int wx[4];
-  cubic_weights_fixed(fraction(w.x), wx);
-  float wy[4];
-  float wt[4];
-  cubic_weights(fraction(w.y), wy);
-  cubic_weights(fraction(w.t), wt);
+  const CubicWeights weights = cubic_weights_at(w);  // every pixel's: the walk moves along x only
+  const int* wx = weights.x;
+  const float* wy = weights.y;
+  const float* wt = weights.t;
   const V wx0 = hn::Set(d, wx[0]);
   const V wx1 = hn::Set(d, wx[1]);
   const V wx2 = hn::Set(d, wx[2]);
