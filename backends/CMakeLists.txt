@@ -5,6 +5,7 @@ add_library(stfx_backends STATIC
   software/software_renderer.cpp
   software/brick_map.cpp
   software/ray_caster.cpp
+  software/ray_march.cpp
   software/ray_tables.cpp
   null/null_renderer.cpp
   gles/gles_renderer.cpp
@@ -57,10 +58,11 @@ target_include_directories(stfx_backends PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen
 # bit (empty-space skipping never changes an image), and the brick map's
 # luminance ranges must bound the samples' own: no fused multiply-adds. The
 # march is built with -O3 (2-5 % faster in bench/view_bench, same images).
-set_source_files_properties(software/ray_caster.cpp PROPERTIES COMPILE_OPTIONS "-O3;-ffp-contract=off")
+# Every Highway target of the march must round as the others do (ray_march.cpp).
+set_source_files_properties(software/ray_march.cpp PROPERTIES COMPILE_OPTIONS "-O3;-ffp-contract=off")
 set_source_files_properties(software/brick_map.cpp software/ray_tables.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 # The software volume view (software/ray_caster.cpp) spreads rows over OpenMP threads.
-target_link_libraries(stfx_backends PRIVATE OpenMP::OpenMP_CXX)
+target_link_libraries(stfx_backends PRIVATE OpenMP::OpenMP_CXX PkgConfig::HWY)
 
 # Presenters (presenters/presenter.h): offscreen, and an SDL2 window for the
 # gallery's display. A library of their own so the renderers do not pull in SDL.

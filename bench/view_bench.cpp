@@ -9,10 +9,14 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
+#include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "core/memory_budget.h"
+#include "sampling/resampler.h"
 #include "software/ray_caster.h"
+#include "volume.h"
 
 namespace {
 
@@ -76,4 +80,20 @@ BENCHMARK(BM_BrickMap)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// The run's header names the CPU's SIMD and the march's Highway target.
+// STFX_KERNELS=avx2 holds the march to Highway's AVX2 target (what an
+// AVX2-only CPU runs); STFX_KERNEL_TARGET=NAME pins any target of
+// stfx::portable_kernel_targets() (e.g. SSE4, EMU128).
+int main(int argc, char** argv) {
+  const char* limit = std::getenv("STFX_KERNELS");
+  const char* target = std::getenv("STFX_KERNEL_TARGET");
+  if (limit != nullptr && std::string(limit) == "avx2") stfx::use_portable_kernel_target("AVX2");
+  if (target != nullptr) stfx::use_portable_kernel_target(target);
+  benchmark::AddCustomContext("cpu_simd_flags", stfx::bench::cpu_simd_flags());
+  benchmark::AddCustomContext("march_target", stfx::portable_kernel_target());
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -32,3 +32,8 @@ target_link_libraries(tls_leak_probe PRIVATE ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_definitions(sanitizer_tls_test PRIVATE STFX_TLS_PROBE="$<TARGET_FILE:tls_leak_probe>"
                                                       STFX_TLS_MODULE="$<TARGET_FILE:stfx_tls_module>")
 add_dependencies(sanitizer_tls_test tls_leak_probe stfx_tls_module)
+
+# ray_four_test runs the ray caster's per-target kernels, which must round
+# as the march does (backends/software/ray_march.cpp).
+target_link_libraries(ray_four_test PRIVATE PkgConfig::HWY)
+set_source_files_properties(ray_four_test.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -2,7 +2,7 @@
 // (backends/software/ray_bricks.h, ray_sampling.h, BrickMap): a jump leaves
 // a cube of bricks exactly at its first sample outside (a jump past it would
 // skip samples of walked bricks), the cube ranges and distances of the brick
-// map, and the voxel bound that lets MIP / MinIP pass over fours unblended.
+// map. The four-sample kernels are tested in ray_four_test.cpp.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -133,57 +133,6 @@ TEST(BrickMap, CubeRangesAndDistancesAreTheBruteForceOnes) {
       }
     }
   }
-}
-
-TEST(RaySampling, ASampleNeverPassesItsVoxelsSoTheBoundIsExact) {
-  // Grey 64^3 noise; four cells at random interior positions.
-  const Volume volume = test::make_volume(64, 64, 64, 1, [](int x, int y, int t, int) {
-    return static_cast<std::uint8_t>((x * 73 + y * 151 + t * 37 + x * y * t) % 256);
-  });
-  const VolumeView view = volume.view();
-  ray::Grid grid{view.frames,
-                 view.row_bytes,
-                 1,
-                 64,
-                 64,
-                 64,
-                 ray::even_pitch(view.frames, view.row_bytes, view.height, view.depth)};
-  std::mt19937 random(3);
-  std::uniform_real_distribution<float> position(0, 62.999f);
-  for (const bool pitched : {true, false}) {
-    if (!pitched) grid.pitch = 0;  // the frame-table path
-    for (int trial = 0; trial < 20000; ++trial) {
-      Track track;
-      for (std::size_t a = 0; a < 3; ++a) {
-        track.base[a] = position(random);
-        track.delta[a] = 0;
-      }
-      track.delta[trial % 3] = 1e-4f * static_cast<float>(trial % 7);
-      const ray::FourCells cells = ray::four_cells(track, 0);
-      const ray::FourPairs pairs = ray::load_four(grid, cells);
-      const ray::Floats4 lums = ray::blend_four(pairs, cells);
-      int most = 0, least = 255;
-      for (int i = 0; i < 16; ++i) {
-        most = std::max({most, int{pairs.y0[i]}, int{pairs.y1[i]}});
-        least = std::min({least, int{pairs.y0[i]}, int{pairs.y1[i]}});
-      }
-      for (int lane = 0; lane < 4; ++lane) {
-        ASSERT_LE(lums[lane], static_cast<float>(most));
-        ASSERT_GE(lums[lane], static_cast<float>(least));
-        // The pairs are the cells' voxels: each lane is the scalar sample.
-        const ray::Cell cell{cells.x[lane],     cells.y[lane],  cells.t[lane],  cells.x[lane] + 1, cells.y[lane] + 1,
-                             cells.t[lane] + 1, cells.fx[lane], cells.fy[lane], cells.ft[lane]};
-        ASSERT_EQ(lums[lane], ray::sample_grey_interior(grid, cell));
-      }
-      EXPECT_TRUE(ray::all_within<true>(pairs, most));
-      EXPECT_FALSE(ray::all_within<true>(pairs, most - 1));
-      EXPECT_TRUE(ray::all_within<false>(pairs, least));
-      EXPECT_FALSE(ray::all_within<false>(pairs, least + 1));
-    }
-  }
-  ray::FourPairs any{};
-  EXPECT_FALSE(ray::all_within<true>(any, -1));  // nothing seen yet: no bound
-  EXPECT_FALSE(ray::all_within<false>(any, 256));
 }
 
 }  // namespace

@@ -6,14 +6,18 @@
 // images of views of a real clip (scripts/promote_view_goldens.sh).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include "io/format.h"
 #include "io/load.h"
+#include "sampling/resampler.h"
 #include "software/ray_caster.h"
 #include "test_support.h"
 #include "voxel_volumes.h"
@@ -338,6 +342,45 @@ TEST(View, EmptySpaceSkippingGivesIdenticalImages) {
     for (const ViewSettings& s : varied_settings()) {
       ASSERT_TRUE(skipping_changes_nothing(viewer, s))
           << channels << " channels, " << to_string(s.mode) << " az " << s.camera.azimuth << " step " << s.step;
+    }
+  }
+}
+
+// The march is compiled once per Highway target (software/ray_march.cpp):
+// each gives the same bytes, for grey (the four-sample kernels) and colour
+// volumes, with and without skipping, on evenly spaced frames and on a
+// frame table wrapped like a ring's (the kernels' two ways to find a frame).
+TEST(View, EveryPortableTargetGivesTheSameImage) {
+  const std::vector<std::string> targets = portable_kernel_targets();
+  ASSERT_GE(targets.size(), 2U) << "this CPU runs one Highway target: nothing to compare";
+  for (int channels : {1, 3}) {
+    const Volume volume = scene(channels);
+    VolumeView wrapped = volume.view();
+    std::vector<const std::uint8_t*> frames(wrapped.frames, wrapped.frames + wrapped.depth);
+    std::rotate(frames.begin(), frames.begin() + 17, frames.end());  // a ring's oldest frame mid-buffer
+    wrapped.frames = frames.data();
+    for (const VolumeView& frames_of : {volume.view(), wrapped}) {
+      const SoftwareVolumeViewer viewer(frames_of);
+      for (ViewSettings s : varied_settings()) {
+        for (const bool skip : {false, true}) {
+          s.skip_empty = skip;
+          std::vector<std::uint8_t> first;
+          for (const std::string& target : targets) {
+            use_portable_kernel_target(target);
+            Image image;
+            ASSERT_TRUE(viewer.render(s, image));
+            if (first.empty()) {
+              first = image.pixels;
+            } else {
+              ASSERT_EQ(image.pixels, first)
+                  << target << " against " << targets.front() << ": " << channels << " channels, " << to_string(s.mode)
+                  << " az " << s.camera.azimuth << (skip ? ", skipping" : "")
+                  << (frames_of.frames == wrapped.frames ? ", wrapped" : "");
+            }
+          }
+          use_portable_kernel_target("");
+        }
+      }
     }
   }
 }

@@ -49,7 +49,7 @@ int mode_index(ViewMode mode) {
   return 0;
 }
 
-// The software caster's tables (ray_caster.cpp build_tables), as texels:
+// The software caster's tables (ray_tables.cpp build_tables), as texels:
 // colour ramp in rgb, alpha per step in a.
 std::array<float, 256 * 4> transfer_table(const ViewSettings& s) {
   const TransferFunction& tf = s.transfer;

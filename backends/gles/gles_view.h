@@ -1,6 +1,6 @@
 // The GLES renderer's volume views (runtime/view/view.h): shaders/view.frag
 // casts one ray per pixel through the STV ring with the software ray
-// caster's semantics (backends/software/ray_caster.cpp: sample positions
+// caster's semantics (backends/software/ray_march.cpp: sample positions
 // anchored on the voxel grid, trilinear with clamping, the alpha table
 // corrected for the step, early termination, iso refinement and shading).
 // The caller binds the framebuffer, viewport and vertex array, then reads

@@ -1,5 +1,5 @@
 // Where a ray leaves a cube of bricks of the brick map (backends/software/
-// ray_caster.cpp): the march's jumps over skipped bricks and its runs through
+// ray_march.cpp): the march's jumps over skipped bricks and its runs through
 // walked ones. Internal to the software backend.
 #pragma once
 
@@ -53,7 +53,7 @@ class CubeWalk {
     for (;;) {
       const Ints4 back = (c > k + 1) & outside(c - 1);          // the sample before is already outside
       const Ints4 forward = (c < end) & ~outside(c) & moving_;  // c itself is still inside
-      if (lane_bits(back | forward) == 0) break;
+      if (!any_lane(back | forward)) break;
       c = c + back - forward;  // a true lane is -1
     }
     return lowest(c, end);

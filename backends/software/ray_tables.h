@@ -1,4 +1,4 @@
-// The per-render tables of the software ray caster (ray_caster.cpp): the
+// The per-render tables of the software ray caster (ray_march.cpp): the
 // transfer function's tables, the threshold window in float, and what
 // empty-space skipping needs (bricks skipped statically, cube radii for jumps
 // and runs, the content's depth range). Internal to the software backend.

@@ -68,7 +68,7 @@ void limit_kernels(KernelLimit limit);
 bool avx512_kernels_run();  // whether this CPU has the AVX-512 kernel
 
 // The portable (Highway) kernels: the SIMD targets they were built for that
-// this CPU runs, best first ("AVX3", "AVX2", "SSE4", "SSSE3", "EMU128" on
+// this CPU runs, best first ("AVX3", "AVX2", "SSE4", "SSSE3", "SCALAR" on
 // x86; "SVE", "NEON" on arm), and the one they run with now. Tests and
 // benchmarks may pin one ("" goes back to the best); every target gives the
 // same bytes.
