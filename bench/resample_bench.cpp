@@ -8,6 +8,7 @@
 #include <cstring>
 #include <map>
 #include <memory>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -115,8 +116,13 @@ void run_compared(benchmark::State& state, Interpolation interpolation, const Vo
     benchmark::DoNotOptimize(out.pixels.data());
   }
 }
+// In the order `stfx render` loads its volume for this plane (Rows for the
+// x-t cross-section).
 void BM_Compared(benchmark::State& state, Interpolation interpolation) {
-  run_compared(state, interpolation, render_volume(interpolation, static_cast<int>(state.range(1))).view());
+  const auto channels = static_cast<int>(state.range(1));
+  const Plane plane = *kComparedPlanes[state.range(0)];
+  run_compared(state, interpolation,
+               volume_in(fastest_voxel_order(interpolation, channels, std::span(&plane, 1)), channels).view());
 }
 // The same in each voxel order (range 2: 0 rows, 1 strips, 2 narrow strips),
 // to show which order suits which plane.

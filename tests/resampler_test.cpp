@@ -285,6 +285,10 @@ TEST(Resampler, EveryPortableTargetGivesTheSameBytes) {
       plane_from_axes({-7.7, -1.6, 2.5}, {0.71, -0.02, 0.03}, {0.04, 0.64, 0.2}),  // slow in t, magnified
       plane_from_axes({-0.2, 30.25, -0.5}, {1, 0, 0}, {0, 0, 0.55}),               // x-t, rows of bytes
       plane_from_axes({-3.5, -0.5, 7.25}, {1, 0, 0}, {0, 1, 0.1}),                 // along x, voxel centres
+      // x-t with taps of weight 0 skipped: x on voxel centres (between rows
+      // 30 and 31, as the bench's), and x and t on voxel centres.
+      plane_from_axes({-0.5, 30.5, -0.5}, {1, 0, 0}, {0, 0, 0.55}),
+      plane_from_axes({-0.5, 12.25, 3.5}, {1, 0, 0}, {0, 0, 1}),
   };
   for (const int channels : {1, 2, 3, 4}) {
     for (const Interpolation interp : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic}) {

@@ -8,8 +8,10 @@
 #include <vector>
 
 #include "core/memory_budget.h"
+#include "geometry/plane.h"
 #include "sampling/resampler.h"
 #include "software/ray_caster.h"
+#include "software/software_renderer.h"
 #include "stv/volume.h"
 #include "voxel_volumes.h"
 
@@ -200,16 +202,39 @@ TEST(VoxelOrder, TheRayCasterRefusesStrips) {
 TEST(VoxelOrder, TheRenderOrderIsStripsWhereTheKernelsWalkThem) {
 #if defined(__x86_64__)
   const bool avx2 = __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("fma") != 0;
-  EXPECT_EQ(fastest_voxel_order(Interpolation::Linear), avx2 ? VoxelOrder::NarrowStrips : VoxelOrder::Rows);
-  EXPECT_EQ(fastest_voxel_order(Interpolation::Nearest), avx2 ? VoxelOrder::NarrowStrips : VoxelOrder::Rows);
-  EXPECT_EQ(fastest_voxel_order(Interpolation::Cubic), avx2 ? VoxelOrder::Strips : VoxelOrder::Rows);
+  // The hand-written kernels where they run, else the portable ones (narrow strips).
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Linear), VoxelOrder::NarrowStrips);
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Nearest), VoxelOrder::NarrowStrips);
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Cubic), avx2 ? VoxelOrder::Strips : VoxelOrder::NarrowStrips);
 #else
-  EXPECT_EQ(fastest_voxel_order(Interpolation::Linear), VoxelOrder::Rows);
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Linear), VoxelOrder::NarrowStrips);
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Cubic), VoxelOrder::NarrowStrips);
 #endif
   // Grey volumes take the portable kernels, which read wide strips fastest, on every CPU.
   EXPECT_EQ(fastest_voxel_order(Interpolation::Linear, 1), VoxelOrder::Strips);
   EXPECT_EQ(fastest_voxel_order(Interpolation::Cubic, 1), VoxelOrder::Strips);
   EXPECT_EQ(fastest_voxel_order(Interpolation::Nearest, 1), fastest_voxel_order(Interpolation::Nearest));
+}
+
+// Planes whose pixel rows step one voxel along x (x-t cross-sections,
+// frames, planes tilted in y-t only) read whole rows: the volume is loaded
+// in rows for them, and in the kernels' strips as soon as one plane is not.
+TEST(VoxelOrder, PlanesAlongXAreLoadedInRows) {
+  const std::vector<Plane> along_x = {plane_from_axes({-0.5, 359.5, -0.5}, {1, 0, 0}, {0, 0, 0.36}),
+                                      plane_from_axes({-0.5, -0.5, 10}, {1, 0, 0}, {0, 1, 0}),
+                                      plane_from_axes({-0.5, -0.5, 10}, {1, 0, 0}, {0, 1, 0.2})};
+  std::vector<Plane> mixed = along_x;
+  mixed.push_back(plane_from_axes({-0.5, -0.5, 10}, {1, 0, 0.1}, {0, 1, 0}));
+  const SoftwareRenderer software;
+  for (const Interpolation interpolation : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic}) {
+    for (const int channels : {1, 3, 4}) {
+      EXPECT_EQ(fastest_voxel_order(interpolation, channels, along_x), VoxelOrder::Rows);
+      EXPECT_EQ(software.preferred_order(interpolation, channels, along_x), VoxelOrder::Rows);
+      EXPECT_EQ(fastest_voxel_order(interpolation, channels, mixed), fastest_voxel_order(interpolation, channels));
+      EXPECT_EQ(fastest_voxel_order(interpolation, channels, {}), fastest_voxel_order(interpolation, channels));
+      EXPECT_EQ(software.preferred_order(interpolation, channels, mixed), fastest_voxel_order(interpolation, channels));
+    }
+  }
 }
 
 }  // namespace

@@ -209,7 +209,7 @@ int run_render(const RenderArguments& args) {
     // resampler, rows for a device that copies them in).
     auto loaded = load_clip(
         **reader, args.input, range, *budget, [&](std::size_t done, std::size_t) { progress.update(done); },
-        renderers->first().preferred_order(*interpolation, info.format.channels()));
+        renderers->first().preferred_order(*interpolation, info.format.channels(), *planes));
     if (!loaded) return report(loaded.error());
     clip = std::move(loaded.value());
   }

@@ -18,8 +18,9 @@ Result<void> SoftwareRenderer::allocate(const PlaneLayout& layout, int capacity)
   return {};
 }
 
-VoxelOrder SoftwareRenderer::preferred_order(Interpolation interpolation, int channels) const {
-  return fastest_voxel_order(interpolation, channels);
+VoxelOrder SoftwareRenderer::preferred_order(Interpolation interpolation, int channels,
+                                             std::span<const Plane> planes) const {
+  return fastest_voxel_order(interpolation, channels, planes);
 }
 
 Result<void> SoftwareRenderer::adopt(Volume&& volume) {

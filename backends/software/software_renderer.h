@@ -18,7 +18,8 @@ class SoftwareRenderer final : public Renderer {
   [[nodiscard]] const char* name() const override { return "software"; }
   Result<void> allocate(const PlaneLayout& layout, int capacity) override;
   // The strips the resampler reads fastest (fastest_voxel_order()).
-  [[nodiscard]] VoxelOrder preferred_order(Interpolation interpolation, int channels) const override;
+  [[nodiscard]] VoxelOrder preferred_order(Interpolation interpolation, int channels,
+                                           std::span<const Plane> planes) const override;
   // Keeps the loaded volume's memory: no copy.
   Result<void> adopt(Volume&& volume) override;
   Result<void> push(const std::uint8_t* pixels) override;

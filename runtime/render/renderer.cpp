@@ -13,7 +13,8 @@ Result<void> Renderer::render_view(const ViewSettings& /*settings*/, Image& /*ou
   return bad_input(std::string("renderer ") + name() + " does not render volume views (use --renderer software)");
 }
 
-VoxelOrder Renderer::preferred_order(Interpolation /*interpolation*/, int /*channels*/) const {
+VoxelOrder Renderer::preferred_order(Interpolation /*interpolation*/, int /*channels*/,
+                                     std::span<const Plane> /*planes*/) const {
   return VoxelOrder::Rows;
 }
 

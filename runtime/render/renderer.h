@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -43,10 +44,12 @@ class Renderer {
   // Makes room for `capacity` frames of `layout` (1, 3 or 4 channels of 8
   // bits). Fails with a clear reason when the device cannot hold them.
   virtual Result<void> allocate(const PlaneLayout& layout, int capacity) = 0;
-  // How a whole clip sampled with `interpolation` is best loaded for adopt()
-  // (stv/volume.h): Rows (the default, what push() takes) or the strips the
-  // CPU resampler reads fastest.
-  [[nodiscard]] virtual VoxelOrder preferred_order(Interpolation interpolation, int channels) const;
+  // How a whole clip sampled with `interpolation` on `planes` (all the
+  // render's; empty: not known) is best loaded for adopt() (stv/volume.h):
+  // Rows (the default, what push() takes) or the strips the CPU resampler
+  // reads fastest.
+  [[nodiscard]] virtual VoxelOrder preferred_order(Interpolation interpolation, int channels,
+                                                   std::span<const Plane> planes) const;
   // A whole loaded volume (an offline clip, time order, any voxel order)
   // becomes this renderer's: allocate(its layout, its frames) and one push()
   // per frame by default (the volume is freed when the call returns); the

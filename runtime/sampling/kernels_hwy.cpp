@@ -195,12 +195,30 @@ void LinearAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::u
   const V wx0 = hn::Sub(hn::Set(d, 1 << kWeightBits), wx1);
   const VF fy = hn::Set(DF(), fraction(w.y));
   const VF ft = hn::Set(DF(), fraction(w.t));
+  // A tap of weight 0 changes nothing and is not read: x on a voxel centre
+  // (the right column's 14-bit weight is 0: the integer sum is the left
+  // one's), y on a row or t on a frame (a + (b - a) * 0 is a, bit for bit, for
+  // a >= 0). The walk is the same for the whole row, so the branches are.
+  const bool x_centred = fraction_weight(w.x) == 0;
+  const bool y_on_row = fraction(w.y) == 0.0f;
+  const bool t_on_frame = fraction(w.t) == 0.0f;
   const auto tap = [&](const std::uint8_t* p) { return hn::PromoteTo(d, hn::LoadU(d8, p)); };
   const auto twin = [&](int from, int to) { twin_pixels(linear_run_fixed<C>, g, w, first, from, to, row); };
   const auto block = [&](std::size_t at, std::uint8_t* out) {
-    const auto pair = [&](const std::uint8_t* p) { return filter_x(tap(p + at), tap(p + at + C), wx0, wx1); };
-    const V value = blend(pair(f0 + y0), pair(f0 + y1), pair(f1 + y0), pair(f1 + y1), fy, ft);
-    hn::StoreU(hn::DemoteTo(d8, value), d8, out);
+    const auto pair = [&](const std::uint8_t* p) {
+      return x_centred ? hn::ConvertTo(DF(), hn::Mul(tap(p + at), wx0))
+                       : filter_x(tap(p + at), tap(p + at + C), wx0, wx1);
+    };
+    const auto frame = [&](const std::uint8_t* f) {
+      const VF a = pair(f + y0);
+      return y_on_row ? a : hn::Add(a, hn::Mul(hn::Sub(pair(f + y1), a), fy));
+    };
+    const VF near = frame(f0);
+    const VF mixed = t_on_frame ? near : hn::Add(near, hn::Mul(hn::Sub(frame(f1), near), ft));
+    // blend()'s rounding: value >= 0, truncation is floor.
+    const VF value = hn::Mul(mixed, hn::Set(DF(), kWeightScale));
+    const V rounded = hn::Min(hn::ConvertTo(d, hn::Add(value, hn::Set(DF(), 0.5f))), hn::Set(d, 255));
+    hn::StoreU(hn::DemoteTo(d8, rounded), d8, out);
   };
   // A strip's last column has its x neighbour in the next strip.
   const auto edges = [&](int i, int end, int x) {

@@ -389,9 +389,16 @@ bool copy_voxel_run(const Geometry& g, const glm::dvec3& start, int first, int l
   std::uint8_t* to = row + static_cast<std::size_t>(first) * C;
   int x = ix_first;
   int left = last - first + 1;
+  const int strip = g.mask + 1;
   while (left > 0) {
-    const int run = g.strip_bytes == 0 ? left : std::min(left, (g.mask + 1) - (x & g.mask));
-    std::memcpy(to, from + column<C>(g, x), static_cast<std::size_t>(run) * C);
+    const int run = g.strip_bytes == 0 ? left : std::min(left, strip - (x & g.mask));
+    if (run == strip && strip * C == 16) {
+      // A whole grey narrow strip (16 bytes): one move, not a memcpy call
+      // (80 of them a 1280-pixel row; the call cost 2/3 of the row).
+      std::memcpy(to, from + column<C>(g, x), 16);
+    } else {
+      std::memcpy(to, from + column<C>(g, x), static_cast<std::size_t>(run) * C);
+    }
     to += static_cast<std::size_t>(run) * C;
     x += run;
     left -= run;
@@ -501,6 +508,12 @@ VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels) {
   // plane, AVX2 target): narrow strips 0.91 ms nearest, 3.1 linear, 16.9
   // cubic, against 2.9, 11.0 and 32.7 in rows.
   return VoxelOrder::NarrowStrips;
+}
+
+VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels, std::span<const Plane> planes) {
+  const auto along_x = [](const Plane& plane) { return plane.u == glm::dvec3(1, 0, 0); };
+  if (!planes.empty() && std::all_of(planes.begin(), planes.end(), along_x)) return VoxelOrder::Rows;
+  return fastest_voxel_order(interpolation, channels);
 }
 
 void resample(const VolumeView& volume, const Plane& plane, Image& out, const SampleSettings& settings) {

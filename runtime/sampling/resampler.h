@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,14 @@ RowSpan row_span(int w, int h, int d, int channels, Interpolation interpolation,
 // NarrowStrips for linear and Strips for cubic; NarrowStrips for the portable
 // kernels everywhere else. Every order gives bit-identical output.
 VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels = 3);
+// The same for sampling `planes` (all of a render's): Rows where every
+// plane's pixel rows step one voxel along x and nowhere else (x-t
+// cross-sections, frames, planes tilted only in y-t), whose rows the kernels
+// copy or blend as whole runs of bytes, one page a row instead of one a
+// strip (bench BM_ComparedOrder, x-t cross-section, grey: nearest 0.026 ms
+// against 0.145 in narrow strips, linear 0.22 against 0.47 in strips, cubic
+// 1.2 against 2.9); else fastest_voxel_order(interpolation, channels).
+VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels, std::span<const Plane> planes);
 
 // Which kernels resample, process-wide, so that tests and benchmarks can
 // compare them: the best this CPU runs (the default: hand-written x86 ones
