@@ -44,6 +44,44 @@ void LinearAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::u
   linear_run_fixed<C>(g, w, first, last, row);
 }
 #else
+// A grey vector's linear taps where every lane lies in row y of frame t (y
+// and t the same in every lane) and its columns x .. x + 1 within 16 of the
+// leftmost lane's in one strip: then the four tap rows (y, y + 1 in frames t
+// and far_t) are consecutive bytes, read as two 16-byte windows each (at the
+// leftmost column and the one after), and each lane's left and right taps
+// are bytes of them (TableLookupBytesOr0: within each 128-bit block, so the
+// windows are repeated into every block). The same bytes as the gathers;
+// false where the lanes are not so placed (nothing written).
+HWY_INLINE bool grey_windows(const RowGeometry& g, V x, V y, V t, V far_t, V& a0, V& a1, V& b0, V& b1, V& c0, V& c1,
+                             V& e0, V& e1) {
+  const D d;
+  // The cheapest tests first: a plane steep in t fails the first.
+  const int frame = hn::GetLane(t);
+  if (!hn::AllTrue(d, hn::Eq(t, hn::Set(d, frame)))) return false;
+  const int row = hn::GetLane(y);
+  if (!hn::AllTrue(d, hn::Eq(y, hn::Set(d, row)))) return false;
+  const V lowest = hn::MinOfLanes(d, x);  // in every lane
+  const int column = hn::GetLane(lowest);
+  const V from_lowest = hn::Sub(x, lowest);
+  if ((column & g.mask) > g.mask - 16 || !hn::AllTrue(d, hn::Lt(from_lowest, hn::Set(d, 16)))) return false;
+  const hn::Repartition<std::uint8_t, D> d8;
+  // Byte 0 of each 32-bit lane from the window, bytes 1..3 zero (index bit 7).
+  const auto index = hn::BitCast(d8, hn::Or(from_lowest, hn::Set(d, static_cast<std::int32_t>(0x80808000u))));
+  const std::size_t y0 = static_cast<std::size_t>(row) * g.row_bytes + column_offset(g, column, 1);
+  const std::size_t y1 = y0 + (row < g.h - 1 ? g.row_bytes : 0);
+  const std::uint8_t* near = g.frames[frame];
+  const std::uint8_t* far = g.frames[hn::GetLane(far_t)];
+  const auto taps = [&](const std::uint8_t* p, V& left, V& right) HWY_ATTR {
+    left = hn::BitCast(d, hn::TableLookupBytesOr0(hn::LoadDup128(d8, p), index));
+    right = hn::BitCast(d, hn::TableLookupBytesOr0(hn::LoadDup128(d8, p + 1), index));
+  };
+  taps(near + y0, a0, a1);
+  taps(near + y1, b0, b1);
+  taps(far + y0, c0, c1);
+  taps(far + y1, e0, e1);
+  return true;
+}
+
 // Linear for C channels, a vector of pixels at a time: every channel of a
 // pixel comes from the words at its two x taps (one word holding both where
 // 2C <= 4 bytes and no strip boundary lies between them; lanes where one does
@@ -98,10 +136,20 @@ void LinearRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint
       }
     };
     V a0, a1, b0, b1, c0w, c1w, e0, e1;
-    taps(0, near, y0, a0, a1);
-    taps(0, near, y1, b0, b1);
-    taps(1, far, y0, c0w, c1w);
-    taps(1, far, y1, e0, e1);
+    bool windowed = false;
+    if constexpr (C == 1) {
+      // Grey, every lane in one row of one frame, within 16 columns of the
+      // leftmost in one strip (planes nearly perpendicular to t: most
+      // vectors): each tap row is one 16-byte window, its bytes spread to
+      // the lanes by a byte shuffle instead of a gather.
+      windowed = grey_windows(g, x_whole, y_whole, t_whole, far_t, a0, a1, b0, b1, c0w, c1w, e0, e1);
+    }
+    if (!windowed) {
+      taps(0, near, y0, a0, a1);
+      taps(0, near, y1, b0, b1);
+      taps(1, far, y0, c0w, c1w);
+      taps(1, far, y1, e0, e1);
+    }
     const VF fy = fraction24(y_fraction);
     const VF ft = fraction24(t_fraction);
     V packed = hn::Zero(d);
@@ -114,7 +162,7 @@ void LinearRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint
     }
     store_pixels<C>(packed, row + static_cast<std::size_t>(i) * C);
     if constexpr (kOneWord) {
-      redo_lanes(hn::Ne(c1, hn::Add(c0, hn::Set(d, C))), at, i, row, g, linear_run_fixed<C>);
+      if (!windowed) redo_lanes(hn::Ne(c1, hn::Add(c0, hn::Set(d, C))), at, i, row, g, linear_run_fixed<C>);
     }
     advance(x_whole, x_fraction, sx_whole, sx_fraction);
     advance(y_whole, y_fraction, sy_whole, sy_fraction);
