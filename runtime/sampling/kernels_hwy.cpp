@@ -250,14 +250,16 @@ void LinearAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::u
   const bool x_centred = fraction_weight(w.x) == 0;
   const bool y_on_row = fraction(w.y) == 0.0f;
   const bool t_on_frame = fraction(w.t) == 0.0f;
-  const auto tap = [&](const std::uint8_t* p) { return hn::PromoteTo(d, hn::LoadU(d8, p)); };
+  const auto tap = [&](const std::uint8_t* p) __attribute__((always_inline)) {
+    return hn::PromoteTo(d, hn::LoadU(d8, p));
+  };
   const auto twin = [&](int from, int to) { twin_pixels(linear_run_fixed<C>, g, w, first, from, to, row); };
-  const auto block = [&](std::size_t at, std::uint8_t* out) {
-    const auto pair = [&](const std::uint8_t* p) {
+  const auto block = [&](std::size_t at, std::uint8_t * out) __attribute__((always_inline)) {
+    const auto pair = [&](const std::uint8_t* p) __attribute__((always_inline)) {
       return x_centred ? hn::ConvertTo(DF(), hn::Mul(tap(p + at), wx0))
                        : filter_x(tap(p + at), tap(p + at + C), wx0, wx1);
     };
-    const auto frame = [&](const std::uint8_t* f) {
+    const auto frame = [&](const std::uint8_t* f) __attribute__((always_inline)) {
       const VF a = pair(f + y0);
       return y_on_row ? a : hn::Add(a, hn::Mul(hn::Sub(pair(f + y1), a), fy));
     };

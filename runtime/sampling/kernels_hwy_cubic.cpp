@@ -134,13 +134,17 @@ void CubicRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8
         }
       }
       for (int c = 0; c < C; ++c) {
-        const auto at_row = [&](int r) { return hn::Load(df, rows[c][r]); };
+        const auto at_row = [&](int r) __attribute__((always_inline)) {
+          return hn::Load(df, rows[c][r]);
+        };
         hn::Store(hn::Mul(hn::Add(hn::Add(at_row(0), at_row(1)), hn::Add(at_row(2), at_row(3))), wt), df, planes[c][k]);
       }
     }
     V packed = hn::Zero(d);
     for (int c = 0; c < C; ++c) {
-      const auto at_frame = [&](int k) { return hn::Load(df, planes[c][k]); };
+      const auto at_frame = [&](int k) __attribute__((always_inline)) {
+        return hn::Load(df, planes[c][k]);
+      };
       const VF sum = hn::Add(hn::Add(at_frame(0), at_frame(1)), hn::Add(at_frame(2), at_frame(3)));
       const VF value = hn::Min(hn::Max(hn::Mul(sum, hn::Set(df, kWeightScale)), hn::Zero(df)), hn::Set(df, 255.f));
       const V rounded = hn::ConvertTo(d, hn::Add(value, hn::Set(df, 0.5f)));
@@ -185,13 +189,17 @@ void CubicAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::ui
   const V wx3 = hn::Set(d, wx[3]);
   const std::size_t first_row = static_cast<std::size_t>(whole(w.y) - 1) * g.row_bytes;
   const std::uint8_t* const* frames = g.frames + (whole(w.t) - 1);
-  const auto tap = [&](const std::uint8_t* p) { return hn::PromoteTo(d, hn::LoadU(d8, p)); };
+  const auto tap = [&](const std::uint8_t* p) __attribute__((always_inline)) {
+    return hn::PromoteTo(d, hn::LoadU(d8, p));
+  };
   const auto twin = [&](int from, int to) { twin_pixels(cubic_run_fixed<C>, g, w, first, from, to, row); };
   // Taps x - 1 .. x + 2 of a pixel at byte `at` of a row of the first frame.
-  const auto block = [&](std::size_t at_x, std::uint8_t* out) {
+  // (The lambdas are forced inline: GCC left them calls on the AVX2 target,
+  // passing every vector through memory, 4x slower.)
+  const auto block = [&](std::size_t at_x, std::uint8_t * out) __attribute__((always_inline)) {
     const std::size_t at = first_row + at_x - C;
-    const auto plane = [&](const std::uint8_t* frame, float weight) {
-      const auto row_sum = [&](int r) {
+    const auto plane = [&](const std::uint8_t* frame, float weight) __attribute__((always_inline)) {
+      const auto row_sum = [&](int r) __attribute__((always_inline)) {
         const std::uint8_t* p = frame + at + static_cast<std::size_t>(r) * g.row_bytes;
         constexpr std::ptrdiff_t kTap = C;  // bytes from one x tap to the next
         const V sum = hn::Add(hn::Add(hn::Mul(tap(p), wx0), hn::Mul(tap(p + kTap), wx1)),
