@@ -283,8 +283,11 @@ TEST(Resampler, EveryPortableTargetGivesTheSameBytes) {
   const Plane planes[] = {
       plane_from_axes({-3.2, 1.1, 4.0}, {0.93, 0.11, 0.31}, {-0.05, 1.02, 0.12}),  // steep in t
       plane_from_axes({-7.7, -1.6, 2.5}, {0.71, -0.02, 0.03}, {0.04, 0.64, 0.2}),  // slow in t, magnified
-      plane_from_axes({-0.2, 30.25, -0.5}, {1, 0, 0}, {0, 0, 0.55}),               // x-t, rows of bytes
-      plane_from_axes({-3.5, -0.5, 7.25}, {1, 0, 0}, {0, 1, 0.1}),                 // along x, voxel centres
+      // Nearly perpendicular to t, a voxel a pixel: 16 lanes span 15 columns
+      // (grey windows: cubic's second window).
+      plane_from_axes({-5.3, 3.2, 8.1}, {0.97, 0.004, 0.002}, {-0.01, 0.9, 0.05}),
+      plane_from_axes({-0.2, 30.25, -0.5}, {1, 0, 0}, {0, 0, 0.55}),  // x-t, rows of bytes
+      plane_from_axes({-3.5, -0.5, 7.25}, {1, 0, 0}, {0, 1, 0.1}),    // along x, voxel centres
       // x-t with taps of weight 0 skipped: x on voxel centres (between rows
       // 30 and 31, as the bench's), and x and t on voxel centres.
       plane_from_axes({-0.5, 30.5, -0.5}, {1, 0, 0}, {0, 0, 0.55}),
@@ -320,14 +323,23 @@ TEST(Resampler, EveryPortableTargetGivesTheSameBytes) {
             }
           }
           use_portable_kernel_target("");
-          limit_kernels(KernelLimit::Best);
-          for (const Volume* volume : {&*offline, &*ring}) {
-            const Image out = sample(*volume, plane, 103, 67, interp);
-            ASSERT_EQ(out.pixels.size(), first.size());
-            int most = 0;
-            for (std::size_t i = 0; i < first.size(); ++i) most = std::max(most, std::abs(out.pixels[i] - first[i]));
-            EXPECT_LE(most, interp == Interpolation::Cubic ? 1 : 0) << where("best kernels", volume);
+          // The hand-written kernels: the best (AVX-512 where it runs) and the AVX2 ones.
+          for (const KernelLimit limit : {KernelLimit::Best, KernelLimit::Avx2}) {
+            limit_kernels(limit);
+            for (const Volume* volume : {&*offline, &*ring}) {
+              const Image out = sample(*volume, plane, 103, 67, interp);
+              ASSERT_EQ(out.pixels.size(), first.size());
+              int most = 0;
+              std::size_t at = 0;
+              for (std::size_t i = 0; i < first.size(); ++i) {
+                const int off = std::abs(out.pixels[i] - first[i]);
+                if (off > most) most = off, at = i;
+              }
+              EXPECT_LE(most, interp == Interpolation::Cubic ? 1 : 0)
+                  << where(limit == KernelLimit::Best ? "best kernels" : "AVX2 kernels", volume) << ", byte " << at;
+            }
           }
+          limit_kernels(KernelLimit::Best);
         }
       }
     }

@@ -168,12 +168,13 @@ STFX_AVX2 inline __m256i linear_filter(const PairRows& r, __m256i wx, __m256 fy,
   const __m256 t0y1 = linear_row<C>(r, 1, mask, wx, second);
   const __m256 t1y0 = linear_row<C>(r, 2, mask, wx, second);
   const __m256 t1y1 = linear_row<C>(r, 3, mask, wx, second);
-  const __m256 near = _mm256_fmadd_ps(_mm256_sub_ps(t0y1, t0y0), fy, t0y0);
-  const __m256 far = _mm256_fmadd_ps(_mm256_sub_ps(t1y1, t1y0), fy, t1y0);
-  // Scaled from 14-bit weights and offset by 0.5 in one FMA: the value is
-  // >= 0, so truncation rounds; packus clamps at 255.
-  const __m256 value = _mm256_fmadd_ps(_mm256_fmadd_ps(_mm256_sub_ps(far, near), ft, near),
-                                       _mm256_set1_ps(kWeightScale), _mm256_set1_ps(0.5f));
+  // The scalar twin's operations, each rounded (no FMA: a fused rounding
+  // moved a pixel by one level now and then); scaled from 14-bit weights and
+  // offset by 0.5: the value is >= 0, so truncation rounds; packus clamps at 255.
+  const __m256 near = _mm256_add_ps(t0y0, _mm256_mul_ps(_mm256_sub_ps(t0y1, t0y0), fy));
+  const __m256 far = _mm256_add_ps(t1y0, _mm256_mul_ps(_mm256_sub_ps(t1y1, t1y0), fy));
+  const __m256 mixed = _mm256_add_ps(near, _mm256_mul_ps(_mm256_sub_ps(far, near), ft));
+  const __m256 value = _mm256_add_ps(_mm256_mul_ps(mixed, _mm256_set1_ps(kWeightScale)), _mm256_set1_ps(0.5f));
   const __m256i rounded = _mm256_cvttps_epi32(value);
   return _mm256_packus_epi16(_mm256_packs_epi32(rounded, rounded), rounded);
 }

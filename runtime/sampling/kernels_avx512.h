@@ -51,10 +51,12 @@ STFX_AVX512 inline __m512 filter_x4(const std::uint8_t* p0, const std::uint8_t* 
 // rows, as linear_pair blends them.
 template <int C>
 STFX_AVX512 inline __m128i blend_quad(__m512 t0y0, __m512 t0y1, __m512 t1y0, __m512 t1y1, __m512 fy, __m512 ft) {
-  const __m512 near = _mm512_fmadd_ps(_mm512_sub_ps(t0y1, t0y0), fy, t0y0);
-  const __m512 far = _mm512_fmadd_ps(_mm512_sub_ps(t1y1, t1y0), fy, t1y0);
-  const __m512 value = _mm512_fmadd_ps(_mm512_fmadd_ps(_mm512_sub_ps(far, near), ft, near),
-                                       _mm512_set1_ps(kWeightScale), _mm512_set1_ps(0.5f));
+  // The scalar twin's operations, each rounded (no FMA: a fused rounding
+  // moved a pixel by one level now and then).
+  const __m512 near = _mm512_add_ps(t0y0, _mm512_mul_ps(_mm512_sub_ps(t0y1, t0y0), fy));
+  const __m512 far = _mm512_add_ps(t1y0, _mm512_mul_ps(_mm512_sub_ps(t1y1, t1y0), fy));
+  const __m512 mixed = _mm512_add_ps(near, _mm512_mul_ps(_mm512_sub_ps(far, near), ft));
+  const __m512 value = _mm512_add_ps(_mm512_mul_ps(mixed, _mm512_set1_ps(kWeightScale)), _mm512_set1_ps(0.5f));
   // value >= 0.5: truncation rounds, and the unsigned saturation to bytes is
   // the AVX2 kernel's packs + packus clamp at 255.
   const __m128i rgba = _mm512_cvtusepi32_epi8(_mm512_cvttps_epi32(value));

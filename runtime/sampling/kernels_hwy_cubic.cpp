@@ -57,6 +57,34 @@ HWY_INLINE void cubic_weights_fixed_lanes(VF f, V& w0, V& w1, V& w2, V& w3) {
   w1 = hn::Sub(hn::Sub(hn::Sub(hn::Set(D(), 1 << kWeightBits), w0), w2), w3);
 }
 
+// A grey vector's cubic footprint where every lane lies in row y of frame t
+// (the same in every lane) and its taps x - 1 .. x + 2 within 19 bytes of
+// the leftmost lane's first tap, in one strip: `first` is then that tap's
+// offset in each footprint row, and each lane's word of four taps is bytes
+// rel .. rel + 3 of the row from it (rel: the lane's column from the
+// leftmost), taken from one of two 16-byte windows (at 0 and 4) by a byte
+// shuffle instead of a gather; `index` and `near` (rel <= 12: the first
+// window) say which bytes (the lanes of the window not chosen may index
+// past it or below 0, whose bytes are 0 or unspecified and unused). False
+// where the lanes are not so placed.
+HWY_INLINE bool grey_cubic_windows(const RowGeometry& g, V x, V y, V t, std::size_t& first, V& index,
+                                   hn::Mask<D>& near) {
+  const D d;
+  const int frame = hn::GetLane(t);
+  if (!hn::AllTrue(d, hn::Eq(t, hn::Set(d, frame)))) return false;
+  const int row = hn::GetLane(y);
+  if (!hn::AllTrue(d, hn::Eq(y, hn::Set(d, row)))) return false;
+  const V lowest = hn::MinOfLanes(d, x);  // in every lane
+  const int column = hn::GetLane(lowest) - 1;
+  const V rel = hn::Sub(x, lowest);
+  if ((column & g.mask) > g.mask - 19 || !hn::AllTrue(d, hn::Lt(rel, hn::Set(d, 16)))) return false;
+  first = static_cast<std::size_t>(row - 1) * g.row_bytes + column_offset(g, column, 1);
+  near = hn::Lt(rel, hn::Set(d, 13));
+  // Bytes rel, rel + 1, rel + 2, rel + 3 of the first window (the second's are 4 less).
+  index = hn::Add(hn::Mul(rel, hn::Set(d, 0x01010101)), hn::Set(d, 0x03020100));
+  return true;
+}
+
 // Cubic for C channels (cubic_run_fixed), a vector of pixels at a time where
 // the frames are evenly spaced within 2 GiB (an offline volume): the four x
 // taps of a row are one gathered word for grey, else one word per tap (two
@@ -103,12 +131,31 @@ void CubicRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8
     const V c3 = kWords == 4 ? column<C>(hn::Add(x_whole, hn::Set(d, 2)), g) : c0;
     // Row iy - 1 of frame it - 1: the footprint's first row.
     const V corner = hn::Add(hn::Mul(hn::Sub(t_whole, one), pitch), hn::Mul(hn::Sub(y_whole, one), row_bytes));
+    bool windowed = false;
+    std::size_t window_first = 0;
+    V window_index = one;
+    auto window_near = hn::Eq(one, one);
+    if constexpr (C == 1) {
+      windowed = grey_cubic_windows(g, x_whole, y_whole, t_whole, window_first, window_index, window_near);
+    }
+    const int window_frame = hn::GetLane(t_whole) - 1;
     for (int k = 0; k < 4; ++k) {
       const VF wt = k == 0 ? wt0 : (k == 1 ? wt1 : (k == 2 ? wt2 : wt3));
       for (int r = 0; r < 4; ++r) {
         const VF wy = r == 0 ? wy0 : (r == 1 ? wy1 : (r == 2 ? wy2 : wy3));
         const V start = hn::Add(corner, hn::Add(hn::Mul(hn::Set(d, k), pitch), hn::Mul(hn::Set(d, r), row_bytes)));
-        const V word0 = hn::GatherOffset(d, base, hn::Add(start, c0));
+        V word0;
+        if (windowed) {
+          const hn::Repartition<std::uint8_t, D> d8;
+          const std::uint8_t* p = g.frames[window_frame + k] + window_first + static_cast<std::size_t>(r) * g.row_bytes;
+          const auto from = [&](const std::uint8_t* at, V index) __attribute__((always_inline)) {
+            return hn::BitCast(d, hn::TableLookupBytesOr0(hn::LoadDup128(d8, at), hn::BitCast(d8, index)));
+          };
+          word0 = hn::IfThenElse(window_near, from(p, window_index),
+                                 from(p + 4, hn::Sub(window_index, hn::Set(d, 0x04040404))));
+        } else {
+          word0 = hn::GatherOffset(d, base, hn::Add(start, c0));
+        }
         const V word1 = kWords == 4 ? hn::GatherOffset(d, base, hn::Add(start, c1)) : word0;
         const V word2 = kWords >= 2 ? hn::GatherOffset(d, base, hn::Add(start, c2)) : word0;
         const V word3 = kWords == 4 ? hn::GatherOffset(d, base, hn::Add(start, c3)) : word0;
@@ -159,7 +206,7 @@ void CubicRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8
       if constexpr (kWords == 2) {
         straddle = hn::Or(straddle, hn::Ne(column<C>(hn::Add(x_whole, hn::Set(d, 2)), g), hn::Add(c2, span)));
       }
-      redo_lanes(straddle, at, i, row, g, cubic_run_fixed<C>);
+      if (!windowed) redo_lanes(straddle, at, i, row, g, cubic_run_fixed<C>);
     }
     advance(x_whole, x_fraction, sx_whole, sx_fraction);
     advance(y_whole, y_fraction, sy_whole, sy_fraction);
