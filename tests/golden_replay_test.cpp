@@ -68,6 +68,22 @@ TEST_P(GoldenReplay, MatchesTheRecordedHashesOnOneAndTwoThreads) {
   for (const auto& [k, hash] : expected) EXPECT_EQ(one.at(k), hash) << piece.name << " frame " << k;
 }
 
+// What an arm CPU runs (the portable kernels alone, STFX_KERNELS=portable)
+// gives the recorded hashes too: the hand-written x86 kernels are held to
+// the portable kernels' bytes (a fused multiply-add once moved a pixel of
+// thesis-effects frame 1900).
+TEST_P(GoldenReplay, ThePortableKernelsGiveTheRecordedHashes) {
+  const Piece& piece = GetParam();
+  ASSERT_EQ(setenv("STFX_KERNELS", "portable", 1), 0);
+  const auto portable = test::frame_hashes(run_piece(piece, 2));
+  unsetenv("STFX_KERNELS");
+  ASSERT_EQ(portable.size(), static_cast<std::size_t>(piece.frames));
+  const std::string golden_path = test::source_path(std::string("tests/data/golden/") + piece.name + ".txt");
+  const auto expected = test::frame_hashes(test::read_file(golden_path));
+  ASSERT_EQ(expected.size(), piece.checked.size()) << golden_path;
+  for (const auto& [k, hash] : expected) EXPECT_EQ(portable.at(k), hash) << piece.name << " frame " << k;
+}
+
 INSTANTIATE_TEST_SUITE_P(Pieces, GoldenReplay, ::testing::ValuesIn(kPieces),
                          [](const ::testing::TestParamInfo<Piece>& param_info) {
                            std::string name = param_info.param.name;

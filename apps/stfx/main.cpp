@@ -3,6 +3,7 @@
 // 2 bad input or arguments).
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <new>
 #include <string>
@@ -15,6 +16,7 @@
 #include "cli_common.h"
 #include "cli_docs.h"
 #include "commands.h"
+#include "sampling/resampler.h"
 
 namespace {
 
@@ -56,9 +58,30 @@ std::string join(const std::vector<std::string>& parts, const std::string& separ
   return out;
 }
 
+// STFX_KERNELS=portable runs the portable (Highway) kernels alone, what an
+// arm CPU runs, and STFX_KERNELS=avx2 holds every kernel to AVX2: the bytes
+// are the same (tests pin them), so this is for comparing speed and for
+// checking that on a machine with both. False (after one line) on any other value.
+bool limit_kernels_from_environment() {
+  const char* value = std::getenv("STFX_KERNELS");
+  if (value == nullptr || *value == '\0') return true;
+  const std::string limit = value;
+  if (limit == "portable") {
+    stfx::limit_kernels(stfx::KernelLimit::Portable);
+  } else if (limit == "avx2") {
+    stfx::limit_kernels(stfx::KernelLimit::Avx2);
+    stfx::use_portable_kernel_target("AVX2");
+  } else {
+    std::fprintf(stderr, "stfx: STFX_KERNELS: unknown value '%s' (portable or avx2)\n", value);
+    return false;
+  }
+  return true;
+}
+
 int run(int argc, char** argv) {
   using namespace stfx::cli;
   spdlog::set_pattern("stfx: %l: %v");
+  if (!limit_kernels_from_environment()) return kExitBadInput;
   CLI::App app{"stfx - spatio-temporal video effects (S-TFX): cut the video volume along planes"};
   app.require_subcommand(1);
   app.set_version_flag("--version", kVersion);
