@@ -138,6 +138,23 @@ HWY_INLINE void store_pixels(V packed, std::uint8_t* out) {
   }
 }
 
+// Whether every lane lies in one row of one frame (y and t the same in
+// every lane) and within 16 columns of the leftmost lane: then `frame`,
+// `row` and `lowest` are those, and `from_lowest` each lane's column from
+// the leftmost (the grey kernels' 16-byte windows). The cheapest tests
+// first: a plane steep in t fails the first.
+HWY_INLINE bool in_one_row(V x, V y, V t, int& frame, int& row, int& lowest, V& from_lowest) {
+  const D d;
+  frame = hn::GetLane(t);
+  if (!hn::AllTrue(d, hn::Eq(t, hn::Set(d, frame)))) return false;
+  row = hn::GetLane(y);
+  if (!hn::AllTrue(d, hn::Eq(y, hn::Set(d, row)))) return false;
+  const V least = hn::MinOfLanes(d, x);  // in every lane
+  lowest = hn::GetLane(least);
+  from_lowest = hn::Sub(x, least);
+  return hn::AllTrue(d, hn::Lt(from_lowest, hn::Set(d, 16)));
+}
+
 // Prefetches for every fourth pixel of the block at `w` (the lookahead's
 // distance ahead of it), then moves `w` past the block.
 template <int C>

@@ -55,15 +55,9 @@ void LinearAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::u
 HWY_INLINE bool grey_windows(const RowGeometry& g, V x, V y, V t, V far_t, V& a0, V& a1, V& b0, V& b1, V& c0, V& c1,
                              V& e0, V& e1) {
   const D d;
-  // The cheapest tests first: a plane steep in t fails the first.
-  const int frame = hn::GetLane(t);
-  if (!hn::AllTrue(d, hn::Eq(t, hn::Set(d, frame)))) return false;
-  const int row = hn::GetLane(y);
-  if (!hn::AllTrue(d, hn::Eq(y, hn::Set(d, row)))) return false;
-  const V lowest = hn::MinOfLanes(d, x);  // in every lane
-  const int column = hn::GetLane(lowest);
-  const V from_lowest = hn::Sub(x, lowest);
-  if ((column & g.mask) > g.mask - 16 || !hn::AllTrue(d, hn::Lt(from_lowest, hn::Set(d, 16)))) return false;
+  int frame = 0, row = 0, column = 0;
+  V from_lowest = hn::Zero(d);
+  if (!in_one_row(x, y, t, frame, row, column, from_lowest) || (column & g.mask) > g.mask - 16) return false;
   const hn::Repartition<std::uint8_t, D> d8;
   // Byte 0 of each 32-bit lane from the window, bytes 1..3 zero (index bit 7).
   const auto index = hn::BitCast(d8, hn::Or(from_lowest, hn::Set(d, static_cast<std::int32_t>(0x80808000u))));

@@ -70,14 +70,11 @@ HWY_INLINE void cubic_weights_fixed_lanes(VF f, V& w0, V& w1, V& w2, V& w3) {
 HWY_INLINE bool grey_cubic_windows(const RowGeometry& g, V x, V y, V t, std::size_t& first, V& index,
                                    hn::Mask<D>& near) {
   const D d;
-  const int frame = hn::GetLane(t);
-  if (!hn::AllTrue(d, hn::Eq(t, hn::Set(d, frame)))) return false;
-  const int row = hn::GetLane(y);
-  if (!hn::AllTrue(d, hn::Eq(y, hn::Set(d, row)))) return false;
-  const V lowest = hn::MinOfLanes(d, x);  // in every lane
-  const int column = hn::GetLane(lowest) - 1;
-  const V rel = hn::Sub(x, lowest);
-  if ((column & g.mask) > g.mask - 19 || !hn::AllTrue(d, hn::Lt(rel, hn::Set(d, 16)))) return false;
+  int frame = 0, row = 0, lowest = 0;
+  V rel = hn::Zero(d);
+  if (!in_one_row(x, y, t, frame, row, lowest, rel)) return false;
+  const int column = lowest - 1;  // the leftmost lane's first tap
+  if ((column & g.mask) > g.mask - 19) return false;
   first = static_cast<std::size_t>(row - 1) * g.row_bytes + column_offset(g, column, 1);
   near = hn::Lt(rel, hn::Set(d, 13));
   // Bytes rel, rel + 1, rel + 2, rel + 3 of the first window (the second's are 4 less).
