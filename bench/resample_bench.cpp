@@ -4,6 +4,7 @@
 // same data in the same run and prints the ratios.
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -334,11 +335,9 @@ BENCHMARK(BM_MemcpyFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 // CPU runs, here on this CPU's best target).
 int main(int argc, char** argv) {
   const char* limit = std::getenv("STFX_KERNELS");
-  if (limit != nullptr && std::string(limit) == "avx2") {
-    limit_kernels(KernelLimit::Avx2);
-    use_portable_kernel_target("AVX2");
-  } else if (limit != nullptr && std::string(limit) == "portable") {
-    limit_kernels(KernelLimit::Portable);
+  if (limit != nullptr && !limit_kernels_by_name(limit)) {
+    std::fprintf(stderr, "resample_bench: STFX_KERNELS: unknown value '%s' (portable or avx2)\n", limit);
+    return 2;
   }
   benchmark::AddCustomContext("cpu_simd_flags", bench::cpu_simd_flags());
   benchmark::AddCustomContext("portable_kernels", portable_kernel_target());

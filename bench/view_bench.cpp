@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -87,7 +88,10 @@ BENCHMARK(BM_BrickMap)->UseRealTime()->Unit(benchmark::kMillisecond);
 int main(int argc, char** argv) {
   const char* limit = std::getenv("STFX_KERNELS");
   const char* target = std::getenv("STFX_KERNEL_TARGET");
-  if (limit != nullptr && std::string(limit) == "avx2") stfx::use_portable_kernel_target("AVX2");
+  if (limit != nullptr && !stfx::limit_kernels_by_name(limit)) {
+    std::fprintf(stderr, "view_bench: STFX_KERNELS: unknown value '%s' (portable or avx2)\n", limit);
+    return 2;
+  }
   if (target != nullptr) stfx::use_portable_kernel_target(target);
   benchmark::AddCustomContext("cpu_simd_flags", stfx::bench::cpu_simd_flags());
   benchmark::AddCustomContext("march_target", stfx::portable_kernel_target());

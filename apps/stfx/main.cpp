@@ -64,18 +64,9 @@ std::string join(const std::vector<std::string>& parts, const std::string& separ
 // checking that on a machine with both. False (after one line) on any other value.
 bool limit_kernels_from_environment() {
   const char* value = std::getenv("STFX_KERNELS");
-  if (value == nullptr || *value == '\0') return true;
-  const std::string limit = value;
-  if (limit == "portable") {
-    stfx::limit_kernels(stfx::KernelLimit::Portable);
-  } else if (limit == "avx2") {
-    stfx::limit_kernels(stfx::KernelLimit::Avx2);
-    stfx::use_portable_kernel_target("AVX2");
-  } else {
-    std::fprintf(stderr, "stfx: STFX_KERNELS: unknown value '%s' (portable or avx2)\n", value);
-    return false;
-  }
-  return true;
+  if (value == nullptr || stfx::limit_kernels_by_name(value)) return true;
+  std::fprintf(stderr, "stfx: STFX_KERNELS: unknown value '%s' (portable or avx2)\n", value);
+  return false;
 }
 
 int run(int argc, char** argv) {

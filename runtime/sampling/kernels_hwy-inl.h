@@ -110,13 +110,19 @@ HWY_INLINE VF filter_x(V left, V right, V wx0, V wx1) {
   return hn::ConvertTo(DF(), hn::Add(hn::Mul(left, wx0), hn::Mul(right, wx1)));
 }
 
+// A linear blend in the 14-bit weights' units as a byte, as the scalar
+// kernel rounds it: scaled, + 0.5, truncated (the value is >= 0: floor), at
+// most 255.
+HWY_INLINE V weighted_to_byte(VF weighted) {
+  const VF value = hn::Mul(weighted, hn::Set(DF(), kWeightScale));
+  return hn::Min(hn::ConvertTo(D(), hn::Add(value, hn::Set(DF(), 0.5f))), hn::Set(D(), 255));
+}
+
 // y then t, in the scalar kernel's order; rounded to 0..255.
 HWY_INLINE V blend(VF a, VF b, VF c, VF e, VF fy, VF ft) {
   const VF near = hn::Add(a, hn::Mul(hn::Sub(b, a), fy));
   const VF far = hn::Add(c, hn::Mul(hn::Sub(e, c), fy));
-  const VF value = hn::Mul(hn::Add(near, hn::Mul(hn::Sub(far, near), ft)), hn::Set(DF(), kWeightScale));
-  // value >= 0: truncation is floor.
-  return hn::Min(hn::ConvertTo(D(), hn::Add(value, hn::Set(DF(), 0.5f))), hn::Set(D(), 255));
+  return weighted_to_byte(hn::Add(near, hn::Mul(hn::Sub(far, near), ft)));
 }
 
 // Stores a vector of pixels whose C channel bytes are packed into each

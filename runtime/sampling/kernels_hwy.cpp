@@ -259,10 +259,7 @@ void LinearAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::u
     };
     const VF near = frame(f0);
     const VF mixed = t_on_frame ? near : hn::Add(near, hn::Mul(hn::Sub(frame(f1), near), ft));
-    // blend()'s rounding: value >= 0, truncation is floor.
-    const VF value = hn::Mul(mixed, hn::Set(DF(), kWeightScale));
-    const V rounded = hn::Min(hn::ConvertTo(d, hn::Add(value, hn::Set(DF(), 0.5f))), hn::Set(d, 255));
-    hn::StoreU(hn::DemoteTo(d8, rounded), d8, out);
+    hn::StoreU(hn::DemoteTo(d8, weighted_to_byte(mixed)), d8, out);
   };
   // A strip's last column has its x neighbour in the next strip.
   const auto edges = [&](int i, int end, int x) {

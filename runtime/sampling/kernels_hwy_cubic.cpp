@@ -63,16 +63,18 @@ HWY_INLINE void cubic_weights_fixed_lanes(VF f, V& w0, V& w1, V& w2, V& w3) {
 // offset in each footprint row, and each lane's word of four taps is bytes
 // rel .. rel + 3 of the row from it (rel: the lane's column from the
 // leftmost), taken from one of two 16-byte windows (at 0 and 4) by a byte
-// shuffle instead of a gather; `index` and `near` (rel <= 12: the first
+// shuffle instead of a gather; `frame` is the footprint's first frame (t -
+// 1); `index` and `near` (rel <= 12: the first
 // window) say which bytes (the lanes of the window not chosen may index
 // past it or below 0, whose bytes are 0 or unspecified and unused). False
 // where the lanes are not so placed.
-HWY_INLINE bool grey_cubic_windows(const RowGeometry& g, V x, V y, V t, std::size_t& first, V& index,
+HWY_INLINE bool grey_cubic_windows(const RowGeometry& g, V x, V y, V t, int& frame, std::size_t& first, V& index,
                                    hn::Mask<D>& near) {
   const D d;
-  int frame = 0, row = 0, lowest = 0;
+  int row = 0, lowest = 0;
   V rel = hn::Zero(d);
   if (!in_one_row(x, y, t, frame, row, lowest, rel)) return false;
+  --frame;
   const int column = lowest - 1;  // the leftmost lane's first tap
   if ((column & g.mask) > g.mask - 19) return false;
   first = static_cast<std::size_t>(row - 1) * g.row_bytes + column_offset(g, column, 1);
@@ -129,13 +131,14 @@ void CubicRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8
     // Row iy - 1 of frame it - 1: the footprint's first row.
     const V corner = hn::Add(hn::Mul(hn::Sub(t_whole, one), pitch), hn::Mul(hn::Sub(y_whole, one), row_bytes));
     bool windowed = false;
+    int window_frame = 0;
     std::size_t window_first = 0;
     V window_index = one;
     auto window_near = hn::Eq(one, one);
     if constexpr (C == 1) {
-      windowed = grey_cubic_windows(g, x_whole, y_whole, t_whole, window_first, window_index, window_near);
+      windowed =
+          grey_cubic_windows(g, x_whole, y_whole, t_whole, window_frame, window_first, window_index, window_near);
     }
-    const int window_frame = hn::GetLane(t_whole) - 1;
     for (int k = 0; k < 4; ++k) {
       const VF wt = k == 0 ? wt0 : (k == 1 ? wt1 : (k == 2 ? wt2 : wt3));
       for (int r = 0; r < 4; ++r) {

@@ -484,6 +484,18 @@ void limit_kernels(KernelLimit limit) {
   kernel_limit.store(limit, std::memory_order_relaxed);
 }
 
+bool limit_kernels_by_name(std::string_view name) {
+  if (name == "portable") {
+    limit_kernels(KernelLimit::Portable);
+  } else if (name == "avx2") {
+    limit_kernels(KernelLimit::Avx2);
+    use_portable_kernel_target("AVX2");
+  } else if (!name.empty()) {
+    return false;
+  }
+  return true;
+}
+
 bool avx512_kernels_run() {
 #if defined(STFX_HAVE_X86_KERNELS)
   return kernels::cpu_has_avx512();

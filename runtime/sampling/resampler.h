@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/enum_names.h"
@@ -74,6 +75,11 @@ VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels, std::s
 // cubic within one (the hand-written kernels fuse multiply-adds).
 enum class KernelLimit { Best, Avx2, Portable };
 void limit_kernels(KernelLimit limit);
+// The limit named as the STFX_KERNELS environment variable gives it to the
+// CLI and the benchmarks: "portable" (the portable kernels alone, what an arm
+// CPU runs), "avx2" (every kernel, hand-written and portable, held to AVX2),
+// "" (none). False, changing nothing, for any other name.
+bool limit_kernels_by_name(std::string_view name);
 bool avx512_kernels_run();  // whether this CPU has the AVX-512 kernel
 
 // The portable (Highway) kernels: the SIMD targets they were built for that
