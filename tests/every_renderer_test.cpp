@@ -4,8 +4,8 @@
 // and, where EGL works, `gles`. The pieces cover the three ways effects
 // sample: planes (thesis-effects), time maps (slit-scan) and Liquid Time's
 // per-pixel delays. The board samples with the CPU's own code, so its frames
-// must hash alike; the GPU's too, except that its linear planes weigh x in
-// float where the CPU kernels use 14-bit weights (backends/gles: "linear
+// must hash alike; the GPU's too, except that its linear planes blend in
+// float where the CPU kernels blend in integers (backends/gles: "linear
 // within 1"), so a frame whose hash differs must be within one level.
 #include <gtest/gtest.h>
 

@@ -192,6 +192,72 @@ TEST(Resampler, GreyLinearIsChannelZeroOfTheSameVolumeInRgb) {
 // channel count and voxel order, at half-voxel offsets, across strip
 // boundaries, with the run clamped at the volume's edges, and off by a hair
 // from an index boundary (where the copy must step aside).
+// Linear blends in integers (x with 14-bit weights, y and t with 15-bit
+// ones, each step rounded to 1/128 of a level): the byte is the exact
+// trilinear blend rounded, except where the blend lies within 0.05 of a half
+// (the weights' and the steps' rounding together stay below 0.05), and never
+// off by more than one. Coarser arithmetic (8-bit weights: up to 0.5 off)
+// fails this on noise.
+TEST(Resampler, LinearIsTheExactBlendRoundedExceptNearHalves) {
+  const int w = 90, h = 50, n = 30;
+  for (const int channels : {1, 3}) {
+    MemoryBudget budget(std::uint64_t{1} << 30);
+    auto volume = Volume::create({w, h, channels}, n, budget, "noise", VoxelOrder::Rows);
+    ASSERT_TRUE(volume);
+    std::vector<std::uint8_t> frame(static_cast<std::size_t>(w) * h * channels);
+    std::uint32_t state = 7;
+    for (int t = 0; t < n; ++t) {
+      for (auto& v : frame) {
+        state = state * 1664525u + 1013904223u;
+        v = static_cast<std::uint8_t>(state >> 24);
+      }
+      volume->push(frame.data());
+    }
+    const auto voxel = [&](int x, int y, int t, int c) {
+      return double{
+          volume->frame_at(static_cast<std::size_t>(t))[(static_cast<std::size_t>(y) * w + x) * channels + c]};
+    };
+    const Plane planes[] = {
+        plane_from_axes({-3.2, 1.1, 4.0}, {0.93, 0.11, 0.05}, {-0.05, 0.82, 0.02}),   // slow in t
+        plane_from_axes({-10.7, -2.3, 0.5}, {0.97, 0.03, 0.31}, {-0.04, 0.99, 0.1}),  // steep in t
+        plane_from_axes({0.3, 20.37, 0.1}, {1, 0, 0}, {0, 0, 0.41}),                  // x-t, off the voxels
+    };
+    for (const Plane& plane : planes) {
+      const Image out = sample(*volume, plane, 101, 67, Interpolation::Linear);
+      int checked = 0, near_half = 0, max_diff = 0;
+      for (int j = 0; j < 67; ++j) {
+        for (int i = 0; i < 101; ++i) {
+          const glm::dvec3 p = sample_point(plane, i, j);
+          if (p.x < 1 || p.x > w - 3 || p.y < 1 || p.y > h - 3 || p.z < 1 || p.z > n - 3) continue;
+          const int x = static_cast<int>(std::floor(p.x)), y = static_cast<int>(std::floor(p.y));
+          const int t = static_cast<int>(std::floor(p.z));
+          const double fx = p.x - x, fy = p.y - y, ft = p.z - t;
+          for (int c = 0; c < channels; ++c) {
+            const auto row = [&](int yy, int tt) {
+              return voxel(x, yy, tt, c) * (1 - fx) + voxel(x + 1, yy, tt, c) * fx;
+            };
+            const auto frame_blend = [&](int tt) { return row(y, tt) * (1 - fy) + row(y + 1, tt) * fy; };
+            const double exact = frame_blend(t) * (1 - ft) + frame_blend(t + 1) * ft;
+            const int got = out.pixels[(static_cast<std::size_t>(j) * 101 + i) * channels + c];
+            const int diff = std::abs(got - static_cast<int>(std::floor(exact + 0.5)));
+            max_diff = std::max(max_diff, diff);
+            if (std::abs(exact - std::floor(exact) - 0.5) < 0.05) {
+              ++near_half;
+            } else {
+              ASSERT_EQ(diff, 0) << "pixel " << i << "," << j << " channel " << c << ": exact " << exact << ", got "
+                                 << got;
+            }
+            ++checked;
+          }
+        }
+      }
+      EXPECT_LE(max_diff, 1);
+      EXPECT_GT(checked, 1000) << "the planes must cross the volume's interior";
+      EXPECT_LT(near_half, checked / 5);
+    }
+  }
+}
+
 TEST(Resampler, NearestAlongXCopiesRunsWithThePerPixelRule) {
   const int w = 70, h = 23, n = 9;
   const Plane planes[] = {

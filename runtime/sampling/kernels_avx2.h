@@ -36,8 +36,8 @@ struct alignas(32) Block {
   std::int32_t offset[8];  // byte offset in the frame of the footprint's first voxel
   std::int32_t frame[8];   // its frame index, clamped (lookahead pixels may lie outside the volume)
   std::int32_t wx[8];      // linear: (w1 << 16) | w0, 14-bit x weights
-  float fy[8];             // linear: y and t fractions
-  float ft[8];
+  std::int32_t wy[8];      // linear: 15-bit y and t weights
+  std::int32_t wt[8];
   std::int32_t column[8];  // the first voxel's column inside its strip
   int straddle;            // bit p: pixel p's x taps run into the next strip (never in row order)
 };
@@ -120,19 +120,20 @@ STFX_AVX2 inline void linear_block(const RowGeometry& g, const Walk8& w, Block& 
   const __m256i w1 = _mm256_srli_epi32(fraction8(w.xa, w.xb), 32 - kWeightBits);
   const __m256i w0 = _mm256_sub_epi32(_mm256_set1_epi32(1 << kWeightBits), w1);
   _mm256_store_si256(reinterpret_cast<__m256i*>(b.wx), _mm256_or_si256(_mm256_slli_epi32(w1, 16), w0));
-  _mm256_store_ps(b.fy, unit8(fraction8(w.ya, w.yb)));
-  _mm256_store_ps(b.ft, unit8(fraction8(w.ta, w.tb)));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(b.wy), _mm256_srli_epi32(fraction8(w.ya, w.yb), 17));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(b.wt), _mm256_srli_epi32(fraction8(w.ta, w.tb), 17));
 }
 
 // Rows y and y + 1 of frame f for the pixels at lanes 0-3 (a) and 4-7 (b),
 // filtered along x: one pshufb pairs neighbouring voxels per channel, one
-// pmaddwd applies the 14-bit weights. The 16-byte loads read at most 10
+// pmaddwd applies the 14-bit weights, and the sum is rounded to 8.7 fixed
+// point (the twin's (a * w0 + b * w1 + 64) >> 7). The 16-byte loads read at most 10
 // bytes past the footprint, inside the volume or its tail padding.
 // With `a2` and `b2`, each lane's second tap (bytes C .. 2C - 1) is read
 // there instead: where it lies in the next strip.
 template <int C>
-STFX_AVX2 inline __m256 linear_x2(const std::uint8_t* a, const std::uint8_t* b, __m256i mask, __m256i wx,
-                                  const std::uint8_t* a2 = nullptr, const std::uint8_t* b2 = nullptr) {
+STFX_AVX2 inline __m256i linear_x2(const std::uint8_t* a, const std::uint8_t* b, __m256i mask, __m256i wx,
+                                   const std::uint8_t* a2 = nullptr, const std::uint8_t* b2 = nullptr) {
   const auto load = [](const std::uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
   __m256i taps = _mm256_inserti128_si256(_mm256_castsi128_si256(load(a)), load(b), 1);
   if (a2 != nullptr) {
@@ -143,7 +144,8 @@ STFX_AVX2 inline __m256 linear_x2(const std::uint8_t* a, const std::uint8_t* b, 
                                             _mm256_cmpgt_epi8(_mm256_set1_epi8(2 * C), byte));
     taps = _mm256_blendv_epi8(taps, moved, second);
   }
-  return _mm256_cvtepi32_ps(_mm256_madd_epi16(_mm256_shuffle_epi8(taps, mask), wx));
+  const __m256i sum = _mm256_madd_epi16(_mm256_shuffle_epi8(taps, mask), wx);
+  return _mm256_srli_epi32(_mm256_add_epi32(sum, _mm256_set1_epi32(64)), 7);
 }
 
 // The four tap rows (y, y + 1 of frames t, t + 1) of pixels p and q.
@@ -153,29 +155,32 @@ struct PairRows {
 };
 
 template <int C>
-STFX_AVX2 inline __m256 linear_row(const PairRows& r, int k, __m256i mask, __m256i wx, const PairRows* second) {
+STFX_AVX2 inline __m256i linear_row(const PairRows& r, int k, __m256i mask, __m256i wx, const PairRows* second) {
   if (second == nullptr) return linear_x2<C>(r.p[k], r.q[k], mask, wx);
   return linear_x2<C>(r.p[k], r.q[k], mask, wx, second->p[k], second->q[k]);
+}
+
+// kernels_fixed.h's lerp15 on 16-bit lanes (pmulhrsw is its rounded multiply).
+STFX_AVX2 inline __m256i lerp15_avx2(__m256i p, __m256i q, __m256i w) {
+  return _mm256_add_epi16(p, _mm256_mulhrs_epi16(_mm256_sub_epi16(q, p), w));
 }
 
 // Pixels p (lanes 0-3) and q (lanes 4-7) of a block; returns their bytes in
 // the low dword of each 128-bit lane. With `second`, the rows' second taps
 // are read there (linear_x2).
 template <int C>
-STFX_AVX2 inline __m256i linear_filter(const PairRows& r, __m256i wx, __m256 fy, __m256 ft, __m256i mask,
+STFX_AVX2 inline __m256i linear_filter(const PairRows& r, __m256i wx, __m256i wy, __m256i wt, __m256i mask,
                                        const PairRows* second = nullptr) {
-  const __m256 t0y0 = linear_row<C>(r, 0, mask, wx, second);
-  const __m256 t0y1 = linear_row<C>(r, 1, mask, wx, second);
-  const __m256 t1y0 = linear_row<C>(r, 2, mask, wx, second);
-  const __m256 t1y1 = linear_row<C>(r, 3, mask, wx, second);
-  // The scalar twin's operations, each rounded (no FMA: a fused rounding
-  // moved a pixel by one level now and then); scaled from 14-bit weights and
-  // offset by 0.5: the value is >= 0, so truncation rounds; packus clamps at 255.
-  const __m256 near = _mm256_add_ps(t0y0, _mm256_mul_ps(_mm256_sub_ps(t0y1, t0y0), fy));
-  const __m256 far = _mm256_add_ps(t1y0, _mm256_mul_ps(_mm256_sub_ps(t1y1, t1y0), fy));
-  const __m256 mixed = _mm256_add_ps(near, _mm256_mul_ps(_mm256_sub_ps(far, near), ft));
-  const __m256 value = _mm256_add_ps(_mm256_mul_ps(mixed, _mm256_set1_ps(kWeightScale)), _mm256_set1_ps(0.5f));
-  const __m256i rounded = _mm256_cvttps_epi32(value);
+  const __m256i t0y0 = linear_row<C>(r, 0, mask, wx, second);
+  const __m256i t0y1 = linear_row<C>(r, 1, mask, wx, second);
+  const __m256i t1y0 = linear_row<C>(r, 2, mask, wx, second);
+  const __m256i t1y1 = linear_row<C>(r, 3, mask, wx, second);
+  // The twin's lerp15 on the 8.7 values
+  // in each 32-bit lane's low half (the high halves stay 0), then rounded
+  // half up to a byte; packus clamps nothing (the blend stays <= 255).
+  const __m256i near = lerp15_avx2(t0y0, t0y1, wy);
+  const __m256i far = lerp15_avx2(t1y0, t1y1, wy);
+  const __m256i rounded = _mm256_srli_epi32(_mm256_add_epi32(lerp15_avx2(near, far, wt), _mm256_set1_epi32(64)), 7);
   return _mm256_packus_epi16(_mm256_packs_epi32(rounded, rounded), rounded);
 }
 
@@ -186,22 +191,22 @@ STFX_AVX2 inline __m256i linear_filter(const PairRows& r, __m256i wx, __m256 fy,
 // stall per load.)
 template <int C>
 __attribute__((noinline)) STFX_AVX2 __m256i linear_straddling(const PairRows& r, bool p_straddles, bool q_straddles,
-                                                              std::size_t jump, __m256i wx, __m256 fy, __m256 ft,
+                                                              std::size_t jump, __m256i wx, __m256i wy, __m256i wt,
                                                               __m256i mask) {
   PairRows second = r;
   for (int k = 0; k < 4; ++k) {
     if (p_straddles) second.p[k] += jump;
     if (q_straddles) second.q[k] += jump;
   }
-  return linear_filter<C>(r, wx, fy, ft, mask, &second);
+  return linear_filter<C>(r, wx, wy, wt, mask, &second);
 }
 
 template <int C>
 STFX_AVX2 inline __m256i linear_pair(const Block& b, int p, int q, __m256i pick, const std::uint8_t* const* frames,
                                      std::size_t rb, std::size_t jump, __m256i mask) {
   const __m256i wx = _mm256_permutevar8x32_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wx)), pick);
-  const __m256 fy = _mm256_permutevar8x32_ps(_mm256_load_ps(b.fy), pick);
-  const __m256 ft = _mm256_permutevar8x32_ps(_mm256_load_ps(b.ft), pick);
+  const __m256i wy = _mm256_permutevar8x32_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wy)), pick);
+  const __m256i wt = _mm256_permutevar8x32_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wt)), pick);
   const std::uint8_t* a0 = frames[b.frame[p]] + b.offset[p];
   const std::uint8_t* a1 = frames[b.frame[p] + 1] + b.offset[p];
   const std::uint8_t* b0 = frames[b.frame[q]] + b.offset[q];
@@ -210,9 +215,9 @@ STFX_AVX2 inline __m256i linear_pair(const Block& b, int p, int q, __m256i pick,
   const bool p_straddles = ((b.straddle >> p) & 1) != 0;
   const bool q_straddles = ((b.straddle >> q) & 1) != 0;
   if (__builtin_expect(p_straddles || q_straddles, 0)) {
-    return linear_straddling<C>(rows, p_straddles, q_straddles, jump, wx, fy, ft, mask);
+    return linear_straddling<C>(rows, p_straddles, q_straddles, jump, wx, wy, wt, mask);
   }
-  return linear_filter<C>(rows, wx, fy, ft, mask);
+  return linear_filter<C>(rows, wx, wy, wt, mask);
 }
 
 template <int C>

@@ -38,30 +38,39 @@ struct QuadRows {
   const std::uint8_t* row[4][4];  // [pixel][tap row]
 };
 
+// An x filter's 14-bit weighted sums rounded to 8.7 fixed point (the twin's
+// (a * w0 + b * w1 + 64) >> 7).
+STFX_AVX512 inline __m512i x_rounded(__m512i sum) {
+  return _mm512_srli_epi32(_mm512_add_epi32(sum, _mm512_set1_epi32(64)), 7);
+}
+
 // One tap row of four pixels, filtered along x: 128-bit lane k is pixel k.
-STFX_AVX512 inline __m512 filter_x4(const std::uint8_t* p0, const std::uint8_t* p1, const std::uint8_t* p2,
-                                    const std::uint8_t* p3, __m512i mask, __m512i wx) {
+STFX_AVX512 inline __m512i filter_x4(const std::uint8_t* p0, const std::uint8_t* p1, const std::uint8_t* p2,
+                                     const std::uint8_t* p3, __m512i mask, __m512i wx) {
   const auto load = [](const std::uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
   __m512i taps = _mm512_castsi128_si512(load(p0));
   taps = _mm512_inserti32x4(taps, load(p1), 1);
   taps = _mm512_inserti32x4(taps, load(p2), 2);
   taps = _mm512_inserti32x4(taps, load(p3), 3);
-  return _mm512_cvtepi32_ps(_mm512_madd_epi16(_mm512_shuffle_epi8(taps, mask), wx));
+  return x_rounded(_mm512_madd_epi16(_mm512_shuffle_epi8(taps, mask), wx));
+}
+
+// kernels_fixed.h's lerp15 on 16-bit lanes (vpmulhrsw is its rounded multiply).
+STFX_AVX512 inline __m512i lerp15_avx512(__m512i p, __m512i q, __m512i w) {
+  return _mm512_add_epi16(p, _mm512_mulhrs_epi16(_mm512_sub_epi16(q, p), w));
 }
 
 // The bytes of four pixels (C of each, packed) from their x-filtered tap
 // rows, as linear_pair blends them.
 template <int C>
-STFX_AVX512 inline __m128i blend_quad(__m512 t0y0, __m512 t0y1, __m512 t1y0, __m512 t1y1, __m512 fy, __m512 ft) {
-  // The scalar twin's operations, each rounded (no FMA: a fused rounding
-  // moved a pixel by one level now and then).
-  const __m512 near = _mm512_add_ps(t0y0, _mm512_mul_ps(_mm512_sub_ps(t0y1, t0y0), fy));
-  const __m512 far = _mm512_add_ps(t1y0, _mm512_mul_ps(_mm512_sub_ps(t1y1, t1y0), fy));
-  const __m512 mixed = _mm512_add_ps(near, _mm512_mul_ps(_mm512_sub_ps(far, near), ft));
-  const __m512 value = _mm512_add_ps(_mm512_mul_ps(mixed, _mm512_set1_ps(kWeightScale)), _mm512_set1_ps(0.5f));
-  // value >= 0.5: truncation rounds, and the unsigned saturation to bytes is
-  // the AVX2 kernel's packs + packus clamp at 255.
-  const __m128i rgba = _mm512_cvtusepi32_epi8(_mm512_cvttps_epi32(value));
+STFX_AVX512 inline __m128i blend_quad(__m512i t0y0, __m512i t0y1, __m512i t1y0, __m512i t1y1, __m512i wy, __m512i wt) {
+  // The twin's lerp15 on the 8.7 values
+  // in each 32-bit lane's low half (the high halves stay 0), then rounded
+  // half up to a byte (the blend stays <= 255: the saturation clamps nothing).
+  const __m512i near = lerp15_avx512(t0y0, t0y1, wy);
+  const __m512i far = lerp15_avx512(t1y0, t1y1, wy);
+  const __m512i value = _mm512_srli_epi32(_mm512_add_epi32(lerp15_avx512(near, far, wt), _mm512_set1_epi32(64)), 7);
+  const __m128i rgba = _mm512_cvtusepi32_epi8(value);
   if constexpr (C == 4) {
     return rgba;
   } else {
@@ -70,36 +79,38 @@ STFX_AVX512 inline __m128i blend_quad(__m512 t0y0, __m512 t0y1, __m512 t1y0, __m
 }
 
 template <int C>
-STFX_AVX512 inline __m128i linear_quad_filter(const QuadRows& q, __m512i wx, __m512 fy, __m512 ft, __m512i mask) {
+STFX_AVX512 inline __m128i linear_quad_filter(const QuadRows& q, __m512i wx, __m512i wy, __m512i wt, __m512i mask) {
   const auto& r = q.row;
   return blend_quad<C>(filter_x4(r[0][0], r[1][0], r[2][0], r[3][0], mask, wx),
                        filter_x4(r[0][1], r[1][1], r[2][1], r[3][1], mask, wx),
                        filter_x4(r[0][2], r[1][2], r[2][2], r[3][2], mask, wx),
-                       filter_x4(r[0][3], r[1][3], r[2][3], r[3][3], mask, wx), fy, ft);
+                       filter_x4(r[0][3], r[1][3], r[2][3], r[3][3], mask, wx), wy, wt);
 }
 
 // For a volume of uniform frame pitch: the four tap rows of pixel k are
 // a[k] + {0, rb, pitch, pitch + rb}, no pointer table.
 template <int C>
 STFX_AVX512 inline __m128i linear_quad_at(const std::uint8_t* const (&a)[4], std::size_t rb, std::size_t pitch,
-                                          __m512i wx, __m512 fy, __m512 ft, __m512i mask) {
+                                          __m512i wx, __m512i wy, __m512i wt, __m512i mask) {
   const std::size_t d[4] = {0, rb, pitch, pitch + rb};
   return blend_quad<C>(filter_x4(a[0], a[1], a[2], a[3], mask, wx),
                        filter_x4(a[0] + d[1], a[1] + d[1], a[2] + d[1], a[3] + d[1], mask, wx),
                        filter_x4(a[0] + d[2], a[1] + d[2], a[2] + d[2], a[3] + d[2], mask, wx),
-                       filter_x4(a[0] + d[3], a[1] + d[3], a[2] + d[3], a[3] + d[3], mask, wx), fy, ft);
+                       filter_x4(a[0] + d[3], a[1] + d[3], a[2] + d[3], a[3] + d[3], mask, wx), wy, wt);
 }
 
 // The weights of pixels 4 h .. 4 h + 3 of a block, each broadcast over its
 // 128-bit lane.
-__attribute__((always_inline)) STFX_AVX512 inline void quad_weights(const Block& b, int h, __m512i& wx, __m512& fy,
-                                                                    __m512& ft) {
+__attribute__((always_inline)) STFX_AVX512 inline void quad_weights(const Block& b, int h, __m512i& wx, __m512i& wy,
+                                                                    __m512i& wt) {
   const __m512i pick =
       _mm512_add_epi32(_mm512_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3), _mm512_set1_epi32(4 * h));
   wx =
       _mm512_permutexvar_epi32(pick, _mm512_castsi256_si512(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wx))));
-  fy = _mm512_permutexvar_ps(pick, _mm512_castps256_ps512(_mm256_load_ps(b.fy)));
-  ft = _mm512_permutexvar_ps(pick, _mm512_castps256_ps512(_mm256_load_ps(b.ft)));
+  wy =
+      _mm512_permutexvar_epi32(pick, _mm512_castsi256_si512(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wy))));
+  wt =
+      _mm512_permutexvar_epi32(pick, _mm512_castsi256_si512(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wt))));
 }
 
 // Pixels 4 h .. 4 h + 3 of a block through the frame table (a ring whose
@@ -110,9 +121,8 @@ template <int C>
 __attribute__((noinline)) STFX_AVX512 void linear_quad_slow(const Block& b, int h, const std::uint8_t* const* frames,
                                                             std::size_t rb, std::size_t jump, __m512i mask,
                                                             std::uint8_t* out) {
-  __m512i wx;
-  __m512 fy, ft;
-  quad_weights(b, h, wx, fy, ft);
+  __m512i wx, wy, wt;
+  quad_weights(b, h, wx, wy, wt);
   const int straddle = (b.straddle >> (4 * h)) & 0xF;
   const auto keep = static_cast<__mmask16>((1u << (4 * C)) - 1);
   QuadRows q;
@@ -135,7 +145,7 @@ __attribute__((noinline)) STFX_AVX512 void linear_quad_slow(const Block& b, int 
       q.row[k][r] = taps[k][r];
     }
   }
-  _mm_mask_storeu_epi8(out, keep, linear_quad_filter<C>(q, wx, fy, ft, mask));
+  _mm_mask_storeu_epi8(out, keep, linear_quad_filter<C>(q, wx, wy, wt, mask));
 }
 
 // Pixels 4 h .. 4 h + 3 of a block. With a uniform pitch a straddling pixel
@@ -150,13 +160,12 @@ __attribute__((always_inline)) STFX_AVX512 inline void linear_quad(const Block& 
     linear_quad_slow<C>(b, h, frames, rb, jump, mask, out);
     return;
   }
-  __m512i wx;
-  __m512 fy, ft;
-  quad_weights(b, h, wx, fy, ft);
+  __m512i wx, wy, wt;
+  quad_weights(b, h, wx, wy, wt);
   const auto keep = static_cast<__mmask16>((1u << (4 * C)) - 1);
   const std::uint8_t* const* quad = address + std::ptrdiff_t{4} * h;
   const std::uint8_t* const a[4] = {quad[0], quad[1], quad[2], quad[3]};
-  _mm_mask_storeu_epi8(out, keep, linear_quad_at<C>(a, rb, pitch, wx, fy, ft, mask));
+  _mm_mask_storeu_epi8(out, keep, linear_quad_at<C>(a, rb, pitch, wx, wy, wt, mask));
 }
 
 // With a uniform frame pitch, a block's eight first-tap addresses at once:
@@ -172,8 +181,8 @@ STFX_AVX512 inline void first_taps(const Block& b, __m512i base, __m512i pitch, 
 // second tap's bytes (C .. 2C - 1 of each lane) come from a second load,
 // `jump` bytes on, where the next strip continues the row.
 template <int C>
-STFX_AVX512 inline __m512 filter_x4_straddling(const std::uint8_t* const (&a)[4], std::size_t d, std::size_t jump,
-                                               __m512i mask, __m512i wx) {
+STFX_AVX512 inline __m512i filter_x4_straddling(const std::uint8_t* const (&a)[4], std::size_t d, std::size_t jump,
+                                                __m512i mask, __m512i wx) {
   const auto load = [](const std::uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
   __m512i first = _mm512_castsi128_si512(load(a[0] + d));
   first = _mm512_inserti32x4(first, load(a[1] + d), 1);
@@ -185,7 +194,7 @@ STFX_AVX512 inline __m512 filter_x4_straddling(const std::uint8_t* const (&a)[4]
   second = _mm512_inserti32x4(second, load(a[3] + d + jump), 3);
   constexpr unsigned long long lane = ((1ULL << C) - 1) << C;
   const __m512i taps = _mm512_mask_blend_epi8(static_cast<__mmask64>(lane * 0x0001000100010001ULL), first, second);
-  return _mm512_cvtepi32_ps(_mm512_madd_epi16(_mm512_shuffle_epi8(taps, mask), wx));
+  return x_rounded(_mm512_madd_epi16(_mm512_shuffle_epi8(taps, mask), wx));
 }
 
 // The pixels of a run whose x taps straddle two strips (1 in 16 in narrow
@@ -202,8 +211,8 @@ struct Straddlers {
   alignas(64) const std::uint8_t* first[kCapacity + 8];
   alignas(64) std::uint8_t* out[kCapacity + 8];
   alignas(32) std::int32_t wx[kCapacity + 8];
-  alignas(32) float fy[kCapacity + 8];
-  alignas(32) float ft[kCapacity + 8];
+  alignas(32) std::int32_t wy[kCapacity + 8];
+  alignas(32) std::int32_t wt[kCapacity + 8];
   int count = 0;
 
   // The straddling pixels of a block whose first taps are `firsts` and whose
@@ -220,8 +229,10 @@ struct Straddlers {
     _mm512_storeu_si512(reinterpret_cast<void*>(out + count), _mm512_maskz_compress_epi64(m, outs));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(wx + count),
                         _mm256_maskz_compress_epi32(m, _mm256_load_si256(reinterpret_cast<const __m256i*>(b.wx))));
-    _mm256_storeu_ps(fy + count, _mm256_maskz_compress_ps(m, _mm256_load_ps(b.fy)));
-    _mm256_storeu_ps(ft + count, _mm256_maskz_compress_ps(m, _mm256_load_ps(b.ft)));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(wy + count),
+                        _mm256_maskz_compress_epi32(m, _mm256_load_si256(reinterpret_cast<const __m256i*>(b.wy))));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(wt + count),
+                        _mm256_maskz_compress_epi32(m, _mm256_load_si256(reinterpret_cast<const __m256i*>(b.wt))));
     count += __builtin_popcount(static_cast<unsigned>(b.straddle));
   }
 
@@ -234,8 +245,10 @@ struct Straddlers {
                                         first[i + std::min(3, n - 1)]};
       const __m512i w = _mm512_permutexvar_epi32(
           pick, _mm512_castsi128_si512(_mm_loadu_si128(reinterpret_cast<const __m128i*>(wx + i))));
-      const __m512 y = _mm512_permutexvar_ps(pick, _mm512_castps128_ps512(_mm_loadu_ps(fy + i)));
-      const __m512 t = _mm512_permutexvar_ps(pick, _mm512_castps128_ps512(_mm_loadu_ps(ft + i)));
+      const __m512i y = _mm512_permutexvar_epi32(
+          pick, _mm512_castsi128_si512(_mm_loadu_si128(reinterpret_cast<const __m128i*>(wy + i))));
+      const __m512i t = _mm512_permutexvar_epi32(
+          pick, _mm512_castsi128_si512(_mm_loadu_si128(reinterpret_cast<const __m128i*>(wt + i))));
       alignas(16) std::uint8_t bytes[16];
       _mm_store_si128(
           reinterpret_cast<__m128i*>(bytes),

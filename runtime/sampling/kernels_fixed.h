@@ -65,6 +65,17 @@ inline float fraction(std::int64_t fixed) {
 inline int fraction_weight(std::int64_t fixed) {
   return static_cast<int>((fixed >> (32 - kWeightBits)) & ((1 << kWeightBits) - 1));
 }
+// The 15-bit weight of linear's y and t steps.
+inline int fraction_weight15(std::int64_t fixed) {
+  return static_cast<int>((fixed >> 17) & 0x7FFF);
+}
+// p + (q - p) * w / 2^15, rounded (half up): on 8.7 fixed-point values
+// (0 .. 255 * 128) it is exactly a 16-bit fixed-point multiply with rounding
+// (pmulhrsw on x86, sqrdmulh on arm: Highway's MulFixedPoint15), and the
+// result stays between p and q.
+inline int lerp15(int p, int q, int w) {
+  return p + (((q - p) * w + (1 << 14)) >> 15);
+}
 
 inline int clampi(int v, int hi) {
   return v < 0 ? 0 : (v > hi ? hi : v);
@@ -123,7 +134,12 @@ struct Lookahead {
 // target, the scalar one included, gives the same bytes: each channel as a
 // grey volume of that channel would give it.
 
-// Linear: x with 14-bit integer weights, then y, then t, in float.
+// Linear, in integers (so every target's bytes are the twin's by
+// construction): the taps as 8.7 fixed point (a byte times 128), x filtered
+// with the 14-bit weights, (a * (2^14 - wx) + b * wx + 64) >> 7, then y and
+// t with 15-bit weights by lerp15(), and the result rounded half up to a
+// byte. Each step rounds to within 1/256 of a level, so the byte is the
+// exact blend's nearest except within ~0.01 of a half.
 template <int C>
 inline void linear_run_fixed(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
   constexpr int kOne = 1 << kWeightBits;
@@ -143,20 +159,13 @@ inline void linear_run_fixed(const RowGeometry& g, FixedWalk w, int first, int l
     const std::uint8_t* f0 = g.frames[it];
     const std::uint8_t* f1 = g.frames[it < last_frame ? it + 1 : it];
     ahead.fetch(g, w, C, true);
-    const float fy = fraction(w.y);
-    const float ft = fraction(w.t);
+    const int wy = fraction_weight15(w.y);
+    const int wt = fraction_weight15(w.t);
     for (int c = 0; c < C; ++c) {
-      const auto pair = [&](const std::uint8_t* p) { return static_cast<float>(p[x0 + c] * wx0 + p[x1 + c] * wx1); };
-      const float a = pair(f0 + y0);
-      const float b = pair(f0 + y1);
-      const float cc = pair(f1 + y0);
-      const float d = pair(f1 + y1);
-      const float near = a + (b - a) * fy;
-      const float far = cc + (d - cc) * fy;
-      const float value = (near + (far - near) * ft) * kWeightScale;
-      // value >= 0: truncation is floor, and floor(v + 0.5) is the contract (not lround).
-      const int rounded = static_cast<int>(value + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
-      row[static_cast<std::size_t>(i) * C + c] = static_cast<std::uint8_t>(rounded > 255 ? 255 : rounded);
+      const auto pair = [&](const std::uint8_t* p) { return (p[x0 + c] * wx0 + p[x1 + c] * wx1 + 64) >> 7; };
+      const int near = lerp15(pair(f0 + y0), pair(f0 + y1), wy);
+      const int far = lerp15(pair(f1 + y0), pair(f1 + y1), wy);
+      row[static_cast<std::size_t>(i) * C + c] = static_cast<std::uint8_t>((lerp15(near, far, wt) + 64) >> 7);
     }
   }
 }

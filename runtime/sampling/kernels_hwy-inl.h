@@ -90,6 +90,30 @@ HWY_INLINE VF fraction24(VU fraction) {
   return hn::Mul(bits, hn::Set(DF(), 1.0f / 16777216.0f));
 }
 
+// Linear's integer steps (kernels_fixed.h's lerp15) on 16-bit lanes of
+// 8.7 fixed-point values: Highway's MulFixedPoint15 is (a * b + 2^14) >> 15
+// on every target, so every target gives the twin's bytes.
+template <class V16>
+HWY_INLINE V16 lerp15_lanes(V16 p, V16 q, V16 w) {
+  return hn::Add(p, hn::MulFixedPoint15(hn::Sub(q, p), w));
+}
+
+// The 8.7 fixed-point blend rounded half up to a byte (values 0 .. 255 * 128).
+template <class V16>
+HWY_INLINE V16 rounded_byte(V16 value) {
+  return hn::ShiftRight<7>(hn::Add(value, hn::Set(hn::DFromV<V16>(), 64)));
+}
+
+// Linear's weights from the fraction words: x's 14-bit weight doubled (the x
+// filter (a * (2^14 - w) + b * w + 64) >> 7 is lerp15 with weight 2w), y's and
+// t's 15 bits.
+HWY_INLINE V x_weight(VU fraction) {
+  return hn::BitCast(D(), hn::ShiftLeft<1>(hn::ShiftRight<32 - kWeightBits>(fraction)));
+}
+HWY_INLINE V weight15(VU fraction) {
+  return hn::BitCast(D(), hn::ShiftRight<17>(fraction));
+}
+
 #if HWY_TARGET != HWY_SCALAR
 // Byte offset of column x in a row: strip * strip_bytes + (x & mask) * C.
 template <int C>
@@ -105,24 +129,17 @@ HWY_INLINE V byte_of(V word, int c) {
   return hn::And(hn::ShiftRightSame(word, 8 * c), hn::Set(D(), 0xFF));
 }
 
-// One row of taps filtered along x with the 14-bit weights, as a float.
-HWY_INLINE VF filter_x(V left, V right, V wx0, V wx1) {
-  return hn::ConvertTo(DF(), hn::Add(hn::Mul(left, wx0), hn::Mul(right, wx1)));
+// lerp15_lanes on 32-bit lanes whose values lie in the low 16 bits (the high
+// halves are 0 and stay 0: 0 - 0, and 0 times a weight whose high half is 0).
+HWY_INLINE V lerp15(V p, V q, V w) {
+  const hn::Repartition<std::int16_t, D> d16;
+  return hn::BitCast(D(), lerp15_lanes(hn::BitCast(d16, p), hn::BitCast(d16, q), hn::BitCast(d16, w)));
 }
 
-// A linear blend in the 14-bit weights' units as a byte, as the scalar
-// kernel rounds it: scaled, + 0.5, truncated (the value is >= 0: floor), at
-// most 255.
-HWY_INLINE V weighted_to_byte(VF weighted) {
-  const VF value = hn::Mul(weighted, hn::Set(DF(), kWeightScale));
-  return hn::Min(hn::ConvertTo(D(), hn::Add(value, hn::Set(DF(), 0.5f))), hn::Set(D(), 255));
-}
-
-// y then t, in the scalar kernel's order; rounded to 0..255.
-HWY_INLINE V blend(VF a, VF b, VF c, VF e, VF fy, VF ft) {
-  const VF near = hn::Add(a, hn::Mul(hn::Sub(b, a), fy));
-  const VF far = hn::Add(c, hn::Mul(hn::Sub(e, c), fy));
-  return weighted_to_byte(hn::Add(near, hn::Mul(hn::Sub(far, near), ft)));
+// Byte c of every lane's 32-bit word as an 8.7 fixed-point tap (times 128).
+HWY_INLINE V tap_of(V word, int c) {
+  const V moved = c == 0 ? hn::ShiftLeft<7>(word) : hn::ShiftRightSame(word, 8 * c - 7);
+  return hn::And(moved, hn::Set(D(), 0x7F80));
 }
 
 // Stores a vector of pixels whose C channel bytes are packed into each
@@ -237,15 +254,14 @@ struct TapSource {
 // For the kernels of walks stepping exactly one voxel along x (x-t
 // cross-sections, frames), whose pixels share their weights: pixels
 // [first, last] cut into runs of one strip's columns (rows: one run), whose
-// bytes are consecutive. Runs of a vector's bytes or more go to
-// `block(byte offset of the run's column x in a row + k, out + k)` a vector
-// of bytes at a time (the last vector overlapping the one before, with the
+// bytes are consecutive. Runs of `n` bytes (the kernel's vector) or more go to
+// `block(byte offset of the run's column x in a row + k, out + k)` n bytes at
+// a time (the last vector overlapping the one before, with the
 // same bytes), then to `edges(i, end, x)`, which redoes the pixels whose taps
 // reached into a neighbouring strip; shorter runs go to `twin(i, end)`.
 template <int C, class Twin, class Block, class Edges>
-HWY_INLINE void along_x_strips(const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row,
+HWY_INLINE void along_x_strips(const RowGeometry& g, const FixedWalk& w, int first, int last, std::uint8_t* row, int n,
                                Twin twin, Block block, Edges edges) {
-  const int n = static_cast<int>(hn::Lanes(D()));
   for (int i = first; i <= last;) {
     const int x = whole(w.x) + (i - first);
     const int end = std::min(last, i + (g.mask - (x & g.mask)));

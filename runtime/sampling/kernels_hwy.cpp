@@ -98,15 +98,13 @@ void LinearRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint
   const V last_row = hn::Set(d, g.h - 1);
   const V last_frame = hn::Set(d, g.d - 1);
   const V one = hn::Set(d, 1);
-  const V weight_one = hn::Set(d, 1 << kWeightBits);
   constexpr bool kOneWord = 2 * C <= 4;
   TapSource source(g);
   const Lookahead ahead(w, source.gather ? 4 * n : Lookahead::kDistance);
   for (; i + n - 1 <= last; i += n) {
     const FixedWalk at = w;
     prefetch_block<C>(g, ahead, w, n, true);
-    const V wx1 = hn::BitCast(d, hn::ShiftRight<32 - kWeightBits>(x_fraction));
-    const V wx0 = hn::Sub(weight_one, wx1);
+    const V wx = x_weight(x_fraction);
     const V y0 = hn::Mul(y_whole, row_bytes);
     const V y1 = hn::Add(y0, hn::IfThenElseZero(hn::Lt(y_whole, last_row), row_bytes));
     const V c0 = column<C>(x_whole, g);
@@ -144,14 +142,16 @@ void LinearRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint
       taps(1, far, y0, c0w, c1w);
       taps(1, far, y1, e0, e1);
     }
-    const VF fy = fraction24(y_fraction);
-    const VF ft = fraction24(t_fraction);
+    const V wy = weight15(y_fraction);
+    const V wt = weight15(t_fraction);
     V packed = hn::Zero(d);
     for (int c = 0; c < C; ++c) {
-      const V value =
-          blend(filter_x(byte_of(a0, c), byte_of(a1, c), wx0, wx1), filter_x(byte_of(b0, c), byte_of(b1, c), wx0, wx1),
-                filter_x(byte_of(c0w, c), byte_of(c1w, c), wx0, wx1),
-                filter_x(byte_of(e0, c), byte_of(e1, c), wx0, wx1), fy, ft);
+      const auto along_x = [&](V left, V right) HWY_ATTR __attribute__((always_inline)) {
+        return lerp15(tap_of(left, c), tap_of(right, c), wx);
+      };
+      const V near = lerp15(along_x(a0, a1), along_x(b0, b1), wy);
+      const V far = lerp15(along_x(c0w, c1w), along_x(e0, e1), wy);
+      const V value = rounded_byte(lerp15(near, far, wt));
       packed = c == 0 ? value : hn::Or(packed, hn::ShiftLeftSame(value, 8 * c));
     }
     store_pixels<C>(packed, row + static_cast<std::size_t>(i) * C);
@@ -225,47 +225,46 @@ void NearestRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uin
 // volume or its tail padding.
 template <int C>
 void LinearAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
-  const D d;
-  const D8 d8;
+  // Integer arithmetic on bytes: 16-bit lanes, twice a float vector's.
+  const hn::ScalableTag<std::int16_t> d16;
+  const hn::Rebind<std::uint8_t, decltype(d16)> d8;
   const int iy = whole(w.y);
   const int it = whole(w.t);
   const std::size_t y0 = static_cast<std::size_t>(iy) * g.row_bytes;
   const std::size_t y1 = y0 + (iy < g.h - 1 ? g.row_bytes : 0);
   const std::uint8_t* f0 = g.frames[it];
   const std::uint8_t* f1 = g.frames[it < g.d - 1 ? it + 1 : it];
-  const V wx1 = hn::Set(d, fraction_weight(w.x));
-  const V wx0 = hn::Sub(hn::Set(d, 1 << kWeightBits), wx1);
-  const VF fy = hn::Set(DF(), fraction(w.y));
-  const VF ft = hn::Set(DF(), fraction(w.t));
-  // A tap of weight 0 changes nothing and is not read: x on a voxel centre
-  // (the right column's 14-bit weight is 0: the integer sum is the left
-  // one's), y on a row or t on a frame (a + (b - a) * 0 is a, bit for bit, for
-  // a >= 0). The walk is the same for the whole row, so the branches are.
+  const auto wx = hn::Set(d16, static_cast<std::int16_t>(2 * fraction_weight(w.x)));
+  const auto wy = hn::Set(d16, static_cast<std::int16_t>(fraction_weight15(w.y)));
+  const auto wt = hn::Set(d16, static_cast<std::int16_t>(fraction_weight15(w.t)));
+  // A tap of weight 0 changes nothing (lerp15(p, q, 0) is p) and is not
+  // read: x on a voxel centre, y on a row, t on a frame. The walk is the same
+  // for the whole row, so the branches are.
   const bool x_centred = fraction_weight(w.x) == 0;
-  const bool y_on_row = fraction(w.y) == 0.0f;
-  const bool t_on_frame = fraction(w.t) == 0.0f;
+  const bool y_on_row = fraction_weight15(w.y) == 0;
+  const bool t_on_frame = fraction_weight15(w.t) == 0;
   const auto tap = [&](const std::uint8_t* p) __attribute__((always_inline)) {
-    return hn::PromoteTo(d, hn::LoadU(d8, p));
+    return hn::ShiftLeft<7>(hn::PromoteTo(d16, hn::LoadU(d8, p)));
   };
   const auto twin = [&](int from, int to) { twin_pixels(linear_run_fixed<C>, g, w, first, from, to, row); };
   const auto block = [&](std::size_t at, std::uint8_t * out) __attribute__((always_inline)) {
     const auto pair = [&](const std::uint8_t* p) __attribute__((always_inline)) {
-      return x_centred ? hn::ConvertTo(DF(), hn::Mul(tap(p + at), wx0))
-                       : filter_x(tap(p + at), tap(p + at + C), wx0, wx1);
+      const auto left = tap(p + at);
+      return x_centred ? left : lerp15_lanes(left, tap(p + at + C), wx);
     };
     const auto frame = [&](const std::uint8_t* f) __attribute__((always_inline)) {
-      const VF a = pair(f + y0);
-      return y_on_row ? a : hn::Add(a, hn::Mul(hn::Sub(pair(f + y1), a), fy));
+      const auto a = pair(f + y0);
+      return y_on_row ? a : lerp15_lanes(a, pair(f + y1), wy);
     };
-    const VF near = frame(f0);
-    const VF mixed = t_on_frame ? near : hn::Add(near, hn::Mul(hn::Sub(frame(f1), near), ft));
-    hn::StoreU(hn::DemoteTo(d8, weighted_to_byte(mixed)), d8, out);
+    const auto near = frame(f0);
+    const auto mixed = t_on_frame ? near : lerp15_lanes(near, frame(f1), wt);
+    hn::StoreU(hn::DemoteTo(d8, rounded_byte(mixed)), d8, out);
   };
   // A strip's last column has its x neighbour in the next strip.
   const auto edges = [&](int i, int end, int x) {
     if (((x + (end - i)) & g.mask) == g.mask) twin(end, end);
   };
-  along_x_strips<C>(g, w, first, last, row, twin, block, edges);
+  along_x_strips<C>(g, w, first, last, row, static_cast<int>(hn::Lanes(d16)), twin, block, edges);
 }
 
 #endif  // HWY_TARGET == HWY_SCALAR

@@ -268,7 +268,7 @@ void CubicAlongX(const RowGeometry& g, FixedWalk w, int first, int last, std::ui
     if ((x_end & g.mask) == g.mask) twin(std::max(i, end - 1), end);
     if (((x_end + 1) & g.mask) == g.mask) twin(end, end);
   };
-  along_x_strips<C>(g, w, first, last, row, twin, block, edges);
+  along_x_strips<C>(g, w, first, last, row, static_cast<int>(hn::Lanes(D())), twin, block, edges);
 }
 
 #endif  // HWY_TARGET == HWY_SCALAR
