@@ -131,6 +131,27 @@ void BM_ComparedOrder(benchmark::State& state, Interpolation interpolation) {
   const VoxelOrder orders[] = {VoxelOrder::Rows, VoxelOrder::Strips, VoxelOrder::NarrowStrips};
   run_compared(state, interpolation, volume_in(orders[state.range(2)], static_cast<int>(state.range(1))).view());
 }
+// Which voxel order suits how steep a plane is in t: the slow plane's x and
+// y steps with t steps of range(0) thousandths of a frame a pixel (a frame
+// change every 1000 / range(0) pixels), centred in the volume; channels
+// range(1), order range(2) as BM_ComparedOrder. fastest_voxel_order's
+// threshold between rows and strips comes from here.
+void BM_OrderByTimeStep(benchmark::State& state, Interpolation interpolation) {
+  const double dt = static_cast<double>(state.range(0)) / 1000.0;
+  const Plane plane = plane_from_axes({-20.5, -10.5, 128.0 - dt * kW / 2}, {0.97, 0.02, dt}, {-0.02, 0.99, 0.004});
+  const auto channels = static_cast<int>(state.range(1));
+  const VoxelOrder orders[] = {VoxelOrder::Rows, VoxelOrder::Strips, VoxelOrder::NarrowStrips};
+  const VolumeView view = volume_in(orders[state.range(2)], channels).view();
+  Image out;
+  out.allocate({kW, kH, channels});
+  SampleSettings settings;
+  settings.interpolation = interpolation;
+  settings.threads = 2;
+  for (auto _ : state) {
+    resample(view, plane, out, settings);
+    benchmark::DoNotOptimize(out.pixels.data());
+  }
+}
 // The same under KernelLimit::Portable: the Highway kernels alone, where the
 // hand-written x86 ones would run; with BM_ComparedOrder in the same run,
 // the measure of whether a hand-written kernel still wins. Range 1 takes
@@ -242,6 +263,18 @@ BENCHMARK_CAPTURE(BM_ComparedOrder, nearest, Interpolation::Nearest)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_ComparedOrder, linear, Interpolation::Linear)
     ->ArgsProduct({{0, 1, 2}, {3, 1}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_OrderByTimeStep, nearest, Interpolation::Nearest)
+    ->ArgsProduct({{5, 10, 20, 40, 80, 150}, {3, 1}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_OrderByTimeStep, linear, Interpolation::Linear)
+    ->ArgsProduct({{5, 10, 20, 40, 80, 150}, {3, 1}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_OrderByTimeStep, cubic, Interpolation::Cubic)
+    ->ArgsProduct({{5, 10, 20, 40, 80, 150}, {3, 1}, {0, 1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_ComparedOrder, cubic, Interpolation::Cubic)

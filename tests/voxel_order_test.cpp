@@ -237,5 +237,38 @@ TEST(VoxelOrder, PlanesAlongXAreLoadedInRows) {
   }
 }
 
+// Planes nearly perpendicular to t (slow motion: a row stays in one frame
+// for a few hundred pixels) read contiguous rows faster where the kernel
+// interpolates grey (bench BM_OrderByTimeStep); steeper planes, nearest and
+// the portable RGB kernels keep their strips.
+TEST(VoxelOrder, PlanesNearlyPerpendicularToTAreLoadedInRowsWhereThatReadsFaster) {
+  const std::vector<Plane> slow = {plane_from_axes({-20.5, -10.5, 100}, {0.97, 0.02, 0.005}, {-0.02, 0.99, 0.004}),
+                                   plane_from_axes({-20.5, -10.5, 120}, {0.97, 0.02, -0.004}, {-0.02, 0.99, 0.0})};
+  const std::vector<Plane> steep = {plane_from_axes({-100.5, -50.5, 20}, {0.95, 0.05, 0.15}, {-0.04, 0.98, 0.1})};
+  std::vector<Plane> mixed = slow;
+  mixed.push_back(steep[0]);
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Linear, 1, slow), VoxelOrder::Rows);
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Cubic, 1, slow), VoxelOrder::Rows);
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Nearest, 1, slow), fastest_voxel_order(Interpolation::Nearest, 1));
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Linear, 3, slow), fastest_voxel_order(Interpolation::Linear, 3));
+  for (const Interpolation interpolation : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic}) {
+    for (const int channels : {1, 3}) {
+      EXPECT_EQ(fastest_voxel_order(interpolation, channels, steep), fastest_voxel_order(interpolation, channels));
+      EXPECT_EQ(fastest_voxel_order(interpolation, channels, mixed), fastest_voxel_order(interpolation, channels));
+    }
+  }
+#if defined(__x86_64__)
+  const bool avx2 = __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("fma") != 0;
+  // The hand-written RGB cubic reads rows faster; the portable one strips.
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Cubic, 3, slow),
+            avx2 ? VoxelOrder::Rows : fastest_voxel_order(Interpolation::Cubic, 3));
+  limit_kernels(KernelLimit::Portable);
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Cubic, 3, slow), fastest_voxel_order(Interpolation::Cubic, 3));
+  limit_kernels(KernelLimit::Best);
+#else
+  EXPECT_EQ(fastest_voxel_order(Interpolation::Cubic, 3, slow), VoxelOrder::NarrowStrips);
+#endif
+}
+
 }  // namespace
 }  // namespace stfx

@@ -522,9 +522,43 @@ VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels) {
   return VoxelOrder::NarrowStrips;
 }
 
+namespace {
+
+// The most frames a pixel row may step per pixel for rows to be read faster
+// than strips by the interpolating kernels, or 0 (strips always). A row that
+// stays in a frame for long runs reads contiguous bytes in rows, with no
+// strip boundary to cross; one that changes frames often gains from a
+// strip's neighbouring rows sharing pages. Measured with
+// BM_OrderByTimeStep (1280x720 from 1280x720x256, 2 threads, AVX-512 and
+// held to AVX2): grey linear rows win up to 0.02 frames a pixel (1.07 ms
+// against 1.39 in strips at 0.005) and lose from 0.04; grey cubic win at
+// 0.005 (5.9 against 6.9) and tie at 0.01; the hand-written RGB cubic wins
+// up to 0.08 (7.2 against 9.7 at 0.005, 8.6 against 10.6 at 0.04). RGB
+// linear ties at every step and the portable RGB kernels read narrow strips
+// fastest, so those keep their strips.
+double rows_below_time_step(Interpolation interpolation, int channels) {
+  if (channels == 1) {
+    if (interpolation == Interpolation::Linear) return 0.025;
+    if (interpolation == Interpolation::Cubic) return 0.008;
+  }
+#if defined(STFX_HAVE_X86_KERNELS)
+  if (channels >= 3 && interpolation == Interpolation::Cubic && kernels::cpu_has_avx2_fma() &&
+      kernel_limit.load(std::memory_order_relaxed) != KernelLimit::Portable) {
+    return 0.05;
+  }
+#endif
+  return 0.0;
+}
+
+}  // namespace
+
 VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels, std::span<const Plane> planes) {
+  if (planes.empty()) return fastest_voxel_order(interpolation, channels);
   const auto along_x = [](const Plane& plane) { return plane.u == glm::dvec3(1, 0, 0); };
-  if (!planes.empty() && std::all_of(planes.begin(), planes.end(), along_x)) return VoxelOrder::Rows;
+  if (std::all_of(planes.begin(), planes.end(), along_x)) return VoxelOrder::Rows;
+  const double limit = rows_below_time_step(interpolation, channels);
+  const auto slow = [limit](const Plane& plane) { return std::abs(plane.u.z) < limit; };
+  if (std::all_of(planes.begin(), planes.end(), slow)) return VoxelOrder::Rows;
   return fastest_voxel_order(interpolation, channels);
 }
 

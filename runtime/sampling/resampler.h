@@ -65,7 +65,12 @@ VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels = 3);
 // copy or blend as whole runs of bytes, one page a row instead of one a
 // strip (bench BM_ComparedOrder, x-t cross-section, grey: nearest 0.026 ms
 // against 0.145 in narrow strips, linear 0.22 against 0.47 in strips, cubic
-// 1.2 against 2.9); else fastest_voxel_order(interpolation, channels).
+// 1.2 against 2.9); Rows too where every plane's rows step less than a
+// kernel's threshold in t per pixel (grey linear 0.025 frames, grey cubic
+// 0.008, the hand-written RGB cubic 0.05: planes nearly perpendicular to t,
+// whose rows stay in one frame for long runs; slow plane, grey linear: 0.76
+// ms against 1.03 in strips); else fastest_voxel_order(interpolation,
+// channels).
 VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels, std::span<const Plane> planes);
 
 // Which kernels resample, process-wide, so that tests and benchmarks can
