@@ -106,12 +106,13 @@ void interleaved_to_yuv(const Image& in, Frame& out, int threads) {
       }
       std::uint8_t* du = pu.row(cj) + x0 / 2;
       std::uint8_t* dv = pv.row(cj) + x0 / 2;
-      const int pairs = (n + 1) / 2;
-      for (int c = 0; c < pairs; ++c) {
-        const int left = 2 * c;
-        const int right = std::min(2 * c + 1, n - 1);  // n is odd only at the row's end
-        du[c] = static_cast<std::uint8_t>((u[0][left] + u[0][right] + u[1][left] + u[1][right] + 2) / 4);
-        dv[c] = static_cast<std::uint8_t>((v[0][left] + v[0][right] + v[1][left] + v[1][right] + 2) / 4);
+      const int pairs = n / 2;
+      kernels::mean_of_pairs(u[0], u[1], pairs, du);
+      kernels::mean_of_pairs(v[0], v[1], pairs, dv);
+      if (n % 2 != 0) {  // only at the row's end: the last column repeats
+        const int last = n - 1;
+        du[pairs] = static_cast<std::uint8_t>((2 * u[0][last] + 2 * u[1][last] + 2) / 4);
+        dv[pairs] = static_cast<std::uint8_t>((2 * v[0][last] + 2 * v[1][last] + 2) / 4);
       }
     }
   }

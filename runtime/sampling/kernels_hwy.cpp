@@ -327,6 +327,32 @@ STFX_YUV_OF_PIXELS(3)
 STFX_YUV_OF_PIXELS(4)
 #undef STFX_YUV_OF_PIXELS
 
+// out[c] = (a[2c] + a[2c + 1] + b[2c] + b[2c + 1] + 2) >> 2 for c < pairs:
+// the mean of each 2x2 block of two rows (4:2:0 chroma), 16-bit lanes each
+// holding one pair of bytes.
+void MeanOfPairs(const std::uint8_t* a, const std::uint8_t* b, int pairs, std::uint8_t* out) {
+  int c = 0;
+#if HWY_TARGET != HWY_SCALAR  // (one lane cannot hold a pair of bytes)
+  const hn::ScalableTag<std::uint16_t> d16;
+  const hn::Repartition<std::uint8_t, decltype(d16)> d8;
+  const hn::RebindToSigned<decltype(d16)> di16;  // (Highway demotes signed 16-bit lanes to bytes)
+  const hn::Rebind<std::uint8_t, decltype(di16)> half8;
+  const int lanes = static_cast<int>(hn::Lanes(d16));
+  const auto low = hn::Set(d16, 0xFF);
+  const auto two = hn::Set(d16, 2);
+  for (; c + lanes <= pairs; c += lanes) {
+    const auto pa = hn::BitCast(d16, hn::LoadU(d8, a + std::ptrdiff_t{2} * c));
+    const auto pb = hn::BitCast(d16, hn::LoadU(d8, b + std::ptrdiff_t{2} * c));
+    const auto sum = hn::Add(hn::Add(hn::And(pa, low), hn::ShiftRight<8>(pa)),
+                             hn::Add(hn::Add(hn::And(pb, low), hn::ShiftRight<8>(pb)), two));
+    hn::StoreU(hn::DemoteTo(half8, hn::BitCast(di16, hn::ShiftRight<2>(sum))), half8, out + c);
+  }
+#endif
+  for (; c < pairs; ++c) {
+    out[c] = static_cast<std::uint8_t>((a[2 * c] + a[2 * c + 1] + b[2 * c] + b[2 * c + 1] + 2) >> 2);
+  }
+}
+
 std::int64_t CompiledTarget() {
   return HWY_TARGET;
 }
@@ -354,6 +380,7 @@ HWY_EXPORT(YuvOfPixels1);
 HWY_EXPORT(YuvOfPixels2);
 HWY_EXPORT(YuvOfPixels3);
 HWY_EXPORT(YuvOfPixels4);
+HWY_EXPORT(MeanOfPairs);
 HWY_EXPORT(CompiledTarget);
 
 // Frames over 2 GiB (offsets beyond 32 bits) take the scalar twins.
@@ -379,6 +406,10 @@ void linear_along_x_simd(int channels, const RowGeometry& g, const FixedWalk& w,
   const ChannelKernel simd[] = {HWY_DYNAMIC_DISPATCH(LinearAlongX1), HWY_DYNAMIC_DISPATCH(LinearAlongX2),
                                 HWY_DYNAMIC_DISPATCH(LinearAlongX3), HWY_DYNAMIC_DISPATCH(LinearAlongX4)};
   run_for_channels(simd, channels, g, w, first, last, row);
+}
+
+void mean_of_pairs(const std::uint8_t* a, const std::uint8_t* b, int pairs, std::uint8_t* out) {
+  HWY_DYNAMIC_DISPATCH(MeanOfPairs)(a, b, pairs, out);
 }
 
 void yuv_of_pixels(int channels, const std::uint8_t* src, int n, const std::int32_t* coefficients, std::uint8_t* y,

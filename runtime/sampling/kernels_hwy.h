@@ -55,4 +55,8 @@ inline bool frame_offsets_fit(const RowGeometry& g) {
 void yuv_of_pixels(int channels, const std::uint8_t* src, int n, const std::int32_t* coefficients, std::uint8_t* y,
                    std::uint8_t* u, std::uint8_t* v);
 
+// out[c] = (a[2c] + a[2c + 1] + b[2c] + b[2c + 1] + 2) / 4 for c < pairs
+// (a and b hold 2 * pairs bytes): the means of the 2x2 blocks of two rows.
+void mean_of_pairs(const std::uint8_t* a, const std::uint8_t* b, int pairs, std::uint8_t* out);
+
 }  // namespace stfx::kernels
