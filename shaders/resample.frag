@@ -9,11 +9,14 @@
 // the CPU resampler follows (backends/gles/row_plan.h): the inside range
 // [first, last] (everything else is background) and the base of each part
 // (double-evaluated border, fixed-point kernel interior); the shader only
-// adds i * step, so voxel indices match the CPU and weights keep 24 bits.
+// adds i * step, so voxel indices match the CPU and, in the kernel part,
+// the weights too (elsewhere fractions keep 24 bits).
 // Cubic (Catmull-Rom, Keys a = -0.5) follows the CPU's two paths: the SIMD
 // kernel part (plan [a, b], RGB(A) only) filters x with 14-bit integer
 // weights and sums y and t in the kernels' order; the rest uses float weights
 // in the generic path's order. Float rounding may still differ (one level).
+// Linear's kernel part is the CPU kernels' integer blend, exactly; its
+// border parts the generic path's float blend.
 precision highp float;
 precision highp int;
 precision highp usampler2D;
@@ -132,6 +135,26 @@ vec4 cubic(ivec3 p0, vec3 f, bool kernel) {
   return sum;
 }
 
+// p + (q - p) w / 2^15 rounded half up (the CPU's lerp15; >> on a negative
+// int extends the sign in GLSL ES 3.00, as in C++20).
+ivec4 lerp15(ivec4 p, ivec4 q, int w) {
+  return p + (((q - p) * w + 16384) >> 15);
+}
+
+// One tap row filtered along x: (left (2^14 - w) + right w + 64) >> 7.
+ivec4 along_x(int x0, int x1, int y, int layer, int wx) {
+  ivec4 left = ivec4(texelFetch(u_volume, ivec3(x0, y, layer), 0));
+  ivec4 right = ivec4(texelFetch(u_volume, ivec3(x1, y, layer), 0));
+  return (left * (16384 - wx) + right * wx + 64) >> 7;
+}
+
+// Linear in the kernels' integers, taps a (low corner) and b (high corner).
+ivec4 linear_fixed(ivec3 a, ivec3 b, int near_layer, int far_layer, int wx, int wy, int wt) {
+  ivec4 near_plane = lerp15(along_x(a.x, b.x, a.y, near_layer, wx), along_x(a.x, b.x, b.y, near_layer, wx), wy);
+  ivec4 far_plane = lerp15(along_x(a.x, b.x, a.y, far_layer, wx), along_x(a.x, b.x, b.y, far_layer, wx), wy);
+  return (lerp15(near_plane, far_plane, wt) + 64) >> 7;
+}
+
 void main() {
   ivec2 pixel = ivec2(gl_FragCoord.xy);  // (i, j); row j of the framebuffer is output row j
   ivec4 plan = ivec4(texelFetch(u_rows, ivec2(0, pixel.y), 0));  // first, last, a, b
@@ -166,6 +189,16 @@ void main() {
     ivec3 b = clamp(p0 + 1, ivec3(0), last);
     int near_layer = layer_of(a.z);
     int far_layer = layer_of(b.z);
+    if (base == 3) {
+      // The CPU kernels' integer blend (runtime/sampling/kernels_fixed.h):
+      // x with the 14-bit weights to 8.7 fixed point, y and t by lerp15.
+      int wx = int(px.x >> 18);
+      int wy = int(py.x >> 17);
+      int wt = int(pt.x >> 17);
+      value = vec4(linear_fixed(a, b, near_layer, far_layer, wx, wy, wt));
+      o_colour = value / 255.0;
+      return;
+    }
     // Same order of operations as the CPU's generic path (x, then y, then t).
     vec4 n00 = voxel(a.x, a.y, near_layer);
     vec4 n10 = voxel(b.x, a.y, near_layer);

@@ -4,9 +4,10 @@
 // and, where EGL works, `gles`. The pieces cover the three ways effects
 // sample: planes (thesis-effects), time maps (slit-scan) and Liquid Time's
 // per-pixel delays. The board samples with the CPU's own code, so its frames
-// must hash alike; the GPU's too, except that its linear planes blend in
-// float where the CPU kernels blend in integers (backends/gles: "linear
-// within 1"), so a frame whose hash differs must be within one level.
+// must hash alike; the GPU's too: its linear planes blend in the CPU
+// kernels' integers, except at the volume's borders where both blend in
+// float (backends/gles: "within 1"), so a frame whose hash differs must be
+// within one level (on Mesa's llvmpipe all 200 frames of every piece agree).
 #include <gtest/gtest.h>
 
 #include <OpenImageIO/imageio.h>

@@ -1,6 +1,7 @@
 // The GLES renderer against the software one (the reference): the same frames
 // pushed into both, the same planes resampled, nearest bit-identical, linear
-// within one level, background identical. Skipped, with the reason, where no
+// bit-identical where the CPU's kernels run and within one level at the
+// borders, background identical. Skipped, with the reason, where no
 // EGL/GLES 3 is available.
 #include <gtest/gtest.h>
 
@@ -134,8 +135,11 @@ class GlesRendererTest : public ::testing::Test {
     const int depth = cpu_->capacity();  // the ring's t extent, filled or not
     int max_diff = 0;
     std::size_t differing = 0;
+    std::size_t kernel_differing = 0;  // in the part the CPU's fixed-point kernels take
     std::size_t background_wrong = 0;
     for (int j = 0; j < c.height; ++j) {
+      const RowSpan span = row_span(layout_.width, layout_.height, depth, channels, interpolation,
+                                    sample_point(c.plane, 0, j), c.plane.u, c.width);
       for (int i = 0; i < c.width; ++i) {
         const bool outside = clearly_outside(sample_point(c.plane, i, j), layout_.width, layout_.height, depth);
         for (int k = 0; k < channels; ++k) {
@@ -143,6 +147,7 @@ class GlesRendererTest : public ::testing::Test {
           const int diff = std::abs(int{want.pixels[at]} - int{got.pixels[at]});
           max_diff = std::max(max_diff, diff);
           differing += diff != 0 ? 1 : 0;
+          kernel_differing += diff != 0 && i >= span.a && i <= span.b ? 1 : 0;
           if (outside && (got.pixels[at] != settings.background[k] || want.pixels[at] != settings.background[k])) {
             ++background_wrong;
           }
@@ -154,6 +159,11 @@ class GlesRendererTest : public ::testing::Test {
       EXPECT_EQ(max_diff, 0) << differing << " channel values differ";
     } else {
       EXPECT_LE(max_diff, 1) << differing << " channel values differ";
+    }
+    if (interpolation == Interpolation::Linear) {
+      // The kernel part is the CPU kernels' integer blend, exactly; only the
+      // border parts blend in float.
+      EXPECT_EQ(kernel_differing, 0U) << "of " << differing << " differing channel values";
     }
     return differing;
   }

@@ -3,9 +3,10 @@
 // CPU's own plan (gles/row_plan.h: inside range, kernel range, 32.32 starts
 // rounded from the same double expressions), the fragment shader (shaders/
 // resample.frag) walks it in the same 32.32 fixed point and fetches voxels
-// with texelFetch at exact integer coordinates. Linear blends in float where
-// the CPU kernels blend in integers (14-bit x, 15-bit y and t weights:
-// sampling/kernels_fixed.h), so linear may differ by one level.
+// with texelFetch at exact integer coordinates. Linear's kernel part blends
+// in the CPU kernels' integers (14-bit x, 15-bit y and t weights:
+// sampling/kernels_fixed.h), bit for bit; its border parts in float, where
+// linear may differ by one level.
 // Cubic runs the 64 taps in the shader with the CPU's weights per part of the
 // row (14-bit x weights where the CPU's SIMD kernel runs): within one level.
 // sample_delays (time map, Liquid Time) runs shaders/delay.frag, the CPU
