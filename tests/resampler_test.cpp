@@ -214,8 +214,8 @@ TEST(Resampler, LinearIsTheExactBlendRoundedExceptNearHalves) {
       volume->push(frame.data());
     }
     const auto voxel = [&](int x, int y, int t, int c) {
-      return double{
-          volume->frame_at(static_cast<std::size_t>(t))[(static_cast<std::size_t>(y) * w + x) * channels + c]};
+      return static_cast<double>(
+          volume->frame_at(static_cast<std::size_t>(t))[(static_cast<std::size_t>(y) * w + x) * channels + c]);
     };
     const Plane planes[] = {
         plane_from_axes({-3.2, 1.1, 4.0}, {0.93, 0.11, 0.05}, {-0.05, 0.82, 0.02}),   // slow in t

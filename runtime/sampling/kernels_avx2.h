@@ -1,10 +1,13 @@
-// AVX2 + FMA kernels for all three interpolations (where a frame exceeds
-// 2 GiB, or the CPU lacks AVX2, the portable kernels run). The per-pixel scalar work of a per-pixel kernel
-// (three 64-bit fixed-point coordinates, their fractions, the byte offset) is done here for eight pixels at once in
-// vector registers, one block ahead of the lookahead distance: the block a prefetch is issued for is the block the
-// loads consume two blocks later, so the addresses are computed only once.
-// Linear then filters two pixels per 256-bit register; cubic evaluates its
-// weights for eight pixels at once.
+// The AVX2 + FMA cubic kernel (RGB, RGBA; where a frame exceeds 2 GiB, or
+// the CPU lacks AVX2, the portable kernels run) and the per-block work the
+// AVX-512 linear kernel shares (kernels_avx512.h). The per-pixel scalar work
+// (three 64-bit fixed-point coordinates, their fractions, the byte offset)
+// is done here for eight pixels at once in vector registers, one block ahead
+// of the lookahead distance: the block a prefetch is issued for is the block
+// the loads consume two blocks later, so the addresses are computed only
+// once. Cubic evaluates its weights for eight pixels at once. (A hand-written
+// AVX2 linear kernel lived here until the portable one, in integers too,
+// measured 1.2x faster.)
 //
 // Included by resampler.cpp only, after kernels_x86.h. The functions carry
 // target("avx2,fma") and run only after cpu_has_avx2_fma().
@@ -124,110 +127,6 @@ STFX_AVX2 inline void linear_block(const RowGeometry& g, const Walk8& w, Block& 
   _mm256_store_si256(reinterpret_cast<__m256i*>(b.wt), _mm256_srli_epi32(fraction8(w.ta, w.tb), 17));
 }
 
-// Rows y and y + 1 of frame f for the pixels at lanes 0-3 (a) and 4-7 (b),
-// filtered along x: one pshufb pairs neighbouring voxels per channel, one
-// pmaddwd applies the 14-bit weights, and the sum is rounded to 8.7 fixed
-// point (the twin's (a * w0 + b * w1 + 64) >> 7). The 16-byte loads read at most 10
-// bytes past the footprint, inside the volume or its tail padding.
-// With `a2` and `b2`, each lane's second tap (bytes C .. 2C - 1) is read
-// there instead: where it lies in the next strip.
-template <int C>
-STFX_AVX2 inline __m256i linear_x2(const std::uint8_t* a, const std::uint8_t* b, __m256i mask, __m256i wx,
-                                   const std::uint8_t* a2 = nullptr, const std::uint8_t* b2 = nullptr) {
-  const auto load = [](const std::uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
-  __m256i taps = _mm256_inserti128_si256(_mm256_castsi128_si256(load(a)), load(b), 1);
-  if (a2 != nullptr) {
-    const __m256i moved = _mm256_inserti128_si256(_mm256_castsi128_si256(load(a2)), load(b2), 1);
-    const __m256i byte = _mm256_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7,
-                                          8, 9, 10, 11, 12, 13, 14, 15);
-    const __m256i second = _mm256_and_si256(_mm256_cmpgt_epi8(byte, _mm256_set1_epi8(C - 1)),
-                                            _mm256_cmpgt_epi8(_mm256_set1_epi8(2 * C), byte));
-    taps = _mm256_blendv_epi8(taps, moved, second);
-  }
-  const __m256i sum = _mm256_madd_epi16(_mm256_shuffle_epi8(taps, mask), wx);
-  return _mm256_srli_epi32(_mm256_add_epi32(sum, _mm256_set1_epi32(64)), 7);
-}
-
-// The four tap rows (y, y + 1 of frames t, t + 1) of pixels p and q.
-struct PairRows {
-  const std::uint8_t* p[4];
-  const std::uint8_t* q[4];
-};
-
-template <int C>
-STFX_AVX2 inline __m256i linear_row(const PairRows& r, int k, __m256i mask, __m256i wx, const PairRows* second) {
-  if (second == nullptr) return linear_x2<C>(r.p[k], r.q[k], mask, wx);
-  return linear_x2<C>(r.p[k], r.q[k], mask, wx, second->p[k], second->q[k]);
-}
-
-// kernels_fixed.h's lerp15 on 16-bit lanes (pmulhrsw is its rounded multiply).
-STFX_AVX2 inline __m256i lerp15_avx2(__m256i p, __m256i q, __m256i w) {
-  return _mm256_add_epi16(p, _mm256_mulhrs_epi16(_mm256_sub_epi16(q, p), w));
-}
-
-// Pixels p (lanes 0-3) and q (lanes 4-7) of a block; returns their bytes in
-// the low dword of each 128-bit lane. With `second`, the rows' second taps
-// are read there (linear_x2).
-template <int C>
-STFX_AVX2 inline __m256i linear_filter(const PairRows& r, __m256i wx, __m256i wy, __m256i wt, __m256i mask,
-                                       const PairRows* second = nullptr) {
-  const __m256i t0y0 = linear_row<C>(r, 0, mask, wx, second);
-  const __m256i t0y1 = linear_row<C>(r, 1, mask, wx, second);
-  const __m256i t1y0 = linear_row<C>(r, 2, mask, wx, second);
-  const __m256i t1y1 = linear_row<C>(r, 3, mask, wx, second);
-  // The twin's lerp15 on the 8.7 values
-  // in each 32-bit lane's low half (the high halves stay 0), then rounded
-  // half up to a byte; packus clamps nothing (the blend stays <= 255).
-  const __m256i near = lerp15_avx2(t0y0, t0y1, wy);
-  const __m256i far = lerp15_avx2(t1y0, t1y1, wy);
-  const __m256i rounded = _mm256_srli_epi32(_mm256_add_epi32(lerp15_avx2(near, far, wt), _mm256_set1_epi32(64)), 7);
-  return _mm256_packus_epi16(_mm256_packs_epi32(rounded, rounded), rounded);
-}
-
-// A pixel whose x neighbours lie in two strips (1 in 64, or 1 in 16 in
-// narrow strips): its second taps read `jump` bytes on, where the next strip
-// continues the row, so the same filter (and the same result) follows.
-// (Copying the taps together through memory instead cost a store-forwarding
-// stall per load.)
-template <int C>
-__attribute__((noinline)) STFX_AVX2 __m256i linear_straddling(const PairRows& r, bool p_straddles, bool q_straddles,
-                                                              std::size_t jump, __m256i wx, __m256i wy, __m256i wt,
-                                                              __m256i mask) {
-  PairRows second = r;
-  for (int k = 0; k < 4; ++k) {
-    if (p_straddles) second.p[k] += jump;
-    if (q_straddles) second.q[k] += jump;
-  }
-  return linear_filter<C>(r, wx, wy, wt, mask, &second);
-}
-
-template <int C>
-STFX_AVX2 inline __m256i linear_pair(const Block& b, int p, int q, __m256i pick, const std::uint8_t* const* frames,
-                                     std::size_t rb, std::size_t jump, __m256i mask) {
-  const __m256i wx = _mm256_permutevar8x32_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wx)), pick);
-  const __m256i wy = _mm256_permutevar8x32_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wy)), pick);
-  const __m256i wt = _mm256_permutevar8x32_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.wt)), pick);
-  const std::uint8_t* a0 = frames[b.frame[p]] + b.offset[p];
-  const std::uint8_t* a1 = frames[b.frame[p] + 1] + b.offset[p];
-  const std::uint8_t* b0 = frames[b.frame[q]] + b.offset[q];
-  const std::uint8_t* b1 = frames[b.frame[q] + 1] + b.offset[q];
-  const PairRows rows{{a0, a0 + rb, a1, a1 + rb}, {b0, b0 + rb, b1, b1 + rb}};
-  const bool p_straddles = ((b.straddle >> p) & 1) != 0;
-  const bool q_straddles = ((b.straddle >> q) & 1) != 0;
-  if (__builtin_expect(p_straddles || q_straddles, 0)) {
-    return linear_straddling<C>(rows, p_straddles, q_straddles, jump, wx, wy, wt, mask);
-  }
-  return linear_filter<C>(rows, wx, wy, wt, mask);
-}
-
-template <int C>
-STFX_AVX2 inline void store_pair(std::uint8_t* out, __m256i bytes) {  // both 4 wide: a later pixel follows
-  const int pa = _mm256_cvtsi256_si32(bytes);
-  const int pb = _mm_cvtsi128_si32(_mm256_extracti128_si256(bytes, 1));
-  std::memcpy(out, &pa, 4);
-  std::memcpy(out + C, &pb, 4);
-}
-
 // The footprints of a block ahead: every other pixel, as nearest.
 inline void prefetch_linear_block(const Block& next, const std::uint8_t* const* frames, std::size_t rb) {
   for (int p = 0; p < 8; p += 2) {
@@ -237,56 +136,6 @@ inline void prefetch_linear_block(const Block& next, const std::uint8_t* const* 
     __builtin_prefetch(f0 + rb);
     __builtin_prefetch(f1);
     __builtin_prefetch(f1 + rb);
-  }
-}
-
-template <int C>
-STFX_AVX2 void linear_run_avx2(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
-  Block ring[16];
-  const int ahead = kAheadBlocks;
-  Walk8 walk(w, 0);
-  const int count = last - first + 1;
-  const int full = (count - 1) / 8;  // blocks followed by at least one more pixel
-  const int blocks = (count + 7) / 8;
-  const std::uint8_t* const* frames = g.frames;
-  const std::size_t rb = g.row_bytes;
-  const std::size_t jump = strip_jump<C>(g);
-  const __m256i mask = _mm256_broadcastsi128_si256(pair_mask<C>(0));
-  for (int k = 0; k < ahead; ++k, walk.advance()) linear_block<C>(g, walk, ring[k]);
-  std::uint8_t* out = row + static_cast<std::size_t>(first) * C;
-  for (int k = 0; k < blocks; ++k, out += std::ptrdiff_t{8} * C) {
-    Block& next = ring[(k + ahead) & 15];
-    linear_block<C>(g, walk, next);
-    walk.advance();
-    prefetch_linear_block(next, frames, rb);
-    const Block& b = ring[k & 15];
-    if (k < full) {
-      store_pair<C>(out, linear_pair<C>(b, 0, 1, _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1), frames, rb, jump, mask));
-      store_pair<C>(out + std::ptrdiff_t{2} * C,
-                    linear_pair<C>(b, 2, 3, _mm256_setr_epi32(2, 2, 2, 2, 3, 3, 3, 3), frames, rb, jump, mask));
-      store_pair<C>(out + std::ptrdiff_t{4} * C,
-                    linear_pair<C>(b, 4, 5, _mm256_setr_epi32(4, 4, 4, 4, 5, 5, 5, 5), frames, rb, jump, mask));
-      store_pair<C>(out + std::ptrdiff_t{6} * C,
-                    linear_pair<C>(b, 6, 7, _mm256_setr_epi32(6, 6, 6, 6, 7, 7, 7, 7), frames, rb, jump, mask));
-      continue;
-    }
-    // The last block: a lone last pixel pairs with itself, and the row's last
-    // pixel writes only its C bytes.
-    const int n = count - 8 * k;
-    for (int p = 0; p < n; p += 2) {
-      const int q = p + 1 < n ? p + 1 : p;
-      const __m256i bytes = linear_pair<C>(b, p, q, _mm256_setr_epi32(p, p, p, p, q, q, q, q), frames, rb, jump, mask);
-      const int pa = _mm256_cvtsi256_si32(bytes);
-      const int pb = _mm_cvtsi128_si32(_mm256_extracti128_si256(bytes, 1));
-      if (q == p) {
-        std::memcpy(out + static_cast<std::ptrdiff_t>(p) * C, &pa, C);
-      } else if (q + 1 < n) {
-        store_pair<C>(out + static_cast<std::ptrdiff_t>(p) * C, bytes);
-      } else {
-        std::memcpy(out + static_cast<std::ptrdiff_t>(p) * C, &pa, 4);
-        std::memcpy(out + static_cast<std::ptrdiff_t>(q) * C, &pb, C);
-      }
-    }
   }
 }
 

@@ -1,8 +1,8 @@
-// AVX-512 linear kernel: the AVX2 kernel's arithmetic, lane for lane, four
-// pixels per 512-bit register instead of two per 256-bit one, so the filter
-// takes half the instructions and the output bytes are the same (the tests
-// compare the two). The per-block work (coordinates, offsets, weights) is the
-// AVX2 kernel's own. Where frames are evenly spaced (offline volumes) the
+// AVX-512 linear kernel: the scalar twin's integer arithmetic
+// (linear_run_fixed), four pixels per 512-bit register, an x filter of one
+// pshufb and one pmaddwd per tap row, so the output bytes are the portable
+// kernels' (the tests compare them). The per-block work (coordinates,
+// offsets, weights, eight pixels at a time) is kernels_avx2.h's. Where frames are evenly spaced (offline volumes) the
 // taps are addressed without the frame table, and pixels whose x taps
 // straddle two strips are put right after their run (Straddlers) instead of
 // being tested for four at a time.
@@ -61,7 +61,7 @@ STFX_AVX512 inline __m512i lerp15_avx512(__m512i p, __m512i q, __m512i w) {
 }
 
 // The bytes of four pixels (C of each, packed) from their x-filtered tap
-// rows, as linear_pair blends them.
+// rows: the twin's lerp15 steps (linear_run_fixed).
 template <int C>
 STFX_AVX512 inline __m128i blend_quad(__m512i t0y0, __m512i t0y1, __m512i t1y0, __m512i t1y1, __m512i wy, __m512i wt) {
   // The twin's lerp15 on the 8.7 values
@@ -114,9 +114,8 @@ __attribute__((always_inline)) STFX_AVX512 inline void quad_weights(const Block&
 }
 
 // Pixels 4 h .. 4 h + 3 of a block through the frame table (a ring whose
-// frames are not evenly spaced), straddling pixels' taps copied together (as
-// linear_straddling): out of line, so that the uniform-pitch loop keeps its
-// registers.
+// frames are not evenly spaced), straddling pixels' taps copied together:
+// out of line, so that the uniform-pitch loop keeps its registers.
 template <int C>
 __attribute__((noinline)) STFX_AVX512 void linear_quad_slow(const Block& b, int h, const std::uint8_t* const* frames,
                                                             std::size_t rb, std::size_t jump, __m512i mask,
@@ -262,7 +261,7 @@ struct Straddlers {
 };
 
 // The complete blocks of a run (8 * (count / 8) pixels from `first`); the
-// caller finishes the rest with linear_run_avx2.
+// caller finishes the rest with the scalar twin.
 template <int C>
 STFX_AVX512 void linear_blocks_avx512(const RowGeometry& g, FixedWalk w, int first, int blocks, std::uint8_t* row) {
   Block ring[16];
@@ -321,7 +320,7 @@ STFX_AVX512 void linear_run_avx512(const RowGeometry& g, FixedWalk w, int first,
   w.x += done * w.dx;
   w.y += done * w.dy;
   w.t += done * w.dt;
-  linear_run_avx2<C>(g, w, first + done, last, row);
+  linear_run_fixed<C>(g, w, first + done, last, row);
 }
 
 }  // namespace stfx::kernels

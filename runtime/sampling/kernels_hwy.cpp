@@ -6,9 +6,11 @@
 //
 // The kernels are vectorised across pixels (a vector of lanes is that many
 // consecutive output pixels, every channel handled in turn), and the blend
-// runs on whole vectors in the scalar twin's order. This file is compiled
-// with -ffp-contract=off (runtime/CMakeLists.txt): no fused multiply-add may
-// change a rounding, so every target gives the twin's bytes.
+// runs on whole vectors in the scalar twin's order. Linear is integer
+// arithmetic, the same on every target by construction; the floats of cubic
+// (kernels_hwy_cubic.cpp) are compiled with -ffp-contract=off
+// (runtime/CMakeLists.txt): no fused multiply-add may change a rounding, so
+// every target gives the twin's bytes.
 #include <algorithm>
 #include <atomic>
 #include <cstdint>

@@ -320,12 +320,13 @@ bool run_x86_kernel(const kernels::RowGeometry& rg, const kernels::FixedWalk& wa
   }
   const bool avx512 = limit == KernelLimit::Best && kernels::cpu_has_avx512();
   // Nearest: none (the portable kernel measured 22-35% faster on RGB).
+  // Linear: the AVX-512 one only. Held to AVX2 the portable kernel, in
+  // integers too, measured 1.2x faster than the hand-written AVX2 one (RGB,
+  // narrow strips, interleaved runs: 5.26 against 6.43 ms oblique, 3.65
+  // against 4.44 slow), which stays as the AVX-512 kernel's tail.
   if constexpr (C >= 3 && I == Interpolation::Linear) {
-    if (avx512) {
-      kernels::linear_run_avx512<C>(rg, walk, a, b, row);
-    } else {
-      kernels::linear_run_avx2<C>(rg, walk, a, b, row);
-    }
+    if (!avx512) return false;
+    kernels::linear_run_avx512<C>(rg, walk, a, b, row);
     return true;
   } else if constexpr (C >= 3 && I == Interpolation::Cubic) {
     kernels::cubic_run_blocks<C>(rg, walk, a, b, row);
@@ -511,14 +512,13 @@ VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels) {
   // frame against 1.66 narrow and 4.54 in rows).
   if (channels == 1 && interpolation != Interpolation::Nearest) return VoxelOrder::Strips;
 #if defined(STFX_HAVE_X86_KERNELS)
-  // The hand-written AVX2 kernels (RGB, RGBA linear and cubic).
-  if (kernels::cpu_has_avx2_fma() && channels >= 3 && interpolation != Interpolation::Nearest) {
-    return interpolation == Interpolation::Cubic ? VoxelOrder::Strips : VoxelOrder::NarrowStrips;
-  }
+  // The hand-written AVX2 cubic (RGB, RGBA).
+  if (kernels::cpu_has_avx2_fma() && channels >= 3 && interpolation == Interpolation::Cubic) return VoxelOrder::Strips;
 #endif
   // The portable kernels otherwise (bench BM_ComparedPortable, RGB, oblique
   // plane, AVX2 target): narrow strips 0.91 ms nearest, 3.1 linear, 16.9
-  // cubic, against 2.9, 11.0 and 32.7 in rows.
+  // cubic, against 2.9, 11.0 and 32.7 in rows; the AVX-512 linear kernel
+  // reads narrow strips fastest too.
   return VoxelOrder::NarrowStrips;
 }
 

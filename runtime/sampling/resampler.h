@@ -54,10 +54,10 @@ RowSpan row_span(int w, int h, int d, int channels, Interpolation interpolation,
                  const glm::dvec3& step, int width);
 
 // The voxel order this machine's kernels sample fastest with `interpolation`
-// on volumes of `channels`: Strips for grey linear and cubic; where the
-// hand-written AVX2 kernels run (3 or 4 channels, linear or cubic)
-// NarrowStrips for linear and Strips for cubic; NarrowStrips for the portable
-// kernels everywhere else. Every order gives bit-identical output.
+// on volumes of `channels`: Strips for grey linear and cubic; Strips for the
+// hand-written AVX2 cubic (3 or 4 channels); NarrowStrips for the portable
+// kernels and the AVX-512 linear one everywhere else. Every order gives
+// bit-identical output.
 VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels = 3);
 // The same for sampling `planes` (all of a render's): Rows where every
 // plane's pixel rows step one voxel along x and nowhere else (x-t
