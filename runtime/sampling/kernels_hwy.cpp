@@ -151,9 +151,9 @@ void LinearRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint
       const auto along_x = [&](V left, V right) HWY_ATTR __attribute__((always_inline)) {
         return lerp15(tap_of(left, c), tap_of(right, c), wx);
       };
-      const V near = lerp15(along_x(a0, a1), along_x(b0, b1), wy);
-      const V far = lerp15(along_x(c0w, c1w), along_x(e0, e1), wy);
-      const V value = rounded_byte(lerp15(near, far, wt));
+      const V near_plane = lerp15(along_x(a0, a1), along_x(b0, b1), wy);
+      const V far_plane = lerp15(along_x(c0w, c1w), along_x(e0, e1), wy);
+      const V value = rounded_byte(lerp15(near_plane, far_plane, wt));
       packed = c == 0 ? value : hn::Or(packed, hn::ShiftLeftSame(value, 8 * c));
     }
     store_pixels<C>(packed, row + static_cast<std::size_t>(i) * C);
@@ -351,7 +351,8 @@ void MeanOfPairs(const std::uint8_t* a, const std::uint8_t* b, int pairs, std::u
   }
 #endif
   for (; c < pairs; ++c) {
-    out[c] = static_cast<std::uint8_t>((a[2 * c] + a[2 * c + 1] + b[2 * c] + b[2 * c + 1] + 2) >> 2);
+    const std::ptrdiff_t at = std::ptrdiff_t{2} * c;
+    out[c] = static_cast<std::uint8_t>((a[at] + a[at + 1] + b[at] + b[at + 1] + 2) >> 2);
   }
 }
 
