@@ -102,11 +102,11 @@ void BM_Resample(benchmark::State& state, Interpolation interpolation) {
 void BM_ResampleGrey(benchmark::State& state, Interpolation interpolation) {
   run_resample(state, interpolation, kOblique, render_volume(interpolation, 1).view());
 }
-// compare_vtk.sh's cases: plane (range 0: kComparedPlanes), channels (range
-// 1), 2 threads.
-void run_compared(benchmark::State& state, Interpolation interpolation, const VolumeView& view) {
-  const Plane& plane = *kComparedPlanes[state.range(0)];
-  const auto channels = static_cast<int>(state.range(1));
+// Resamples `plane` from `view` into a 1280x720 image of `channels`, 2
+// threads; run_compared: compare_vtk.sh's cases, plane (range 0:
+// kComparedPlanes), channels (range 1).
+void run_on_plane(benchmark::State& state, Interpolation interpolation, const Plane& plane, int channels,
+                  const VolumeView& view) {
   Image out;
   out.allocate({kW, kH, channels});
   SampleSettings settings;
@@ -116,6 +116,9 @@ void run_compared(benchmark::State& state, Interpolation interpolation, const Vo
     resample(view, plane, out, settings);
     benchmark::DoNotOptimize(out.pixels.data());
   }
+}
+void run_compared(benchmark::State& state, Interpolation interpolation, const VolumeView& view) {
+  run_on_plane(state, interpolation, *kComparedPlanes[state.range(0)], static_cast<int>(state.range(1)), view);
 }
 // In the order `stfx render` loads its volume for this plane (Rows for the
 // x-t cross-section).
@@ -141,16 +144,7 @@ void BM_OrderByTimeStep(benchmark::State& state, Interpolation interpolation) {
   const Plane plane = plane_from_axes({-20.5, -10.5, 128.0 - dt * kW / 2}, {0.97, 0.02, dt}, {-0.02, 0.99, 0.004});
   const auto channels = static_cast<int>(state.range(1));
   const VoxelOrder orders[] = {VoxelOrder::Rows, VoxelOrder::Strips, VoxelOrder::NarrowStrips};
-  const VolumeView view = volume_in(orders[state.range(2)], channels).view();
-  Image out;
-  out.allocate({kW, kH, channels});
-  SampleSettings settings;
-  settings.interpolation = interpolation;
-  settings.threads = 2;
-  for (auto _ : state) {
-    resample(view, plane, out, settings);
-    benchmark::DoNotOptimize(out.pixels.data());
-  }
+  run_on_plane(state, interpolation, plane, channels, volume_in(orders[state.range(2)], channels).view());
 }
 // The same under KernelLimit::Portable: the Highway kernels alone, where the
 // hand-written x86 ones would run; with BM_ComparedOrder in the same run,
