@@ -21,8 +21,9 @@ add_library(stfx_core STATIC
 target_include_directories(stfx_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stfx_core PUBLIC glm::glm PRIVATE OpenMP::OpenMP_CXX PkgConfig::HWY)
 # Every Highway target must round as the scalar kernels do (kernels_hwy.cpp),
-# and so must the hand-written linear kernels that resampler.cpp holds (GCC
-# would fuse their separate multiplies and adds on the AVX2 / AVX-512 targets).
+# and resampler.cpp's generic float paths (border pixels, which the GLES
+# shader mirrors) must round alike on every CPU: where FMA is baseline (arm)
+# GCC would otherwise fuse their separate multiplies and adds.
 set_source_files_properties(sampling/kernels_hwy.cpp sampling/kernels_hwy_cubic.cpp sampling/resampler.cpp
                             PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 stfx_warnings(stfx_core)

@@ -70,7 +70,8 @@ TEST_P(GoldenReplay, MatchesTheRecordedHashesOnOneAndTwoThreads) {
 
 // What an arm CPU runs (the portable kernels alone, STFX_KERNELS=portable)
 // gives the recorded hashes too: the hand-written x86 kernels are held to
-// the portable kernels' bytes (a fused multiply-add once moved a pixel of
+// the portable kernels' bytes (linear is integer arithmetic in both; a fused
+// multiply-add in the float blend they had once moved a pixel of
 // thesis-effects frame 1900).
 TEST_P(GoldenReplay, ThePortableKernelsGiveTheRecordedHashes) {
   const Piece& piece = GetParam();

@@ -192,6 +192,19 @@ TEST(Resampler, GreyLinearIsChannelZeroOfTheSameVolumeInRgb) {
 // channel count and voxel order, at half-voxel offsets, across strip
 // boundaries, with the run clamped at the volume's edges, and off by a hair
 // from an index boundary (where the copy must step aside).
+void push_noise(Volume& volume, int from, int to) {
+  const PlaneLayout& layout = volume.layout();
+  std::vector<std::uint8_t> frame(static_cast<std::size_t>(layout.width) * layout.height * layout.channels);
+  for (int t = from; t < to; ++t) {
+    std::uint32_t state = 2654435761u * static_cast<std::uint32_t>(t + 1);
+    for (auto& byte : frame) {
+      state = state * 1664525u + 1013904223u;
+      byte = static_cast<std::uint8_t>(state >> 24);
+    }
+    volume.push(frame.data());
+  }
+}
+
 // Linear blends in integers (x with 14-bit weights, y and t with 15-bit
 // ones, each step rounded to 1/128 of a level): the byte is the exact
 // trilinear blend rounded, except where the blend lies within 0.05 of a half
@@ -204,15 +217,7 @@ TEST(Resampler, LinearIsTheExactBlendRoundedExceptNearHalves) {
     MemoryBudget budget(std::uint64_t{1} << 30);
     auto volume = Volume::create({w, h, channels}, n, budget, "noise", VoxelOrder::Rows);
     ASSERT_TRUE(volume);
-    std::vector<std::uint8_t> frame(static_cast<std::size_t>(w) * h * channels);
-    std::uint32_t state = 7;
-    for (int t = 0; t < n; ++t) {
-      for (auto& v : frame) {
-        state = state * 1664525u + 1013904223u;
-        v = static_cast<std::uint8_t>(state >> 24);
-      }
-      volume->push(frame.data());
-    }
+    push_noise(*volume, 0, n);
     const auto voxel = [&](int x, int y, int t, int c) {
       return static_cast<double>(
           volume->frame_at(static_cast<std::size_t>(t))[(static_cast<std::size_t>(y) * w + x) * channels + c]);
@@ -316,19 +321,6 @@ TEST(Resampler, NearestAlongXCopiesRunsWithThePerPixelRule) {
 // Frames `from` .. `to - 1` of a fixed sequence of noise frames (noise in
 // every byte, so a channel mixed up, a strip crossed wrongly or a lane
 // misplaced shows) pushed into `volume`.
-void push_noise(Volume& volume, int from, int to) {
-  const PlaneLayout& layout = volume.layout();
-  std::vector<std::uint8_t> frame(static_cast<std::size_t>(layout.width) * layout.height * layout.channels);
-  for (int t = from; t < to; ++t) {
-    std::uint32_t state = 2654435761u * static_cast<std::uint32_t>(t + 1);
-    for (auto& byte : frame) {
-      state = state * 1664525u + 1013904223u;
-      byte = static_cast<std::uint8_t>(state >> 24);
-    }
-    volume.push(frame.data());
-  }
-}
-
 // The portable kernels give the same bytes on every SIMD target this CPU
 // runs (each pinned in turn), for 1 to 4 channels and every interpolation, in
 // every voxel order, on an offline volume (evenly spaced frames: the gather

@@ -2,7 +2,8 @@
 // (linear_run_fixed), four pixels per 512-bit register, an x filter of one
 // pshufb and one pmaddwd per tap row, so the output bytes are the portable
 // kernels' (the tests compare them). The per-block work (coordinates,
-// offsets, weights, eight pixels at a time) is kernels_avx2.h's. Where frames are evenly spaced (offline volumes) the
+// offsets, weights, eight pixels at a time) is kernels_avx2.h's. Where
+// frames are evenly spaced (offline volumes) the
 // taps are addressed without the frame table, and pixels whose x taps
 // straddle two strips are put right after their run (Straddlers) instead of
 // being tested for four at a time.
@@ -38,9 +39,10 @@ struct QuadRows {
   const std::uint8_t* row[4][4];  // [pixel][tap row]
 };
 
-// An x filter's 14-bit weighted sums rounded to 8.7 fixed point (the twin's
-// (a * w0 + b * w1 + 64) >> 7).
-STFX_AVX512 inline __m512i x_rounded(__m512i sum) {
+// (v + 64) >> 7 on 32-bit lanes, as the twin rounds off 7 fraction bits:
+// an x filter's 14-bit weighted sums to 8.7 fixed point, and the 8.7 blend
+// to a byte.
+STFX_AVX512 inline __m512i round_off7(__m512i sum) {
   return _mm512_srli_epi32(_mm512_add_epi32(sum, _mm512_set1_epi32(64)), 7);
 }
 
@@ -52,7 +54,7 @@ STFX_AVX512 inline __m512i filter_x4(const std::uint8_t* p0, const std::uint8_t*
   taps = _mm512_inserti32x4(taps, load(p1), 1);
   taps = _mm512_inserti32x4(taps, load(p2), 2);
   taps = _mm512_inserti32x4(taps, load(p3), 3);
-  return x_rounded(_mm512_madd_epi16(_mm512_shuffle_epi8(taps, mask), wx));
+  return round_off7(_mm512_madd_epi16(_mm512_shuffle_epi8(taps, mask), wx));
 }
 
 // kernels_fixed.h's lerp15 on 16-bit lanes (vpmulhrsw is its rounded multiply).
@@ -64,12 +66,12 @@ STFX_AVX512 inline __m512i lerp15_avx512(__m512i p, __m512i q, __m512i w) {
 // rows: the twin's lerp15 steps (linear_run_fixed).
 template <int C>
 STFX_AVX512 inline __m128i blend_quad(__m512i t0y0, __m512i t0y1, __m512i t1y0, __m512i t1y1, __m512i wy, __m512i wt) {
-  // The twin's lerp15 on the 8.7 values
-  // in each 32-bit lane's low half (the high halves stay 0), then rounded
-  // half up to a byte (the blend stays <= 255: the saturation clamps nothing).
+  // The twin's lerp15 on the 8.7 values in each 32-bit lane's low half (the
+  // high halves stay 0), then rounded half up to a byte (the blend stays <=
+  // 255: the saturation clamps nothing).
   const __m512i near = lerp15_avx512(t0y0, t0y1, wy);
   const __m512i far = lerp15_avx512(t1y0, t1y1, wy);
-  const __m512i value = _mm512_srli_epi32(_mm512_add_epi32(lerp15_avx512(near, far, wt), _mm512_set1_epi32(64)), 7);
+  const __m512i value = round_off7(lerp15_avx512(near, far, wt));
   const __m128i rgba = _mm512_cvtusepi32_epi8(value);
   if constexpr (C == 4) {
     return rgba;
@@ -193,7 +195,7 @@ STFX_AVX512 inline __m512i filter_x4_straddling(const std::uint8_t* const (&a)[4
   second = _mm512_inserti32x4(second, load(a[3] + d + jump), 3);
   constexpr unsigned long long lane = ((1ULL << C) - 1) << C;
   const __m512i taps = _mm512_mask_blend_epi8(static_cast<__mmask64>(lane * 0x0001000100010001ULL), first, second);
-  return x_rounded(_mm512_madd_epi16(_mm512_shuffle_epi8(taps, mask), wx));
+  return round_off7(_mm512_madd_epi16(_mm512_shuffle_epi8(taps, mask), wx));
 }
 
 // The pixels of a run whose x taps straddle two strips (1 in 16 in narrow

@@ -138,8 +138,9 @@ struct Lookahead {
 // construction): the taps as 8.7 fixed point (a byte times 128), x filtered
 // with the 14-bit weights, (a * (2^14 - wx) + b * wx + 64) >> 7, then y and
 // t with 15-bit weights by lerp15(), and the result rounded half up to a
-// byte. Each step rounds to within 1/256 of a level, so the byte is the
-// exact blend's nearest except within ~0.01 of a half.
+// byte. Each step rounds to within 1/256 of a level and the weights are
+// within 2^-14 of the fractions, so the byte is the exact blend's nearest
+// except within 0.05 of a half (tests/resampler_test.cpp).
 template <int C>
 inline void linear_run_fixed(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
   constexpr int kOne = 1 << kWeightBits;

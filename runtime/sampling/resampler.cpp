@@ -323,7 +323,7 @@ bool run_x86_kernel(const kernels::RowGeometry& rg, const kernels::FixedWalk& wa
   // Linear: the AVX-512 one only. Held to AVX2 the portable kernel, in
   // integers too, measured 1.2x faster than the hand-written AVX2 one (RGB,
   // narrow strips, interleaved runs: 5.26 against 6.43 ms oblique, 3.65
-  // against 4.44 slow), which stays as the AVX-512 kernel's tail.
+  // against 4.44 slow) and was removed.
   if constexpr (C >= 3 && I == Interpolation::Linear) {
     if (!avx512) return false;
     kernels::linear_run_avx512<C>(rg, walk, a, b, row);
