@@ -29,6 +29,9 @@ pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavuti
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
 pkg_check_modules(HWY REQUIRED IMPORTED_TARGET libhwy)
+# Surfaces: heightfield expressions (muParser), mesh files (assimp).
+pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
+find_package(assimp REQUIRED)
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(OpenCVModules REQUIRED)
 

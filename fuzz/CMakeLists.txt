@@ -9,6 +9,7 @@ set(STFX_FUZZ_HARNESSES
   y4m:stfx_io
   yuv:stfx_io
   config:stfx_control
+  surface_file:stfx_surfaces
 )
 add_custom_target(stfx_fuzzers)
 foreach(entry IN LISTS STFX_FUZZ_HARNESSES)

@@ -10,7 +10,13 @@ add_library(stfx_core STATIC
   geometry/plane.cpp
   geometry/plane_file.cpp
   geometry/slicing.cpp
+  geometry/surface.cpp
+  geometry/spline_basis.cpp
+  geometry/surface_grid.cpp
+  geometry/surface_path.cpp
   sampling/resampler.cpp
+  sampling/surface_resampler.cpp
+  sampling/surface_frames.cpp
   sampling/kernels_hwy.cpp
   sampling/kernels_hwy_cubic.cpp
   sampling/colour.cpp
@@ -25,7 +31,7 @@ target_link_libraries(stfx_core PUBLIC glm::glm PRIVATE OpenMP::OpenMP_CXX PkgCo
 # shader mirrors) must round alike on every CPU: where FMA is baseline (arm)
 # GCC would otherwise fuse their separate multiplies and adds.
 set_source_files_properties(sampling/kernels_hwy.cpp sampling/kernels_hwy_cubic.cpp sampling/resampler.cpp
-                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+                            sampling/surface_resampler.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 stfx_warnings(stfx_core)
 
 # stfx_io: every frame format (OpenImageIO, FFmpeg, YUV files, raw volumes).
@@ -64,11 +70,27 @@ target_include_directories(stfx_live PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stfx_live PUBLIC stfx_core PRIVATE OpenMP::OpenMP_CXX PkgConfig::HWY)
 stfx_warnings(stfx_live)
 
+# stfx_toml: checked reading of TOML documents (the config, surface files),
+# every problem one "FILE:LINE:COLUMN: key.path: problem" line.
+add_library(stfx_toml STATIC core/toml_reader.cpp)
+target_include_directories(stfx_toml PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stfx_toml PUBLIC stfx_core PkgConfig::TOMLPP)
+stfx_warnings(stfx_toml)
+
+# stfx_surfaces: surface files (TOML), their expressions and mesh files.
+add_library(stfx_surfaces STATIC
+  geometry/surface_file.cpp
+  geometry/expression.cpp
+  geometry/mesh_file.cpp
+)
+target_include_directories(stfx_surfaces PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stfx_surfaces PUBLIC stfx_core PRIVATE stfx_io stfx_toml PkgConfig::MUPARSER assimp::assimp)
+stfx_warnings(stfx_surfaces)
+
 # stfx_control: the config (TOML schema, check, dump) and the controller
 # (scenes, playlist, schedule).
 add_library(stfx_control STATIC
   control/config_parse.cpp
-  control/config_reader.cpp
   control/config_scene.cpp
   control/config_dump.cpp
 )
@@ -85,7 +107,7 @@ target_sources(stfx_control PRIVATE
   control/status_board.cpp
   control/team_warmer.cpp
 )
-target_link_libraries(stfx_control PUBLIC stfx_live stfx_io stfx_core PRIVATE PkgConfig::TOMLPP OpenMP::OpenMP_CXX spdlog::spdlog)
+target_link_libraries(stfx_control PUBLIC stfx_live stfx_io stfx_core PRIVATE stfx_toml PkgConfig::TOMLPP OpenMP::OpenMP_CXX spdlog::spdlog)
 stfx_warnings(stfx_control)
 
 # stfx_presence: where visitors are (scripted tracks, the OpenCV tracker).

@@ -21,7 +21,8 @@ root=$(pwd)
 # libopencv-core-dev: OpenImageIO's CMake config names /usr/include/opencv4.
 # libopencv-video-dev/imgproc: the presence tracker; liblo-dev: OSC presence.
 # libturbojpeg0-dev: MJPEG from V4L2 cameras; libcamera-dev: libcamera sources;
-# libhwy-dev: Google Highway, the portable SIMD kernels;
+# libhwy-dev: Google Highway, the portable SIMD kernels; libmuparser-dev,
+# libassimp-dev: surface files' expressions and meshes;
 # libsystemd-dev: sd_notify and journald; libmicrohttpd-dev: the status page's
 # HTTP server; clang + libclang-rt-14-dev: libFuzzer
 # (scripts/run.sh fuzz), libomp-14-dev: OpenMP for the runtime built with clang there.
@@ -32,7 +33,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libopenimageio-dev openimageio-tools python3-imath libopencv-core-dev libopencv-imgproc-dev libopencv-video-dev liblo-dev
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev
-  libglm-dev libhwy-dev libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev
+  libglm-dev libhwy-dev libmuparser-dev libassimp-dev libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   ffmpeg python3 python3-numpy python3-vtk9 glslang-tools xvfb xauth
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri

@@ -1,6 +1,7 @@
 // stfx render INPUT -o OUTPUT: the thesis's algorithm end to end. Load the
 // STV, build the N sampling planes (explicit, parallel or interpolated front
-// to back), sample one output frame per plane, write them.
+// to back) or surfaces (a surface file: warped, parallel or explicit), sample
+// one output frame per plane or surface, write them.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -16,9 +17,11 @@
 #include "core/interrupt.h"
 #include "geometry/plane_file.h"
 #include "geometry/slicing.h"
+#include "geometry/surface_file.h"
 #include "io/load.h"
 #include "sampling/colour.h"
 #include "sampling/frame_sampler.h"
+#include "sampling/surface_frames.h"
 
 namespace stfx::cli {
 
@@ -43,6 +46,8 @@ struct RenderArguments {
   bool force = false;
   bool progress = false;
   std::string save_planes;
+  std::string surfaces_file;
+  std::string save_surfaces;
   double scale = 1.0;
   std::string codec;
   int crf = -1;
@@ -95,6 +100,25 @@ Result<SliceOptions> slice_options(const RenderArguments& args, std::size_t key_
   return options;
 }
 
+// --surfaces goes alone: the plane options do not apply to it.
+Result<void> check_surface_options(const RenderArguments& args) {
+  if (args.surfaces_file.empty()) {
+    if (!args.save_surfaces.empty()) return bad_input("--save-surfaces goes with --surfaces");
+    return {};
+  }
+  const std::pair<bool, const char*> planes_only[] = {{!args.planes_file.empty(), "--planes"},
+                                                      {!args.front.empty(), "--front"},
+                                                      {!args.back.empty(), "--back"},
+                                                      {!args.mode.empty(), "--mode"},
+                                                      {args.axes != "linear", "--axes"},
+                                                      {args.constrain_z, "--constrain-z"},
+                                                      {!args.save_planes.empty(), "--save-planes"}};
+  for (const auto& [given, name] : planes_only) {
+    if (given) return bad_input(std::string(name) + " is for planes: give either --surfaces or plane options");
+  }
+  return {};
+}
+
 // The clip's frames along each plane, through the renderers that hold its
 // components, into the writer.
 Result<void> render_planes(FrameSampler& sampler, const std::vector<Plane>& planes, Frame& frame, FrameWriter& writer,
@@ -104,6 +128,16 @@ Result<void> render_planes(FrameSampler& sampler, const std::vector<Plane>& plan
     STFX_TRY(sampler.sample(planes[k], frame));
     STFX_TRY(writer.write(frame));
     progress.update(k + 1);
+  }
+  return {};
+}
+
+Result<void> render_surfaces(SurfaceFrames& frames, int count, Frame& frame, FrameWriter& writer, Progress& progress) {
+  for (int k = 0; k < count; ++k) {
+    if (interrupted()) return interrupted_error(std::string(interrupt_name()) + "; no output was written");
+    STFX_TRY(frames.sample(k, frame));
+    STFX_TRY(writer.write(frame));
+    progress.update(static_cast<std::size_t>(k) + 1);
   }
   return {};
 }
@@ -125,25 +159,37 @@ int run_render(const RenderArguments& args) {
     if (!parsed) return report(parsed.error());
     range = *parsed;
   }
-  auto keys = key_planes(args);
-  if (!keys) return report(keys.error());
-  RenderArguments effective = args;
-  if (!effective.slices) effective.slices = keys->slices;
-  if (effective.mode.empty()) effective.mode = keys->mode;
-  auto slicing = slice_options(effective, keys->planes.size());
-  if (!slicing) return report(slicing.error());
-  auto planes = make_slices(keys->planes, *slicing);
-  if (!planes) return report(planes.error());
+  if (auto checked = check_surface_options(args); !checked) return report(checked.error());
+  const bool surfaces = !args.surfaces_file.empty();
+  std::optional<SurfaceFile> surface_file;
+  std::vector<Plane> planes;
+  if (surfaces) {
+    auto file = read_surface_file(args.surfaces_file, *budget);
+    if (!file) return report(file.error());
+    surface_file = std::move(*file);
+  } else {
+    auto keys = key_planes(args);
+    if (!keys) return report(keys.error());
+    RenderArguments effective = args;
+    if (!effective.slices) effective.slices = keys->slices;
+    if (effective.mode.empty()) effective.mode = keys->mode;
+    auto slicing = slice_options(effective, keys->planes.size());
+    if (!slicing) return report(slicing.error());
+    auto made = make_slices(keys->planes, *slicing);
+    if (!made) return report(made.error());
+    planes = std::move(*made);
+  }
   if (!(args.scale > 0 && args.scale <= 1024)) return report(bad_input("--scale must be a number in (0, 1024]"));
-  for (Plane& plane : *planes) {  // S times coarser pixels over the same region
+  for (Plane& plane : planes) {  // S times coarser pixels over the same region
     plane.u *= args.scale;
     plane.v *= args.scale;
   }
   if (auto same = check_output_is_not_input(args.input, args.output); !same) return report(same.error());
-  if (!args.save_planes.empty()) {
-    if (auto same = check_output_is_not_input(args.input, args.save_planes); !same) return report(same.error());
-    if (auto same = check_distinct_outputs(args.output, args.save_planes); !same) return report(same.error());
-    if (auto may = check_may_write(args.save_planes, args.force); !may) return report(may.error());
+  for (const std::string* saved : {&args.save_planes, &args.save_surfaces}) {
+    if (saved->empty()) continue;
+    if (auto same = check_output_is_not_input(args.input, *saved); !same) return report(same.error());
+    if (auto same = check_distinct_outputs(args.output, *saved); !same) return report(same.error());
+    if (auto may = check_may_write(*saved, args.force); !may) return report(may.error());
   }
 
   auto reader = open_reader(args.input, *options);
@@ -155,6 +201,17 @@ int run_render(const RenderArguments& args) {
     if (!selected) return report(selected.error());
     input_frames = *selected;
   }
+  // The surfaces' frames: their count is known before loading (the
+  // volume's extent is the header's).
+  std::optional<SurfacePath> path;
+  if (surfaces) {
+    const VolumeExtent extent{info.format.width, info.format.height, static_cast<int>(input_frames)};
+    auto made = SurfacePath::create(surface_file->surfaces, surface_file->between,
+                                    args.slices.value_or(surface_file->slices.value_or(0)), extent);
+    if (!made) return report(bad_input(args.surfaces_file + ": " + made.error().message));
+    path = std::move(*made);
+  }
+  const std::size_t output_frames = surfaces ? static_cast<std::size_t>(path->slices()) : planes.size();
 
   FrameFormat out_format{std::max(1, static_cast<int>(std::lround(info.format.width / args.scale))),
                          std::max(1, static_cast<int>(std::lround(info.format.height / args.scale))),
@@ -179,7 +236,8 @@ int run_render(const RenderArguments& args) {
   const auto clip_size = info.frame_count ? clip_bytes(info, range) : std::optional<std::uint64_t>(0);
   if (!clip_size) return report(bad_input(args.input + ": its size overflows"));
   // Sides are at most 32768 (parse_size): these products fit in 64 bits.
-  const std::uint64_t frames_held = out_format.frame_bytes() + FrameSampler::scratch_bytes(info.format, out_format);
+  const std::uint64_t frames_held = out_format.frame_bytes() + FrameSampler::scratch_bytes(info.format, out_format) +
+                                    (surfaces ? SurfaceFrames::grid_bytes(info.format, out_format) : 0);
   if (auto fits = budget->reserve(frames_held + *clip_size, "the clip and the output frame (--size " +
                                                                 std::to_string(out_format.width) + "x" +
                                                                 std::to_string(out_format.height) + ")");
@@ -193,7 +251,7 @@ int run_render(const RenderArguments& args) {
   OutputOptions out_options;
   out_options.force = args.force;
   out_options.fps = info.fps;
-  out_options.frame_count = planes->size();
+  out_options.frame_count = output_frames;
   out_options.video_codec = args.codec;
   out_options.crf = args.crf;
   auto writer = open_writer(args.output, out_format, out_options);
@@ -209,7 +267,7 @@ int run_render(const RenderArguments& args) {
     // resampler, rows for a device that copies them in).
     auto loaded = load_clip(
         **reader, args.input, range, *budget, [&](std::size_t done, std::size_t) { progress.update(done); },
-        renderers->first().preferred_order(*interpolation, info.format.channels(), *planes));
+        renderers->first().preferred_order(*interpolation, info.format.channels(), planes));
     if (!loaded) return report(loaded.error());
     clip = std::move(loaded.value());
   }
@@ -220,20 +278,31 @@ int run_render(const RenderArguments& args) {
                        static_cast<std::uint8_t>(args.background), worker_threads(args.threads));
   Frame frame;
   frame.allocate(out_format);
-  Progress progress("rendering", planes->size(), show);
-  if (auto written = render_planes(sampler, *planes, frame, **writer, progress); !written) {
+  Progress progress("rendering", output_frames, show);
+  if (surfaces) {
+    SurfaceFrames frames(*path, sampler, worker_threads(args.threads));
+    if (auto written = render_surfaces(frames, path->slices(), frame, **writer, progress); !written) {
+      return report(written.error());
+    }
+  } else if (auto written = render_planes(sampler, planes, frame, **writer, progress); !written) {
     return report(written.error());
   }
-  // The plane file is written with the frames, after every check: a failed
-  // render leaves neither.
+  // The plane or surface file is written with the frames, after every
+  // check: a failed render leaves neither.
   if (!args.save_planes.empty()) {
-    auto saved = write_plane_file(args.save_planes, *planes, args.force);
+    auto saved = write_plane_file(args.save_planes, planes, args.force);
+    if (!saved) return report(saved.error());
+  }
+  if (!args.save_surfaces.empty()) {
+    SurfaceFile used = *surface_file;
+    used.slices = path->slices();
+    auto saved = write_surface_file(args.save_surfaces, used, args.force);
     if (!saved) return report(saved.error());
   }
   auto finished = (*writer)->finish();
   if (!finished) return report(finished.error());
   progress.done();
-  std::printf("stfx: wrote %s of %dx%d %s to %s (from %s)\n", count_of(planes->size(), "frame").c_str(),
+  std::printf("stfx: wrote %s of %dx%d %s to %s (from %s)\n", count_of(output_frames, "frame").c_str(),
               out_format.width, out_format.height, to_string(out_format.model).c_str(), args.output.c_str(),
               count_of(static_cast<std::size_t>(depth), "input frame").c_str());
   return kExitOk;
@@ -243,7 +312,8 @@ int run_render(const RenderArguments& args) {
 
 Command add_render_command(CLI::App& app) {
   auto args = std::make_shared<RenderArguments>();
-  CLI::App* sub = app.add_subcommand("render", "Sample the spatio-temporal volume along planes into new frames");
+  CLI::App* sub =
+      app.add_subcommand("render", "Sample the spatio-temporal volume along planes or surfaces into new frames");
   sub->add_option("INPUT", args->input, "video, image sequence, .y4m, .qcif, .y, .raw")->required();
   sub->add_option("-o,--output", args->output, "dir/%04d.png, out.mp4/.mkv, out.y4m, out.y, out.yuv, out.raw")
       ->required();
@@ -266,6 +336,10 @@ Command add_render_command(CLI::App& app) {
   sub->add_option("--scale", args->scale,
                   "output pixels S times the planes' steps (2: half-size output of the same region)");
   sub->add_option("--save-planes", args->save_planes, "also write the N generated planes as a plane file");
+  sub->add_option("--surfaces", args->surfaces_file,
+                  "surface file (TOML: planes, heightfields, quadrics, bezier, nurbs, meshes; docs/formats.md)");
+  sub->add_option("--save-surfaces", args->save_surfaces,
+                  "also write the surface file as rendered (its slices filled in)");
   add_video_options(*sub, args->codec, args->crf);
   add_input_options(*sub, args->in);
   return {sub, [args] { return run_render(*args); }};

@@ -4,6 +4,7 @@
 
 #include "core/memory_budget.h"
 #include "live/delay_sampler.h"
+#include "sampling/surface_resampler.h"
 
 namespace stfx {
 
@@ -53,6 +54,11 @@ Result<void> SoftwareRenderer::resample(const Plane& plane, const SampleSettings
   }
   stfx::resample(frames_.view(), plane, out, settings);
   return {};
+}
+
+Result<void> SoftwareRenderer::resample_points(const SurfaceGrid& points, const SampleSettings& settings, Image& out) {
+  if (frames_.empty()) return internal_error("software renderer: resample_points before the first push");
+  return stfx::resample_points(frames_.view(), points, out, settings);
 }
 
 Result<void> SoftwareRenderer::sample_delays(const DelayRequest& request, Image& out) {

@@ -29,6 +29,7 @@ class SoftwareRenderer final : public Renderer {
   // Samples the whole ring (depth = capacity, ages past the frames held
   // clamped to the oldest, as the live effects expect).
   Result<void> resample(const Plane& plane, const SampleSettings& settings, Image& out) override;
+  Result<void> resample_points(const SurfaceGrid& points, const SampleSettings& settings, Image& out) override;
   Result<void> sample_delays(const DelayRequest& request, Image& out) override;
   Result<void> render_view(const ViewSettings& settings, Image& out) override;
 

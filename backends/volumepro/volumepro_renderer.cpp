@@ -8,6 +8,7 @@
 #include "live/delay_sampler.h"
 #include "live/live_volume.h"
 #include "sampling/resampler.h"
+#include "sampling/surface_resampler.h"
 #include "view/view.h"
 
 namespace stfx {
@@ -113,6 +114,38 @@ class VolumeProRenderer final : public Renderer {
     return {};
   }
 
+  // Surface points, as planes: mapped into board voxels (into a grid kept
+  // for the next call) and sampled by the CPU from the resident voxels.
+  Result<void> resample_points(const SurfaceGrid& points, const SampleSettings& settings, Image& out) override {
+    if (out.layout.channels != layout_.channels) {
+      return internal_error("volumepro renderer: output channels differ from the volume's");
+    }
+    if (pushed_ == 0) return internal_error("volumepro renderer: resample_points before the first push");
+    const glm::dvec3 s = board_.spacing();
+    const glm::dvec3 o = board_.offset();
+    VolumeView voxels = board_.voxels();
+    if (s.z == 1.0 && o.z == 0.0) {
+      fill_ring_tables(voxels, ages_, in_order_);
+      voxels.depth = capacity_;
+      voxels.frames = in_order_.data();
+    }
+    if (s == glm::dvec3(1.0) && o == glm::dvec3(0.0)) return stfx::resample_points(voxels, points, out, settings);
+    if (mapped_.width != points.width || mapped_.height != points.height) {
+      mapped_.allocate(points.width, points.height);
+    }
+    for (std::size_t k = 0; k < points.x.size(); ++k) {
+      if (points.x[k] == kNoPoint) {
+        mapped_.x[k] = kNoPoint;
+        continue;
+      }
+      const glm::dvec3 p = (glm::dvec3(points.x[k], points.y[k], points.t[k]) / kGridOne - o) / s;
+      mapped_.x[k] = static_cast<std::int32_t>(std::llround(p.x * kGridOne));
+      mapped_.y[k] = static_cast<std::int32_t>(std::llround(p.y * kGridOne));
+      mapped_.t[k] = static_cast<std::int32_t>(std::llround(p.z * kGridOne));
+    }
+    return stfx::resample_points(voxels, mapped_, out, settings);
+  }
+
   // Per-pixel delays are no board feature: the renderer samples them from
   // the resident voxels with the shared delay loop (live/delay_sampler.h),
   // as the software renderer does, so both give the same bytes. A board that
@@ -192,6 +225,7 @@ class VolumeProRenderer final : public Renderer {
   long long pushed_ = 0;
   std::vector<const std::uint8_t*> ages_;      // age-ordered resident frames, clamped to those held
   std::vector<const std::uint8_t*> in_order_;  // the same in time order over the capacity
+  SurfaceGrid mapped_;                         // resample_points' points in board voxels (a downsampled board)
   Classification classification_;
   bool classified_ = false;
 };

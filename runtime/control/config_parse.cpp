@@ -22,10 +22,10 @@
 #include <vector>
 
 #include "control/config.h"
-#include "control/config_reader.h"
 #include "control/config_scene.h"
 #include "control/controller.h"
 #include "core/text_file.h"
+#include "core/toml_reader.h"
 
 namespace stfx {
 
@@ -45,7 +45,7 @@ std::vector<std::string> animatable_params(EffectKind effect) {
 
 Result<ListenAddress> parse_listen_address(const std::string& text) {
   auto bad = [&text](const std::string& why) {
-    return bad_input(config_detail::in_quotes(text) + " " + why +
+    return bad_input(toml_reading::in_quotes(text) + " " + why +
                      R"( (expected "PORT", "HOST:PORT" or "[IPV6]:PORT", e.g. "127.0.0.1:8088"))");
   };
   ListenAddress address;
@@ -83,7 +83,7 @@ Result<ListenAddress> parse_listen_address(const std::string& text) {
   return address;
 }
 
-namespace config_detail {
+namespace toml_reading {
 namespace {
 
 // file:REL and bare relative paths are resolved; other schemes are kept.
@@ -423,39 +423,11 @@ Result<Config> read_config(const Context& ctx, const toml::table& document) {
   return config;
 }
 
-// "Error while parsing key-value pair: expected '='" -> "expected '=' (while parsing key-value pair)"
-std::string syntax_problem(std::string_view description) {
-  // toml++ quotes what it saw as is: a stray '\r' (found by fuzz/config_fuzz)
-  // or another control character must not break the one-line error.
-  std::string text;
-  for (const char c : description) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (c == '\n') {
-      text += ' ';
-    } else if (c == '\r') {
-      text += "\\r";
-    } else if ((byte < 0x20 && c != '\t') || byte == 0x7f) {
-      constexpr char kHex[] = "0123456789ABCDEF";
-      text += "\\u00";
-      text += kHex[byte >> 4];
-      text += kHex[byte & 15];
-    } else {
-      text += c;
-    }
-  }
-  const std::string lead = "Error while parsing ";
-  const std::size_t colon = text.find(": ");
-  if (text.rfind(lead, 0) == 0 && colon != std::string::npos)
-    return "TOML syntax error: " + text.substr(colon + 2) + " (while parsing " +
-           text.substr(lead.size(), colon - lead.size()) + ")";
-  return "TOML syntax error: " + text;
-}
-
 }  // namespace
-}  // namespace config_detail
+}  // namespace toml_reading
 
 Result<Config> parse_config(const std::string& text, const std::string& name) {
-  using namespace config_detail;
+  using namespace toml_reading;
   Context ctx;
   ctx.file = name;
   ctx.dir = std::filesystem::path(name).parent_path().string();
@@ -479,7 +451,7 @@ Result<Config> parse_config(const std::string& text, const std::string& name) {
 
 Result<void> check_config_files(const Config& config) {
   for (const SceneConfig& scene : config.scenes) {
-    STFX_TRY(config_detail::check_input_file(scene.time_map.image, scene.time_map.image_place));
+    STFX_TRY(toml_reading::check_input_file(scene.time_map.image, scene.time_map.image_place));
   }
   return {};
 }

@@ -9,7 +9,7 @@
 
 #include "control/config_scene.h"
 
-namespace stfx::config_detail {
+namespace stfx::toml_reading {
 
 namespace {
 
@@ -262,4 +262,4 @@ Result<void> read_scene(const Context& ctx, const toml::table& table, std::size_
   return {};
 }
 
-}  // namespace stfx::config_detail
+}  // namespace stfx::toml_reading

@@ -7,14 +7,14 @@
 #include <toml++/toml.h>
 
 #include "control/config.h"
-#include "control/config_reader.h"
+#include "core/toml_reader.h"
 #include "core/result.h"
 
-namespace stfx::config_detail {
+namespace stfx::toml_reading {
 
 // Reads scene number `index` (0-based) into `scene`, which holds the defaults.
 // `buffer_frames` bounds the delays (liquid.depth is 0..buffer_frames - 1).
 Result<void> read_scene(const Context& ctx, const toml::table& table, std::size_t index, int buffer_frames,
                         SceneConfig& scene);
 
-}  // namespace stfx::config_detail
+}  // namespace stfx::toml_reading

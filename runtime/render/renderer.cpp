@@ -9,6 +9,11 @@ Result<void> Renderer::sample_delays(const DelayRequest& /*request*/, Image& /*o
   return bad_input(std::string("renderer ") + name() + " does not sample time maps yet (use --renderer software)");
 }
 
+Result<void> Renderer::resample_points(const SurfaceGrid& /*points*/, const SampleSettings& /*settings*/,
+                                       Image& /*out*/) {
+  return bad_input(std::string("renderer ") + name() + " does not sample surfaces yet (use --renderer software)");
+}
+
 Result<void> Renderer::render_view(const ViewSettings& /*settings*/, Image& /*out*/) {
   return bad_input(std::string("renderer ") + name() + " does not render volume views (use --renderer software)");
 }

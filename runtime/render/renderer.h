@@ -21,6 +21,7 @@
 
 #include "core/result.h"
 #include "geometry/plane.h"
+#include "geometry/surface_grid.h"
 #include "sampling/resampler.h"
 #include "stv/dmabuf_frame.h"
 #include "stv/frame.h"
@@ -79,6 +80,11 @@ class Renderer {
   // Samples the volume on `plane` into `out` (allocated by the caller, its
   // channels those of the volume).
   virtual Result<void> resample(const Plane& plane, const SampleSettings& settings, Image& out) = 0;
+  // Samples the volume at the points of a surface grid (geometry/
+  // surface_grid.h; the rules of sampling/surface_resampler.h) into `out`
+  // (allocated by the caller: the grid's size, the volume's channels). The
+  // default says the renderer cannot.
+  virtual Result<void> resample_points(const SurfaceGrid& points, const SampleSettings& settings, Image& out);
   // Every output pixel at its own delay (the time map and Liquid Time): the
   // volume at age delay(p) = map[p] * scale + offset frames (0 = newest),
   // clamped to the frames held, linear between the two nearest frames (1/256

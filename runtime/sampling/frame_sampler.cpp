@@ -60,18 +60,68 @@ Result<void> FrameSampler::sample(const Plane& plane, Frame& out) {
   STFX_TRY(components_[0]->resample(plane, luma_settings_, scratch_.planes[0]));
   const int channels = out.format.channels();
   if (to == ColourModel::Grey || to == ColourModel::GreyAlpha) {  // luma only
-    const std::uint8_t* y = scratch_.planes[0].pixels.data();
-    std::uint8_t* dst = out.planes[0].pixels.data();
-    const std::size_t count = static_cast<std::size_t>(output_.width) * output_.height;
-    for (std::size_t k = 0; k < count; ++k, dst += channels) {
-      dst[0] = y_to_grey(y[k]);
-      if (channels == 2) dst[1] = 255;
-    }
+    grey_from_luma(out);
     return {};
   }
   const Plane chroma = subsampled_plane(plane, 2, 2, 1);
   STFX_TRY(components_[1]->resample(chroma, chroma_settings_, scratch_.planes[1]));
   STFX_TRY(components_[2]->resample(chroma, chroma_settings_, scratch_.planes[2]));
+#pragma omp parallel for schedule(static) num_threads(luma_settings_.threads) if (luma_settings_.threads > 1)
+  for (int j = 0; j < output_.height; ++j) {
+    yuv_planes_to_rgb(scratch_.planes[0].row(j), scratch_.planes[1].row(j), scratch_.planes[2].row(j),
+                      out.planes[0].row(j), output_.width, channels);
+  }
+  return {};
+}
+
+void FrameSampler::grey_from_luma(Frame& out) const {
+  const int channels = out.format.channels();
+  const std::uint8_t* y = scratch_.planes[0].pixels.data();
+  std::uint8_t* dst = out.planes[0].pixels.data();
+  const std::size_t count = static_cast<std::size_t>(output_.width) * output_.height;
+  for (std::size_t k = 0; k < count; ++k, dst += channels) {
+    dst[0] = y_to_grey(y[k]);
+    if (channels == 2) dst[1] = 255;
+  }
+}
+
+std::pair<int, int> FrameSampler::chroma_size() const {
+  if (source_.model != ColourModel::Yuv420) return {0, 0};
+  const ColourModel to = output_.model;
+  if (to == ColourModel::Yuv420) return {(output_.width + 1) / 2, (output_.height + 1) / 2};
+  if (to == ColourModel::Grey || to == ColourModel::GreyAlpha) return {0, 0};
+  return {output_.width, output_.height};
+}
+
+Result<void> FrameSampler::sample(const SurfaceGrid& luma, const SurfaceGrid* chroma, Frame& out) {
+  if (components_.size() != static_cast<std::size_t>(source_.plane_count())) {
+    return internal_error("frame sampler: one renderer per component of the clip");
+  }
+  const auto [cw, ch] = chroma_size();
+  if (cw > 0 && (chroma == nullptr || chroma->width != cw || chroma->height != ch)) {
+    return internal_error("frame sampler: a YUV clip's surface frame needs its chroma grid");
+  }
+  const ColourModel from = source_.model;
+  const ColourModel to = output_.model;
+  if (from != ColourModel::Yuv420) {
+    Frame& target = convert_ ? scratch_ : out;
+    STFX_TRY(components_[0]->resample_points(luma, luma_settings_, target.planes[0]));
+    if (convert_) convert_frame(scratch_, out, luma_settings_.threads);
+    return {};
+  }
+  if (to == ColourModel::Yuv420) {
+    STFX_TRY(components_[0]->resample_points(luma, luma_settings_, out.planes[0]));
+    STFX_TRY(components_[1]->resample_points(*chroma, chroma_settings_, out.planes[1]));
+    return components_[2]->resample_points(*chroma, chroma_settings_, out.planes[2]);
+  }
+  STFX_TRY(components_[0]->resample_points(luma, luma_settings_, scratch_.planes[0]));
+  if (cw == 0) {
+    grey_from_luma(out);
+    return {};
+  }
+  STFX_TRY(components_[1]->resample_points(*chroma, chroma_settings_, scratch_.planes[1]));
+  STFX_TRY(components_[2]->resample_points(*chroma, chroma_settings_, scratch_.planes[2]));
+  const int channels = out.format.channels();
 #pragma omp parallel for schedule(static) num_threads(luma_settings_.threads) if (luma_settings_.threads > 1)
   for (int j = 0; j < output_.height; ++j) {
     yuv_planes_to_rgb(scratch_.planes[0].row(j), scratch_.planes[1].row(j), scratch_.planes[2].row(j),

@@ -9,10 +9,12 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "core/result.h"
 #include "geometry/plane.h"
+#include "geometry/surface_grid.h"
 #include "render/renderer.h"
 #include "sampling/resampler.h"
 #include "stv/frame.h"
@@ -38,12 +40,24 @@ class FrameSampler {
   // (on the software renderer). Fails only when a renderer fails.
   Result<void> sample(const Plane& plane, Frame& out);
 
+  // The same on a surface (geometry/surface_grid.h): `luma` holds the points
+  // of the output's pixels in the coordinates of the clip's full-resolution
+  // component; `chroma`, for YUV clips whose output needs chroma, the points
+  // of chroma_size()'s pixels in the chroma components' coordinates
+  // (SurfacePath::fill with ComponentScale{2, 2}).
+  Result<void> sample(const SurfaceGrid& luma, const SurfaceGrid* chroma, Frame& out);
+  // The chroma grid's size: half the output's (rounded up) for YUV outputs, the output's
+  // for RGB(A) outputs of YUV clips, 0 x 0 where no chroma is sampled.
+  [[nodiscard]] std::pair<int, int> chroma_size() const;
+
  private:
   std::vector<Renderer*> components_;
   FrameFormat source_;
   FrameFormat output_;
   SampleSettings luma_settings_;
   SampleSettings chroma_settings_;
+  // Writes the luma-only output (grey from a YUV clip's Y) from scratch_.
+  void grey_from_luma(Frame& out) const;
   Frame scratch_;  // sampled in the clip's own model when a conversion follows
   bool convert_ = false;
 };

@@ -1,7 +1,8 @@
-// Internal to config_parse: checked access to the nodes of a parsed TOML
-// document. Every problem becomes one BadInput line
+// Checked access to the nodes of a parsed TOML document, for the readers of
+// the config (control/config_parse) and of surface files
+// (geometry/surface_file). Every problem becomes one BadInput line
 // "FILE:LINE:COLUMN: KEY.PATH: problem (expected ...)" at the node's position
-// (a missing key: at its table's position). Not part of the public API.
+// (a missing key: at its table's position).
 #pragma once
 
 #include <array>
@@ -18,7 +19,7 @@
 #include "core/enum_names.h"
 #include "core/result.h"
 
-namespace stfx::config_detail {
+namespace stfx::toml_reading {
 
 // Where the document came from: the name used in messages and the folder
 // relative paths are resolved against.
@@ -42,6 +43,10 @@ std::string type_name(const toml::node& node);
 std::string in_quotes(std::string_view text);
 // "a, b or c"
 std::string one_of(std::initializer_list<std::string_view> names);
+
+// toml++'s description of a syntax error (toml::parse_error) as one line:
+// newlines and control characters escaped.
+std::string syntax_problem(std::string_view description);
 
 Error error_at(const Context& ctx, const toml::source_region& where, const std::string& path,
                const std::string& problem);
@@ -119,4 +124,4 @@ class TableReader {
 // PATH" otherwise (PLACE from get_path_with_place). Empty paths pass.
 Result<void> check_input_file(const std::string& path, const std::string& place);
 
-}  // namespace stfx::config_detail
+}  // namespace stfx::toml_reading

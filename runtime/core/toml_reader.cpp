@@ -1,5 +1,5 @@
 // Checked access to the nodes of a parsed TOML document (see config_reader.h).
-#include "control/config_reader.h"
+#include "core/toml_reader.h"
 
 #include <algorithm>
 #include <charconv>
@@ -10,7 +10,7 @@
 
 #include "core/text_file.h"
 
-namespace stfx::config_detail {
+namespace stfx::toml_reading {
 
 namespace {
 
@@ -362,4 +362,33 @@ Result<const toml::array*> TableReader::array(std::string_view key) const {
   return array_value(ctx_, *n, sub(key));
 }
 
-}  // namespace stfx::config_detail
+// toml++'s description of a syntax error as one line:
+// "Error while parsing key-value pair: expected '='" -> "expected '=' (while parsing key-value pair)"
+std::string syntax_problem(std::string_view description) {
+  // toml++ quotes what it saw as is: a stray '\r' (found by fuzz/config_fuzz)
+  // or another control character must not break the one-line error.
+  std::string text;
+  for (const char c : description) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (c == '\n') {
+      text += ' ';
+    } else if (c == '\r') {
+      text += "\\r";
+    } else if ((byte < 0x20 && c != '\t') || byte == 0x7f) {
+      constexpr char kHex[] = "0123456789ABCDEF";
+      text += "\\u00";
+      text += kHex[byte >> 4];
+      text += kHex[byte & 15];
+    } else {
+      text += c;
+    }
+  }
+  const std::string lead = "Error while parsing ";
+  const std::size_t colon = text.find(": ");
+  if (text.rfind(lead, 0) == 0 && colon != std::string::npos)
+    return "TOML syntax error: " + text.substr(colon + 2) + " (while parsing " +
+           text.substr(lead.size(), colon - lead.size()) + ")";
+  return "TOML syntax error: " + text;
+}
+
+}  // namespace stfx::toml_reading
