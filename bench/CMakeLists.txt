@@ -35,3 +35,8 @@ add_executable(render_bench render_bench.cpp)
 target_link_libraries(render_bench PRIVATE stfx_backends stfx_io stfx_core benchmark::benchmark)
 target_include_directories(render_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 stfx_warnings(render_bench)
+
+add_executable(surface_bench surface_bench.cpp)
+target_link_libraries(surface_bench PRIVATE stfx_core benchmark::benchmark)
+target_include_directories(surface_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+stfx_warnings(surface_bench)

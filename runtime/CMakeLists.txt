@@ -19,6 +19,7 @@ add_library(stfx_core STATIC
   sampling/surface_frames.cpp
   sampling/kernels_hwy.cpp
   sampling/kernels_hwy_cubic.cpp
+  sampling/kernels_hwy_points.cpp
   sampling/colour.cpp
   sampling/frame_sampler.cpp
   render/renderer.cpp
@@ -30,7 +31,7 @@ target_link_libraries(stfx_core PUBLIC glm::glm PRIVATE OpenMP::OpenMP_CXX PkgCo
 # and resampler.cpp's generic float paths (border pixels, which the GLES
 # shader mirrors) must round alike on every CPU: where FMA is baseline (arm)
 # GCC would otherwise fuse their separate multiplies and adds.
-set_source_files_properties(sampling/kernels_hwy.cpp sampling/kernels_hwy_cubic.cpp sampling/resampler.cpp
+set_source_files_properties(sampling/kernels_hwy.cpp sampling/kernels_hwy_cubic.cpp sampling/kernels_hwy_points.cpp sampling/resampler.cpp
                             sampling/surface_resampler.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 stfx_warnings(stfx_core)
 

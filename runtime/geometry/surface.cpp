@@ -61,7 +61,7 @@ glm::dvec3 spline_point(const SplineSurface& s, double u, double v) {
       weight += w;
     }
   }
-  return sum / weight;
+  return s.weights.empty() ? sum : sum / weight;  // a non-rational basis sums to 1 (as the grid rows)
 }
 
 std::optional<glm::dvec3> mesh_point(const MeshSurface& mesh, double u, double v) {

@@ -187,11 +187,17 @@ void PreparedSurface::row(int j, glm::dvec3* out, std::uint8_t* has) const {
         }
         curve[c] = sum;
       }
+      const bool rational = !s.weights.empty();
       for (int i = 0; i < width_; ++i) {
         const double* nu = &basis_u_[static_cast<std::size_t>(i) * (p + 1)];
         const int first = span_u_[i] - p;
         glm::dvec4 sum(0.0);
         for (int a = 0; a <= p; ++a) sum += nu[a] * curve[first + a];
+        if (!rational) {  // the basis sums to 1: no division
+          has[i] = 1;
+          out[i] = glm::dvec3(sum);
+          continue;
+        }
         has[i] = sum.w != 0.0 ? 1 : 0;
         out[i] = has[i] ? glm::dvec3(sum) / sum.w : glm::dvec3(0.0);
       }

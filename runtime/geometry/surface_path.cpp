@@ -43,8 +43,13 @@ double snap(double value) {
   return std::abs(snapped - value) < 1e-9 ? snapped : value;
 }
 
+// Rounded half up to 1/65536 voxel: floor(value * 65536 + 0.5), for
+// |value| < kGridLimit, as a truncation corrected for negative numbers
+// (std::floor is a sequence of bit operations on baseline x86-64).
 std::int32_t to_grid(double value) {
-  return static_cast<std::int32_t>(std::llround(value * kGridOne));
+  const double scaled = value * kGridOne + 0.5;  // exact: a power of two, then a half
+  const auto truncated = static_cast<std::int32_t>(scaled);
+  return truncated - (static_cast<double>(truncated) > scaled ? 1 : 0);
 }
 
 }  // namespace
@@ -198,6 +203,10 @@ Result<std::optional<Plane>> SurfacePath::fill(int k, const FillOptions& options
   }
   const double cx = (scale.sx - 1) / 2.0;
   const double cy = (scale.sy - 1) / 2.0;
+  // Multiplications, not divisions: the scales are 1 or 2, whose inverses
+  // are exact.
+  const double inv_sx = 1.0 / scale.sx;
+  const double inv_sy = 1.0 / scale.sy;
   int off_plane = 0;
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) reduction(+ : off_plane)
   for (int j = 0; j < height; ++j) {
@@ -210,8 +219,8 @@ Result<std::optional<Plane>> SurfacePath::fill(int k, const FillOptions& options
     const std::size_t base = grid.index(0, j);
     for (int i = 0; i < width; ++i) {
       const glm::dvec3 p = points[i];
-      const double x = (p.x - cx) / scale.sx;
-      const double y = (p.y - cy) / scale.sy;
+      const double x = (p.x - cx) * inv_sx;
+      const double y = (p.y - cy) * inv_sy;
       const bool inside =
           has[i] != 0 && std::abs(x) < kGridLimit && std::abs(y) < kGridLimit && std::abs(p.z) < kGridLimit;
       if (plane) {

@@ -30,6 +30,20 @@ inline bool walks_along_x(const FixedWalk& w) {
   return w.dx == (std::int64_t{1} << 32) && w.dy == 0 && w.dt == 0;
 }
 
+// Points given one by one, not along a walk (surfaces: geometry/
+// surface_grid.h): n of them in 16.16 fixed point, every one inside the
+// kernels' interior (the caller checks each). Each point's bytes are the
+// scalar twin's at that point (its walk standing still there); out holds
+// n pixels.
+struct PointRun {
+  const std::int32_t* x;
+  const std::int32_t* y;
+  const std::int32_t* t;
+  int n;
+};
+void linear_points_simd(int channels, const RowGeometry& g, const PointRun& points, std::uint8_t* out);
+void nearest_points_simd(int channels, const RowGeometry& g, const PointRun& points, std::uint8_t* out);
+
 // What the *_run_simd dispatchers share (kernels_hwy.cpp, kernels_hwy_cubic.cpp).
 using ChannelKernel = void (*)(const RowGeometry&, FixedWalk, int, int, std::uint8_t*);
 

@@ -1,7 +1,9 @@
 #include "sampling/surface_resampler.h"
 
 #include <bit>
+#include <cmath>
 #include <cstring>
+#include <utility>
 
 #include "sampling/generic_samples.h"
 #include "sampling/kernels_fixed.h"
@@ -12,6 +14,9 @@ namespace stfx {
 namespace {
 
 using generic::Geometry;
+
+// The widest grid (the output sizes CLI sizes allow: 32768).
+constexpr int kMaxGridWidth = 32768;
 
 // The interior of the fixed-point kernels along one axis of `size` voxels:
 // the limits resampler.cpp's plan_row() clips plane rows to.
@@ -33,50 +38,76 @@ Interior interior(Interpolation interpolation, int size) {
   return {0, -1};
 }
 
+// One pixel that is not a kernel point: background, or the generic path.
+template <int C, Interpolation I>
+inline void sample_generic(const Geometry& g, const SurfaceGrid& grid, std::size_t at, const SampleSettings& settings,
+                           std::uint8_t* px) {
+  const std::int32_t gx = grid.x[at];
+  const double x = gx / kGridOne;
+  const double y = grid.y[at] / kGridOne;
+  const double t = grid.t[at] / kGridOne;
+  if (gx == kNoPoint || !generic::inside(g, x, y, t)) {
+    std::memcpy(px, settings.background.data(), C);
+  } else if constexpr (I == Interpolation::Nearest) {
+    generic::sample_nearest<C>(g, x, y, t, px);
+  } else if constexpr (I == Interpolation::Linear) {
+    generic::sample_linear<C>(g, x, y, t, px);
+  } else {
+    generic::sample_cubic<C>(g, x, y, t, px);
+  }
+}
+
+// Each row in runs: consecutive points inside the kernels' interior go to
+// the vector kernels (cubic: the scalar twin point by point), the others
+// one by one to the generic path.
 template <int C, Interpolation I>
 void sample_rows(const Geometry& g, const SurfaceGrid& grid, Image& out, const SampleSettings& settings) {
   const kernels::RowGeometry rg{g.w, g.h, g.d, g.row_bytes, g.frames, g.shift, g.mask, g.strip_bytes, g.frame_pitch};
-  const Interior ix = interior(I, g.w);
-  const Interior iy = interior(I, g.h);
-  const Interior it = interior(I, g.d);
+  // The interior in grid units: x == kNoPoint (INT32_MIN) is never inside.
+  const auto bounds = [](const Interior& in) {
+    return std::pair{static_cast<std::int32_t>(std::ceil(in.lo * kGridOne)),
+                     static_cast<std::int32_t>(std::floor(in.hi * kGridOne))};
+  };
+  const auto [x_lo, x_hi] = bounds(interior(I, g.w));
+  const auto [y_lo, y_hi] = bounds(interior(I, g.h));
+  const auto [t_lo, t_hi] = bounds(interior(I, g.d));
   const int width = grid.width;
 #pragma omp parallel for schedule(static) num_threads(settings.threads) if (settings.threads > 1)
   for (int j = 0; j < grid.height; ++j) {
     std::uint8_t* row = out.row(j);
     const std::size_t base = grid.index(0, j);
+    const std::int32_t* xs = &grid.x[base];
+    const std::int32_t* ys = &grid.y[base];
+    const std::int32_t* ts = &grid.t[base];
+    // Which points the kernels take, all at once (a loop the compiler
+    // vectorises), then the runs of them.
+    std::uint8_t kernel_point[kMaxGridWidth];
     for (int i = 0; i < width; ++i) {
-      std::uint8_t* px = row + static_cast<std::size_t>(i) * C;
-      const std::int32_t gx = grid.x[base + i];
-      const double x = gx / kGridOne;
-      const double y = grid.y[base + i] / kGridOne;
-      const double t = grid.t[base + i] / kGridOne;
-      if (gx == kNoPoint || !generic::inside(g, x, y, t)) {
-        std::memcpy(px, settings.background.data(), C);
+      kernel_point[i] = static_cast<std::uint8_t>((xs[i] >= x_lo) & (xs[i] <= x_hi) & (ys[i] >= y_lo) &
+                                                  (ys[i] <= y_hi) & (ts[i] >= t_lo) & (ts[i] <= t_hi));
+    }
+    for (int i = 0; i < width;) {
+      if (kernel_point[i] == 0) {
+        sample_generic<C, I>(g, grid, base + i, settings, row + static_cast<std::size_t>(i) * C);
+        ++i;
         continue;
       }
-      if (x >= ix.lo && x <= ix.hi && y >= iy.lo && y <= iy.hi && t >= it.lo && t <= it.hi) {
-        const kernels::FixedWalk walk{std::int64_t{gx} << 16,
-                                      std::int64_t{grid.y[base + i]} << 16,
-                                      std::int64_t{grid.t[base + i]} << 16,
-                                      0,
-                                      0,
-                                      0};
-        if constexpr (I == Interpolation::Nearest) {
-          kernels::nearest_run_fixed<C>(rg, walk, i, i, row);
-        } else if constexpr (I == Interpolation::Linear) {
-          kernels::linear_run_fixed<C>(rg, walk, i, i, row);
-        } else {
-          kernels::cubic_run_fixed<C>(rg, walk, i, i, row);
-        }
-        continue;
-      }
+      int end = i + 1;
+      while (end < width && kernel_point[end] != 0) ++end;
+      const kernels::PointRun run{xs + i, ys + i, ts + i, end - i};
+      std::uint8_t* to = row + static_cast<std::size_t>(i) * C;
       if constexpr (I == Interpolation::Nearest) {
-        generic::sample_nearest<C>(g, x, y, t, px);
+        kernels::nearest_points_simd(C, rg, run, to);
       } else if constexpr (I == Interpolation::Linear) {
-        generic::sample_linear<C>(g, x, y, t, px);
+        kernels::linear_points_simd(C, rg, run, to);
       } else {
-        generic::sample_cubic<C>(g, x, y, t, px);
+        for (int k = 0; k < run.n; ++k) {
+          const kernels::FixedWalk walk{
+              std::int64_t{run.x[k]} << 16, std::int64_t{run.y[k]} << 16, std::int64_t{run.t[k]} << 16, 0, 0, 0};
+          kernels::cubic_run_fixed<C>(rg, walk, k, k, to);
+        }
       }
+      i = end;
     }
   }
 }
@@ -103,6 +134,7 @@ Result<void> resample_points(const VolumeView& volume, const SurfaceGrid& grid, 
   if (out.layout.width != grid.width || out.layout.height != grid.height || out.layout.channels != volume.channels) {
     return internal_error("resample_points: the output is not the grid's size or the volume's channels");
   }
+  if (grid.width > kMaxGridWidth) return bad_input("surfaces sample outputs at most 32768 pixels wide");
   if (volume.width > kGridLimit || volume.height > kGridLimit || volume.depth > kGridLimit) {
     return bad_input("surfaces sample volumes of at most 32767 voxels along each axis; this one is " +
                      std::to_string(volume.width) + " x " + std::to_string(volume.height) + " x " +

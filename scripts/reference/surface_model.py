@@ -256,8 +256,7 @@ def main():
     pts, has = frame_points(doc, toml_path, (W, H, D), k, u, v)
     big = np.abs(pts).max(axis=-1) >= 32767
     has &= ~big
-    scaled = np.where(has[..., None], pts, 0) * 65536  # the grid's 16.16 points, rounded half away from 0
-    pts = np.sign(scaled) * np.floor(np.abs(scaled) + 0.5) / 65536
+    pts = np.floor(np.where(has[..., None], pts, 0) * 65536 + 0.5) / 65536  # the grid's 16.16 points, half up
     sample(volume, pts, has, interp).tofile(out_path)
 
 

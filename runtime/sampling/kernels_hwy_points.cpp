@@ -1,0 +1,258 @@
+// Portable SIMD kernels (Google Highway) for surfaces: nearest and linear at
+// points given one by one (geometry/surface_grid.h's 16.16 fixed point),
+// not along a walk. A vector of lanes is that many consecutive points; the
+// taps and the integer blend are the walk kernels' (kernels_hwy.cpp), so
+// each point's bytes are those of the scalar twin (kernels_fixed.h) at that
+// point on every target.
+#include <cstdint>
+#include <cstring>
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "sampling/kernels_hwy_points.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+#include "sampling/kernels_hwy-inl.h"
+#include "sampling/kernels_hwy.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace stfx::kernels::HWY_NAMESPACE {
+
+// Point k as the walk kernels' 32.32 position, standing still.
+HWY_INLINE FixedWalk point_walk(const PointRun& p, int k) {
+  return {std::int64_t{p.x[k]} << 16, std::int64_t{p.y[k]} << 16, std::int64_t{p.t[k]} << 16, 0, 0, 0};
+}
+
+template <int C>
+HWY_INLINE void linear_points_twin(const RowGeometry& g, const PointRun& p, int from, int to, std::uint8_t* out) {
+  for (int k = from; k < to; ++k) linear_run_fixed<C>(g, point_walk(p, k), k, k, out);
+}
+template <int C>
+HWY_INLINE void nearest_points_twin(const RowGeometry& g, const PointRun& p, int from, int to, std::uint8_t* out) {
+  for (int k = from; k < to; ++k) nearest_run_fixed<C>(g, point_walk(p, k), k, k, out);
+}
+
+#if HWY_TARGET == HWY_SCALAR
+template <int C>
+void LinearPoints(const RowGeometry& g, const PointRun& p, std::uint8_t* out) {
+  linear_points_twin<C>(g, p, 0, p.n, out);
+}
+template <int C>
+void NearestPoints(const RowGeometry& g, const PointRun& p, std::uint8_t* out) {
+  nearest_points_twin<C>(g, p, 0, p.n, out);
+}
+#else
+
+// Lanes' 16.16 coordinates as the walk's whole part and 32 fraction bits.
+HWY_INLINE void split(const std::int32_t* at, V& whole, VU& fraction) {
+  const V v = hn::LoadU(D(), at);
+  whole = hn::ShiftRight<16>(v);
+  fraction = hn::ShiftLeft<16>(hn::BitCast(DU(), v));
+}
+
+template <int C>
+void LinearPoints(const RowGeometry& g, const PointRun& p, std::uint8_t* out) {
+  const D d;
+  const int n = static_cast<int>(hn::Lanes(d));
+  if (n > kMaxLanes || n < 4) {
+    linear_points_twin<C>(g, p, 0, p.n, out);
+    return;
+  }
+  const V row_bytes = hn::Set(d, static_cast<std::int32_t>(g.row_bytes));
+  const V last_row = hn::Set(d, g.h - 1);
+  const V last_frame = hn::Set(d, g.d - 1);
+  const V one = hn::Set(d, 1);
+  constexpr bool kOneWord = 2 * C <= 4;
+  TapSource source(g);
+  int k = 0;
+  for (; k + n <= p.n; k += n) {
+    V x_whole, y_whole, t_whole;
+    VU x_fraction, y_fraction, t_fraction;
+    split(p.x + k, x_whole, x_fraction);
+    split(p.y + k, y_whole, y_fraction);
+    split(p.t + k, t_whole, t_fraction);
+    const V wx = x_weight(x_fraction);
+    const V y0 = hn::Mul(y_whole, row_bytes);
+    const V y1 = hn::Add(y0, hn::IfThenElseZero(hn::Lt(y_whole, last_row), row_bytes));
+    const V c0 = column<C>(x_whole, g);
+    const V c1 = column<C>(hn::Add(x_whole, one), g);
+    const V far_t = hn::Min(hn::Add(t_whole, one), last_frame);
+    V near = hn::Zero(d);
+    V far = near;
+    if (source.gather) {
+      near = source.frame_offset(t_whole);
+      far = source.frame_offset(far_t);
+    } else {
+      hn::Store(t_whole, d, source.frame[0]);
+      hn::Store(far_t, d, source.frame[1]);
+    }
+    const auto taps = [&](int f, V frame_offset, V row_offset, V& left, V& right) HWY_ATTR
+        __attribute__((always_inline)) {
+      left = source.word(f, frame_offset, hn::Add(row_offset, c0));
+      if constexpr (kOneWord) {
+        right = hn::ShiftRight<8 * C>(left);
+      } else {
+        right = source.word(f, frame_offset, hn::Add(row_offset, c1));
+      }
+    };
+    V a0, a1, b0, b1, c0w, c1w, e0, e1;
+    taps(0, near, y0, a0, a1);
+    taps(0, near, y1, b0, b1);
+    taps(1, far, y0, c0w, c1w);
+    taps(1, far, y1, e0, e1);
+    const V wy = weight15(y_fraction);
+    const V wt = weight15(t_fraction);
+    V packed = hn::Zero(d);
+    for (int c = 0; c < C; ++c) {
+      const auto along_x = [&](V left, V right) HWY_ATTR __attribute__((always_inline)) {
+        return lerp15(tap_of(left, c), tap_of(right, c), wx);
+      };
+      const V near_plane = lerp15(along_x(a0, a1), along_x(b0, b1), wy);
+      const V far_plane = lerp15(along_x(c0w, c1w), along_x(e0, e1), wy);
+      const V value = rounded_byte(lerp15(near_plane, far_plane, wt));
+      packed = c == 0 ? value : hn::Or(packed, hn::ShiftLeftSame(value, 8 * c));
+    }
+    store_pixels<C>(packed, out + static_cast<std::size_t>(k) * C);
+    if constexpr (kOneWord) {
+      // Taps straddling two strips: their word held the wrong right tap.
+      const auto redo = hn::Ne(c1, hn::Add(c0, hn::Set(d, C)));
+      if (!hn::AllFalse(d, redo)) {
+        HWY_ALIGN std::int32_t lanes[kMaxLanes];
+        hn::Store(hn::VecFromMask(d, redo), d, lanes);
+        for (int lane = 0; lane < n; ++lane) {
+          if (lanes[lane] != 0) linear_points_twin<C>(g, p, k + lane, k + lane + 1, out);
+        }
+      }
+    }
+  }
+  linear_points_twin<C>(g, p, k, p.n, out);
+}
+
+template <int C>
+void NearestPoints(const RowGeometry& g, const PointRun& p, std::uint8_t* out) {
+  const D d;
+  const int n = static_cast<int>(hn::Lanes(d));
+  if (n > kMaxLanes || n < 4) {
+    nearest_points_twin<C>(g, p, 0, p.n, out);
+    return;
+  }
+  const V row_bytes = hn::Set(d, static_cast<std::int32_t>(g.row_bytes));
+  const V zero = hn::Zero(d);
+  const V half = hn::Set(d, 1 << 15);
+  const V last_column = hn::Set(d, g.w - 1);
+  const V last_row = hn::Set(d, g.h - 1);
+  const V last_frame = hn::Set(d, g.d - 1);
+  TapSource source(g);
+  int k = 0;
+  for (; k + n <= p.n; k += n) {
+    // floor(p + 0.5), clamped: the twin's rounding.
+    const auto index = [&](const std::int32_t* at, V last) HWY_ATTR __attribute__((always_inline)) {
+      return hn::Min(hn::Max(hn::ShiftRight<16>(hn::Add(hn::LoadU(d, at), half)), zero), last);
+    };
+    const V x = index(p.x + k, last_column);
+    const V y = index(p.y + k, last_row);
+    const V t = index(p.t + k, last_frame);
+    V frame_offset = zero;
+    if (source.gather) {
+      frame_offset = source.frame_offset(t);
+    } else {
+      hn::Store(t, d, source.frame[0]);
+    }
+    const V word = source.word(0, frame_offset, hn::Add(hn::Mul(y, row_bytes), column<C>(x, g)));
+    store_pixels<C>(word, out + static_cast<std::size_t>(k) * C);
+  }
+  nearest_points_twin<C>(g, p, k, p.n, out);
+}
+#endif
+
+// One plain function per kernel and channel count (HWY_EXPORT takes those).
+#define STFX_POINTS_PER_CHANNELS(kernel)                                       \
+  void kernel##1(const RowGeometry& g, const PointRun& p, std::uint8_t* out) { \
+    kernel<1>(g, p, out);                                                      \
+  } /* NOLINT */                                                               \
+  void kernel##2(const RowGeometry& g, const PointRun& p, std::uint8_t* out) { \
+    kernel<2>(g, p, out);                                                      \
+  } /* NOLINT */                                                               \
+  void kernel##3(const RowGeometry& g, const PointRun& p, std::uint8_t* out) { \
+    kernel<3>(g, p, out);                                                      \
+  } /* NOLINT */                                                               \
+  void kernel##4(const RowGeometry& g, const PointRun& p, std::uint8_t* out) { \
+    kernel<4>(g, p, out);                                                      \
+  } /* NOLINT */
+STFX_POINTS_PER_CHANNELS(LinearPoints)
+STFX_POINTS_PER_CHANNELS(NearestPoints)
+
+}  // namespace stfx::kernels::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace stfx::kernels {
+namespace {
+
+// Frames over 2 GiB (offsets beyond 32 bits): the scalar twins.
+template <int C>
+void twins(const RowGeometry& g, const PointRun& p, std::uint8_t* out, bool linear) {
+  for (int k = 0; k < p.n; ++k) {
+    const FixedWalk w{std::int64_t{p.x[k]} << 16, std::int64_t{p.y[k]} << 16, std::int64_t{p.t[k]} << 16, 0, 0, 0};
+    if (linear) {
+      linear_run_fixed<C>(g, w, k, k, out);
+    } else {
+      nearest_run_fixed<C>(g, w, k, k, out);
+    }
+  }
+}
+
+void twins_for(int channels, const RowGeometry& g, const PointRun& p, std::uint8_t* out, bool linear) {
+  switch (channels) {
+    case 1:
+      return twins<1>(g, p, out, linear);
+    case 2:
+      return twins<2>(g, p, out, linear);
+    case 3:
+      return twins<3>(g, p, out, linear);
+    default:
+      return twins<4>(g, p, out, linear);
+  }
+}
+
+}  // namespace
+
+HWY_EXPORT(LinearPoints1);
+HWY_EXPORT(LinearPoints2);
+HWY_EXPORT(LinearPoints3);
+HWY_EXPORT(LinearPoints4);
+HWY_EXPORT(NearestPoints1);
+HWY_EXPORT(NearestPoints2);
+HWY_EXPORT(NearestPoints3);
+HWY_EXPORT(NearestPoints4);
+
+void linear_points_simd(int channels, const RowGeometry& g, const PointRun& points, std::uint8_t* out) {
+  if (!frame_offsets_fit(g)) return twins_for(channels, g, points, out, true);
+  switch (channels) {
+    case 1:
+      return HWY_DYNAMIC_DISPATCH(LinearPoints1)(g, points, out);
+    case 2:
+      return HWY_DYNAMIC_DISPATCH(LinearPoints2)(g, points, out);
+    case 3:
+      return HWY_DYNAMIC_DISPATCH(LinearPoints3)(g, points, out);
+    default:
+      return HWY_DYNAMIC_DISPATCH(LinearPoints4)(g, points, out);
+  }
+}
+
+void nearest_points_simd(int channels, const RowGeometry& g, const PointRun& points, std::uint8_t* out) {
+  if (!frame_offsets_fit(g)) return twins_for(channels, g, points, out, false);
+  switch (channels) {
+    case 1:
+      return HWY_DYNAMIC_DISPATCH(NearestPoints1)(g, points, out);
+    case 2:
+      return HWY_DYNAMIC_DISPATCH(NearestPoints2)(g, points, out);
+    case 3:
+      return HWY_DYNAMIC_DISPATCH(NearestPoints3)(g, points, out);
+    default:
+      return HWY_DYNAMIC_DISPATCH(NearestPoints4)(g, points, out);
+  }
+}
+
+}  // namespace stfx::kernels
+#endif
