@@ -141,11 +141,28 @@ int write_points(const char* path) {
   return out ? 0 : 1;
 }
 
+// The NURBS surface sampled (RGB, linear), for comparing with VTK's bytes.
+int write_image(const char* path) {
+  SurfacePath surfaces = nurbs_path();
+  SurfaceGrid grid;
+  grid.allocate(kW, kH);
+  (void)surfaces.fill(0, {}, grid);
+  Image out;
+  out.allocate({kW, kH, 3});
+  SampleSettings settings;
+  settings.threads = 2;
+  (void)resample_points(volume(3).view(), grid, out, settings);
+  std::ofstream file(path, std::ios::binary);
+  file.write(reinterpret_cast<const char*>(out.pixels.data()), static_cast<std::streamsize>(out.pixels.size()));
+  return file ? 0 : 1;
+}
+
 }  // namespace
 }  // namespace stfx
 
 int main(int argc, char** argv) {
   if (argc == 3 && std::strcmp(argv[1], "--write-points") == 0) return stfx::write_points(argv[2]);
+  if (argc == 3 && std::strcmp(argv[1], "--write-image") == 0) return stfx::write_image(argv[2]);
   benchmark::AddCustomContext("cpu_simd_flags", stfx::bench::cpu_simd_flags());
   benchmark::AddCustomContext("portable_kernels", stfx::portable_kernel_target());
   benchmark::Initialize(&argc, argv);

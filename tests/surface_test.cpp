@@ -209,6 +209,62 @@ TEST(Surfaces, ThePointsPathAgreesWithThePlanePathOnPlanes) {
   }
 }
 
+// A bumpy bicubic net over the extent, t within the volume.
+Surface bumpy_nurbs() {
+  Surface s;
+  s.kind = SurfaceKind::Nurbs;
+  s.spline.columns = 6;
+  s.spline.rows = 5;
+  s.spline.degree_u = 3;
+  s.spline.degree_v = 3;
+  for (int b = 0; b < 5; ++b) {
+    for (int a = 0; a < 6; ++a) {
+      s.spline.points.emplace_back(-5 + 34.0 * a, -3 + 32.0 * b, 19 + 17 * std::sin(2.1 * a + 1.3 * b));
+      s.spline.weights.push_back(1.0 + 0.5 * ((a + b) % 3));
+    }
+  }
+  s.spline.knots_u = clamped_uniform_knots(6, 3);
+  s.spline.knots_v = clamped_uniform_knots(5, 3);
+  return s;
+}
+
+TEST(Surfaces, EveryPortableTargetSamplesPointsAlike) {
+  // Each target's points kernels against the scalar target's, for 1 to 4
+  // channels, in every voxel order (strips: taps straddling two strips).
+  SurfacePath path = path_of({bumpy_nurbs()}, Between::Explicit);
+  SurfaceGrid grid;
+  grid.allocate(160, 120);
+  ASSERT_TRUE(path.fill(0, {}, grid));
+  const std::vector<std::string> targets = portable_kernel_targets();
+  ASSERT_FALSE(targets.empty());
+  for (int channels = 1; channels <= 4; ++channels) {
+    for (const VoxelOrder order : {VoxelOrder::Rows, VoxelOrder::Strips, VoxelOrder::NarrowStrips}) {
+      MemoryBudget budget(std::uint64_t{1} << 30);
+      Volume volume = std::move(Volume::create({160, 120, channels}, 40, budget, "test", order).value());
+      const Volume source = test::coordinate_volume(160, 120, 40, channels);
+      for (std::size_t t = 0; t < 40; ++t) volume.push(source.frame_at(t));
+      for (const Interpolation interp : {Interpolation::Nearest, Interpolation::Linear}) {
+        SampleSettings settings;
+        settings.interpolation = interp;
+        std::vector<std::uint8_t> reference;
+        for (auto it = targets.rbegin(); it != targets.rend(); ++it) {  // the scalar one first
+          use_portable_kernel_target(*it);
+          Image out;
+          out.allocate({160, 120, channels});
+          ASSERT_TRUE(resample_points(volume.view(), grid, out, settings));
+          if (reference.empty()) {
+            reference = out.pixels;
+          } else {
+            EXPECT_EQ(out.pixels, reference) << *it << ", " << channels << " channels, order "
+                                             << static_cast<int>(order) << ", interp " << static_cast<int>(interp);
+          }
+        }
+        use_portable_kernel_target("");
+      }
+    }
+  }
+}
+
 TEST(Surfaces, WarpStartsAtTheFrontAndEndsAtTheBack) {
   const Volume volume = test::coordinate_volume(160, 120, 40, 3);
   const Plane front = plane_from_axes({-0.5, -0.5, 3.0}, {1, 0, 0.05}, {0, 1, 0});
