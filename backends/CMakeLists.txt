@@ -11,6 +11,7 @@ add_library(stfx_backends STATIC
   gles/gles_renderer.cpp
   gles/egl_context.cpp
   gles/row_plan.cpp
+  gles/point_grid_texture.cpp
   gles/gl_util.cpp
   gles/gles_view.cpp
   gles/import_pass.cpp

@@ -17,10 +17,16 @@
 // in the generic path's order. Float rounding may still differ (one level).
 // Linear's kernel part is the CPU kernels' integer blend, exactly; its
 // border parts the generic path's float blend.
+// Surfaces (u_points): each pixel's point comes from a texture of 16.16
+// fixed-point (x, y, t) (runtime/geometry/surface_grid.h), INT_MIN in x for
+// none; a point inside the kernels' interior (u_interior_lo/hi, in the same
+// units, as sampling/surface_resampler.cpp decides it) takes the kernel
+// part's arithmetic, any other inside the volume the border parts'.
 precision highp float;
 precision highp int;
 precision highp usampler2D;
 precision highp usampler2DArray;
+precision highp isampler2D;
 
 uniform usampler2DArray u_volume;  // one layer per ring slot
 uniform usampler2D u_rows;         // kRowTexels texels per output row (row_plan.h)
@@ -33,6 +39,10 @@ uniform int u_head;                // layer the next push writes
 uniform bool u_linear;             // else nearest (or cubic)
 uniform bool u_cubic;
 uniform vec4 u_background;         // 0..255 per channel
+uniform bool u_points;             // a surface: points from u_point_grid, not a plane's rows
+uniform isampler2D u_point_grid;   // (x, y, t) in 16.16 fixed point per output pixel
+uniform ivec3 u_interior_lo;       // the kernels' interior, 16.16 (inclusive)
+uniform ivec3 u_interior_hi;
 
 out vec4 o_colour;
 
@@ -155,21 +165,45 @@ ivec4 linear_fixed(ivec3 a, ivec3 b, int near_layer, int far_layer, int wx, int 
   return (lerp15(near_plane, far_plane, wt) + 64) >> 7;
 }
 
+// A 16.16 coordinate as the 32.32 (low word, high word) the plane path walks.
+uvec2 from_grid(int v) {
+  return uvec2(uint(v) << 16, uint(v >> 16));
+}
+
 void main() {
   ivec2 pixel = ivec2(gl_FragCoord.xy);  // (i, j); row j of the framebuffer is output row j
-  ivec4 plan = ivec4(texelFetch(u_rows, ivec2(0, pixel.y), 0));  // first, last, a, b
-  if (pixel.x < plan.x || pixel.x > plan.y) {
-    o_colour = u_background / 255.0;
-    return;
+  int base;
+  uvec2 px;
+  uvec2 py;
+  uvec2 pt;
+  if (u_points) {
+    ivec3 p = texelFetch(u_point_grid, pixel, 0).xyz;
+    // Inside the volume with VTK's 2^-17 tolerance: in 16.16 units exactly
+    // -0.5 .. size - 0.5 (the tolerance is half a unit).
+    ivec3 outer = u_size * 65536 - 32768;
+    if (p.x == int(0x80000000u) || any(lessThan(p, ivec3(-32768))) || any(greaterThan(p, outer))) {
+      o_colour = u_background / 255.0;
+      return;
+    }
+    base = all(greaterThanEqual(p, u_interior_lo)) && all(lessThanEqual(p, u_interior_hi)) ? 3 : 1;
+    px = from_grid(p.x);
+    py = from_grid(p.y);
+    pt = from_grid(p.z);
+  } else {
+    ivec4 plan = ivec4(texelFetch(u_rows, ivec2(0, pixel.y), 0));  // first, last, a, b
+    if (pixel.x < plan.x || pixel.x > plan.y) {
+      o_colour = u_background / 255.0;
+      return;
+    }
+    // Left border, kernel interior, right border: each part's own base.
+    base = pixel.x < plan.z ? 1 : (pixel.x <= plan.w ? 3 : 5);
+    uvec4 start_xy = texelFetch(u_rows, ivec2(base, pixel.y), 0);
+    uvec4 start_t = texelFetch(u_rows, ivec2(base + 1, pixel.y), 0);
+    uint i = uint(pixel.x);
+    px = add64(start_xy.xy, mul64(i, uvec2(u_step_lo.x, u_step_hi.x)));
+    py = add64(start_xy.zw, mul64(i, uvec2(u_step_lo.y, u_step_hi.y)));
+    pt = add64(start_t.xy, mul64(i, uvec2(u_step_lo.z, u_step_hi.z)));
   }
-  // Left border, kernel interior, right border: each part's own base.
-  int base = pixel.x < plan.z ? 1 : (pixel.x <= plan.w ? 3 : 5);
-  uvec4 start_xy = texelFetch(u_rows, ivec2(base, pixel.y), 0);
-  uvec4 start_t = texelFetch(u_rows, ivec2(base + 1, pixel.y), 0);
-  uint i = uint(pixel.x);
-  uvec2 px = add64(start_xy.xy, mul64(i, uvec2(u_step_lo.x, u_step_hi.x)));
-  uvec2 py = add64(start_xy.zw, mul64(i, uvec2(u_step_lo.y, u_step_hi.y)));
-  uvec2 pt = add64(start_t.xy, mul64(i, uvec2(u_step_lo.z, u_step_hi.z)));
 
   ivec3 last = u_size - 1;
   vec4 value;

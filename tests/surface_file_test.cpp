@@ -3,6 +3,7 @@
 // --surfaces` end to end (a plane as a surface file gives --planes' bytes).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -194,6 +195,41 @@ v = [0, 1, 0]
                           dir_.file("c.y4m"));
   ASSERT_EQ(c.exit_code, 0) << c.output;
   EXPECT_EQ(test::read_file(dir_.file("b.y4m")), test::read_file(dir_.file("c.y4m")));
+}
+
+TEST_F(SurfaceCli, EveryRendererRendersASurfaceFileAlike) {
+  // A bent NURBS surface: software, volumepro and (where EGL works) gles give
+  // the same frames with nearest.
+  test::write_file(dir_.file("bent.toml"), R"(slices = 4
+between = "warp"
+[[surface]]
+kind = "nurbs"
+size = [4, 3]
+degree = [3, 2]
+points = [[-0.5, -0.5, 2], [31, 0, 20], [63, -1, 5], [95.5, -0.5, 12],
+          [0, 31, 28], [31, 30, 3], [64, 32, 18], [95, 31, 29],
+          [-0.5, 63.5, 4], [31, 64, 22], [63, 63, 9], [95.5, 63.5, 16]]
+[[surface]]
+kind = "quadric"
+coefficients = [0.002, 0.003, 0, 0, 0, 0, -0.2, -0.2, -1, 25]
+)");
+  const std::string in = dir_.file("in.y4m");
+  std::string reference;
+  for (const std::string renderer : {"software", "volumepro", "gles"}) {
+    const std::string out = dir_.file(renderer + ".y4m");
+    auto run = test::run_stfx("render " + in + " --surfaces " + dir_.file("bent.toml") +
+                              " --interp nearest --renderer " + renderer + " -o " + out);
+    if (renderer == "gles" && run.exit_code != 0 && run.output.find("EGL") != std::string::npos) {
+      std::printf("gles: not available here (%s)\n", run.output.c_str());
+      continue;
+    }
+    ASSERT_EQ(run.exit_code, 0) << renderer << ": " << run.output;
+    if (reference.empty()) {
+      reference = test::read_file(out);
+    } else {
+      EXPECT_EQ(test::read_file(out), reference) << renderer;
+    }
+  }
 }
 
 TEST_F(SurfaceCli, BadSurfaceFilesAndMixedOptionsExitWithTwo) {

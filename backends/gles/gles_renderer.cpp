@@ -33,8 +33,10 @@
 #include "gles/gl_util.h"
 #include "gles/gles_view.h"
 #include "gles/import_pass.h"
+#include "gles/point_grid_texture.h"
 #include "gles/row_plan.h"
 #include "gles/shaders.h"  // generated from shaders/ by embed_shaders.cmake
+#include "sampling/surface_resampler.h"
 
 namespace stfx {
 namespace {
@@ -87,6 +89,7 @@ class GlesRenderer final : public Renderer {
     glDeleteProgram(program_);
     glDeleteTextures(1, &map_);
     glDeleteProgram(delay_program_);
+    points_.release();
     view_.release();
     importer_.reset();
     import_pass_.reset();
@@ -113,6 +116,10 @@ class GlesRenderer final : public Renderer {
     loc_linear_ = glGetUniformLocation(program_, "u_linear");
     loc_cubic_ = glGetUniformLocation(program_, "u_cubic");
     loc_background_ = glGetUniformLocation(program_, "u_background");
+    glUniform1i(glGetUniformLocation(program_, "u_point_grid"), kPointsUnit);
+    loc_points_ = glGetUniformLocation(program_, "u_points");
+    loc_interior_lo_ = glGetUniformLocation(program_, "u_interior_lo");
+    loc_interior_hi_ = glGetUniformLocation(program_, "u_interior_hi");
     auto delay_program = link_program(gles::shaders::kDelayFrag, "shaders/delay.frag", "delay");
     if (!delay_program) return delay_program.error();
     delay_program_ = delay_program.value();
@@ -249,10 +256,7 @@ class GlesRenderer final : public Renderer {
     const int height = out.layout.height;
     if (width < 1 || height < 1) return {};
     STFX_TRY(check_output("an output", width, height));
-    if (depth_ == 0) {  // as the CPU: nothing held, everything is background
-      for (std::size_t p = 0; p < out.pixels.size(); ++p) out.pixels[p] = settings.background[p % layout_.channels];
-      return {};
-    }
+    if (depth_ == 0) return fill_background(settings, out);  // as the CPU: nothing held
     STFX_TRY(check_range(plane, width, height));
     STFX_TRY(egl_->make_current());
     STFX_TRY(prepare_target(width, height));
@@ -265,27 +269,37 @@ class GlesRenderer final : public Renderer {
     glUniform3ui(loc_step_lo_, static_cast<GLuint>(sx), static_cast<GLuint>(sy), static_cast<GLuint>(st));
     glUniform3ui(loc_step_hi_, static_cast<GLuint>(sx >> 32), static_cast<GLuint>(sy >> 32),
                  static_cast<GLuint>(st >> 32));
-    // The ring's whole time extent, as the CPU's; the shader clamps t below
-    // the frames held to the oldest one.
-    glUniform3i(loc_size_, layout_.width, layout_.height, capacity_);
-    glUniform1i(loc_held_, depth_);
-    glUniform1i(loc_capacity_, capacity_);
-    glUniform1i(loc_head_, head_);
-    glUniform1i(loc_linear_, settings.interpolation == Interpolation::Linear ? 1 : 0);
-    glUniform1i(loc_cubic_, settings.interpolation == Interpolation::Cubic ? 1 : 0);
-    glUniform4f(loc_background_, settings.background[0], settings.background[1], settings.background[2],
-                settings.background[3]);
-    glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, volume_);
-    glActiveTexture(GL_TEXTURE1);
-    glBindTexture(GL_TEXTURE_2D, rows_);
-    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
-    glViewport(0, 0, width, height);
-    glBindVertexArray(vertex_array_);
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-    STFX_TRY(gl_check("draw"));
+    glUniform1i(loc_points_, 0);
+    return draw_samples(settings, width, height, out);
+  }
 
-    return read_back(width, height, out);
+  // A surface's points: uploaded as a texture (gles/point_grid_texture.h),
+  // each pixel's point read there; the kernels' interior is the CPU's
+  // (kernel_interior()), so the same points take the same arithmetic.
+  Result<void> resample_points(const SurfaceGrid& points, const SampleSettings& settings, Image& out) override {
+    if (out.layout.channels != layout_.channels || out.layout.width != points.width ||
+        out.layout.height != points.height) {
+      return internal_error("gles renderer: the output is not the grid's size or the volume's channels");
+    }
+    const int width = points.width;
+    const int height = points.height;
+    if (width < 1 || height < 1) return {};
+    STFX_TRY(check_output("an output", width, height));
+    if (layout_.width > kGridLimit || layout_.height > kGridLimit || capacity_ > kGridLimit) {
+      return bad_input("surfaces sample volumes of at most 32767 voxels along each axis");
+    }
+    if (depth_ == 0) return fill_background(settings, out);
+    STFX_TRY(egl_->make_current());
+    STFX_TRY(prepare_target(width, height));
+    STFX_TRY(points_.upload(points));
+    glUseProgram(program_);
+    glUniform1i(loc_points_, 1);
+    const PointInterior in = kernel_interior(settings.interpolation, layout_.width, layout_.height, capacity_);
+    glUniform3i(loc_interior_lo_, in.lo[0], in.lo[1], in.lo[2]);
+    glUniform3i(loc_interior_hi_, in.hi[0], in.hi[1], in.hi[2]);
+    glActiveTexture(GL_TEXTURE0 + kPointsUnit);
+    glBindTexture(GL_TEXTURE_2D, points_.texture());
+    return draw_samples(settings, width, height, out);
   }
 
   // The time map and Liquid Time (shaders/delay.frag): the delay map is
@@ -384,9 +398,42 @@ class GlesRenderer final : public Renderer {
     return std::string("gles renderer: camera frames are imported with ") + importer_->name() + " (no CPU copy)";
   }
 
-  static constexpr GLint kMapUnit = 2;  // texture unit of the delay map (0: volume, 1: row plans)
+  static constexpr GLint kMapUnit = 2;     // texture unit of the delay map (0: volume, 1: row plans)
+  static constexpr GLint kPointsUnit = 3;  // of a surface's points (resample program)
   static constexpr GLenum kMapTexture = GL_TEXTURE2;
   static constexpr int kMaxShutter = 64;  // config's limit; delay.frag's loop bound
+
+  static Result<void> fill_background(const SampleSettings& settings, Image& out) {
+    const auto channels = static_cast<std::size_t>(out.layout.channels);
+    for (std::size_t p = 0; p < out.pixels.size(); ++p) out.pixels[p] = settings.background[p % channels];
+    return {};
+  }
+
+  // The resample program's draw, its per-call uniforms set by the caller
+  // (a plane's steps or the points): the ring, the interpolation, one
+  // full-screen triangle, the read-back.
+  Result<void> draw_samples(const SampleSettings& settings, int width, int height, Image& out) {
+    // The ring's whole time extent, as the CPU's; the shader clamps t below
+    // the frames held to the oldest one.
+    glUniform3i(loc_size_, layout_.width, layout_.height, capacity_);
+    glUniform1i(loc_held_, depth_);
+    glUniform1i(loc_capacity_, capacity_);
+    glUniform1i(loc_head_, head_);
+    glUniform1i(loc_linear_, settings.interpolation == Interpolation::Linear ? 1 : 0);
+    glUniform1i(loc_cubic_, settings.interpolation == Interpolation::Cubic ? 1 : 0);
+    glUniform4f(loc_background_, settings.background[0], settings.background[1], settings.background[2],
+                settings.background[3]);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, volume_);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, rows_);
+    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+    glViewport(0, 0, width, height);
+    glBindVertexArray(vertex_array_);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    STFX_TRY(gl_check("draw"));
+    return read_back(width, height, out);
+  }
 
   Result<void> check_output(const char* what, int width, int height) const {
     if (width <= max_output_[0] && height <= max_output_[1]) return {};
@@ -518,7 +565,8 @@ class GlesRenderer final : public Renderer {
   GLuint program_ = 0;
   GLint loc_held_ = -1;
   GLint loc_step_lo_ = -1, loc_step_hi_ = -1, loc_size_ = -1, loc_capacity_ = -1, loc_head_ = -1, loc_linear_ = -1,
-        loc_cubic_ = -1, loc_background_ = -1;
+        loc_cubic_ = -1, loc_background_ = -1, loc_points_ = -1, loc_interior_lo_ = -1, loc_interior_hi_ = -1;
+  gles::PointGridTexture points_;
   GLuint vertex_array_ = 0;
   GLuint framebuffer_ = 0;
   GLuint pack_buffer_ = 0;

@@ -64,13 +64,10 @@ template <int C, Interpolation I>
 void sample_rows(const Geometry& g, const SurfaceGrid& grid, Image& out, const SampleSettings& settings) {
   const kernels::RowGeometry rg{g.w, g.h, g.d, g.row_bytes, g.frames, g.shift, g.mask, g.strip_bytes, g.frame_pitch};
   // The interior in grid units: x == kNoPoint (INT32_MIN) is never inside.
-  const auto bounds = [](const Interior& in) {
-    return std::pair{static_cast<std::int32_t>(std::ceil(in.lo * kGridOne)),
-                     static_cast<std::int32_t>(std::floor(in.hi * kGridOne))};
-  };
-  const auto [x_lo, x_hi] = bounds(interior(I, g.w));
-  const auto [y_lo, y_hi] = bounds(interior(I, g.h));
-  const auto [t_lo, t_hi] = bounds(interior(I, g.d));
+  const PointInterior in = kernel_interior(I, g.w, g.h, g.d);
+  const std::int32_t x_lo = in.lo[0], x_hi = in.hi[0];
+  const std::int32_t y_lo = in.lo[1], y_hi = in.hi[1];
+  const std::int32_t t_lo = in.lo[2], t_hi = in.hi[2];
   const int width = grid.width;
 #pragma omp parallel for schedule(static) num_threads(settings.threads) if (settings.threads > 1)
   for (int j = 0; j < grid.height; ++j) {
@@ -128,6 +125,17 @@ void sample_channels(const Geometry& g, const SurfaceGrid& grid, Image& out, con
 }
 
 }  // namespace
+
+PointInterior kernel_interior(Interpolation interpolation, int w, int h, int d) {
+  PointInterior out{};
+  const int sizes[3] = {w, h, d};
+  for (int a = 0; a < 3; ++a) {
+    const Interior in = interior(interpolation, sizes[a]);
+    out.lo[a] = static_cast<std::int32_t>(std::ceil(in.lo * kGridOne));
+    out.hi[a] = static_cast<std::int32_t>(std::floor(in.hi * kGridOne));
+  }
+  return out;
+}
 
 Result<void> resample_points(const VolumeView& volume, const SurfaceGrid& grid, Image& out,
                              const SampleSettings& settings) {

@@ -7,11 +7,23 @@
 // rounded to 1/65536 voxel); the rest take the generic path.
 #pragma once
 
+#include <cstdint>
+
 #include "core/result.h"
 #include "geometry/surface_grid.h"
 #include "sampling/resampler.h"
 
 namespace stfx {
+
+// The points the fixed-point kernels take (inclusive bounds per axis, in
+// 16.16 units) for a volume of w x h x d voxels: the rest inside the volume
+// take the generic path. A device that follows the resampler (the GLES
+// shader) asks here.
+struct PointInterior {
+  std::int32_t lo[3];
+  std::int32_t hi[3];
+};
+PointInterior kernel_interior(Interpolation interpolation, int w, int h, int d);
 
 // `out` must be allocated with the grid's size and the volume's channels.
 // No allocation: safe on the per-frame path. Fails (BadInput) for a volume
