@@ -66,6 +66,7 @@ add_library(stfx_live STATIC
   live/time_map.cpp
   live/liquid_time.cpp
   live/plane_effect.cpp
+  live/surface_effect.cpp
 )
 target_include_directories(stfx_live PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stfx_live PUBLIC stfx_core PRIVATE OpenMP::OpenMP_CXX PkgConfig::HWY)
@@ -108,7 +109,7 @@ target_sources(stfx_control PRIVATE
   control/status_board.cpp
   control/team_warmer.cpp
 )
-target_link_libraries(stfx_control PUBLIC stfx_live stfx_io stfx_core PRIVATE stfx_toml PkgConfig::TOMLPP OpenMP::OpenMP_CXX spdlog::spdlog)
+target_link_libraries(stfx_control PUBLIC stfx_live stfx_io stfx_core PRIVATE stfx_surfaces stfx_toml PkgConfig::TOMLPP OpenMP::OpenMP_CXX spdlog::spdlog)
 stfx_warnings(stfx_control)
 
 # stfx_presence: where visitors are (scripted tracks, the OpenCV tracker).

@@ -273,7 +273,7 @@ TEST(ConfigErrors, UnknownKeysAnywhere) {
             "origin, u or v)");
   EXPECT_EQ(error_of("[[scene]]\n[scene.timemap]\n"),
             "piece.toml:2:8: scene[0].timemap: unknown key (expected one of name, effect, duration, transition, "
-            "planes, time_map, liquid or animate)");
+            "planes, time_map, liquid, surface or animate)");
   // The first unknown key in file order, not in alphabetical order.
   EXPECT_EQ(error_of("[render]\nzz = 1\naa = 2\n").substr(0, 24), "piece.toml:2:1: render.z");
 }
@@ -300,8 +300,8 @@ TEST(ConfigErrors, EnumValues) {
   EXPECT_EQ(error_of("[render]\ninterpolation = \"bicubic\"\n"),
             "piece.toml:2:17: render.interpolation: \"bicubic\" is not a choice (expected nearest, linear or cubic)");
   EXPECT_EQ(error_of("[[scene]]\neffect = \"melt\"\n"),
-            "piece.toml:2:10: scene[0].effect: \"melt\" is not a choice (expected passthrough, planes, time-map or "
-            "liquid-time)");
+            "piece.toml:2:10: scene[0].effect: \"melt\" is not a choice (expected passthrough, planes, time-map, "
+            "liquid-time or surface)");
   EXPECT_EQ(error_of("[[scene]]\n[scene.time_map]\npolarity = \"grey\"\n"),
             "piece.toml:3:12: scene[0].time_map.polarity: \"grey\" is not a choice (expected black-oldest, "
             "white-oldest or grey-now)");

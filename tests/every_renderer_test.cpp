@@ -2,8 +2,8 @@
 // frames: each piece replayed from real footage (200 frames of a street
 // clip, under the virtual clock) through `--renderer software`, `volumepro`
 // and, where EGL works, `gles`. The pieces cover the three ways effects
-// sample: planes (thesis-effects), time maps (slit-scan) and Liquid Time's
-// per-pixel delays. The board samples with the CPU's own code, so its frames
+// sample: planes (thesis-effects), time maps (slit-scan), Liquid Time's
+// per-pixel delays and a surface's points (elastic-screen). The board samples with the CPU's own code, so its frames
 // must hash alike; the GPU's too: its linear planes blend in the CPU
 // kernels' integers, except at the volume's borders where both blend in
 // float (backends/gles: "within 1"), so a frame whose hash differs must be
@@ -86,7 +86,8 @@ TEST_P(EveryRenderer, RunsThePieceWithTheSoftwareRenderersFrames) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(ShippedPieces, EveryRenderer, ::testing::Values("thesis-effects", "slit-scan", "liquid-time"),
+INSTANTIATE_TEST_SUITE_P(ShippedPieces, EveryRenderer,
+                         ::testing::Values("thesis-effects", "slit-scan", "liquid-time", "elastic-screen"),
                          [](const ::testing::TestParamInfo<const char*>& param_info) {
                            std::string name = param_info.param;
                            for (char& c : name) {

@@ -217,6 +217,17 @@ TEST(LiveAllocation, AnimatedPlanesRenderWithoutAllocating) {
   }
 }
 
+TEST(LiveAllocation, AnElasticSurfaceWithVisitorsRendersWithoutAllocating) {
+  // The shipped elastic screen: keyframed control points and presence
+  // change the surface every frame, so its points are recomputed each time.
+  std::string toml = test::read_file(test::source_path("config/elastic-screen.toml"));
+  const std::string file = "effects/elastic-screen.surfaces.toml";
+  toml.replace(toml.find(file), file.size(), test::source_path("config/" + file));
+  for (int threads : {1, 2}) {
+    EXPECT_EQ(allocations_while_rendering(toml, threads, 5, 50, 0.0, /*visitor=*/true), 0) << threads;
+  }
+}
+
 TEST(LiveAllocation, ACrossfadeRendersWithoutAllocating) {
   // Frames 5.0 s .. 6.8 s: inside a's 5 s transition into b.
   for (int threads : {1, 2}) {

@@ -21,6 +21,7 @@
 #include "live/easing.h"
 #include "live/liquid_settings.h"
 #include "live/plane_settings.h"
+#include "live/surface_settings.h"
 #include "live/time_map_settings.h"
 #include "presence/presence_settings.h"
 #include "sampling/resampler.h"
@@ -72,11 +73,12 @@ struct PresenceConfig {
 // ---- effects ---------------------------------------------------------------
 
 // The effects a scene can show (live/: each declares its settings).
-enum class EffectKind { Passthrough, Planes, TimeMap, LiquidTime };
-inline constexpr std::array<EnumName<EffectKind>, 4> kEffectKinds{{{EffectKind::Passthrough, "passthrough"},
+enum class EffectKind { Passthrough, Planes, TimeMap, LiquidTime, Surface };
+inline constexpr std::array<EnumName<EffectKind>, 5> kEffectKinds{{{EffectKind::Passthrough, "passthrough"},
                                                                    {EffectKind::Planes, "planes"},
                                                                    {EffectKind::TimeMap, "time-map"},
-                                                                   {EffectKind::LiquidTime, "liquid-time"}}};
+                                                                   {EffectKind::LiquidTime, "liquid-time"},
+                                                                   {EffectKind::Surface, "surface"}}};
 
 struct SceneConfig {
   std::string name;
@@ -86,6 +88,7 @@ struct SceneConfig {
   PlanesConfig planes;
   TimeMapConfig time_map;
   LiquidConfig liquid;
+  SurfaceEffectConfig surface;
   std::vector<EaseTrack> animate;
 };
 
@@ -150,7 +153,13 @@ struct Config {
 };
 
 // Parameters an EaseTrack may name, per effect (config_parse checks them).
+// The surface effect's also include the numbers of its file's surfaces,
+// named by pattern (is_surface_param()): which exist is known once the
+// file is read, when the piece is made.
 std::vector<std::string> animatable_params(EffectKind effect);
+// "surface[K].points[N].x|y|age", "surface[K].t_black|t_white",
+// "surface[K].value", "surface[K].coefficients[I]", "surface[K].origin|u|v.x|y|age".
+bool is_surface_param(const std::string& name);
 
 // Reads and validates a config file. Errors are BadInput and one line:
 // "FILE:LINE:COLUMN: KEY.PATH: problem (expected ...)".

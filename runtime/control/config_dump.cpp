@@ -198,6 +198,21 @@ void write_scene(Writer& w, const SceneConfig& scene) {
   w.value("field_divisor", liquid.field_divisor);
   w.value("shutter", liquid.shutter);
 
+  const SurfaceEffectConfig& surface = scene.surface;
+  w.header("scene.surface");
+  w.value("file", surface.file);
+  if (surface.size[0] > 0) {
+    const double size[2] = {static_cast<double>(surface.size[0]), static_cast<double>(surface.size[1])};
+    w.raw("size", Writer::numbers(size, 2));
+  }
+  w.value("cycle", surface.cycle, kPlaneCycles);
+  w.value("presence", surface.presence);
+  w.value("depth", surface.depth);
+  w.value("radius", surface.radius);
+  w.value("falloff", surface.falloff, kFalloffs);
+  w.value("attack", surface.attack);
+  w.value("relax", surface.relax);
+
   for (const EaseTrack& track : scene.animate) {
     w.array_header("scene.animate");
     w.value("param", track.param);

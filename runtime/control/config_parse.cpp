@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <new>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <system_error>
@@ -36,11 +37,18 @@ std::vector<std::string> animatable_params(EffectKind effect) {
     case EffectKind::TimeMap:
       return {"gain", "offset", "depth"};
     case EffectKind::LiquidTime:
+    case EffectKind::Surface:
       return {"depth", "radius", "attack", "relax"};
     case EffectKind::Passthrough:
       break;
   }
   return {};
+}
+
+bool is_surface_param(const std::string& name) {
+  static const std::regex pattern(
+      R"(surface\[[0-9]+\]\.(points\[[0-9]+\]\.(x|y|age)|t_black|t_white|value|coefficients\[[0-9]\]|(origin|u|v)\.(x|y|age)))");
+  return std::regex_match(name, pattern);
 }
 
 Result<ListenAddress> parse_listen_address(const std::string& text) {
@@ -361,6 +369,7 @@ Result<void> read_scenes(const TableReader& root, int buffer_frames, std::vector
     // The same clamp as a written [[scene]] gets (read_scene): without it the
     // dump of a short buffer's config did not parse (found by fuzz/config_fuzz).
     scene.liquid.depth = std::min(scene.liquid.depth, static_cast<double>(buffer_frames - 1));
+    scene.surface.depth = std::min(scene.surface.depth, static_cast<double>(buffer_frames - 1));
     scenes.push_back(scene);
     return {};
   }
@@ -452,6 +461,7 @@ Result<Config> parse_config(const std::string& text, const std::string& name) {
 Result<void> check_config_files(const Config& config) {
   for (const SceneConfig& scene : config.scenes) {
     STFX_TRY(toml_reading::check_input_file(scene.time_map.image, scene.time_map.image_place));
+    STFX_TRY(toml_reading::check_input_file(scene.surface.file, scene.surface.file_place));
   }
   return {};
 }

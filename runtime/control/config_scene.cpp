@@ -152,9 +152,34 @@ Result<void> read_liquid(const TableReader& t, int buffer_frames, LiquidConfig& 
   return {};
 }
 
+// The surface effect's settings (its file is read when the piece is made).
+Result<void> read_surface_effect(const TableReader& t, int buffer_frames, SurfaceEffectConfig& surface) {
+  STFX_TRY(t.allow_only({"file", "size", "cycle", "presence", "depth", "radius", "falloff", "attack", "relax"}));
+  if (!t.has("file")) return t.error(t.sub("file"), "missing (expected file = \"SURFACES.toml\", a surface file)");
+  STFX_TRY(t.get_path_with_place("file", surface.file, surface.file_place));
+  if (t.has("size")) {
+    auto size = t.array("size");
+    if (!size) return size.error();
+    if ((*size)->size() != 2) return t.error_at_key("size", "expected [width, height] of the file's frame");
+    for (std::size_t k = 0; k < 2; ++k) {
+      auto side = integer_value(t.context(), *(*size)->get(k), t.sub("size") + "[" + std::to_string(k) + "]", 1, 32768);
+      if (!side) return side.error();
+      surface.size[k] = static_cast<int>(*side);
+    }
+  }
+  STFX_TRY(t.get_enum("cycle", surface.cycle, kPlaneCycles));
+  STFX_TRY(t.get("presence", surface.presence));
+  STFX_TRY(t.get("depth", surface.depth, Range{0.0, static_cast<double>(buffer_frames - 1)}));
+  STFX_TRY(t.get("radius", surface.radius, Range{0.0, 1.0}));
+  STFX_TRY(t.get_enum("falloff", surface.falloff, kFalloffs));
+  STFX_TRY(t.get_duration("attack", surface.attack, Range{0.0, 60.0}));
+  STFX_TRY(t.get_duration("relax", surface.relax, Range{0.01, 600.0}));
+  return {};
+}
+
 // The values an animated parameter may take (the same as its key's range).
 Range param_range(EffectKind effect, const std::string& param, int buffer_frames) {
-  if (effect == EffectKind::LiquidTime) {
+  if (effect == EffectKind::LiquidTime || effect == EffectKind::Surface) {
     if (param == "depth") return Range{0.0, static_cast<double>(buffer_frames - 1)};
     if (param == "radius") return Range{0.0, 1.0};
     if (param == "attack") return Range{0.0, 60.0};
@@ -171,10 +196,13 @@ Result<void> read_track(const TableReader& t, const std::string& scene_path, con
   const std::string effect(name_of<EffectKind>(kEffectKinds, scene.effect));
   const std::string expected =
       params.empty() ? "(expected no [[scene.animate]]: effect " + effect + " has no animatable parameters)"
-                     : "(expected " + or_list(params) + ")";
+      : scene.effect == EffectKind::Surface
+          ? "(expected " + or_list(params) + " or a surface's number, e.g. surface[0].points[5].age)"
+          : "(expected " + or_list(params) + ")";
   if (!t.has("param")) return t.error(t.sub("param"), "missing " + expected);
   STFX_TRY(t.get("param", track.param));
-  if (std::find(params.begin(), params.end(), track.param) == params.end())
+  const bool surface_number = scene.effect == EffectKind::Surface && is_surface_param(track.param);
+  if (std::find(params.begin(), params.end(), track.param) == params.end() && !surface_number)
     return t.error_at_key("param", in_quotes(track.param) + " cannot be animated in effect " + effect + " " + expected);
   const bool front = track.param.rfind("front.", 0) == 0;
   const bool back = track.param.rfind("back.", 0) == 0;
@@ -215,7 +243,8 @@ Result<void> read_track(const TableReader& t, const std::string& scene_path, con
 Result<void> read_scene(const Context& ctx, const toml::table& table, std::size_t index, int buffer_frames,
                         SceneConfig& scene) {
   const TableReader t(ctx, table, "scene[" + std::to_string(index) + "]");
-  STFX_TRY(t.allow_only({"name", "effect", "duration", "transition", "planes", "time_map", "liquid", "animate"}));
+  STFX_TRY(
+      t.allow_only({"name", "effect", "duration", "transition", "planes", "time_map", "liquid", "surface", "animate"}));
   scene.name = "scene-" + std::to_string(index + 1);
   STFX_TRY(t.get("name", scene.name));
   if (scene.name.empty()) return t.error_at_key("name", "empty name (expected a name, or no name key)");
@@ -244,6 +273,17 @@ Result<void> read_scene(const Context& ctx, const toml::table& table, std::size_
   if (!liquid) return liquid.error();
   if (*liquid != nullptr)
     STFX_TRY(read_liquid(TableReader(ctx, **liquid, t.sub("liquid")), buffer_frames, scene.liquid));
+
+  scene.surface.depth = std::min(scene.surface.depth, static_cast<double>(buffer_frames - 1));
+  auto surface = t.table("surface");
+  if (!surface) return surface.error();
+  if (*surface != nullptr) {
+    STFX_TRY(read_surface_effect(TableReader(ctx, **surface, t.sub("surface")), buffer_frames, scene.surface));
+  }
+  if (scene.effect == EffectKind::Surface && scene.surface.file.empty()) {
+    return t.error(t.sub("surface"),
+                   "missing (effect = \"surface\" needs [scene.surface] with file = \"SURFACES.toml\")");
+  }
 
   auto animate = t.array("animate");
   if (!animate) return animate.error();

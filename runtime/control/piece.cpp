@@ -4,9 +4,11 @@
 #include <spdlog/spdlog.h>
 
 #include "core/memory_budget.h"
+#include "geometry/surface_file.h"
 #include "io/map_image.h"
 #include "live/liquid_time.h"
 #include "live/plane_effect.h"
+#include "live/surface_effect.h"
 #include "live/time_map.h"
 #include "sampling/resampler.h"
 
@@ -49,6 +51,13 @@ Result<std::unique_ptr<Effect>> make_effect(const Config& config, const SceneCon
     }
     case EffectKind::LiquidTime: {
       auto e = LiquidTimeEffect::create(scene.liquid, w, h, capacity);
+      if (!e) return fail(e.error());
+      return std::unique_ptr<Effect>(std::move(e.value()));
+    }
+    case EffectKind::Surface: {
+      auto file = read_surface_file(scene.surface.file, budget);
+      if (!file) return file.error();  // names the surface file, line and column
+      auto e = SurfaceEffect::create(scene.surface, std::move(*file), config.render.interpolation, w, h, capacity);
       if (!e) return fail(e.error());
       return std::unique_ptr<Effect>(std::move(e.value()));
     }

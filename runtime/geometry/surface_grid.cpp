@@ -18,6 +18,17 @@ void SurfaceGrid::allocate(int w, int h) {
   t.assign(n, 0);
 }
 
+PointMap PointMap::component(int sx, int sy) {
+  PointMap map;
+  map.scale = glm::dvec3(1.0 / sx, 1.0 / sy, 1.0);  // exact for 1 and 2
+  map.shift = glm::dvec3(-(sx - 1) / 2.0 / sx, -(sy - 1) / 2.0 / sy, 0.0);
+  return map;
+}
+
+Plane PointMap::operator()(const Plane& plane) const {
+  return plane_from_axes((*this)(plane.origin), plane.u * scale, plane.v * scale);
+}
+
 std::optional<glm::dvec3> SurfaceGrid::point(int i, int j) const {
   const std::size_t k = index(i, j);
   if (x[k] == kNoPoint) return std::nullopt;

@@ -38,12 +38,19 @@ struct SurfaceGrid {
   [[nodiscard]] std::optional<glm::dvec3> point(int i, int j) const;
 };
 
-// Where a subsampled component's voxels lie (4:2:0 chroma: 2, 2): luma
-// position p maps to ((p.x - (sx - 1) / 2) / sx, (p.y - (sy - 1) / 2) / sy, p.t),
-// as subsampled_plane() maps planes.
-struct ComponentScale {
-  int sx = 1;
-  int sy = 1;
+// Where a frame's points go before the grid holds them: per axis p' = a p + b
+// (an affine map: planes stay planes). The identity for a clip's
+// full-resolution component; a subsampled component's voxels (4:2:0 chroma:
+// 2, 2) as subsampled_plane() maps planes, luma position p to ((p.x - (sx -
+// 1) / 2) / sx, (p.y - (sy - 1) / 2) / sy, p.t); a live buffer's: ages to
+// its t, a surface written for another frame size to its own.
+struct PointMap {
+  glm::dvec3 scale{1.0, 1.0, 1.0};
+  glm::dvec3 shift{0.0, 0.0, 0.0};
+
+  static PointMap component(int sx, int sy);
+  [[nodiscard]] glm::dvec3 operator()(const glm::dvec3& p) const { return p * scale + shift; }
+  [[nodiscard]] Plane operator()(const Plane& plane) const;
 };
 
 // A surface made ready for grids of one size: a spline's basis functions per
@@ -98,22 +105,26 @@ class SurfacePath {
 
   [[nodiscard]] int slices() const { return slices_; }
   [[nodiscard]] const std::vector<Surface>& keys() const { return keys_; }
+  // For a live surface that moves: its numbers (control points, t_black and
+  // t_white, coefficients, a plane's axes) may change between fills, not its
+  // shape (kinds, net sizes, knots, degrees, maps, meshes).
+  [[nodiscard]] std::vector<Surface>& mutable_keys() { return keys_; }
   [[nodiscard]] Between between() const { return between_; }
 
   struct FillOptions {
-    ComponentScale scale;       // the component's coordinates
+    PointMap map;               // into the sampled volume's coordinates
     double du = 0.0, dv = 0.0;  // pixel spacing in (u, v); 0: 1 / the grid's size
     bool detect_plane = false;
     int threads = 1;
   };
   // Frame k's points at the pixel centres of `grid` (allocated by the
-  // caller: its size is the output's), (i + 0.5) du, (j + 0.5) dv, in the
-  // coordinates of a component scaled by `scale` (a 4:2:0 chroma output of
-  // a W x H frame: scale 2, 2 and du = 2 / W, dv = 2 / H, as
-  // subsampled_plane() places chroma pixels). Where the frame is exactly a
-  // plane (every point within 1e-6 voxel of the plane through its corner
-  // pixels) and `detect_plane`, returns that plane: planes take the plane
-  // kernels. Prepares the keys for a grid on first use.
+  // caller: its size is the output's), (i + 0.5) du, (j + 0.5) dv, through
+  // `map` (a 4:2:0 chroma output of a W x H frame: PointMap::component(2, 2)
+  // and du = 2 / W, dv = 2 / H, as subsampled_plane() places chroma pixels).
+  // Where the frame is exactly a plane (every point within 1e-6 voxel of
+  // the plane through its corner pixels) and `detect_plane`, returns that
+  // plane (mapped): planes take the plane kernels. Prepares the keys for a
+  // grid on first use.
   Result<std::optional<Plane>> fill(int k, const FillOptions& options, SurfaceGrid& grid);
 
   // Frame k's point at (u, v) in full-resolution coordinates (views,

@@ -133,7 +133,7 @@ Result<std::optional<Plane>> SurfacePath::fill(int k, const FillOptions& options
   const int width = grid.width;
   const int height = grid.height;
   if (width <= 0 || height <= 0) return internal_error("surface grid not allocated");
-  const ComponentScale scale = options.scale;
+  const PointMap& map = options.map;
   const double du = options.du > 0.0 ? options.du : 1.0 / width;
   const double dv = options.dv > 0.0 ? options.dv : 1.0 / height;
   auto prepared = prepared_for(width, height, du, dv);
@@ -184,7 +184,7 @@ Result<std::optional<Plane>> SurfacePath::fill(int k, const FillOptions& options
 
   // The plane through the corner pixels' points, when asked for.
   std::optional<Plane> plane;
-  if (options.detect_plane && scale.sx == 1 && scale.sy == 1) {
+  if (options.detect_plane) {
     const std::uint8_t* has = nullptr;
     const glm::dvec3* top = frame_row(0, 0, has);
     if (has[0] != 0 && has[width - 1] != 0) {
@@ -201,12 +201,6 @@ Result<std::optional<Plane>> SurfacePath::fill(int k, const FillOptions& options
       }
     }
   }
-  const double cx = (scale.sx - 1) / 2.0;
-  const double cy = (scale.sy - 1) / 2.0;
-  // Multiplications, not divisions: the scales are 1 or 2, whose inverses
-  // are exact.
-  const double inv_sx = 1.0 / scale.sx;
-  const double inv_sy = 1.0 / scale.sy;
   int off_plane = 0;
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) reduction(+ : off_plane)
   for (int j = 0; j < height; ++j) {
@@ -219,21 +213,20 @@ Result<std::optional<Plane>> SurfacePath::fill(int k, const FillOptions& options
     const std::size_t base = grid.index(0, j);
     for (int i = 0; i < width; ++i) {
       const glm::dvec3 p = points[i];
-      const double x = (p.x - cx) * inv_sx;
-      const double y = (p.y - cy) * inv_sy;
+      const glm::dvec3 q = map(p);
       const bool inside =
-          has[i] != 0 && std::abs(x) < kGridLimit && std::abs(y) < kGridLimit && std::abs(p.z) < kGridLimit;
+          has[i] != 0 && std::abs(q.x) < kGridLimit && std::abs(q.y) < kGridLimit && std::abs(q.z) < kGridLimit;
       if (plane) {
         const glm::dvec3 expected = sample_point(*plane, i, j);
         const glm::dvec3 d = glm::abs(p - expected);
         if (has[i] == 0 || std::max({d.x, d.y, d.z}) > 1e-6) ++off_plane;
       }
-      grid.x[base + i] = inside ? to_grid(x) : kNoPoint;
-      grid.y[base + i] = inside ? to_grid(y) : 0;
-      grid.t[base + i] = inside ? to_grid(p.z) : 0;
+      grid.x[base + i] = inside ? to_grid(q.x) : kNoPoint;
+      grid.y[base + i] = inside ? to_grid(q.y) : 0;
+      grid.t[base + i] = inside ? to_grid(q.z) : 0;
     }
   }
-  if (plane && off_plane == 0) return plane;
+  if (plane && off_plane == 0) return std::optional<Plane>(map(*plane));
   return std::optional<Plane>{};
 }
 

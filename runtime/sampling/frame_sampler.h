@@ -44,7 +44,7 @@ class FrameSampler {
   // of the output's pixels in the coordinates of the clip's full-resolution
   // component; `chroma`, for YUV clips whose output needs chroma, the points
   // of chroma_size()'s pixels in the chroma components' coordinates
-  // (SurfacePath::fill with ComponentScale{2, 2}).
+  // (SurfacePath::fill with PointMap::component(2, 2)).
   Result<void> sample(const SurfaceGrid& luma, const SurfaceGrid* chroma, Frame& out);
   // The chroma grid's size: half the output's (rounded up) for YUV outputs, the output's
   // for RGB(A) outputs of YUV clips, 0 x 0 where no chroma is sampled.

@@ -36,7 +36,7 @@ Result<void> SurfaceFrames::sample(int k, Frame& out) {
   }
   if (chroma_.width == 0) return sampler_.sample(luma_, nullptr, out);
   SurfacePath::FillOptions chroma;
-  chroma.scale = {2, 2};
+  chroma.map = PointMap::component(2, 2);
   chroma.du = chroma_du_;
   chroma.dv = chroma_dv_;
   chroma.threads = threads_;
