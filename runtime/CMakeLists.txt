@@ -33,6 +33,11 @@ target_link_libraries(stfx_core PUBLIC glm::glm PRIVATE OpenMP::OpenMP_CXX PkgCo
 # GCC would otherwise fuse their separate multiplies and adds.
 set_source_files_properties(sampling/kernels_hwy.cpp sampling/kernels_hwy_cubic.cpp sampling/kernels_hwy_points.cpp sampling/resampler.cpp
                             sampling/surface_resampler.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# Surface points too: the same point on every CPU (arm would fuse the
+# splines' multiply-adds), and the vectorised spline rows equal to the
+# generic ones.
+set_source_files_properties(geometry/surface.cpp geometry/spline_basis.cpp geometry/surface_grid.cpp
+                            geometry/surface_path.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 stfx_warnings(stfx_core)
 
 # stfx_io: every frame format (OpenImageIO, FFmpeg, YUV files, raw volumes).

@@ -65,6 +65,12 @@ class PreparedSurface {
 
   // Row j's `width` points into `out`, `has[i]` 1 where the surface has one.
   void row(int j, glm::dvec3* out, std::uint8_t* has) const;
+  // Bezier and nurbs only: row j's points through `map`, rounded into the
+  // grid's row (x, y, t of `width` pixels), in one pass vectorised across
+  // pixels (a live surface's every frame). The same numbers as row() then
+  // fill(), but for the last bit of the rational division.
+  void spline_row_to_grid(int j, const PointMap& map, std::int32_t* x, std::int32_t* y, std::int32_t* t) const;
+  [[nodiscard]] bool is_spline() const { return !span_runs_.empty(); }
 
   [[nodiscard]] int width() const { return width_; }
   [[nodiscard]] int height() const { return height_; }
@@ -81,6 +87,13 @@ class PreparedSurface {
   std::vector<double> field_;           // heightfield: m at each pixel
   std::vector<int> span_u_, span_v_;    // spline: the span of each column and row
   std::vector<double> basis_u_;         // (degree_u + 1) per column
+  std::vector<double> basis_columns_;   // the same by basis function: (degree_u + 1) rows of `width`
+  struct SpanRun {
+    int from;   // pixels [from, to) lie in one knot span
+    int to;
+    int first;  // its first control point column
+  };
+  std::vector<SpanRun> span_runs_;
   std::vector<double> basis_v_;         // (degree_v + 1) per row
   std::vector<std::int32_t> triangle_;  // mesh: the triangle covering each pixel, -1 none
 };

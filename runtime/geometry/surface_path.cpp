@@ -201,6 +201,29 @@ Result<std::optional<Plane>> SurfacePath::fill(int k, const FillOptions& options
       }
     }
   }
+  // A cheap look first: nine points inside the frame against the corners'
+  // plane (most curved frames fail here, before any full pass).
+  if (plane) {
+    for (int gj = 1; gj <= 3 && plane; ++gj) {
+      for (int gi = 1; gi <= 3 && plane; ++gi) {
+        const int i = gi * (width - 1) / 4;
+        const int j = gj * (height - 1) / 4;
+        const auto p = point(k, (i + 0.5) * du, (j + 0.5) * dv);
+        const glm::dvec3 d = p ? glm::abs(*p - sample_point(*plane, i, j)) : glm::dvec3(1.0);
+        if (std::max({d.x, d.y, d.z}) > 1e-6) plane.reset();
+      }
+    }
+  }
+  // One spline alone: its rows straight into the grid, vectorised.
+  const PreparedSurface* only = single ? &a : (back_only ? b : nullptr);
+  if (!plane && only != nullptr && only->is_spline()) {
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+    for (int j = 0; j < height; ++j) {
+      const std::size_t base = grid.index(0, j);
+      only->spline_row_to_grid(j, map, &grid.x[base], &grid.y[base], &grid.t[base]);
+    }
+    return std::optional<Plane>{};
+  }
   int off_plane = 0;
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) reduction(+ : off_plane)
   for (int j = 0; j < height; ++j) {
