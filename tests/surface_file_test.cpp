@@ -120,6 +120,27 @@ file = "sheet.obj"
   EXPECT_FALSE(evaluate(file->surfaces[1], extent, 0.75, 0.75)) << "outside the triangle";
 }
 
+TEST(SurfaceFile, PlyMeshesAndMeshesWithoutTextureCoordinates) {
+  test::ScratchDir dir;
+  // The same triangle as an ASCII PLY, (u, v) as its vertices' s and t.
+  std::ofstream(dir.file("sheet.ply"))
+      << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+         "property float z\nproperty float s\nproperty float t\nelement face 1\n"
+         "property list uchar int vertex_indices\nend_header\n"
+         "0 0 1 0 0\n9 0 2 1 0\n0 9 3 0 1\n3 0 1 2\n";
+  std::ofstream(dir.file("bare.obj")) << "v 0 0 1\nv 9 0 2\nv 0 9 3\nf 1 2 3\n";
+  auto file = parse("between = \"explicit\"\n[[surface]]\nkind = \"mesh\"\nfile = \"sheet.ply\"\n", dir);
+  ASSERT_TRUE(file) << file.error().message;
+  const auto inside = evaluate(file->surfaces[0], {10, 10, 10}, 0.25, 0.25);
+  ASSERT_TRUE(inside);
+  EXPECT_NEAR(inside->z, 1.75, 1e-6);
+  EXPECT_NEAR(inside->x, 2.25, 1e-6);
+  auto bare = parse("between = \"explicit\"\n[[surface]]\nkind = \"mesh\"\nfile = \"bare.obj\"\n", dir);
+  ASSERT_FALSE(bare);
+  EXPECT_NE(bare.error().message.find("s.toml:4:8: surface[0].file: "), std::string::npos) << bare.error().message;
+  EXPECT_NE(bare.error().message.find("has no texture coordinates"), std::string::npos) << bare.error().message;
+}
+
 TEST(SurfaceFile, EveryProblemNamesFileLineAndColumn) {
   const std::string head = "between = \"explicit\"\n[[surface]]\n";
   EXPECT_EQ(error_of(head + "kind = \"sphere\"\n"),

@@ -441,13 +441,9 @@ Result<Config> parse_config(const std::string& text, const std::string& name) {
   ctx.file = name;
   ctx.dir = std::filesystem::path(name).parent_path().string();
   try {
-    toml::table document;
-    try {
-      document = toml::parse(std::string_view{text}, std::string_view{name});
-    } catch (const toml::parse_error& e) {
-      return error_at(ctx, e.source(), "", syntax_problem(e.description()));
-    }
-    auto config = read_config(ctx, document);
+    auto document = parse_document(ctx, text);
+    if (!document) return document.error();
+    auto config = read_config(ctx, *document);
     if (!config) return config.error();
     config->path = name;
     return config;

@@ -1,5 +1,7 @@
 #include "core/atomic_output.h"
 
+#include <fstream>
+
 #include <unistd.h>
 
 #include <filesystem>
@@ -64,6 +66,20 @@ void AtomicOutputs::abandon() {
     fs::remove(entry.temp_path, ec);
   }
   entries_.clear();
+}
+
+Result<void> write_text_atomically(const std::string& path, std::string_view text, bool force,
+                                   const std::string& what) {
+  STFX_TRY(check_may_write(path, force));
+  AtomicOutputs outputs;
+  const std::string temp = outputs.add(path);
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) return internal_error(path + ": cannot write the " + what);
+  }
+  return outputs.commit();
 }
 
 }  // namespace stfx

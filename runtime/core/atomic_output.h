@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/result.h"
@@ -14,6 +15,11 @@ namespace stfx {
 // Fails with BadInput "PATH: exists (use --force to overwrite)" when
 // `path` exists and `force` is false.
 Result<void> check_may_write(const std::string& path, bool force);
+
+// `text` written to `path` under a temporary name and renamed when complete;
+// refuses an existing file without force. Errors name the path and `what`
+// ("plane file", "surface file").
+Result<void> write_text_atomically(const std::string& path, std::string_view text, bool force, const std::string& what);
 
 // A set of files that become visible together. Each add() returns the
 // temporary path to write; commit() renames them all; destruction without

@@ -104,6 +104,14 @@ Error error_at(const Context& ctx, const toml::source_region& where, const std::
   return bad_input(std::move(message));
 }
 
+Result<toml::table> parse_document(const Context& ctx, std::string_view text) {
+  try {
+    return toml::parse(text, std::string_view{ctx.file});
+  } catch (const toml::parse_error& e) {
+    return error_at(ctx, e.source(), "", syntax_problem(e.description()));
+  }
+}
+
 Result<double> number_value(const Context& ctx, const toml::node& node, const std::string& path, const Range& range) {
   double value = 0.0;
   if (const auto* i = node.as_integer()) {

@@ -51,6 +51,10 @@ std::string syntax_problem(std::string_view description);
 Error error_at(const Context& ctx, const toml::source_region& where, const std::string& path,
                const std::string& problem);
 
+// The parsed document, or its syntax error as one line at its place
+// ("FILE:LINE:COLUMN: problem"). Other exceptions (bad_alloc) pass.
+Result<toml::table> parse_document(const Context& ctx, std::string_view text);
+
 // Element checks, for values inside arrays as well as under keys.
 Result<double> number_value(const Context& ctx, const toml::node& node, const std::string& path, const Range& range);
 Result<long long> integer_value(const Context& ctx, const toml::node& node, const std::string& path, long long lo,

@@ -3,7 +3,6 @@
 #include <array>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <optional>
 #include <sstream>
 
@@ -274,16 +273,7 @@ std::string format_plane_file(const std::vector<Plane>& planes) {
 }
 
 Result<void> write_plane_file(const std::string& path, const std::vector<Plane>& planes, bool force) {
-  STFX_TRY(check_may_write(path, force));
-  AtomicOutputs outputs;
-  const std::string temp = outputs.add(path);
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    out << format_plane_file(planes);
-    out.flush();
-    if (!out) return internal_error(path + ": cannot write plane file");
-  }
-  return outputs.commit();
+  return write_text_atomically(path, format_plane_file(planes), force, "plane file");
 }
 
 }  // namespace stfx

@@ -29,7 +29,7 @@ void basis(const std::vector<double>& knots, int span, int degree, double x, dou
   out[0] = 1.0;
   for (int j = 1; j <= degree; ++j) {
     left[j] = x - knots[static_cast<std::size_t>(span + 1 - j)];
-    right[j] = knots[static_cast<std::size_t>(span + j)] - x;
+    right[j] = knots[static_cast<std::size_t>(span) + static_cast<std::size_t>(j)] - x;
     double saved = 0.0;
     for (int r = 0; r < j; ++r) {
       const double denominator = right[r + 1] + left[j - r];

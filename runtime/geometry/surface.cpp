@@ -16,7 +16,7 @@ Surface surface_of_plane(const Plane& plane) {
 
 std::vector<double> clamped_uniform_knots(int count, int degree) {
   std::vector<double> knots;
-  knots.reserve(static_cast<std::size_t>(count + degree + 1));
+  knots.reserve(static_cast<std::size_t>(count) + static_cast<std::size_t>(degree) + 1);
   for (int k = 0; k <= degree; ++k) knots.push_back(0.0);
   const int inner = count - degree - 1;
   for (int k = 1; k <= inner; ++k) knots.push_back(static_cast<double>(k) / (inner + 1));

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 
 #include <toml++/toml.h>
 
@@ -172,7 +171,7 @@ Result<void> read_quadric(const TableReader& t, Surface& s) {
 // A knot vector of `count` + `degree` + 1 non-decreasing numbers whose domain
 // [knots[degree], knots[count]] is not empty, rescaled to [0, 1].
 Result<std::vector<double>> read_knots(const TableReader& t, std::string_view key, int count, int degree) {
-  const std::size_t expected = static_cast<std::size_t>(count + degree + 1);
+  const std::size_t expected = static_cast<std::size_t>(count) + static_cast<std::size_t>(degree) + 1;
   auto knots = numbers(t, key, expected, Range{}, std::to_string(expected) + ": control points + degree + 1");
   if (!knots) return knots.error();
   for (std::size_t k = 1; k < knots->size(); ++k) {
@@ -326,26 +325,6 @@ Result<SurfaceFile> read_document(const Context& ctx, const toml::table& documen
   return file;
 }
 
-// TOML's basic string: quotes, backslashes and control characters escaped.
-std::string toml_string(std::string_view text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (byte < 0x20 || byte == 0x7f) {
-      constexpr char kHex[] = "0123456789ABCDEF";
-      out += "\\u00";
-      out += kHex[byte >> 4];
-      out += kHex[byte & 15];
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
 std::string vec(const glm::dvec3& p) {
   return "[" + stfx::format_number(p.x) + ", " + stfx::format_number(p.y) + ", " + stfx::format_number(p.z) + "]";
 }
@@ -363,7 +342,7 @@ std::string absolute(const std::string& path) {
 }
 
 void format_surface(const Surface& s, std::string& out) {
-  out += "\n[[surface]]\nkind = " + toml_string(std::string(name_of<decltype(s.kind)>(kSurfaceKinds, s.kind))) + "\n";
+  out += "\n[[surface]]\nkind = " + in_quotes(std::string(name_of<decltype(s.kind)>(kSurfaceKinds, s.kind))) + "\n";
   switch (s.kind) {
     case SurfaceKind::Plane:
       out += "origin = " + vec(s.plane.origin) + "\nu = " + vec(s.plane.u) + "\nv = " + vec(s.plane.v) + "\n";
@@ -371,9 +350,9 @@ void format_surface(const Surface& s, std::string& out) {
     case SurfaceKind::Heightfield: {
       const HeightfieldSurface& h = s.heightfield;
       if (h.map) {
-        out += "map = " + toml_string(absolute(h.map_path)) + "\n";
+        out += "map = " + in_quotes(absolute(h.map_path)) + "\n";
       } else {
-        out += "expression = " + toml_string(h.expression) + "\n";
+        out += "expression = " + in_quotes(h.expression) + "\n";
       }
       out += "t_black = " + stfx::format_number(h.t_black) + "\nt_white = " + stfx::format_number(h.t_white) + "\n";
       return;
@@ -382,8 +361,8 @@ void format_surface(const Surface& s, std::string& out) {
       const QuadricSurface& q = s.quadric;
       out += "coefficients = " + list({q.coefficients.begin(), q.coefficients.end()}) + "\n";
       out += "value = " + stfx::format_number(q.value) +
-             "\nroot = " + toml_string(std::string(name_of<decltype(q.root)>(kQuadricRoots, q.root))) +
-             "\nspace = " + toml_string(std::string(name_of<decltype(q.space)>(kQuadricSpaces, q.space))) + "\n";
+             "\nroot = " + in_quotes(std::string(name_of<decltype(q.root)>(kQuadricRoots, q.root))) +
+             "\nspace = " + in_quotes(std::string(name_of<decltype(q.space)>(kQuadricSpaces, q.space))) + "\n";
       return;
     }
     case SurfaceKind::Bezier:
@@ -401,7 +380,7 @@ void format_surface(const Surface& s, std::string& out) {
       return;
     }
     case SurfaceKind::Mesh:
-      out += "file = " + toml_string(absolute(s.mesh.path)) + "\n";
+      out += "file = " + in_quotes(absolute(s.mesh.path)) + "\n";
       return;
   }
 }
@@ -413,13 +392,9 @@ Result<SurfaceFile> parse_surface_file(std::string_view text, const std::string&
   ctx.file = name;
   ctx.dir = std::filesystem::path(name).parent_path().string();
   try {
-    toml::table document;
-    try {
-      document = toml::parse(text, std::string_view{name});
-    } catch (const toml::parse_error& e) {
-      return error_at(ctx, e.source(), "", syntax_problem(e.description()));
-    }
-    return read_document(ctx, document, budget);
+    auto document = parse_document(ctx, text);
+    if (!document) return document.error();
+    return read_document(ctx, *document, budget);
   } catch (const std::bad_alloc&) {
     return internal_error(name + ": out of memory while reading the surface file");
   } catch (const std::exception& e) {
@@ -436,22 +411,13 @@ Result<SurfaceFile> read_surface_file(const std::string& path, MemoryBudget& bud
 std::string format_surface_file(const SurfaceFile& file) {
   std::string out = "# stfx surface file (docs/formats.md)\n";
   if (file.slices) out += "slices = " + std::to_string(*file.slices) + "\n";
-  out += "between = " + toml_string(std::string(name_of<decltype(file.between)>(kBetweens, file.between))) + "\n";
+  out += "between = " + in_quotes(std::string(name_of<decltype(file.between)>(kBetweens, file.between))) + "\n";
   for (const Surface& s : file.surfaces) format_surface(s, out);
   return out;
 }
 
 Result<void> write_surface_file(const std::string& path, const SurfaceFile& file, bool force) {
-  STFX_TRY(check_may_write(path, force));
-  AtomicOutputs outputs;
-  const std::string temp = outputs.add(path);
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    out << format_surface_file(file);
-    out.flush();
-    if (!out) return internal_error(path + ": cannot write the surface file");
-  }
-  return outputs.commit();
+  return write_text_atomically(path, format_surface_file(file), force, "surface file");
 }
 
 }  // namespace stfx

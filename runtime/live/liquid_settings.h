@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 
 #include "core/enum_names.h"
 
@@ -12,6 +13,21 @@ namespace stfx {
 enum class Falloff { Smooth, Linear, Gaussian };
 inline constexpr std::array<EnumName<Falloff>, 3> kFalloffs{
     {{Falloff::Smooth, "smooth"}, {Falloff::Linear, "linear"}, {Falloff::Gaussian, "gaussian"}}};
+
+// A visitor's influence at r = distance / radius (1 at the visitor): smooth
+// (1 - r^2)^2, linear 1 - r, gaussian exp(-2 r^2) (sigma = radius / 2, cut
+// where it falls under 2 %); 0 beyond.
+inline double falloff_weight(Falloff falloff, double r) {
+  switch (falloff) {
+    case Falloff::Smooth:
+      return r < 1.0 ? (1.0 - r * r) * (1.0 - r * r) : 0.0;
+    case Falloff::Linear:
+      return r < 1.0 ? 1.0 - r : 0.0;
+    case Falloff::Gaussian:
+      return r < 1.4 ? std::exp(-2.0 * r * r) : 0.0;
+  }
+  return 0.0;
+}
 
 struct LiquidConfig {
   double depth = 60.0;                // frames a visitor pushes the image into the past, 0..buffer-1

@@ -68,19 +68,7 @@ double LiquidTimeEffect::presence_at(const PresenceSnapshot& presence, double x,
   for (std::size_t k = 0; k < presence.count; ++k) {
     const Visitor& v = presence.visitors[k];
     const double r = std::hypot((x - v.x) * width_, (y - v.y) * height_) / reach;
-    double f = 0.0;
-    switch (falloff_) {
-      case Falloff::Smooth:
-        f = r < 1.0 ? (1.0 - r * r) * (1.0 - r * r) : 0.0;
-        break;
-      case Falloff::Linear:
-        f = r < 1.0 ? 1.0 - r : 0.0;
-        break;
-      case Falloff::Gaussian:  // sigma = radius / 2, cut where it falls under 2 %
-        f = r < 1.4 ? std::exp(-2.0 * r * r) : 0.0;
-        break;
-    }
-    strongest = std::max(strongest, static_cast<double>(v.weight) * f);
+    strongest = std::max(strongest, static_cast<double>(v.weight) * falloff_weight(falloff_, r));
   }
   return strongest;
 }

@@ -176,19 +176,7 @@ void SurfaceEffect::step_presence(const PresenceSnapshot& presence, double dt) {
         const double r = std::hypot(p.x + 0.5 - static_cast<double>(visitor.x) * width_,
                                     p.y + 0.5 - static_cast<double>(visitor.y) * height_) /
                          reach;
-        double f = 0.0;
-        switch (config_.falloff) {
-          case Falloff::Smooth:
-            f = r < 1.0 ? (1.0 - r * r) * (1.0 - r * r) : 0.0;
-            break;
-          case Falloff::Linear:
-            f = r < 1.0 ? 1.0 - r : 0.0;
-            break;
-          case Falloff::Gaussian:
-            f = r < 1.4 ? std::exp(-2.0 * r * r) : 0.0;
-            break;
-        }
-        strongest = std::max(strongest, static_cast<double>(visitor.weight) * f);
+        strongest = std::max(strongest, static_cast<double>(visitor.weight) * falloff_weight(config_.falloff, r));
       }
       const double target = config_.depth * strongest;
       double& o = offsets[n];

@@ -6,6 +6,7 @@
 // every CPU (the GLES shader mirrors them).
 #pragma once
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -15,6 +16,8 @@
 #endif
 
 #include "sampling/cubic_weights.h"
+#include "sampling/resampler.h"
+#include "stv/volume.h"
 
 namespace stfx::generic {
 
@@ -165,6 +168,47 @@ inline void sample_cubic(const Geometry& g, double x, double y, double t, std::u
 inline bool inside(const Geometry& g, double x, double y, double t) {
   return x >= -0.5 - kTolerance && x <= g.w - 0.5 + kTolerance && y >= -0.5 - kTolerance &&
          y <= g.h - 0.5 + kTolerance && t >= -0.5 - kTolerance && t <= g.d - 0.5 + kTolerance;
+}
+
+// The geometry of a volume view, in either voxel order.
+inline Geometry geometry_of(const VolumeView& volume) {
+  Geometry g{volume.width, volume.height, volume.depth, volume.row_bytes, volume.frames};
+  if (!volume.rows()) {
+    g.shift = std::countr_zero(static_cast<unsigned>(volume.strip_width));
+    g.mask = volume.strip_width - 1;
+    g.strip_bytes = volume.strip_bytes;
+  }
+  g.frame_pitch = even_frame_pitch(volume.frames, volume.depth);
+  return g;
+}
+
+// Every pixel of `out` the background (an empty volume).
+inline void fill_background(Image& out, const SampleSettings& settings) {
+  const auto channels = static_cast<std::size_t>(out.layout.channels);
+  for (int j = 0; j < out.layout.height; ++j) {
+    for (int i = 0; i < out.layout.width; ++i) {
+      std::memcpy(out.row(j) + static_cast<std::size_t>(i) * channels, settings.background.data(), channels);
+    }
+  }
+}
+
+// Calls sample<C>() for the volume's channel count (1 to 4; more: 4).
+template <class Sample>
+inline void for_channels(int channels, Sample sample) {
+  switch (channels) {
+    case 1:
+      sample.template operator()<1>();
+      break;
+    case 2:
+      sample.template operator()<2>();
+      break;
+    case 3:
+      sample.template operator()<3>();
+      break;
+    default:
+      sample.template operator()<4>();
+      break;
+  }
 }
 
 }  // namespace stfx::generic

@@ -142,6 +142,25 @@ HWY_INLINE V tap_of(V word, int c) {
   return hn::And(moved, hn::Set(D(), 0x7F80));
 }
 
+// Linear's integer blend of a vector of pixels (the scalar twin's steps)
+// from the words at their taps: left and right x taps of rows y and y + 1
+// in frames t (a, b) and t + 1 (c, e); C channels packed into each lane's
+// word, the result's byte c channel c.
+template <int C>
+HWY_INLINE V blend_linear(V a0, V a1, V b0, V b1, V c0, V c1, V e0, V e1, V wx, V wy, V wt) {
+  V packed = hn::Zero(D());
+  for (int c = 0; c < C; ++c) {
+    const auto along_x = [&](V left, V right) HWY_ATTR __attribute__((always_inline)) {
+      return lerp15(tap_of(left, c), tap_of(right, c), wx);
+    };
+    const V near_plane = lerp15(along_x(a0, a1), along_x(b0, b1), wy);
+    const V far_plane = lerp15(along_x(c0, c1), along_x(e0, e1), wy);
+    const V value = rounded_byte(lerp15(near_plane, far_plane, wt));
+    packed = c == 0 ? value : hn::Or(packed, hn::ShiftLeftSame(value, 8 * c));
+  }
+  return packed;
+}
+
 // Stores a vector of pixels whose C channel bytes are packed into each
 // lane's word (channel c in byte c; the bytes above C are ignored).
 template <int C>

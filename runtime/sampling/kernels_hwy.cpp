@@ -146,16 +146,7 @@ void LinearRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint
     }
     const V wy = weight15(y_fraction);
     const V wt = weight15(t_fraction);
-    V packed = hn::Zero(d);
-    for (int c = 0; c < C; ++c) {
-      const auto along_x = [&](V left, V right) HWY_ATTR __attribute__((always_inline)) {
-        return lerp15(tap_of(left, c), tap_of(right, c), wx);
-      };
-      const V near_plane = lerp15(along_x(a0, a1), along_x(b0, b1), wy);
-      const V far_plane = lerp15(along_x(c0w, c1w), along_x(e0, e1), wy);
-      const V value = rounded_byte(lerp15(near_plane, far_plane, wt));
-      packed = c == 0 ? value : hn::Or(packed, hn::ShiftLeftSame(value, 8 * c));
-    }
+    const V packed = blend_linear<C>(a0, a1, b0, b1, c0w, c1w, e0, e1, wx, wy, wt);
     store_pixels<C>(packed, row + static_cast<std::size_t>(i) * C);
     if constexpr (kOneWord) {
       if (!windowed) redo_lanes(hn::Ne(c1, hn::Add(c0, hn::Set(d, C))), at, i, row, g, linear_run_fixed<C>);

@@ -102,16 +102,7 @@ void LinearPoints(const RowGeometry& g, const PointRun& p, std::uint8_t* out) {
     taps(1, far, y1, e0, e1);
     const V wy = weight15(y_fraction);
     const V wt = weight15(t_fraction);
-    V packed = hn::Zero(d);
-    for (int c = 0; c < C; ++c) {
-      const auto along_x = [&](V left, V right) HWY_ATTR __attribute__((always_inline)) {
-        return lerp15(tap_of(left, c), tap_of(right, c), wx);
-      };
-      const V near_plane = lerp15(along_x(a0, a1), along_x(b0, b1), wy);
-      const V far_plane = lerp15(along_x(c0w, c1w), along_x(e0, e1), wy);
-      const V value = rounded_byte(lerp15(near_plane, far_plane, wt));
-      packed = c == 0 ? value : hn::Or(packed, hn::ShiftLeftSame(value, 8 * c));
-    }
+    const V packed = blend_linear<C>(a0, a1, b0, b1, c0w, c1w, e0, e1, wx, wy, wt);
     store_pixels<C>(packed, out + static_cast<std::size_t>(k) * C);
     if constexpr (kOneWord) {
       // Taps straddling two strips: their word held the wrong right tap.
@@ -166,19 +157,22 @@ void NearestPoints(const RowGeometry& g, const PointRun& p, std::uint8_t* out) {
 #endif
 
 // One plain function per kernel and channel count (HWY_EXPORT takes those).
+// (The argument is pasted into names: it cannot be parenthesised.)
+// NOLINTBEGIN(bugprone-macro-parentheses)
 #define STFX_POINTS_PER_CHANNELS(kernel)                                       \
   void kernel##1(const RowGeometry& g, const PointRun& p, std::uint8_t* out) { \
     kernel<1>(g, p, out);                                                      \
-  } /* NOLINT */                                                               \
+  }                                                                            \
   void kernel##2(const RowGeometry& g, const PointRun& p, std::uint8_t* out) { \
     kernel<2>(g, p, out);                                                      \
-  } /* NOLINT */                                                               \
+  }                                                                            \
   void kernel##3(const RowGeometry& g, const PointRun& p, std::uint8_t* out) { \
     kernel<3>(g, p, out);                                                      \
-  } /* NOLINT */                                                               \
+  }                                                                            \
   void kernel##4(const RowGeometry& g, const PointRun& p, std::uint8_t* out) { \
     kernel<4>(g, p, out);                                                      \
-  } /* NOLINT */
+  }
+// NOLINTEND(bugprone-macro-parentheses)
 STFX_POINTS_PER_CHANNELS(LinearPoints)
 STFX_POINTS_PER_CHANNELS(NearestPoints)
 

@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <bit>
 #include <cmath>
 #include <cstring>
 
@@ -414,36 +413,12 @@ VoxelOrder fastest_voxel_order(Interpolation interpolation, int channels, std::s
 }
 
 void resample(const VolumeView& volume, const Plane& plane, Image& out, const SampleSettings& settings) {
-  Geometry g{volume.width, volume.height, volume.depth, volume.row_bytes, volume.frames};
-  if (!volume.rows()) {
-    g.shift = std::countr_zero(static_cast<unsigned>(volume.strip_width));
-    g.mask = volume.strip_width - 1;
-    g.strip_bytes = volume.strip_bytes;
-  }
-  g.frame_pitch = even_frame_pitch(volume.frames, volume.depth);
+  const Geometry g = geometry_of(volume);
   if (g.d == 0 || g.w == 0 || g.h == 0) {
-    for (int j = 0; j < out.layout.height; ++j) {
-      for (int i = 0; i < out.layout.width; ++i) {
-        std::memcpy(out.row(j) + static_cast<std::size_t>(i) * out.layout.channels, settings.background.data(),
-                    static_cast<std::size_t>(out.layout.channels));
-      }
-    }
+    fill_background(out, settings);
     return;
   }
-  switch (volume.channels) {
-    case 1:
-      resample_channels<1>(g, plane, out, settings);
-      break;
-    case 2:
-      resample_channels<2>(g, plane, out, settings);
-      break;
-    case 3:
-      resample_channels<3>(g, plane, out, settings);
-      break;
-    default:
-      resample_channels<4>(g, plane, out, settings);
-      break;
-  }
+  for_channels(volume.channels, [&]<int C>() { resample_channels<C>(g, plane, out, settings); });
 }
 
 }  // namespace stfx

@@ -1,6 +1,5 @@
 #include "sampling/surface_resampler.h"
 
-#include <bit>
 #include <cmath>
 #include <cstring>
 #include <utility>
@@ -148,36 +147,12 @@ Result<void> resample_points(const VolumeView& volume, const SurfaceGrid& grid, 
                      std::to_string(volume.width) + " x " + std::to_string(volume.height) + " x " +
                      std::to_string(volume.depth));
   }
-  Geometry g{volume.width, volume.height, volume.depth, volume.row_bytes, volume.frames};
-  if (!volume.rows()) {
-    g.shift = std::countr_zero(static_cast<unsigned>(volume.strip_width));
-    g.mask = volume.strip_width - 1;
-    g.strip_bytes = volume.strip_bytes;
-  }
-  g.frame_pitch = even_frame_pitch(volume.frames, volume.depth);
+  const Geometry g = generic::geometry_of(volume);
   if (g.d == 0 || g.w == 0 || g.h == 0) {
-    for (int j = 0; j < out.layout.height; ++j) {
-      for (int i = 0; i < out.layout.width; ++i) {
-        std::memcpy(out.row(j) + static_cast<std::size_t>(i) * out.layout.channels, settings.background.data(),
-                    static_cast<std::size_t>(out.layout.channels));
-      }
-    }
+    generic::fill_background(out, settings);
     return {};
   }
-  switch (volume.channels) {
-    case 1:
-      sample_channels<1>(g, grid, out, settings);
-      break;
-    case 2:
-      sample_channels<2>(g, grid, out, settings);
-      break;
-    case 3:
-      sample_channels<3>(g, grid, out, settings);
-      break;
-    default:
-      sample_channels<4>(g, grid, out, settings);
-      break;
-  }
+  generic::for_channels(volume.channels, [&]<int C>() { sample_channels<C>(g, grid, out, settings); });
   return {};
 }
 

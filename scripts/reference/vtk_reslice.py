@@ -90,17 +90,22 @@ def main():
     reslice = make_reslice(image, args.plane, size, args.interp, args.threads)
     reslice.Update()
     if args.time:
-        times = []
-        for _ in range(args.time):
-            reslice.Modified()
-            start = time.perf_counter()
-            reslice.Update()
-            times.append((time.perf_counter() - start) * 1000.0)
-        print(f"vtk_ms {statistics.median(times):.3f}")
+        print(f"vtk_ms {median_update_ms(reslice, args.time):.3f}")
     if args.output:
         out = numpy_support.vtk_to_numpy(reslice.GetOutput().GetPointData().GetScalars())
         out.astype(np.uint8).tofile(args.output)
     del keep_alive
+
+
+def median_update_ms(algorithm, repeats):
+    """The median time of `repeats` forced updates of a VTK algorithm, in ms."""
+    times = []
+    for _ in range(repeats):
+        algorithm.Modified()
+        start = time.perf_counter()
+        algorithm.Update()
+        times.append((time.perf_counter() - start) * 1000.0)
+    return statistics.median(times)
 
 
 def synthetic_volume(w, h, n, c):

@@ -9,14 +9,11 @@ With --time, prints the median time per frame in milliseconds; with
 --output, writes the sampled image's bytes.
 """
 import argparse
-import statistics
-import time
-
 import numpy as np
 import vtk
 from vtk.util import numpy_support
 
-from vtk_reslice import make_image, synthetic_volume
+from vtk_reslice import make_image, median_update_ms, synthetic_volume
 
 
 def main():
@@ -60,13 +57,7 @@ def main():
         reslice.SetNumberOfThreads(args.threads)
     reslice.Update()
     if args.time:
-        times = []
-        for _ in range(args.time):
-            reslice.Modified()
-            start = time.perf_counter()
-            reslice.Update()
-            times.append((time.perf_counter() - start) * 1000.0)
-        print(f"vtk_ms {statistics.median(times):.3f}")
+        print(f"vtk_ms {median_update_ms(reslice, args.time):.3f}")
     if args.output:
         out = numpy_support.vtk_to_numpy(reslice.GetOutput().GetPointData().GetScalars())
         out.astype(np.uint8).tofile(args.output)
