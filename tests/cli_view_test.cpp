@@ -3,6 +3,7 @@
 // gles against software, and bad options exiting 2 with one line.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 
@@ -119,6 +120,54 @@ TEST(CliView, FrontPlaneImageIsTheResampledFrontPlane) {
   ASSERT_EQ(result.exit_code, 0) << result.output;
   const Frame front = read_png(dir.file("front.png"));
   EXPECT_EQ(front.format, (FrameFormat{768, 432, ColourModel::Rgb}));
+}
+
+// Pixels of exactly one colour in an RGB frame.
+std::size_t pixels_of_colour(const Frame& f, std::array<std::uint8_t, 3> colour) {
+  std::size_t n = 0;
+  const auto& p = f.planes[0].pixels;
+  for (std::size_t k = 0; k + 2 < p.size(); k += 3)
+    n += p[k] == colour[0] && p[k + 1] == colour[1] && p[k + 2] == colour[2];
+  return n;
+}
+
+TEST(CliView, SurfacesAreDrawnAsWireframesInsideTheVolume) {
+  // A heightfield from the first frames to the last across x, and a bezier
+  // in front: their wireframes in the first two overlay colours.
+  test::ScratchDir dir;
+  test::write_file(dir.file("s.toml"), R"(between = "explicit"
+[[surface]]
+kind = "heightfield"
+expression = "u"
+t_black = 0
+t_white = 29
+[[surface]]
+kind = "bezier"
+size = [2, 2]
+points = [[-0.5, -0.5, 3], [767.5, -0.5, 3], [-0.5, 431.5, 20], [767.5, 431.5, 20]]
+)");
+  const std::string with = dir.file("with.png");
+  const std::string without = dir.file("without.png");
+  const auto a = test::run_stfx(view_args(with,
+                                          "--renderer software --size 192x108 --azimuth 30 --elevation 20 "
+                                          "--surfaces " +
+                                              dir.file("s.toml")));
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  ASSERT_EQ(
+      test::run_stfx(view_args(without, "--renderer software --size 192x108 --azimuth 30 --elevation 20")).exit_code,
+      0);
+  const Frame drawn = read_png(with);
+  const Frame plain = read_png(without);
+  EXPECT_GT(pixels_of_colour(drawn, {255, 220, 0}), 500U) << "the heightfield's lines";
+  EXPECT_GT(pixels_of_colour(drawn, {0, 220, 255}), 500U) << "the bezier's lines";
+  EXPECT_LT(pixels_of_colour(plain, {255, 220, 0}), 20U);
+  // A bad surface file: exit 2 with its place, and no view written.
+  test::write_file(dir.file("bad.toml"), "[[surface]]\nkind = \"torus\"\n");
+  const std::string refused = dir.file("refused.png");
+  const auto bad = test::run_stfx(view_args(refused, "--surfaces " + dir.file("bad.toml")));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("bad.toml:2:8: surface[0].kind"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(refused));
 }
 
 TEST(CliView, ForceRules) {

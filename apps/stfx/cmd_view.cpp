@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "core/interrupt.h"
 #include "geometry/plane_file.h"
+#include "geometry/surface_file.h"
 #include "io/load.h"
 #include "sampling/colour.h"
 #include "sampling/frame_sampler.h"
@@ -39,6 +40,7 @@ struct ViewArguments {
   bool perspective = false;
   std::string size;
   std::string planes_file;
+  std::string surfaces_file;
   bool outline = false;
   std::string front_plane_image;
   std::string frames;
@@ -77,6 +79,26 @@ Result<ViewSettings> view_settings(const ViewArguments& args, const StreamInfo& 
   settings.threads = args.threads;
   STFX_TRY(check_view_settings(settings));
   return settings;
+}
+
+// The surfaces of a surface file as wireframes in the view: its front and
+// back (every surface for between = "explicit"), 8 x 8 cells, each in the
+// next overlay colour after the planes'.
+Result<void> add_surface_lines(const SurfaceFile& file, const VolumeExtent& extent, ViewSettings& settings) {
+  auto path = SurfacePath::create(file.surfaces, file.between, file.slices.value_or(0), extent);
+  if (!path) return path.error();
+  std::vector<int> frames;
+  if (file.between == Between::Explicit) {
+    for (int k = 0; k < path->slices(); ++k) frames.push_back(k);
+  } else {
+    frames = {0, path->slices() - 1};
+  }
+  for (std::size_t n = 0; n < frames.size(); ++n) {
+    const int k = frames[n];
+    add_wireframe([&](double u, double v) { return path->point(k, u, v); }, 8, 64,
+                  overlay_colour(settings.planes.size() + n), settings.lines);
+  }
+  return {};
 }
 
 Result<std::unique_ptr<FrameWriter>> open_image_writer(const std::string& path, const FrameFormat& source, bool force,
@@ -154,12 +176,26 @@ int run_view(const ViewArguments& args) {
     front_writer = std::move(opened.value());
   }
 
+  // Surfaces are read before loading (a bad file costs nothing) and drawn
+  // once the clip's extent is known.
+  std::optional<SurfaceFile> surfaces;
+  if (!args.surfaces_file.empty()) {
+    auto file = read_surface_file(args.surfaces_file, *budget);
+    if (!file) return report(file.error());
+    surfaces = std::move(*file);
+  }
+
   warn_if_reduced(args.input, info);
   install_interrupt_handlers();
   auto loaded = load_clip(**reader, args.input, range, *budget);
   if (!loaded) return report(loaded.error());
   Clip& clip = *loaded;
   const int depth = clip.depth();
+  if (surfaces) {
+    if (auto drawn = add_surface_lines(*surfaces, {clip.format.width, clip.format.height, depth}, *settings); !drawn) {
+      return report(bad_input(args.surfaces_file + ": " + drawn.error().message));
+    }
+  }
   // The front plane is sampled from the clip's own components: on the viewer
   // itself for an interleaved clip, on three more of its kind (Y, U, V) for YUV.
   ClipRenderers sampled;
@@ -227,6 +263,8 @@ Command add_view_command(CLI::App& app) {
   sub->add_flag("--perspective", args->perspective, "pinhole camera (default orthographic)");
   sub->add_option("--size", args->size, "view size WxH (default: the frame size)");
   sub->add_option("--planes", args->planes_file, "plane file whose planes are drawn (thesis Figure 13 format)");
+  sub->add_option("--surfaces", args->surfaces_file,
+                  "surface file whose front and back surfaces are drawn as wireframes (docs/formats.md)");
   sub->add_flag("--outline", args->outline, "draw the volume's bounding box");
   sub->add_option("--front-plane-image", args->front_plane_image, "also write the front plane resampled to this image");
   sub->add_option("--frames", args->frames, "input frames A:B (A to B-1)");

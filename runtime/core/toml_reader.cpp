@@ -1,4 +1,4 @@
-// Checked access to the nodes of a parsed TOML document (see config_reader.h).
+// Checked access to the nodes of a parsed TOML document (see toml_reader.h).
 #include "core/toml_reader.h"
 
 #include <algorithm>

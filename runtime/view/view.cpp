@@ -206,7 +206,31 @@ std::vector<ViewSegment> view_segments(const ViewSettings& settings, int volume_
       segments.push_back({polygon[i], polygon[(i + 1) % polygon.size()], colour});
     }
   }
+  // The extra lines, clipped to the box (Liang-Barsky).
+  for (const ViewSegment& line : settings.lines) {
+    double enter = 0.0;
+    double leave = 1.0;
+    const glm::dvec3 d = line.b - line.a;
+    for (int axis = 0; axis < 3 && enter <= leave; ++axis) {
+      for (const auto& [bound, sign] : {std::pair{lo[axis], -1.0}, std::pair{hi[axis], 1.0}}) {
+        const double q = sign * (bound - line.a[axis]);
+        const double p = sign * d[axis];
+        if (p == 0.0) {
+          if (q < 0.0) enter = 2.0;  // parallel and outside
+        } else if (p > 0.0) {
+          leave = std::min(leave, q / p);
+        } else {
+          enter = std::max(enter, q / p);
+        }
+      }
+    }
+    if (enter <= leave) segments.push_back({line.a + enter * d, line.a + leave * d, line.colour});
+  }
   return segments;
+}
+
+std::array<std::uint8_t, 3> overlay_colour(std::size_t k) {
+  return kPlaneColours[k % kPlaneColours.size()];
 }
 
 void draw_view_segments(const ViewGeometry& g, const std::vector<ViewSegment>& segments, Image& out) {

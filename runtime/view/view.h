@@ -37,6 +37,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,13 @@ struct TransferFunction {
   std::array<double, 3> color_high{255, 255, 255};
 };
 
+// A line to draw in the view, in volume coordinates.
+struct ViewSegment {
+  glm::dvec3 a{0};
+  glm::dvec3 b{0};
+  std::array<std::uint8_t, 3> colour{255, 255, 255};
+};
+
 struct ViewSettings {
   static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
 
@@ -95,9 +103,12 @@ struct ViewSettings {
   std::vector<Plane> planes;  // each plane's quadrilateral, clipped to the box, drawn as lines
   int plane_width = 0;        // extent of a plane in output pixels (0: frame width)
   int plane_height = 0;       // (0: frame height)
-  double step = 1;            // sample distance along a ray, voxels
-  int threads = 0;            // 0: all cores
-  bool skip_empty = true;     // empty-space skipping (never changes the image)
+  // More lines to draw, in volume coordinates (a surface's wireframe:
+  // surface_wireframe()), clipped to the box like the planes.
+  std::vector<ViewSegment> lines;
+  double step = 1;         // sample distance along a ray, voxels
+  int threads = 0;         // 0: all cores
+  bool skip_empty = true;  // empty-space skipping (never changes the image)
 };
 
 // Checks ranges (sizes, step, zoom, thresholds); one-line bad_input errors.
@@ -147,18 +158,35 @@ struct ViewGeometry {
 ViewGeometry view_geometry(const Camera& camera, int volume_width, int volume_height, int volume_depth, int width,
                            int height);
 
-// A line to draw in the view, in volume coordinates.
-struct ViewSegment {
-  glm::dvec3 a{0};
-  glm::dvec3 b{0};
-  std::array<std::uint8_t, 3> colour{255, 255, 255};
-};
-
-// The 12 edges of the bounding box (when settings.outline) and, per plane,
-// the edges of its quadrilateral (origin + [0, plane_width] u + [0,
-// plane_height] v) clipped to the box, in a colour per plane.
+// The 12 edges of the bounding box (when settings.outline), per plane the
+// edges of its quadrilateral (origin + [0, plane_width] u + [0,
+// plane_height] v) clipped to the box, in a colour per plane, and
+// settings.lines clipped to the box.
 std::vector<ViewSegment> view_segments(const ViewSettings& settings, int volume_width, int volume_height,
                                        int volume_depth);
+
+// A surface as lines: `lines` + 1 curves of constant u and as many of
+// constant v, each `steps` segments long, through `point(u, v)` (nothing
+// where it has no point), in `colour`.
+template <class PointAt>
+void add_wireframe(PointAt point, int lines, int steps, const std::array<std::uint8_t, 3>& colour,
+                   std::vector<ViewSegment>& out) {
+  for (int family = 0; family < 2; ++family) {
+    for (int l = 0; l <= lines; ++l) {
+      const double fixed = static_cast<double>(l) / lines;
+      std::optional<glm::dvec3> previous;
+      for (int k = 0; k <= steps; ++k) {
+        const double moving = static_cast<double>(k) / steps;
+        const auto p = family == 0 ? point(fixed, moving) : point(moving, fixed);
+        if (p && previous) out.push_back({*previous, *p, colour});
+        previous = p;
+      }
+    }
+  }
+}
+
+// The colour view_segments() gives plane k (and surface k of a view).
+std::array<std::uint8_t, 3> overlay_colour(std::size_t k);
 
 // Draws `segments` (projected through `geometry`) as one-pixel lines into the
 // RGB image `out`: every backend draws its overlays with this, after its rays.
