@@ -229,7 +229,8 @@ Surface bumpy_nurbs() {
 }
 
 TEST(Surfaces, EveryPortableTargetSamplesPointsAlike) {
-  // Each target's points kernels against the scalar target's, for 1 to 4
+  // Each target's points kernels against the scalar target's, and the best
+  // kernels (hand-written where they run) against them, for 1 to 4
   // channels, in every voxel order (strips: taps straddling two strips).
   SurfacePath path = path_of({bumpy_nurbs()}, Between::Explicit);
   SurfaceGrid grid;
@@ -247,6 +248,9 @@ TEST(Surfaces, EveryPortableTargetSamplesPointsAlike) {
         SampleSettings settings;
         settings.interpolation = interp;
         std::vector<std::uint8_t> reference;
+        // The portable kernels alone first (on x86 the hand-written AVX-512
+        // linear kernel takes 3 and 4 channels where it runs: it must agree).
+        limit_kernels(KernelLimit::Portable);
         for (auto it = targets.rbegin(); it != targets.rend(); ++it) {  // the scalar one first
           use_portable_kernel_target(*it);
           Image out;
@@ -260,6 +264,12 @@ TEST(Surfaces, EveryPortableTargetSamplesPointsAlike) {
           }
         }
         use_portable_kernel_target("");
+        limit_kernels(KernelLimit::Best);
+        Image best;
+        best.allocate({160, 120, channels});
+        ASSERT_TRUE(resample_points(volume.view(), grid, best, settings));
+        EXPECT_EQ(best.pixels, reference) << "the best kernels, " << channels << " channels, order "
+                                          << static_cast<int>(order);
       }
     }
   }

@@ -19,6 +19,12 @@
 #include "sampling/resampler.h"
 #include "stv/volume.h"
 
+namespace stfx {
+// The limit limit_kernels() put in force (resampler.cpp): the surface
+// resampler follows it too.
+KernelLimit kernel_limit_now();
+}  // namespace stfx
+
 namespace stfx::generic {
 
 // vtkImageReslice's tolerance for points on the border of the extent.

@@ -9,7 +9,7 @@
 // AVX2 linear kernel lived here until the portable one, in integers too,
 // measured 1.2x faster.)
 //
-// Included by resampler.cpp only, after kernels_x86.h. The functions carry
+// Included by resampler.cpp and surface_resampler.cpp only, after kernels_x86.h. The functions carry
 // target("avx2,fma") and run only after cpu_has_avx2_fma().
 #pragma once
 
@@ -98,10 +98,8 @@ STFX_AVX2 inline __m256 unit8(__m256i fraction) {  // 0.32 fixed -> float in [0,
 // Offsets and frames of a block, frames clamped to [0, max_frame]; `taps`
 // voxels along x from the first, which may straddle two strips.
 template <int C>
-STFX_AVX2 inline void block_offsets(const RowGeometry& g, const Walk8& w, int max_frame, int taps, Block& b) {
-  const __m256i ix = whole8(w.xa, w.xb);
-  const __m256i iy = whole8(w.ya, w.yb);
-  const __m256i it = whole8(w.ta, w.tb);
+STFX_AVX2 inline void block_offsets_at(const RowGeometry& g, __m256i ix, __m256i iy, __m256i it, int max_frame,
+                                       int taps, Block& b) {
   const __m256i column = _mm256_and_si256(ix, _mm256_set1_epi32(g.mask));
   const __m256i strip = _mm256_srl_epi32(ix, _mm_cvtsi32_si128(g.shift));
   const __m256i in_frame = _mm256_add_epi32(_mm256_mullo_epi32(iy, _mm256_set1_epi32(static_cast<int>(g.row_bytes))),
@@ -116,6 +114,11 @@ STFX_AVX2 inline void block_offsets(const RowGeometry& g, const Walk8& w, int ma
   b.straddle = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(column, last_fitting)));
 }
 
+template <int C>
+STFX_AVX2 inline void block_offsets(const RowGeometry& g, const Walk8& w, int max_frame, int taps, Block& b) {
+  block_offsets_at<C>(g, whole8(w.xa, w.xb), whole8(w.ya, w.yb), whole8(w.ta, w.tb), max_frame, taps, b);
+}
+
 // Linear: the block also carries the weights.
 template <int C>
 STFX_AVX2 inline void linear_block(const RowGeometry& g, const Walk8& w, Block& b) {
@@ -125,6 +128,23 @@ STFX_AVX2 inline void linear_block(const RowGeometry& g, const Walk8& w, Block& 
   _mm256_store_si256(reinterpret_cast<__m256i*>(b.wx), _mm256_or_si256(_mm256_slli_epi32(w1, 16), w0));
   _mm256_store_si256(reinterpret_cast<__m256i*>(b.wy), _mm256_srli_epi32(fraction8(w.ya, w.yb), 17));
   _mm256_store_si256(reinterpret_cast<__m256i*>(b.wt), _mm256_srli_epi32(fraction8(w.ta, w.tb), 17));
+}
+
+// The same for eight points given one by one (surfaces: 16.16 fixed point,
+// kernels_hwy.h's PointRun), the weights their 32-bit fractions' top bits.
+template <int C>
+STFX_AVX2 inline void linear_block_points(const RowGeometry& g, const std::int32_t* x, const std::int32_t* y,
+                                          const std::int32_t* t, Block& b) {
+  const __m256i vx = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(x));
+  const __m256i vy = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(y));
+  const __m256i vt = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t));
+  block_offsets_at<C>(g, _mm256_srai_epi32(vx, 16), _mm256_srai_epi32(vy, 16), _mm256_srai_epi32(vt, 16), g.d - 2, 2,
+                      b);
+  const __m256i w1 = _mm256_srli_epi32(_mm256_slli_epi32(vx, 16), 32 - kWeightBits);
+  const __m256i w0 = _mm256_sub_epi32(_mm256_set1_epi32(1 << kWeightBits), w1);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(b.wx), _mm256_or_si256(_mm256_slli_epi32(w1, 16), w0));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(b.wy), _mm256_srli_epi32(_mm256_slli_epi32(vy, 16), 17));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(b.wt), _mm256_srli_epi32(_mm256_slli_epi32(vt, 16), 17));
 }
 
 // The footprints of a block ahead: every other pixel, as nearest.

@@ -8,7 +8,7 @@
 // straddle two strips are put right after their run (Straddlers) instead of
 // being tested for four at a time.
 //
-// Included by resampler.cpp only, after kernels_avx2.h. The function carries
+// Included by resampler.cpp and surface_resampler.cpp only, after kernels_avx2.h. The function carries
 // target("avx512f,avx512bw,avx512vl") and runs only after cpu_has_avx512().
 #pragma once
 
@@ -262,15 +262,38 @@ struct Straddlers {
   }
 };
 
-// The complete blocks of a run (8 * (count / 8) pixels from `first`); the
-// caller finishes the rest with the scalar twin.
-template <int C>
-STFX_AVX512 void linear_blocks_avx512(const RowGeometry& g, FixedWalk w, int first, int blocks, std::uint8_t* row) {
+// Blocks of eight pixels: from a walk (a plane's row) or from points given
+// one by one (a surface's row).
+struct WalkBlocks {
+  Walk8 walk;
+  template <int C>
+  STFX_AVX512 void next(const RowGeometry& g, Block& b) {
+    linear_block<C>(g, walk, b);
+    walk.advance();
+  }
+};
+struct PointBlocks {
+  const std::int32_t* x;
+  const std::int32_t* y;
+  const std::int32_t* t;
+  int blocks;  // complete blocks of eight; past them the last one again
+  int k = 0;
+  template <int C>
+  STFX_AVX512 void next(const RowGeometry& g, Block& b) {
+    const std::ptrdiff_t at = std::ptrdiff_t{8} * std::min(k, blocks - 1);
+    linear_block_points<C>(g, x + at, y + at, t + at, b);
+    ++k;
+  }
+};
+
+// `blocks` complete blocks of eight pixels from `source`, written from
+// `out`; the caller finishes the rest with the scalar twin.
+template <int C, class Blocks>
+STFX_AVX512 void linear_blocks_avx512(const RowGeometry& g, Blocks source, int blocks, std::uint8_t* out) {
   Block ring[16];
   alignas(64) const std::uint8_t* firsts[16][8];  // of each block in the ring, with a uniform pitch
   Straddlers<C> straddlers;
   const int ahead = kAheadBlocks;
-  Walk8 walk(w, 0);
   const std::uint8_t* const* frames = g.frames;
   const std::size_t rb = g.row_bytes;
   const std::size_t jump = strip_jump<C>(g);
@@ -279,15 +302,13 @@ STFX_AVX512 void linear_blocks_avx512(const RowGeometry& g, FixedWalk w, int fir
   const std::size_t pitch = g.frame_pitch < (std::size_t{1} << 31) ? g.frame_pitch : 0;
   const __m512i base = _mm512_set1_epi64(static_cast<long long>(reinterpret_cast<std::uintptr_t>(frames[0])));
   const __m512i pitch64 = _mm512_set1_epi64(static_cast<long long>(pitch));
-  for (int k = 0; k < ahead; ++k, walk.advance()) {
-    linear_block<C>(g, walk, ring[k]);
+  for (int k = 0; k < ahead; ++k) {
+    source.template next<C>(g, ring[k]);
     if (pitch != 0) first_taps(ring[k], base, pitch64, firsts[k]);
   }
-  std::uint8_t* out = row + static_cast<std::size_t>(first) * C;
   for (int k = 0; k < blocks; ++k, out += std::ptrdiff_t{8} * C) {
     const int slot = (k + ahead) & 15;
-    linear_block<C>(g, walk, ring[slot]);
-    walk.advance();
+    source.template next<C>(g, ring[slot]);
     if (pitch != 0) {
       // The addresses the block will use, so prefetching reads no frame table.
       first_taps(ring[slot], base, pitch64, firsts[slot]);
@@ -313,10 +334,24 @@ STFX_AVX512 void linear_blocks_avx512(const RowGeometry& g, FixedWalk w, int fir
   straddlers.put(rb, pitch, jump, mask);
 }
 
+// Points given one by one (kernels_hwy.h's PointRun: every one inside the
+// kernels' interior), eight at a time through the same blocks as a walk;
+// the rest by the scalar twin.
+template <int C>
+STFX_AVX512 void linear_points_avx512(const RowGeometry& g, const std::int32_t* x, const std::int32_t* y,
+                                      const std::int32_t* t, int n, std::uint8_t* out) {
+  const int blocks = n / 8;
+  if (blocks > 0) linear_blocks_avx512<C>(g, PointBlocks{x, y, t, blocks}, blocks, out);
+  for (int k = 8 * blocks; k < n; ++k) {
+    const FixedWalk w{std::int64_t{x[k]} << 16, std::int64_t{y[k]} << 16, std::int64_t{t[k]} << 16, 0, 0, 0};
+    linear_run_fixed<C>(g, w, k, k, out);
+  }
+}
+
 template <int C>
 STFX_AVX512 void linear_run_avx512(const RowGeometry& g, FixedWalk w, int first, int last, std::uint8_t* row) {
   const int blocks = (last - first + 1) / 8;
-  linear_blocks_avx512<C>(g, w, first, blocks, row);
+  linear_blocks_avx512<C>(g, WalkBlocks{Walk8(w, 0)}, blocks, row + static_cast<std::size_t>(first) * C);
   const int done = 8 * blocks;
   if (first + done > last) return;
   w.x += done * w.dx;

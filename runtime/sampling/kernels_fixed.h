@@ -4,7 +4,7 @@
 // the caller proves per row that every tap of [first, last] lies inside the
 // volume and sends the border pixels through the generic clamped path.
 //
-// Included by resampler.cpp, kernels_hwy.cpp and kernels_x86.h only.
+// Included by resampler.cpp, surface_resampler.cpp, the kernels_hwy*.cpp files and kernels_x86.h only.
 #pragma once
 
 #include <cmath>

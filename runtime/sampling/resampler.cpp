@@ -335,6 +335,10 @@ void limit_kernels(KernelLimit limit) {
   kernel_limit.store(limit, std::memory_order_relaxed);
 }
 
+KernelLimit kernel_limit_now() {
+  return kernel_limit.load(std::memory_order_relaxed);
+}
+
 bool limit_kernels_by_name(std::string_view name) {
   if (name == "portable") {
     limit_kernels(KernelLimit::Portable);

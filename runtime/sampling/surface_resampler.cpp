@@ -5,6 +5,8 @@
 #include <utility>
 
 #include "sampling/generic_samples.h"
+#include "sampling/kernels_avx2.h"
+#include "sampling/kernels_avx512.h"
 #include "sampling/kernels_fixed.h"
 #include "sampling/kernels_hwy.h"
 
@@ -35,6 +37,23 @@ Interior interior(Interpolation interpolation, int size) {
       return {1 + m, size - 2 - m};
   }
   return {0, -1};
+}
+
+// The hand-written AVX-512 linear kernel for 3 and 4 channels where it runs
+// (as for planes: resampler.cpp's run_x86_kernel), fed points instead of a
+// walk; false: the portable kernel.
+template <int C>
+bool run_x86_points(const kernels::RowGeometry& rg, const kernels::PointRun& run, std::uint8_t* out) {
+#if defined(STFX_HAVE_X86_KERNELS)
+  if constexpr (C >= 3) {
+    if (kernel_limit_now() == KernelLimit::Best && kernels::cpu_has_avx512() && kernels::fits_block_offsets(rg)) {
+      kernels::linear_points_avx512<C>(rg, run.x, run.y, run.t, run.n, out);
+      return true;
+    }
+  }
+#endif
+  (void)rg, (void)run, (void)out;
+  return false;
 }
 
 // One pixel that is not a kernel point: background, or the generic path.
@@ -95,7 +114,7 @@ void sample_rows(const Geometry& g, const SurfaceGrid& grid, Image& out, const S
       if constexpr (I == Interpolation::Nearest) {
         kernels::nearest_points_simd(C, rg, run, to);
       } else if constexpr (I == Interpolation::Linear) {
-        kernels::linear_points_simd(C, rg, run, to);
+        if (!run_x86_points<C>(rg, run, to)) kernels::linear_points_simd(C, rg, run, to);
       } else {
         for (int k = 0; k < run.n; ++k) {
           const kernels::FixedWalk walk{
