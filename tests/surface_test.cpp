@@ -268,8 +268,8 @@ TEST(Surfaces, EveryPortableTargetSamplesPointsAlike) {
         Image best;
         best.allocate({160, 120, channels});
         ASSERT_TRUE(resample_points(volume.view(), grid, best, settings));
-        EXPECT_EQ(best.pixels, reference) << "the best kernels, " << channels << " channels, order "
-                                          << static_cast<int>(order);
+        EXPECT_EQ(best.pixels, reference)
+            << "the best kernels, " << channels << " channels, order " << static_cast<int>(order);
       }
     }
   }

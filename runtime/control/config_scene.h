@@ -7,8 +7,8 @@
 #include <toml++/toml.h>
 
 #include "control/config.h"
-#include "core/toml_reader.h"
 #include "core/result.h"
+#include "core/toml_reader.h"
 
 namespace stfx::toml_reading {
 

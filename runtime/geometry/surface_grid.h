@@ -84,12 +84,12 @@ class PreparedSurface {
   int height_ = 0;
   double du_ = 0.0;
   double dv_ = 0.0;
-  std::vector<double> field_;           // heightfield: m at each pixel
-  std::vector<int> span_u_, span_v_;    // spline: the span of each column and row
-  std::vector<double> basis_u_;         // (degree_u + 1) per column
-  std::vector<double> basis_columns_;   // the same by basis function: (degree_u + 1) rows of `width`
+  std::vector<double> field_;          // heightfield: m at each pixel
+  std::vector<int> span_u_, span_v_;   // spline: the span of each column and row
+  std::vector<double> basis_u_;        // (degree_u + 1) per column
+  std::vector<double> basis_columns_;  // the same by basis function: (degree_u + 1) rows of `width`
   struct SpanRun {
-    int from;   // pixels [from, to) lie in one knot span
+    int from;  // pixels [from, to) lie in one knot span
     int to;
     int first;  // its first control point column
   };

@@ -270,6 +270,47 @@ struct TapSource {
   }
 };
 
+// Linear's eight tap words of a vector of pixels (left and right x taps of
+// rows y and y + 1 in frames t and t + 1: a, b in t, c, e in t + 1), and
+// the byte offsets c0, c1 of the two x taps in a row (where they straddle
+// two strips, c1 != c0 + C and a one-word right tap is wrong).
+template <int C>
+HWY_INLINE void linear_taps(const RowGeometry& g, TapSource& source, V x_whole, V y_whole, V t_whole, V& c0, V& c1,
+                            V& a0, V& a1, V& b0, V& b1, V& c0w, V& c1w, V& e0, V& e1) {
+  const D d;
+  const V row_bytes = hn::Set(d, static_cast<std::int32_t>(g.row_bytes));
+  const V one = hn::Set(d, 1);
+  const V y0 = hn::Mul(y_whole, row_bytes);
+  const V y1 = hn::Add(y0, hn::IfThenElseZero(hn::Lt(y_whole, hn::Set(d, g.h - 1)), row_bytes));
+  c0 = column<C>(x_whole, g);
+  c1 = column<C>(hn::Add(x_whole, one), g);
+  const V far_t = hn::Min(hn::Add(t_whole, one), hn::Set(d, g.d - 1));
+  V near = hn::Zero(d);
+  V far = near;
+  if (source.gather) {
+    near = source.frame_offset(t_whole);
+    far = source.frame_offset(far_t);
+  } else {
+    hn::Store(t_whole, d, source.frame[0]);
+    hn::Store(far_t, d, source.frame[1]);
+  }
+  const V left0 = c0;
+  const V right0 = c1;
+  const auto taps = [&](int k, V frame_offset, V row_offset, V& left, V& right) HWY_ATTR
+      __attribute__((always_inline)) {
+    left = source.word(k, frame_offset, hn::Add(row_offset, left0));
+    if constexpr (2 * C <= 4) {
+      right = hn::ShiftRight<8 * C>(left);
+    } else {
+      right = source.word(k, frame_offset, hn::Add(row_offset, right0));
+    }
+  };
+  taps(0, near, y0, a0, a1);
+  taps(0, near, y1, b0, b1);
+  taps(1, far, y0, c0w, c1w);
+  taps(1, far, y1, e0, e1);
+}
+
 // For the kernels of walks stepping exactly one voxel along x (x-t
 // cross-sections, frames), whose pixels share their weights: pixels
 // [first, last] cut into runs of one strip's columns (rows: one run), whose

@@ -107,28 +107,8 @@ void LinearRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint
     const FixedWalk at = w;
     prefetch_block<C>(g, ahead, w, n, true);
     const V wx = x_weight(x_fraction);
-    const V y0 = hn::Mul(y_whole, row_bytes);
-    const V y1 = hn::Add(y0, hn::IfThenElseZero(hn::Lt(y_whole, last_row), row_bytes));
-    const V c0 = column<C>(x_whole, g);
-    const V c1 = column<C>(hn::Add(x_whole, one), g);
-    const V far_t = hn::Min(hn::Add(t_whole, one), last_frame);
-    V near = hn::Zero(d);
-    V far = near;
-    if (source.gather) {
-      near = source.frame_offset(t_whole);
-      far = source.frame_offset(far_t);
-    } else {
-      hn::Store(t_whole, d, source.frame[0]);
-      hn::Store(far_t, d, source.frame[1]);
-    }
-    const auto taps = [&](int k, V frame_offset, V row_offset, V& left, V& right) {
-      left = source.word(k, frame_offset, hn::Add(row_offset, c0));
-      if constexpr (kOneWord) {
-        right = hn::ShiftRight<8 * C>(left);
-      } else {
-        right = source.word(k, frame_offset, hn::Add(row_offset, c1));
-      }
-    };
+    V c0 = hn::Zero(d);
+    V c1 = c0;
     V a0, a1, b0, b1, c0w, c1w, e0, e1;
     bool windowed = false;
     if constexpr (C == 1) {
@@ -136,14 +116,10 @@ void LinearRun(const RowGeometry& g, FixedWalk w, int first, int last, std::uint
       // leftmost in one strip (planes nearly perpendicular to t: most
       // vectors): each tap row is one 16-byte window, its bytes spread to
       // the lanes by a byte shuffle instead of a gather.
+      const V far_t = hn::Min(hn::Add(t_whole, one), last_frame);
       windowed = grey_windows(g, x_whole, y_whole, t_whole, far_t, a0, a1, b0, b1, c0w, c1w, e0, e1);
     }
-    if (!windowed) {
-      taps(0, near, y0, a0, a1);
-      taps(0, near, y1, b0, b1);
-      taps(1, far, y0, c0w, c1w);
-      taps(1, far, y1, e0, e1);
-    }
+    if (!windowed) linear_taps<C>(g, source, x_whole, y_whole, t_whole, c0, c1, a0, a1, b0, b1, c0w, c1w, e0, e1);
     const V wy = weight15(y_fraction);
     const V wt = weight15(t_fraction);
     const V packed = blend_linear<C>(a0, a1, b0, b1, c0w, c1w, e0, e1, wx, wy, wt);

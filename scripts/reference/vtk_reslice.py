@@ -88,13 +88,19 @@ def main():
     size = tuple(int(s) for s in args.size.split("x"))
     image, keep_alive = make_image(volume)
     reslice = make_reslice(image, args.plane, size, args.interp, args.threads)
-    reslice.Update()
-    if args.time:
-        print(f"vtk_ms {median_update_ms(reslice, args.time):.3f}")
-    if args.output:
-        out = numpy_support.vtk_to_numpy(reslice.GetOutput().GetPointData().GetScalars())
-        out.astype(np.uint8).tofile(args.output)
+    run_and_write(reslice, args.time, args.output)
     del keep_alive
+
+
+def run_and_write(reslice, repeats, output):
+    """Updates the reslice; with `repeats`, prints its median time; with
+    `output`, writes its image's bytes."""
+    reslice.Update()
+    if repeats:
+        print(f"vtk_ms {median_update_ms(reslice, repeats):.3f}")
+    if output:
+        out = numpy_support.vtk_to_numpy(reslice.GetOutput().GetPointData().GetScalars())
+        out.astype(np.uint8).tofile(output)
 
 
 def median_update_ms(algorithm, repeats):

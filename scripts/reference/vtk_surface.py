@@ -13,7 +13,7 @@ import numpy as np
 import vtk
 from vtk.util import numpy_support
 
-from vtk_reslice import make_image, median_update_ms, synthetic_volume
+from vtk_reslice import make_image, run_and_write, synthetic_volume
 
 
 def main():
@@ -55,12 +55,7 @@ def main():
     reslice.SetInterpolationModeToLinear()
     if args.threads:
         reslice.SetNumberOfThreads(args.threads)
-    reslice.Update()
-    if args.time:
-        print(f"vtk_ms {median_update_ms(reslice, args.time):.3f}")
-    if args.output:
-        out = numpy_support.vtk_to_numpy(reslice.GetOutput().GetPointData().GetScalars())
-        out.astype(np.uint8).tofile(args.output)
+    run_and_write(reslice, args.time, args.output)
     del keep_alive
 
 
