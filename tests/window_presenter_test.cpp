@@ -16,8 +16,10 @@
 #include <filesystem>
 #include <string>
 
+#include "core/memory_budget.h"
 #include "frame_helpers.h"
 #include "geometry/plane_file.h"
+#include "geometry/surface_file.h"
 #include "io/format.h"
 #include "presenters/presenter.h"
 #include "presenters/window_presenter.h"
@@ -69,6 +71,33 @@ done
 if [ -z "$id" ]; then echo "no window named stfx"; kill $pid; wait $pid; echo "stfx exit $?"; exit 10; fi
 )";
 
+// Screenshots (ffmpeg's x11grab) for the scripts: shot OUT [DIFFERENT_FROM]
+// waits until two grabs in a row are equal, drawn (a blank screen compresses
+// to a few KB) and, when given, not DIFFERENT_FROM: the window has settled
+// after the keys or the mouse.
+std::string screenshot_function(const test::ScratchDir& dir) {
+  return R"(shot() {
+  j=0
+  a=)" + dir.file("a.png") +
+         R"(
+  b=)" + dir.file("b.png") +
+         R"(
+  ffmpeg -loglevel error -f x11grab -i "$DISPLAY" -frames:v 1 -y "$a"
+  while [ $j -lt 60 ]; do
+    sleep 0.25
+    ffmpeg -loglevel error -f x11grab -i "$DISPLAY" -frames:v 1 -y "$b"
+    size=$(stat -c %s "$b")
+    if cmp -s "$a" "$b" && [ "$size" -gt 20000 ] && { [ -z "$2" ] || ! cmp -s "$b" "$2"; }; then
+      mv "$b" "$1"; return 0
+    fi
+    mv "$b" "$a"
+    j=$((j + 1))
+  done
+  echo "the window never settled for $1"; return 1
+}
+)";
+}
+
 std::string run_args(const std::string& extra) {
   return std::string(STFX_CLI) + " run " + test::source_path("config/slit-scan.toml") + " --source " + kShapes +
          " -q " + extra;
@@ -81,9 +110,9 @@ TEST(Presenter, OffscreenShowsNothingAndNeverQuits) {
   Frame frame;
   frame.allocate(FrameFormat{4, 2, ColourModel::Rgb});
   EXPECT_TRUE(presenter.value()->present(frame));
-  std::vector<int> keys;
-  EXPECT_FALSE(presenter.value()->poll_events(&keys));
-  EXPECT_TRUE(keys.empty());
+  std::vector<InputEvent> events;
+  EXPECT_FALSE(presenter.value()->poll_events(&events));
+  EXPECT_TRUE(events.empty());
 }
 
 TEST(Presenter, UnknownKindIsBadInput) {
@@ -154,27 +183,8 @@ TEST(Preview, KeysMoveTheFrontPlaneAndPSavesIt) {
                                test::source_path("tests/data/media/car-detection.mp4") + " --frames 0:40 --planes " +
                                start + " --save-planes " + saved + " & pid=$!\n" + kFindWindow +
                                R"(xdotool windowfocus --sync "$id"
-# Screenshots (ffmpeg's x11grab): shot OUT [DIFFERENT_FROM] waits until two
-# grabs in a row are equal, drawn (a blank screen compresses to a few KB) and,
-# when given, not DIFFERENT_FROM: the window has settled after the keys.
-shot() {
-  j=0
-  a=)" + dir.file("a.png") + R"(
-  b=)" + dir.file("b.png") + R"(
-  ffmpeg -loglevel error -f x11grab -i "$DISPLAY" -frames:v 1 -y "$a"
-  while [ $j -lt 60 ]; do
-    sleep 0.25
-    ffmpeg -loglevel error -f x11grab -i "$DISPLAY" -frames:v 1 -y "$b"
-    size=$(stat -c %s "$b")
-    if cmp -s "$a" "$b" && [ "$size" -gt 20000 ] && { [ -z "$2" ] || ! cmp -s "$b" "$2"; }; then
-      mv "$b" "$1"; return 0
-    fi
-    mv "$b" "$a"
-    j=$((j + 1))
-  done
-  echo "the window never settled for $1"; return 1
-}
-shot )" + dir.file("before.png") +
+)" + screenshot_function(dir) + R"(shot )" +
+                               dir.file("before.png") +
                                R"( || { kill $pid; exit 12; }
 xdotool key w w
 shot )" + dir.file("after.png") +
@@ -233,6 +243,133 @@ echo "stfx exit $?"
   ASSERT_TRUE(planes) << planes.error().message << "\n" << result.output;
   ASSERT_FALSE(planes->empty());
   EXPECT_DOUBLE_EQ(planes->front().origin.z, 7.0) << "w w: two frames on from t = 5";
+}
+
+// The mouse edits surfaces (thesis 3.2.3): with the default camera the view
+// looks along t at the frame, one view pixel per voxel, so a handle at (x,
+// y) is under window pixel (x + 0.5, y + 0.5). A right-button drag 20 px up
+// pushes the bezier's centre control point 20 frames later; b selects the
+// back plane, a left drag moves its top-left corner 10 voxels right (the
+// opposite corner stays, the other two move half as far) and a Shift+left
+// drag 10 px up pushes its bottom-right corner 10 frames later. p saves.
+TEST(Preview, TheMouseDragsControlPointsAndPlaneCornersAndPSavesTheSurfaces) {
+  if (!have("xvfb-run")) GTEST_SKIP() << "xvfb-run not installed (apt-get install xvfb xauth)";
+  if (!have("xdotool")) GTEST_SKIP() << "xdotool not installed (apt-get install xdotool)";
+  if (!have("ffmpeg")) GTEST_SKIP() << "ffmpeg not installed (its x11grab takes the screenshots)";
+  test::ScratchDir dir;
+  const std::string surfaces = dir.file("start.toml");
+  const std::string saved = dir.file("saved.toml");
+  test::write_file(surfaces, R"(between = "warp"
+[[surface]]
+kind = "bezier"
+size = [3, 3]
+points = [[-0.5, -0.5, 5], [383.5, -0.5, 5], [767.5, -0.5, 5],
+          [-0.5, 215.5, 5], [383.5, 215.5, 5], [767.5, 215.5, 5],
+          [-0.5, 431.5, 5], [383.5, 431.5, 5], [767.5, 431.5, 5]]
+[[surface]]
+kind = "plane"
+origin = [-0.5, -0.5, 30]
+u = [1, 0, 0]
+v = [0, 1, 0]
+)");
+  const std::string script = dir.file("drag.sh");
+  test::write_file(script, std::string(kWaitForDisplay) + STFX_CLI + " preview " +
+                               test::source_path("tests/data/media/car-detection.mp4") + " --frames 0:40 --surfaces " +
+                               surfaces + " --save-surfaces " + saved + " & pid=$!\n" + kFindWindow +
+                               R"(xdotool windowfocus --sync "$id"
+)" + screenshot_function(dir) + "shot " +
+                               dir.file("before.png") + R"( || { kill $pid; exit 12; }
+xdotool mousemove --window "$id" 384 216 mousedown 3 mousemove --window "$id" 384 206 mousemove --window "$id" 384 196 mouseup 3
+shot )" + dir.file("dragged.png") +
+                               " " + dir.file("before.png") + R"( || { kill $pid; exit 13; }
+xdotool key b
+xdotool mousemove --window "$id" 2 2 mousedown 1 mousemove --window "$id" 7 2 mousemove --window "$id" 12 2 mouseup 1
+xdotool mousemove --window "$id" 765 429 keydown shift mousedown 1 mousemove --window "$id" 765 419 mouseup 1 keyup shift
+xdotool key p Escape
+i=0
+while kill -0 $pid 2>/dev/null && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
+if kill -0 $pid 2>/dev/null; then echo "preview still running 5 s after Escape"; kill $pid; exit 11; fi
+wait $pid
+echo "stfx exit $?"
+)");
+  const auto result = test::run_command(xvfb_run(4, "2048x1024") + "sh " + script);
+  EXPECT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("stfx: saved 2 surfaces to " + saved), std::string::npos) << result.output;
+  {
+    // Pushing the centre of the front into the past changed its frame (the
+    // window's right half).
+    const Frame before = read_png(dir.file("before.png"));
+    const Frame dragged = read_png(dir.file("dragged.png"));
+    ASSERT_EQ(before.format, dragged.format) << result.output;
+    const int w = before.format.width;
+    const auto channels = static_cast<std::size_t>(before.format.channels());
+    int right = 0;
+    for (int y = 0; y < before.format.height; ++y) {
+      for (int x = w / 2; x < w; ++x) {
+        const std::size_t at = (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + x) * channels;
+        right += before.planes[0].pixels[at] != dragged.planes[0].pixels[at] ? 1 : 0;
+      }
+    }
+    EXPECT_GT(right, 1000) << "the slice did not change after the drag";
+  }
+  MemoryBudget budget(std::uint64_t{1} << 30);
+  auto file = read_surface_file(saved, budget);
+  ASSERT_TRUE(file) << file.error().message << "\n" << result.output;
+  ASSERT_EQ(file->surfaces.size(), 2U);
+  EXPECT_EQ(file->between, Between::Warp);
+  const auto& front = file->surfaces[0].spline.points;
+  ASSERT_EQ(front.size(), 9U);
+  for (std::size_t k = 0; k < front.size(); ++k) {
+    EXPECT_DOUBLE_EQ(front[k].x, -0.5 + 384.0 * static_cast<double>(k % 3)) << k;
+    EXPECT_DOUBLE_EQ(front[k].y, -0.5 + 216.0 * static_cast<double>(k / 3)) << k;
+    EXPECT_DOUBLE_EQ(front[k].z, k == 4 ? 25.0 : 5.0) << "control point " << k;
+  }
+  const Plane& back = file->surfaces[1].plane;
+  const glm::dvec3 corner3 = back.origin + 768.0 * back.u + 432.0 * back.v;
+  const glm::dvec3 corner1 = back.origin + 768.0 * back.u;
+  EXPECT_NEAR(back.origin.x, 9.5, 1e-9);
+  EXPECT_NEAR(back.origin.y, -0.5, 1e-9);
+  EXPECT_NEAR(back.origin.z, 30.0, 1e-9) << "the corner opposite the Shift drag stays";
+  EXPECT_NEAR(corner3.x, 767.5, 1e-9) << "the corner opposite the first drag stays";
+  EXPECT_NEAR(corner3.y, 431.5, 1e-9);
+  EXPECT_NEAR(corner3.z, 40.0, 1e-9) << "Shift+drag 10 px up: 10 frames later";
+  EXPECT_NEAR(corner1.x, 772.5, 1e-9) << "a neighbour moves half as far";
+  EXPECT_NEAR(corner1.z, 35.0, 1e-9);
+}
+
+// Bad preview options and a save file that would be overwritten are refused
+// (exit 2, one line) before any window opens: no display needed.
+TEST(Preview, RefusesMixedOptionsAndAnExistingSaveFileWithoutForce) {
+  test::ScratchDir dir;
+  const std::string clip = test::source_path("tests/data/media/car-detection.mp4");
+  const std::string existing = dir.file("kept.plane");
+  test::write_file(existing, "keep me\n");
+  const std::string surfaces = dir.file("s.toml");
+  test::write_file(surfaces, "[[surface]]\nkind = \"plane\"\n");
+  const struct {
+    std::string args;
+    std::string message;
+  } cases[] = {
+      {" --planes " + existing + " --surfaces " + surfaces, "--planes and --surfaces: give one of them"},
+      {" --save-surfaces x.toml", "--save-surfaces goes with --surfaces"},
+      {" --surfaces " + surfaces + " --save-planes x.plane", "--save-planes goes with planes"},
+      {" --save-planes " + existing, existing + ": exists; p would overwrite it: give --force"},
+      {" --surfaces " + surfaces + " --save-surfaces " + existing, existing + ": exists; p would overwrite it"},
+  };
+  for (const auto& c : cases) {
+    const auto result =
+        test::run_command("env -u DISPLAY -u WAYLAND_DISPLAY " + std::string(STFX_CLI) + " preview " + clip + c.args);
+    EXPECT_EQ(result.exit_code, 2) << c.args << "\n" << result.output;
+    EXPECT_NE(result.output.find(c.message), std::string::npos) << c.args << "\n" << result.output;
+    EXPECT_EQ(result.output.find('\n'), result.output.size() - 1) << result.output;
+  }
+  EXPECT_EQ(test::read_file(existing), "keep me\n");
+  // With --force the check passes: what stops it here is the missing display.
+  const auto forced =
+      test::run_command("env -u DISPLAY -u WAYLAND_DISPLAY -u SDL_VIDEODRIVER " + std::string(STFX_CLI) + " preview " +
+                        clip + " --frames 0:2 --force --save-planes " + existing);
+  EXPECT_EQ(forced.exit_code, 1) << forced.output;
+  EXPECT_NE(forced.output.find("window: no display"), std::string::npos) << forced.output;
 }
 
 // Without a window manager a window larger than the screen is scaled down to

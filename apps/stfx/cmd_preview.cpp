@@ -1,42 +1,52 @@
-// stfx preview INPUT: an interactive window for finding sampling planes. The
-// left half is the volume view (MIP, on --renderer) with the planes drawn into it,
-// the right half the front plane's resampled frame. Keys: arrows orbit
-// (azimuth / elevation +-5 degrees), +/- zoom, w/s move the front plane +-1
-// frame along t, a/d tilt it about x (+-5 degrees), space plays the sliced
-// video (the plane moving along t), r reverses, . steps, p saves the planes
-// (--save-planes), Esc or closing the window quits.
+// stfx preview INPUT: an interactive window for finding sampling planes and
+// surfaces. The left half is the volume view (MIP, on --renderer) with the
+// planes or surfaces drawn into it, the right half the selected one's
+// resampled frame. Keys: arrows orbit (azimuth / elevation +-5 degrees), +/-
+// zoom, w/s move the selected plane or surface +-1 frame along t, a/d tilt a
+// plane about x (+-5 degrees), b or Tab selects the next one (front, back),
+// space plays the sliced video (the selected one moving along t), r
+// reverses, . steps, p saves (--save-planes, or --save-surfaces with
+// --surfaces), Esc or closing the window quits. The mouse drags the selected
+// one's handles in the view (plane corners, control points: thesis 3.2.3),
+// the left button in the view plane, the right button or Shift+left along t.
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <thread>
-
-#include <glm/geometric.hpp>
 
 #include <opencv2/imgproc.hpp>
 
 #include "cli_common.h"
 #include "clip_renderers.h"
 #include "commands.h"
+#include "core/enum_names.h"
 #include "geometry/plane_file.h"
+#include "geometry/surface_file.h"
 #include "io/load.h"
 #include "presenters/window_presenter.h"
 #include "sampling/colour.h"
 #include "sampling/frame_sampler.h"
+#include "sampling/surface_frames.h"
+#include "view/surface_editor.h"
 #include "view/view.h"
 
 namespace stfx::cli {
 namespace {
 
 // On screen over the view until h hides it (h shows it again).
-constexpr std::array<const char*, 5> kHelpLines = {
+constexpr std::array<const char*, 7> kHelpLines = {
     "arrows: orbit the view     + -: zoom",
-    "w s: move the front plane along t     a d: tilt it",
+    "w s: move the selected one along t     a d: tilt a plane",
+    "mouse: drag a corner or control point",
+    "   right button or Shift: along t     b or Tab: next one",
     "space: play the sliced video     r: reverse     . : step",
-    "p: save the planes     Esc or q: quit",
+    "p: save     Esc or q: quit",
     "h: hide this help",
 };
 
@@ -58,40 +68,140 @@ void draw_help(Frame& frame) {
 
 // Shown by `stfx preview --help` and printed when the window opens.
 constexpr const char* kPreviewKeys =
-    "Keys in the window: arrows orbit the view, + and - zoom, w and s move the front plane along t, a and d tilt it, "
-    "space plays the sliced video, r reverses it, . steps one frame, p saves the planes (--save-planes), Esc or q "
-    "quits, h hides or shows this help on screen.";
+    "Keys in the window: arrows orbit the view, + and - zoom, w and s move the selected plane or surface along t, a "
+    "and d tilt a plane, b or Tab selects the next one (the front, the back), space plays the sliced video, r "
+    "reverses it, . steps one frame, p saves the planes (--save-planes) or surfaces (--save-surfaces), Esc or q "
+    "quits, h hides or shows this help on screen. The mouse drags the selected one's plane corners or control "
+    "points in the view: the left button in the view plane, the right button or Shift+left along t.";
 
 struct PreviewArguments {
   std::string input;
   std::string frames;
   std::string planes_file;
-  std::string save_planes = "preview.plane";
+  std::string save_planes;
+  std::string surfaces_file;
+  std::string save_surfaces;
   std::string renderer = "software";
   bool fullscreen = false;
+  bool force = false;
   int threads = 0;
   InputArguments in;
 };
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegree = kPi / 180.0;
+// Handles are drawn and picked within this many view pixels.
+constexpr double kHandleRadius = 8.0;
 
-// The front plane's state as the keys change it: where it crosses t at the
-// frame's top-left corner and its tilt about x. The plane is rebuilt from
-// these so that tilting back and forth is exact.
-struct FrontPlane {
-  double t = 0;
-  double tilt = 0;  // degrees
-  Plane base;       // u kept from the loaded plane (its spacing)
-
-  [[nodiscard]] Plane plane() const {
-    const double length = glm::length(base.v);
-    const glm::dvec3 v{0, length * std::cos(tilt * kDegree), length * std::sin(tilt * kDegree)};
-    return plane_from_axes({base.origin.x, base.origin.y, t}, base.u, v);
+// The selected one's handles as small squares over the view (RGB): yellow,
+// the dragged one filled red.
+void draw_handles(const ViewGeometry& geometry, const std::vector<glm::dvec3>& handles, int dragged, Image& view) {
+  cv::Mat pixels(view.layout.height, view.layout.width, CV_8UC3, view.pixels.data());
+  for (std::size_t k = 0; k < handles.size(); ++k) {
+    double px = 0;
+    double py = 0;
+    if (!geometry.project(handles[k], px, py)) continue;
+    if (!(std::abs(px) < 1e6 && std::abs(py) < 1e6)) continue;
+    const cv::Point centre(static_cast<int>(std::floor(px)), static_cast<int>(std::floor(py)));
+    const bool held = static_cast<int>(k) == dragged;
+    cv::rectangle(pixels, centre - cv::Point(3, 3), centre + cv::Point(3, 3),
+                  held ? cv::Scalar(255, 0, 0) : cv::Scalar(255, 255, 0), held ? cv::FILLED : 1);
   }
+}
+
+// Which one the keys and the mouse edit, over the bottom left of the view.
+void draw_status(const SurfaceEditor& editor, Frame& frame) {
+  cv::Mat pixels(frame.format.height, frame.format.width, CV_8UC3, frame.planes[0].pixels.data());
+  const std::size_t k = editor.selected();
+  const char* place = k == 0 ? "front" : (k + 1 == editor.count() ? "back" : "between");
+  const std::string text = std::string(place) + " (" + std::to_string(k + 1) + " of " + std::to_string(editor.count()) +
+                           "): " + std::string(name_of<SurfaceKind>(kSurfaceKinds, editor.surface(k).kind));
+  cv::putText(pixels, text, cv::Point(8, frame.format.height - 10), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+}
+
+// p writes over a file only with --force: a save path that exists when the
+// preview starts is refused before the window opens, so no edit is lost.
+Result<void> check_save_path(const std::string& path, bool force, const char* option) {
+  std::error_code error;
+  if (!force && std::filesystem::exists(path, error)) {
+    return bad_input(path + ": exists; p would overwrite it: give --force or another " + option);
+  }
+  return {};
+}
+
+Result<void> check_preview_options(PreviewArguments& args) {
+  if (!args.surfaces_file.empty()) {
+    if (!args.planes_file.empty()) return bad_input("--planes and --surfaces: give one of them");
+    if (!args.save_planes.empty())
+      return bad_input("--save-planes goes with planes: with --surfaces, p saves to --save-surfaces");
+    if (args.save_surfaces.empty()) args.save_surfaces = "preview.surfaces.toml";
+    return check_save_path(args.save_surfaces, args.force, "--save-surfaces");
+  }
+  if (!args.save_surfaces.empty()) return bad_input("--save-surfaces goes with --surfaces");
+  if (args.save_planes.empty()) args.save_planes = "preview.plane";
+  return check_save_path(args.save_planes, args.force, "--save-planes");
+}
+
+// Writes what p saves: the planes, or the surface file with its keys as edited.
+Result<void> save_edits(const PreviewArguments& args, const SurfaceEditor& editor, const SurfaceFile* file) {
+  if (file != nullptr) {
+    SurfaceFile edited = *file;
+    edited.surfaces = editor.surfaces();
+    STFX_TRY(write_surface_file(args.save_surfaces, edited, true));
+    std::fprintf(stderr, "stfx: saved %zu surfaces to %s\n", edited.surfaces.size(), args.save_surfaces.c_str());
+    return {};
+  }
+  std::vector<Plane> planes;
+  for (const Surface& surface : editor.surfaces()) planes.push_back(surface.plane);
+  STFX_TRY(write_plane_file(args.save_planes, planes, true));
+  std::fprintf(stderr, "stfx: saved %zu planes to %s\n", planes.size(), args.save_planes.c_str());
+  return {};
+}
+
+// What the window shows of the edited planes or surfaces: the lines in the
+// view and the selected one's frame. Surfaces are sampled through a path of
+// the keys (one frame each) whose numbers follow the edits.
+class PreviewSampling {
+ public:
+  PreviewSampling(FrameSampler& sampler, const VolumeExtent& extent, bool surfaces, int threads)
+      : sampler_(sampler), extent_(extent), surfaces_(surfaces), threads_(threads) {}
+
+  Result<void> update(const SurfaceEditor& editor, ViewSettings& settings, Frame& slice) {
+    const auto keys = editor.surfaces();
+    settings.planes.clear();
+    settings.lines.clear();
+    if (!surfaces_) {
+      for (const Surface& key : keys) settings.planes.push_back(key.plane);
+      return sampler_.sample(keys[editor.selected()].plane, slice);
+    }
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      add_wireframe([&](double u, double v) { return evaluate(keys[k], extent_, u, v); }, 8, 64, overlay_colour(k),
+                    settings.lines);
+    }
+    // The path's keys take the edits in place; a key added (b on a single
+    // surface) makes a new path.
+    if (!path_ || path_->keys().size() != keys.size()) {
+      auto made = SurfacePath::create(keys, Between::Explicit, 0, extent_);
+      if (!made) return made.error();
+      frames_.reset();
+      path_.emplace(std::move(made.value()));
+      frames_.emplace(*path_, sampler_, threads_);
+    } else {
+      std::copy(keys.begin(), keys.end(), path_->mutable_keys().begin());
+    }
+    return frames_->sample(static_cast<int>(editor.selected()), slice);
+  }
+
+ private:
+  FrameSampler& sampler_;
+  VolumeExtent extent_;
+  bool surfaces_;
+  int threads_;
+  std::optional<SurfacePath> path_;
+  std::optional<SurfaceFrames> frames_;
 };
 
-int run_preview(const PreviewArguments& args) {
+int run_preview(PreviewArguments args) {
+  if (auto checked = check_preview_options(args); !checked) return report(checked.error());
   auto options = input_options(args.in);
   if (!options) return report(options.error());
   auto budget = memory_budget(args.in);
@@ -107,6 +217,12 @@ int run_preview(const PreviewArguments& args) {
     auto read = read_plane_file(args.planes_file);
     if (!read) return report(read.error());
     planes = std::move(read.value());
+  }
+  std::optional<SurfaceFile> surface_file;
+  if (!args.surfaces_file.empty()) {
+    auto read = read_surface_file(args.surfaces_file, *budget);
+    if (!read) return report(read.error());
+    surface_file = std::move(read.value());
   }
   auto reader = open_reader(args.input, *options);
   if (!reader) return report(reader.error());
@@ -128,6 +244,13 @@ int run_preview(const PreviewArguments& args) {
   const int height = clip.format.height;
   const int depth = clip.depth();
   if (depth < 1) return report(bad_input(args.input + ": no frames to preview"));
+  const VolumeExtent extent{width, height, depth};
+  if (surface_file) {
+    // The file's own path must make sense for this clip (what p saves is rendered with it).
+    auto path =
+        SurfacePath::create(surface_file->surfaces, surface_file->between, surface_file->slices.value_or(0), extent);
+    if (!path) return report(bad_input(args.surfaces_file + ": " + path.error().message));
+  }
   if (yuv) {
     auto rgb = rgb_volume(clip, *budget);
     if (!rgb) return report(rgb.error());
@@ -137,12 +260,15 @@ int run_preview(const PreviewArguments& args) {
     if (auto held = hand_over(clip, *viewer); !held) return report(held.error());
   }
 
-  // Without a plane file the front plane starts as the middle frame.
-  FrontPlane front;
-  front.base =
-      planes.empty() ? plane_from_axes({-0.5, -0.5, std::floor(depth / 2.0)}, {1, 0, 0}, {0, 1, 0}) : planes.front();
-  front.t = front.base.origin.z;
-  if (planes.empty()) planes.push_back(front.base);
+  // Without a file the front plane starts as the middle frame.
+  std::vector<Surface> keys;
+  if (surface_file) {
+    keys = surface_file->surfaces;
+  } else {
+    if (planes.empty()) planes.push_back(plane_from_axes({-0.5, -0.5, std::floor(depth / 2.0)}, {1, 0, 0}, {0, 1, 0}));
+    for (const Plane& plane : planes) keys.push_back(surface_of_plane(plane));
+  }
+  SurfaceEditor editor(std::move(keys), extent);
 
   PresenterOptions shown;
   shown.title = "stfx";
@@ -161,6 +287,7 @@ int run_preview(const PreviewArguments& args) {
   settings.threads = args.threads;
   FrameSampler sampler(yuv ? components.borrowed() : viewer->borrowed(), clip.format, clip.format,
                        Interpolation::Linear, 0, threads);
+  PreviewSampling sampling(sampler, extent, surface_file.has_value(), threads);
 
   // The window shows one RGB frame: the view on the left, the slice on the right.
   Frame shown_frame;
@@ -175,17 +302,33 @@ int run_preview(const PreviewArguments& args) {
   bool help_shown = true;
   bool playing = false;
   int direction = 1;
-  std::vector<int> keys;
-  const auto move_t = [&](double delta) {
-    front.t = std::clamp(front.t + delta, 0.0, static_cast<double>(depth - 1));
-    dirty = true;
-  };
+  const double last_frame = depth - 1;
+  std::vector<InputEvent> events;
   for (;;) {
-    keys.clear();
-    const bool quit = (*presenter)->poll_events(&keys);
-    // Keys before a quit in the same batch still count (p then Esc saves).
-    for (const int key : keys) {
-      switch (key) {
+    events.clear();
+    const bool quit = (*presenter)->poll_events(&events);
+    const std::uint64_t version = editor.version();
+    const ViewGeometry geometry = view_geometry(settings.camera, width, height, depth, width, height);
+    // Events before a quit in the same batch still count (p then Esc saves).
+    for (const InputEvent& event : events) {
+      switch (event.kind) {
+        case InputEvent::Kind::Press:
+          // Only over the view (the window's left half).
+          if (event.x < width && (event.button == kButtonLeft || event.button == kButtonRight)) {
+            editor.press(geometry, event.x, event.y, event.button == kButtonRight || event.shift, kHandleRadius);
+          }
+          continue;
+        case InputEvent::Kind::Move:
+          editor.drag(geometry, event.x, event.y);
+          continue;
+        case InputEvent::Kind::Release:
+          if (editor.dragged() >= 0) dirty = true;
+          editor.release();
+          continue;
+        case InputEvent::Kind::Key:
+          break;
+      }
+      switch (event.key) {
         case kKeyLeft:
           settings.camera.azimuth -= 5;
           break;
@@ -205,16 +348,20 @@ int run_preview(const PreviewArguments& args) {
           settings.camera.zoom /= 1.1;
           break;
         case 'w':
-          move_t(1);
+          editor.move_along_t(1, last_frame);
           break;
         case 's':
-          move_t(-1);
+          editor.move_along_t(-1, last_frame);
           break;
         case 'a':
-          front.tilt -= 5;
+          editor.tilt(-5);
           break;
         case 'd':
-          front.tilt += 5;
+          editor.tilt(5);
+          break;
+        case 'b':
+        case kKeyTab:
+          editor.select_next();
           break;
         case ' ':
           playing = !playing;
@@ -223,38 +370,28 @@ int run_preview(const PreviewArguments& args) {
           direction = -direction;
           break;
         case '.':
-          move_t(direction);
+          editor.play_step(direction, last_frame);
           break;
         case 'h':
           help_shown = !help_shown;
           break;
-        case 'p': {
-          planes.front() = front.plane();  // the keys just before p count
-          auto saved = write_plane_file(args.save_planes, planes, true);
-          if (!saved) return report(saved.error());
-          std::fprintf(stderr, "stfx: saved %zu planes to %s\n", planes.size(), args.save_planes.c_str());
+        case 'p':
+          if (auto saved = save_edits(args, editor, surface_file ? &*surface_file : nullptr); !saved) {
+            return report(saved.error());
+          }
           break;
-        }
         default:
           continue;
       }
       dirty = true;
     }
     if (quit) break;
-    if (playing) {
-      // The sliced video loops at either end.
-      double t = front.t + direction;
-      if (t > depth - 1) t = 0;
-      if (t < 0) t = depth - 1;
-      front.t = t;
-      dirty = true;
-    }
-    if (dirty) {
-      planes.front() = front.plane();
-      settings.planes = planes;
+    if (playing) editor.play_step(direction, last_frame);
+    if (dirty || editor.version() != version) {
+      if (auto updated = sampling.update(editor, settings, slice); !updated) return report(updated.error());
       auto rendered = viewer->first().render_view(settings, view);
       if (!rendered) return report(rendered.error());
-      if (auto sampled = sampler.sample(planes.front(), slice); !sampled) return report(sampled.error());
+      draw_handles(geometry, editor.handles(), editor.dragged(), view);
       convert_frame(slice, slice_rgb);
       const std::size_t half = static_cast<std::size_t>(width) * 3;
       for (int y = 0; y < height; ++y) {
@@ -262,6 +399,7 @@ int run_preview(const PreviewArguments& args) {
         std::memcpy(shown_frame.planes[0].row(y) + half, slice_rgb.planes[0].row(y), half);
       }
       if (help_shown) draw_help(shown_frame);
+      draw_status(editor, shown_frame);
       dirty = false;
     }
     auto presented = (*presenter)->present(shown_frame);
@@ -276,13 +414,18 @@ int run_preview(const PreviewArguments& args) {
 
 Command add_preview_command(CLI::App& app) {
   auto args = std::make_shared<PreviewArguments>();
-  CLI::App* sub = app.add_subcommand("preview", "Interactive window: volume view and the front plane's frame");
+  CLI::App* sub = app.add_subcommand(
+      "preview", "Interactive window: volume view and a plane's or surface's frame, edited with the mouse");
   sub->add_option("INPUT", args->input, "video, image sequence, .y4m, .qcif, .y, .raw")->required();
   sub->add_option("--frames", args->frames, "input frames A:B (A to B-1)");
   sub->add_option("--renderer", args->renderer,
                   "software (default) | gles | volumepro[?options] | auto: what renders the view and the slice");
   sub->add_option("--planes", args->planes_file, "plane file to start from (default: the middle frame)");
   sub->add_option("--save-planes", args->save_planes, "where p saves the planes (default preview.plane)");
+  sub->add_option("--surfaces", args->surfaces_file, "surface file to edit instead of planes (docs/formats.md)");
+  sub->add_option("--save-surfaces", args->save_surfaces,
+                  "where p saves the edited surface file (default preview.surfaces.toml)");
+  sub->add_flag("--force", args->force, "let p overwrite a save file that already exists");
   sub->add_flag("--fullscreen", args->fullscreen, "fullscreen on the desktop");
   add_threads_option(*sub, args->threads, "worker threads (default: all cores)");
   add_input_options(*sub, args->in);

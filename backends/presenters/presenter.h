@@ -3,6 +3,8 @@
 //
 // A presenter is driven from one thread: present() then poll_events() once per
 // frame. Errors are one-line Results; nothing throws across this boundary.
+// Input comes as one ordered list of events (keys and the mouse), so a drag
+// and the keys around it are seen in the order they happened.
 #pragma once
 
 #include <memory>
@@ -22,6 +24,23 @@ enum PresenterKey : int {
   kKeyRight,
   kKeyUp,
   kKeyDown,
+  kKeyTab = 9,
+};
+
+// Mouse buttons as SDL numbers them.
+enum PointerButton : int { kButtonLeft = 1, kButtonMiddle = 2, kButtonRight = 3 };
+
+// One input event. Pointer positions are in the presented frame's pixels
+// (pixel i spans [i, i + 1)), whatever the window's size: outside the frame
+// (the letterbox bars) they are below 0 or past its size.
+struct InputEvent {
+  enum class Kind { Key, Press, Move, Release };
+  Kind kind = Kind::Key;
+  int key = 0;     // Key: a PresenterKey or printable ASCII
+  int button = 0;  // Press, Release: a PointerButton
+  double x = 0;    // Press, Move, Release
+  double y = 0;
+  bool shift = false;  // Shift was held
 };
 
 struct PresenterOptions {
@@ -42,9 +61,9 @@ class Presenter {
   // Shows one frame (borrowed for the call).
   virtual Result<void> present(const Frame& frame) = 0;
   // Handles pending window events; true once a quit was asked for (and from
-  // then on). Key presses other than the quitting ones are appended to `keys`
-  // when it is given.
-  virtual bool poll_events(std::vector<int>* keys) = 0;
+  // then on). Key presses other than the quitting ones and mouse button and
+  // motion events are appended to `events`, in order, when it is given.
+  virtual bool poll_events(std::vector<InputEvent>* events) = 0;
   [[nodiscard]] virtual const char* name() const = 0;
 };
 

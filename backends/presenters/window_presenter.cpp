@@ -13,7 +13,7 @@ namespace {
 class OffscreenPresenter final : public Presenter {
  public:
   Result<void> present(const Frame& /*frame*/) override { return {}; }
-  bool poll_events(std::vector<int>* /*keys*/) override { return false; }
+  bool poll_events(std::vector<InputEvent>* /*events*/) override { return false; }
   [[nodiscard]] const char* name() const override { return "offscreen"; }
 };
 
@@ -51,6 +51,8 @@ int key_code(SDL_Keycode key) {
       return '+';
     case SDLK_KP_MINUS:
       return '-';
+    case SDLK_TAB:
+      return kKeyTab;
     default:
       break;
   }
@@ -121,11 +123,13 @@ class WindowPresenter final : public Presenter {
     return {};
   }
 
-  bool poll_events(std::vector<int>* keys) override {
+  bool poll_events(std::vector<InputEvent>* events) override {
     SDL_Event event;
     while (SDL_PollEvent(&event) != 0) {
       if (event.type == SDL_QUIT) quit_ = true;
       if (event.type == SDL_WINDOWEVENT && event.window.event == SDL_WINDOWEVENT_CLOSE) quit_ = true;
+      if (event.type == SDL_KEYDOWN || event.type == SDL_KEYUP) track_shift(event.key);
+      if (events != nullptr) pointer_event(event, shift_, *events);
       if (event.type != SDL_KEYDOWN) continue;
       const SDL_Keycode key = event.key.keysym.sym;
       if (key == SDLK_ESCAPE || (options_.q_quits && key == SDLK_q)) {
@@ -135,7 +139,12 @@ class WindowPresenter final : public Presenter {
       int code = key_code(key);
       // Shift+= is '+' on most layouts: zoom keys should not need the keypad.
       if (code == '=' && (event.key.keysym.mod & KMOD_SHIFT) != 0) code = '+';
-      if (keys != nullptr && code >= 0) keys->push_back(code);
+      if (events != nullptr && code >= 0) {
+        InputEvent input;
+        input.key = code;
+        input.shift = (event.key.keysym.mod & KMOD_SHIFT) != 0;
+        events->push_back(input);
+      }
     }
     return quit_;
   }
@@ -143,6 +152,38 @@ class WindowPresenter final : public Presenter {
   [[nodiscard]] const char* name() const override { return "window"; }
 
  private:
+  // Whether Shift is down at this point of the event queue: SDL_GetModState()
+  // tells the state after the whole queue was read, which loses a Shift+drag
+  // that ended before the poll.
+  void track_shift(const SDL_KeyboardEvent& key) {
+    if (key.keysym.sym == SDLK_LSHIFT || key.keysym.sym == SDLK_RSHIFT) {
+      shift_ = key.type == SDL_KEYDOWN;
+    } else {
+      shift_ = (key.keysym.mod & KMOD_SHIFT) != 0;
+    }
+  }
+
+  // Mouse buttons and motion. SDL's renderer already gives them in the
+  // logical size's pixels (the frame's; see fit_texture), letterbox
+  // included; the centre of the pixel under the pointer is reported.
+  static void pointer_event(const SDL_Event& event, bool shift, std::vector<InputEvent>& events) {
+    InputEvent input;
+    if (event.type == SDL_MOUSEMOTION) {
+      input.kind = InputEvent::Kind::Move;
+      input.x = event.motion.x + 0.5;
+      input.y = event.motion.y + 0.5;
+    } else if (event.type == SDL_MOUSEBUTTONDOWN || event.type == SDL_MOUSEBUTTONUP) {
+      input.kind = event.type == SDL_MOUSEBUTTONDOWN ? InputEvent::Kind::Press : InputEvent::Kind::Release;
+      input.button = event.button.button;
+      input.x = event.button.x + 0.5;
+      input.y = event.button.y + 0.5;
+    } else {
+      return;
+    }
+    input.shift = shift;
+    events.push_back(input);
+  }
+
   static int pitch(const Image& image) { return static_cast<int>(image.layout.row_bytes()); }
 
   // The texture is made for the first frame and again only when the format
@@ -200,6 +241,7 @@ class WindowPresenter final : public Presenter {
   bool initialised_ = false;
   bool quit_ = false;
   bool sized_ = false;
+  bool shift_ = false;
   SDL_Window* window_ = nullptr;
   SDL_Renderer* renderer_ = nullptr;
   SDL_Texture* texture_ = nullptr;
