@@ -20,7 +20,8 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$bench" --write-points "$work/points.bin"
 "$bench" --write-image "$work/ours.raw"
-"$bench" --benchmark_filter=BM_SurfaceFill --benchmark_min_time=0.01 2>&1 | grep -E '^(cpu_simd_flags|portable_kernels):' || true
+"$bench" --benchmark_filter=BM_SurfaceFill --benchmark_min_time=0.01 2>&1 |
+  grep -E '^(cpu_simd_flags|portable_kernels|spline_rows|avx512_kernels):' || true
 
 "$python" "$here/scripts/reference/vtk_surface.py" --dims 1280 720 256 3 --points "$work/points.bin" \
   --size 1280x720 --threads 2 --output "$work/vtk.raw"
@@ -33,22 +34,25 @@ print(f"agreement with VTK: max difference {d.max()}, {np.count_nonzero(d)} of {
 sys.exit(0 if d.max() <= 1 else 1)
 PY
 
-plane="" nurbs="" fill="" vtk=""
+plane="" nurbs="" fill="" rational="" vtk=""
 for round in $(seq "$rounds"); do
-  csv=$("$bench" --benchmark_filter='BM_Surface(Plane|Nurbs)/3|BM_SurfaceFill' --benchmark_min_time=0.2 \
+  csv=$("$bench" --benchmark_filter='BM_Surface(Plane|Nurbs)/3|BM_SurfaceFill/./2' --benchmark_min_time=0.2 \
         --benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_format=csv 2>/dev/null)
   plane+="$(echo "$csv" | awk -F, '$1 ~ /BM_SurfacePlane\/3\/real_time_median/ {print $3}') "
   nurbs+="$(echo "$csv" | awk -F, '$1 ~ /BM_SurfaceNurbs\/3\/real_time_median/ {print $3}') "
-  fill+="$(echo "$csv" | awk -F, '$1 ~ /BM_SurfaceFill\/real_time_median/ {print $3}') "
+  fill+="$(echo "$csv" | awk -F, '$1 ~ /BM_SurfaceFill\/0\/2\/real_time_median/ {print $3}') "
+  rational+="$(echo "$csv" | awk -F, '$1 ~ /BM_SurfaceFill\/1\/2\/real_time_median/ {print $3}') "
   vtk+="$("$python" "$here/scripts/reference/vtk_surface.py" --dims 1280 720 256 3 --points "$work/points.bin" \
           --size 1280x720 --threads 2 --time 7 | awk '{print $2}') "
 done
 median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 p=$(echo "$plane" | median); s=$(echo "$nurbs" | median); f=$(echo "$fill" | median); v=$(echo "$vtk" | median)
-awk -v p="$p" -v s="$s" -v f="$f" -v v="$v" 'BEGIN {
+r=$(echo "$rational" | median)
+awk -v p="$p" -v s="$s" -v f="$f" -v r="$r" -v v="$v" 'BEGIN {
   printf "oblique plane (stfx)      %8.2f ms\n", p
   printf "NURBS surface (stfx)      %8.2f ms   %.2fx the plane\n", s, s / p
   printf "NURBS surface (VTK)       %8.2f ms   stfx %.1fx faster\n", v, v / s
-  printf "refilling the NURBS grid  %8.2f ms   (its control points moved)\n", f
+  printf "refilling the NURBS grid  %8.2f ms   (its control points moved; weights all 1)\n", f
+  printf "  the same, rational        %8.2f ms   (weights 0.5 .. 1.5)\n", r
 }'
 echo "medians of $rounds rounds (stfx: of 5 repetitions each; vtk: of 7)"

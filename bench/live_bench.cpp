@@ -1,7 +1,8 @@
 // The live runtime's per-frame costs on the case: 1280x720 RGB, a
 // 240-frame rolling buffer, 1 and 2 threads. Per output frame: the time map
-// and Liquid Time (target >= 300 fps), animated planes (>= 100 fps), ingest of
-// one frame (<= 1 ms), the tracker; and a memcpy of one frame, the bound.
+// and Liquid Time (target >= 300 fps), animated planes (>= 100 fps), the
+// elastic screen (a surface refilled every frame), ingest of one frame (<= 1
+// ms), the tracker; and a memcpy of one frame, the bound.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -14,6 +15,7 @@
 #include "core/memory_budget.h"
 #include "live/liquid_time.h"
 #include "live/plane_effect.h"
+#include "live/surface_effect.h"
 #include "live/time_map.h"
 #include "presence/tracker.h"
 #include "sampling/resampler.h"
@@ -141,6 +143,52 @@ void BM_AnimatedPlanes(benchmark::State& state) {
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// The elastic screen (config/elastic-screen.toml's surface, at the buffer's
+// size): a bicubic NURBS net of 6 x 4 control points over the frame, two
+// visitors walking, so the control points move and the grid is refilled
+// every frame; then it is sampled. Arg 1: rational weights.
+void BM_ElasticScreen(benchmark::State& state) {
+  Surface net;
+  net.kind = SurfaceKind::Nurbs;
+  SplineSurface& sp = net.spline;
+  sp.columns = 6;
+  sp.rows = 4;
+  for (int b = 0; b < sp.rows; ++b) {
+    for (int a = 0; a < sp.columns; ++a) {
+      sp.points.emplace_back(-0.5 + kW * a / 5.0, -0.5 + kH * b / 3.0, 5.0);
+      if (state.range(1) != 0) sp.weights.push_back(0.8 + 0.1 * ((a + b) % 3));
+    }
+  }
+  sp.knots_u = clamped_uniform_knots(sp.columns, 3);
+  sp.knots_v = clamped_uniform_knots(sp.rows, 3);
+  SurfaceFile file;
+  file.surfaces = {net};
+  file.between = Between::Explicit;
+  SurfaceEffectConfig config;
+  config.presence = true;
+  config.depth = 60;
+  config.attack = 0.1;
+  auto effect = SurfaceEffect::create(config, file, Interpolation::Linear, kW, kH, kFrames).value();
+  SoftwareRenderer& buffer = shared_buffer();
+  Frame out;
+  out.allocate(kFormat);
+  PresenceSnapshot presence;
+  double t = 0.0;
+  const long long refills = effect->refills();
+  for (auto _ : state) {
+    t += 0.05;
+    presence.clear();
+    presence.add({static_cast<float>(0.5 + 0.3 * std::sin(t)), 0.5f, 1.0f, 1});
+    presence.add({0.3f, static_cast<float>(0.5 + 0.2 * std::cos(t)), 1.0f, 2});
+    const RenderContext ctx{buffer, 1.0, 1.0 / 30.0, presence, static_cast<int>(state.range(0))};
+    (void)effect->render(ctx, out);
+    benchmark::DoNotOptimize(out.planes[0].pixels.data());
+  }
+  state.counters["refills_per_frame"] = static_cast<double>(effect->refills() - refills) /
+                                        static_cast<double>(std::max<std::int64_t>(1, state.iterations()));
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 void BM_Ingest(benchmark::State& state) {
   SoftwareRenderer& buffer = shared_buffer();
   const Frame frame = pattern_frame(3);
@@ -194,6 +242,7 @@ BENCHMARK(BM_TimeMapRamp30)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseR
 BENCHMARK(BM_LiquidTime)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_LiquidTimeWeakest)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_AnimatedPlanes)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ElasticScreen)->Args({1, 0})->Args({2, 0})->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Ingest)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Tracker)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_MemcpyFrame)->Unit(benchmark::kMillisecond)->UseRealTime();

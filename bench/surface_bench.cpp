@@ -10,9 +10,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 
+#include "geometry/spline_rows.h"
 #include "geometry/surface_grid.h"
 #include "sampling/surface_resampler.h"
 #include "volume.h"
@@ -103,27 +105,37 @@ void BM_SurfacePlanePoints(benchmark::State& state) {
 
 // Control points that move every frame: the surface changes, the grid is
 // filled again (the spline's bases stay: they depend on the knots only).
+// Arg 0: polynomial (weights all 1), 1: rational (weights 0.5 .. 1.5).
+// Range 1: threads.
 void BM_SurfaceFill(benchmark::State& state) {
-  SurfacePath path = nurbs_path();
+  const bool rational = state.range(0) != 0;
+  Surface start = nurbs_surface();
+  if (rational) {
+    for (std::size_t k = 0; k < start.spline.points.size(); ++k) {
+      start.spline.weights.push_back(1.0 + 0.5 * std::sin(1.7 * static_cast<double>(k)));
+    }
+  }
+  SurfacePath path = std::move(SurfacePath::create({start}, Between::Explicit, 0, kExtent).value());
   SurfaceGrid grid;
   grid.allocate(kW, kH);
   SurfacePath::FillOptions options;
-  options.threads = 2;
+  options.threads = static_cast<int>(state.range(1));
   (void)path.fill(0, options, grid);
-  Surface& key = const_cast<Surface&>(path.keys()[0]);  // NOLINT: the live effect's move, by hand
+  Surface& key = path.mutable_keys()[0];  // the live effect's move, by hand
+  std::vector<glm::dvec3> moved = key.spline.points;
   double phase = 0.0;
   for (auto _ : state) {
     phase += 0.1;
-    key.spline.points = nurbs_surface(phase).spline.points;
+    for (std::size_t k = 0; k < moved.size(); ++k) moved[k].z = start.spline.points[k].z + 3.0 * std::sin(phase + k);
+    key.spline.points = moved;
     (void)path.fill(0, options, grid);
     benchmark::DoNotOptimize(grid.t.data());
   }
 }
-
 BENCHMARK(BM_SurfacePlane)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SurfaceNurbs)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SurfacePlanePoints)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_SurfaceFill)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SurfaceFill)->Args({0, 2})->Args({1, 2})->Args({0, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The NURBS surface's points, as float64 x, y, t per pixel (row-major), for
 // the VTK side.
@@ -160,11 +172,20 @@ int write_image(const char* path) {
 }  // namespace
 }  // namespace stfx
 
+// STFX_KERNELS=avx2 or portable as in resample_bench: what an AVX2-only or
+// an arm CPU runs, measured here.
 int main(int argc, char** argv) {
   if (argc == 3 && std::strcmp(argv[1], "--write-points") == 0) return stfx::write_points(argv[2]);
   if (argc == 3 && std::strcmp(argv[1], "--write-image") == 0) return stfx::write_image(argv[2]);
+  const char* limit = std::getenv("STFX_KERNELS");
+  if (limit != nullptr && !stfx::limit_kernels_by_name(limit)) {
+    std::fprintf(stderr, "surface_bench: STFX_KERNELS: unknown value '%s' (portable or avx2)\n", limit);
+    return 2;
+  }
   benchmark::AddCustomContext("cpu_simd_flags", stfx::bench::cpu_simd_flags());
   benchmark::AddCustomContext("portable_kernels", stfx::portable_kernel_target());
+  benchmark::AddCustomContext("spline_rows", stfx::spline_rows::fill_run_target());
+  benchmark::AddCustomContext("avx512_kernels", stfx::avx512_kernels_run() ? "yes" : "no");
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

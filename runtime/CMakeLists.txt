@@ -13,6 +13,7 @@ add_library(stfx_core STATIC
   geometry/surface.cpp
   geometry/spline_basis.cpp
   geometry/surface_grid.cpp
+  geometry/spline_rows_hwy.cpp
   geometry/surface_path.cpp
   sampling/resampler.cpp
   sampling/surface_resampler.cpp
@@ -38,7 +39,7 @@ set_source_files_properties(sampling/kernels_hwy.cpp sampling/kernels_hwy_cubic.
 # Surface points too: the same point on every CPU (arm would fuse the
 # splines' multiply-adds), and the vectorised spline rows equal to the
 # generic ones.
-set_source_files_properties(geometry/surface.cpp geometry/spline_basis.cpp geometry/surface_grid.cpp
+set_source_files_properties(geometry/surface.cpp geometry/spline_basis.cpp geometry/surface_grid.cpp geometry/spline_rows_hwy.cpp
                             geometry/surface_path.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 stfx_warnings(stfx_core)
 

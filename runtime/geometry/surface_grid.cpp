@@ -6,6 +6,7 @@
 #include <glm/vec4.hpp>
 
 #include "geometry/spline_basis.h"
+#include "geometry/spline_rows.h"
 
 namespace stfx {
 
@@ -170,92 +171,25 @@ Result<PreparedSurface> PreparedSurface::prepare(const Surface& surface, const V
 
 namespace {
 
-// floor(value * 65536 + 0.5), exactly as surface_path.cpp's to_grid()
-// (|value| < kGridLimit): one rounding instruction a vector where the CPU
-// has SSE4.1 (the AVX2 clone below).
-__attribute__((always_inline)) inline std::int32_t grid_units(double value) {
-  return static_cast<std::int32_t>(std::floor(value * kGridOne + 0.5));
-}
-
-// One run of pixels sharing a span: its p + 1 curve points (x, y, z, w
-// arrays from the run's first column), the basis by function, the map.
-struct RunInput {
-  const double* basis;  // (p + 1) rows of `width`
-  int width;
-  const double* cx;
-  const double* cy;
-  const double* cz;
-  const double* cw;
-  const PointMap& map;
-};
-
-// The point of pixel i from its weighted sums, mapped and rounded into the grid.
-__attribute__((always_inline)) inline void store_point(const PointMap& map, double sx, double sy, double sz,
-                                                       std::int32_t* __restrict x, std::int32_t* __restrict y,
-                                                       std::int32_t* __restrict t, int i) {
-  const double mx = sx * map.scale.x + map.shift.x;
-  const double my = sy * map.scale.y + map.shift.y;
-  const double mz = sz * map.scale.z + map.shift.z;
-  // Without branches (&, not &&): the loop stays one vector loop. Outside
-  // the limit the clamped value is rounded and then discarded.
-  const bool inside = (std::abs(mx) < kGridLimit) & (std::abs(my) < kGridLimit) & (std::abs(mz) < kGridLimit);
-  const std::int32_t gx = grid_units(std::clamp(mx, -kGridLimit, kGridLimit));
-  const std::int32_t gy = grid_units(std::clamp(my, -kGridLimit, kGridLimit));
-  const std::int32_t gt = grid_units(std::clamp(mz, -kGridLimit, kGridLimit));
-  x[i] = inside ? gx : kNoPoint;
-  y[i] = inside ? gy : 0;
-  t[i] = inside ? gt : 0;
-}
-
-template <int P, bool Rational>
-__attribute__((always_inline)) inline void spline_run(const RunInput& in, int from, int to, std::int32_t* x,
-                                                      std::int32_t* y, std::int32_t* t) {
-#pragma omp simd
-  for (int i = from; i < to; ++i) {
-    double sx = 0, sy = 0, sz = 0, sw = 0;
-    for (int k = 0; k <= P; ++k) {
-      const double n = in.basis[static_cast<std::size_t>(k) * in.width + i];
-      sx += n * in.cx[k];
-      sy += n * in.cy[k];
-      sz += n * in.cz[k];
-      if constexpr (Rational) sw += n * in.cw[k];
-    }
-    if constexpr (Rational) {
-      sx /= sw;
-      sy /= sw;
-      sz /= sw;
-    }
-    store_point(in.map, sx, sy, sz, x, y, t, i);
+// Whether every point of a row lies well inside the grid's limit, from the
+// row's curve points alone: each pixel's point is a convex combination of
+// them (B-spline bases are >= 0 and sum to 1; a rational row's coefficients
+// n w / sum(n w) too, when every weight sum is > 0), and the map is affine.
+// One voxel of margin covers the rounding of the sums.
+bool curve_inside(const double* cx, const double* cy, const double* cz, const double* cw, int columns,
+                  const PointMap& map) {
+  constexpr double kInner = kGridLimit - 1.0;
+  for (int c = 0; c < columns; ++c) {
+    const double w = cw != nullptr ? cw[c] : 1.0;
+    if (!(w > 0.0)) return false;
+    const glm::dvec3 p = map(glm::dvec3(cx[c], cy[c], cz[c]) / w);
+    if (!(std::abs(p.x) < kInner && std::abs(p.y) < kInner && std::abs(p.z) < kInner)) return false;
   }
-}
-
-void spline_run_any(const RunInput& in, int p, bool rational, int from, int to, std::int32_t* __restrict x,
-                    std::int32_t* __restrict y, std::int32_t* t) {
-  for (int i = from; i < to; ++i) {
-    double sx = 0, sy = 0, sz = 0, sw = 0;
-    for (int k = 0; k <= p; ++k) {
-      const double n = in.basis[static_cast<std::size_t>(k) * in.width + i];
-      sx += n * in.cx[k];
-      sy += n * in.cy[k];
-      sz += n * in.cz[k];
-      sw += n * in.cw[k];
-    }
-    if (rational) {
-      sx /= sw;
-      sy /= sw;
-      sz /= sw;
-    }
-    store_point(in.map, sx, sy, sz, x, y, t, i);
-  }
+  return true;
 }
 
 }  // namespace
 
-// x86: an AVX2 clone beside the baseline one (the same numbers: no fused
-// multiply-adds, -ffp-contract=off, and floor is exact either way).
-#if defined(__x86_64__) && !defined(__clang__)
-__attribute__((target_clones("avx2", "default")))
-#endif
 void PreparedSurface::spline_row_to_grid(int j, const PointMap& map, std::int32_t* x, std::int32_t* y,
                                          std::int32_t* t) const {
   const SplineSurface& s = surface_->spline;
@@ -277,34 +211,19 @@ void PreparedSurface::spline_row_to_grid(int j, const PointMap& map, std::int32_
     }
     cx[c] = sx, cy[c] = sy, cz[c] = sz, cw[c] = sw;
   }
-  for (const SpanRun& run : span_runs_) {
-    const RunInput in{basis_columns_.data(), width_, cx + run.first, cy + run.first, cz + run.first,
-                      cw + run.first,        map};
-    const int from = run.from;
-    const int to = run.to;
-    switch (p * 2 + (rational ? 1 : 0)) {  // the usual degrees with the degree a constant: vectorised
-      case 2:
-        spline_run<1, false>(in, from, to, x, y, t);
-        break;
-      case 3:
-        spline_run<1, true>(in, from, to, x, y, t);
-        break;
-      case 4:
-        spline_run<2, false>(in, from, to, x, y, t);
-        break;
-      case 5:
-        spline_run<2, true>(in, from, to, x, y, t);
-        break;
-      case 6:
-        spline_run<3, false>(in, from, to, x, y, t);
-        break;
-      case 7:
-        spline_run<3, true>(in, from, to, x, y, t);
-        break;
-      default:
-        spline_run_any(in, p, rational, from, to, x, y, t);
-        break;
-    }
+  spline_rows::Run run;
+  run.inside = curve_inside(cx, cy, cz, rational ? cw : nullptr, s.columns, map);
+  run.basis = basis_columns_.data();
+  run.width = width_;
+  run.set_map({map.scale.x, map.scale.y, map.scale.z}, {map.shift.x, map.shift.y, map.shift.z});
+  run.degree = p;
+  run.rational = rational;
+  run.x = x, run.y = y, run.t = t;
+  for (const SpanRun& span : span_runs_) {
+    run.cx = cx + span.first, run.cy = cy + span.first, run.cz = cz + span.first, run.cw = cw + span.first;
+    run.from = span.from;
+    run.to = span.to;
+    spline_rows::fill_run(run);
   }
 }
 

@@ -67,8 +67,9 @@ class PreparedSurface {
   void row(int j, glm::dvec3* out, std::uint8_t* has) const;
   // Bezier and nurbs only: row j's points through `map`, rounded into the
   // grid's row (x, y, t of `width` pixels), in one pass vectorised across
-  // pixels (a live surface's every frame). The same numbers as row() then
-  // fill(), but for the last bit of the rational division.
+  // pixels (geometry/spline_rows.h: a live surface's every frame). The
+  // same numbers on every CPU; against row() then fill() a grid number may
+  // differ by one unit (the map and the rounding are folded together).
   void spline_row_to_grid(int j, const PointMap& map, std::int32_t* x, std::int32_t* y, std::int32_t* t) const;
   [[nodiscard]] bool is_spline() const { return !span_runs_.empty(); }
 

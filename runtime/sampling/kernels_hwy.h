@@ -44,6 +44,17 @@ struct PointRun {
 void linear_points_simd(int channels, const RowGeometry& g, const PointRun& points, std::uint8_t* out);
 void nearest_points_simd(int channels, const RowGeometry& g, const PointRun& points, std::uint8_t* out);
 
+// Two boxes in 16.16 grid units (bounds included): the kernels' interior
+// and the volume (inside it, points outside the interior take the generic
+// path; outside it they are background).
+struct PointBoxes {
+  std::int32_t kernel_lo[3], kernel_hi[3];
+  std::int32_t volume_lo[3], volume_hi[3];
+};
+// Per point of `points`: 2 inside the kernels' box, 1 inside the volume's
+// only, 0 outside both (a kernel box inside the volume box).
+void classify_points(const PointRun& points, const PointBoxes& boxes, std::uint8_t* out);
+
 // What the *_run_simd dispatchers share (kernels_hwy.cpp, kernels_hwy_cubic.cpp).
 using ChannelKernel = void (*)(const RowGeometry&, FixedWalk, int, int, std::uint8_t*);
 

@@ -130,6 +130,46 @@ void NearestPoints(const RowGeometry& g, const PointRun& p, std::uint8_t* out) {
 }
 #endif
 
+HWY_INLINE std::uint8_t point_class(const PointBoxes& b, std::int32_t x, std::int32_t y, std::int32_t t) {
+  const int kernel = static_cast<int>((x >= b.kernel_lo[0]) & (x <= b.kernel_hi[0]) & (y >= b.kernel_lo[1]) &
+                                      (y <= b.kernel_hi[1]) & (t >= b.kernel_lo[2]) & (t <= b.kernel_hi[2]));
+  const int volume = static_cast<int>((x >= b.volume_lo[0]) & (x <= b.volume_hi[0]) & (y >= b.volume_lo[1]) &
+                                      (y <= b.volume_hi[1]) & (t >= b.volume_lo[2]) & (t <= b.volume_hi[2]));
+  return static_cast<std::uint8_t>(kernel + volume);
+}
+
+void ClassifyPoints(const PointRun& p, const PointBoxes& b, std::uint8_t* out) {
+  const D d;
+  const hn::Rebind<std::uint8_t, D> d8;
+  const int n = static_cast<int>(hn::Lanes(d));
+  // Inside [lo, hi] as lo - 1 < v < hi + 1 (the bounds are far from the
+  // int32 limits); each box's test counts 1.
+  const auto inside = [&](const V& v, std::int32_t lo, std::int32_t hi) HWY_ATTR __attribute__((always_inline)) {
+    return hn::And(hn::Gt(v, hn::Set(d, lo - 1)), hn::Lt(v, hn::Set(d, hi + 1)));
+  };
+  const V one = hn::Set(d, 1);
+  // Local pointers: the byte stores cannot then be taken to move them.
+  const std::int32_t* __restrict xs = p.x;
+  const std::int32_t* __restrict ys = p.y;
+  const std::int32_t* __restrict ts = p.t;
+  std::uint8_t* __restrict classes = out;
+  int k = 0;
+  for (; k + n <= p.n; k += n) {
+    const V x = hn::LoadU(d, xs + k);
+    const V y = hn::LoadU(d, ys + k);
+    const V t = hn::LoadU(d, ts + k);
+    const auto kernel =
+        hn::And(hn::And(inside(x, b.kernel_lo[0], b.kernel_hi[0]), inside(y, b.kernel_lo[1], b.kernel_hi[1])),
+                inside(t, b.kernel_lo[2], b.kernel_hi[2]));
+    const auto volume =
+        hn::And(hn::And(inside(x, b.volume_lo[0], b.volume_hi[0]), inside(y, b.volume_lo[1], b.volume_hi[1])),
+                inside(t, b.volume_lo[2], b.volume_hi[2]));
+    const V value = hn::Add(hn::IfThenElseZero(kernel, one), hn::IfThenElseZero(volume, one));
+    hn::StoreU(hn::DemoteTo(d8, value), d8, classes + k);
+  }
+  for (; k < p.n; ++k) out[k] = point_class(b, p.x[k], p.y[k], p.t[k]);
+}
+
 // One plain function per kernel and channel count (HWY_EXPORT takes those).
 // (The argument is pasted into names: it cannot be parenthesised.)
 // NOLINTBEGIN(bugprone-macro-parentheses)
@@ -193,6 +233,11 @@ HWY_EXPORT(NearestPoints1);
 HWY_EXPORT(NearestPoints2);
 HWY_EXPORT(NearestPoints3);
 HWY_EXPORT(NearestPoints4);
+HWY_EXPORT(ClassifyPoints);
+
+void classify_points(const PointRun& points, const PointBoxes& boxes, std::uint8_t* out) {
+  HWY_DYNAMIC_DISPATCH(ClassifyPoints)(points, boxes, out);
+}
 
 void linear_points_simd(int channels, const RowGeometry& g, const PointRun& points, std::uint8_t* out) {
   if (!frame_offsets_fit(g)) return twins_for(channels, g, points, out, true);

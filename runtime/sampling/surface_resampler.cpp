@@ -56,6 +56,43 @@ bool run_x86_points(const kernels::RowGeometry& rg, const kernels::PointRun& run
   return false;
 }
 
+// generic::inside()'s bounds in grid units: a grid number n is the voxel
+// coordinate n / 65536 exactly, so n / 65536 >= lo exactly when n >=
+// ceil(lo 65536) (lo 65536 is exact: a power of two), and alike above.
+// kNoPoint is below every bound.
+PointInterior volume_bounds(const Geometry& g) {
+  const int sizes[3] = {g.w, g.h, g.d};
+  PointInterior bounds;
+  for (int a = 0; a < 3; ++a) {
+    bounds.lo[a] = static_cast<std::int32_t>(std::ceil((-0.5 - generic::kTolerance) * kGridOne));
+    bounds.hi[a] = static_cast<std::int32_t>(std::floor((sizes[a] - 0.5 + generic::kTolerance) * kGridOne));
+  }
+  return bounds;
+}
+
+// Where the run of bytes equal to kind[from] that starts at `from` ends:
+// eight bytes at a time while they all match, then one by one.
+inline int run_end(const std::uint8_t* kind, int from, int width) {
+  const std::uint8_t value = kind[from];
+  const std::uint64_t all = 0x0101010101010101ULL * value;
+  int end = from + 1;
+  for (; end + 8 <= width; end += 8) {
+    std::uint64_t word = 0;
+    std::memcpy(&word, kind + end, sizeof word);
+    if (word != all) break;
+  }
+  while (end < width && kind[end] == value) ++end;
+  return end;
+}
+
+// `count` pixels of the background.
+template <int C>
+inline void fill_pixels(std::uint8_t* out, int count, const std::uint8_t* background) {
+  for (int k = 0; k < count; ++k) {
+    for (int c = 0; c < C; ++c) out[static_cast<std::size_t>(k) * C + c] = background[c];
+  }
+}
+
 // One pixel that is not a kernel point: background, or the generic path.
 template <int C, Interpolation I>
 inline void sample_generic(const Geometry& g, const SurfaceGrid& grid, std::size_t at, const SampleSettings& settings,
@@ -83,9 +120,12 @@ void sample_rows(const Geometry& g, const SurfaceGrid& grid, Image& out, const S
   const kernels::RowGeometry rg{g.w, g.h, g.d, g.row_bytes, g.frames, g.shift, g.mask, g.strip_bytes, g.frame_pitch};
   // The interior in grid units: x == kNoPoint (INT32_MIN) is never inside.
   const PointInterior in = kernel_interior(I, g.w, g.h, g.d);
-  const std::int32_t x_lo = in.lo[0], x_hi = in.hi[0];
-  const std::int32_t y_lo = in.lo[1], y_hi = in.hi[1];
-  const std::int32_t t_lo = in.lo[2], t_hi = in.hi[2];
+  const PointInterior bounds = volume_bounds(g);
+  kernels::PointBoxes boxes{};
+  for (int a = 0; a < 3; ++a) {
+    boxes.kernel_lo[a] = in.lo[a], boxes.kernel_hi[a] = in.hi[a];
+    boxes.volume_lo[a] = bounds.lo[a], boxes.volume_hi[a] = bounds.hi[a];
+  }
   const int width = grid.width;
 #pragma omp parallel for schedule(static) num_threads(settings.threads) if (settings.threads > 1)
   for (int j = 0; j < grid.height; ++j) {
@@ -94,21 +134,24 @@ void sample_rows(const Geometry& g, const SurfaceGrid& grid, Image& out, const S
     const std::int32_t* xs = &grid.x[base];
     const std::int32_t* ys = &grid.y[base];
     const std::int32_t* ts = &grid.t[base];
-    // Which points the kernels take, all at once (a loop the compiler
-    // vectorises), then the runs of them.
+    // What each point takes, all at once (portable SIMD): the kernels (2),
+    // the generic path (1, a point on the volume's border) or the background
+    // (0: no point, or outside the volume). Then the runs of each.
     std::uint8_t kernel_point[kMaxGridWidth];
-    for (int i = 0; i < width; ++i) {
-      kernel_point[i] = static_cast<std::uint8_t>((xs[i] >= x_lo) & (xs[i] <= x_hi) & (ys[i] >= y_lo) &
-                                                  (ys[i] <= y_hi) & (ts[i] >= t_lo) & (ts[i] <= t_hi));
-    }
+    kernels::classify_points({xs, ys, ts, width}, boxes, kernel_point);
     for (int i = 0; i < width;) {
       if (kernel_point[i] == 0) {
+        const int end = run_end(kernel_point, i, width);
+        fill_pixels<C>(row + static_cast<std::size_t>(i) * C, end - i, settings.background.data());
+        i = end;
+        continue;
+      }
+      if (kernel_point[i] == 1) {
         sample_generic<C, I>(g, grid, base + i, settings, row + static_cast<std::size_t>(i) * C);
         ++i;
         continue;
       }
-      int end = i + 1;
-      while (end < width && kernel_point[end] != 0) ++end;
+      const int end = run_end(kernel_point, i, width);
       const kernels::PointRun run{xs + i, ys + i, ts + i, end - i};
       std::uint8_t* to = row + static_cast<std::size_t>(i) * C;
       if constexpr (I == Interpolation::Nearest) {
