@@ -98,6 +98,16 @@ std::string screenshot_function(const test::ScratchDir& dir) {
 )";
 }
 
+// p saves, Escape quits: the preview must be gone within 5 s, its exit
+// status echoed.
+constexpr const char* kSaveAndQuit = R"(xdotool key p Escape
+i=0
+while kill -0 $pid 2>/dev/null && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
+if kill -0 $pid 2>/dev/null; then echo "preview still running 5 s after Escape"; kill $pid; exit 11; fi
+wait $pid
+echo "stfx exit $?"
+)";
+
 std::string run_args(const std::string& extra) {
   return std::string(STFX_CLI) + " run " + test::source_path("config/slit-scan.toml") + " --source " + kShapes +
          " -q " + extra;
@@ -192,13 +202,7 @@ shot )" + dir.file("after.png") +
 xdotool key h
 shot )" + dir.file("hidden.png") +
                                " " + dir.file("after.png") + R"( || { kill $pid; exit 14; }
-xdotool key p Escape
-i=0
-while kill -0 $pid 2>/dev/null && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
-if kill -0 $pid 2>/dev/null; then echo "preview still running 5 s after Escape"; kill $pid; exit 11; fi
-wait $pid
-echo "stfx exit $?"
-)");
+)" + kSaveAndQuit);
   // The preview's window (view and slice side by side, 2 x 768 wide for
   // this clip) must fit the screen for the slice to be in the screenshots.
   const auto result = test::run_command(xvfb_run(2, "2048x1024") + "sh " + script);
@@ -285,13 +289,7 @@ shot )" + dir.file("dragged.png") +
 xdotool key b
 xdotool mousemove --window "$id" 2 2 mousedown 1 mousemove --window "$id" 7 2 mousemove --window "$id" 12 2 mouseup 1
 xdotool mousemove --window "$id" 765 429 keydown shift mousedown 1 mousemove --window "$id" 765 419 mouseup 1 keyup shift
-xdotool key p Escape
-i=0
-while kill -0 $pid 2>/dev/null && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
-if kill -0 $pid 2>/dev/null; then echo "preview still running 5 s after Escape"; kill $pid; exit 11; fi
-wait $pid
-echo "stfx exit $?"
-)");
+)" + kSaveAndQuit);
   const auto result = test::run_command(xvfb_run(4, "2048x1024") + "sh " + script);
   EXPECT_EQ(result.exit_code, 0) << result.output;
   EXPECT_NE(result.output.find("stfx: saved 2 surfaces to " + saved), std::string::npos) << result.output;

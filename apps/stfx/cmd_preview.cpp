@@ -308,18 +308,20 @@ int run_preview(PreviewArguments args) {
     events.clear();
     const bool quit = (*presenter)->poll_events(&events);
     const std::uint64_t version = editor.version();
-    const ViewGeometry geometry = view_geometry(settings.camera, width, height, depth, width, height);
+    // The view as the events find it (an orbit key before a press in the
+    // same batch counts).
+    const auto geometry = [&] { return view_geometry(settings.camera, width, height, depth, width, height); };
     // Events before a quit in the same batch still count (p then Esc saves).
     for (const InputEvent& event : events) {
       switch (event.kind) {
         case InputEvent::Kind::Press:
           // Only over the view (the window's left half).
           if (event.x < width && (event.button == kButtonLeft || event.button == kButtonRight)) {
-            editor.press(geometry, event.x, event.y, event.button == kButtonRight || event.shift, kHandleRadius);
+            editor.press(geometry(), event.x, event.y, event.button == kButtonRight || event.shift, kHandleRadius);
           }
           continue;
         case InputEvent::Kind::Move:
-          editor.drag(geometry, event.x, event.y);
+          editor.drag(geometry(), event.x, event.y);
           continue;
         case InputEvent::Kind::Release:
           if (editor.dragged() >= 0) dirty = true;
@@ -391,7 +393,7 @@ int run_preview(PreviewArguments args) {
       if (auto updated = sampling.update(editor, settings, slice); !updated) return report(updated.error());
       auto rendered = viewer->first().render_view(settings, view);
       if (!rendered) return report(rendered.error());
-      draw_handles(geometry, editor.handles(), editor.dragged(), view);
+      draw_handles(geometry(), editor.handles(), editor.dragged(), view);
       convert_frame(slice, slice_rgb);
       const std::size_t half = static_cast<std::size_t>(width) * 3;
       for (int y = 0; y < height; ++y) {
