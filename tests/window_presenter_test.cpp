@@ -335,6 +335,48 @@ xdotool mousemove --window "$id" 765 429 keydown shift mousedown 1 mousemove --w
   EXPECT_NEAR(corner1.z, 35.0, 1e-9);
 }
 
+// b on a file of one surface makes a copy of it the back; w moves that one
+// frame later; p saves both, and an explicit file's slices follow the count
+// (the saved file reads back and renders).
+TEST(Preview, BOnASingleSurfaceMakesABackAndTheSavedFileStaysValid) {
+  if (!have("xvfb-run")) GTEST_SKIP() << "xvfb-run not installed (apt-get install xvfb xauth)";
+  if (!have("xdotool")) GTEST_SKIP() << "xdotool not installed (apt-get install xdotool)";
+  test::ScratchDir dir;
+  const std::string surfaces = dir.file("one.toml");
+  const std::string saved = dir.file("two.toml");
+  test::write_file(surfaces, R"(between = "explicit"
+slices = 1
+[[surface]]
+kind = "heightfield"
+expression = "2 + 4 * u"
+t_black = 0
+t_white = 1
+)");
+  const std::string script = dir.file("back.sh");
+  test::write_file(script, std::string(kWaitForDisplay) + STFX_CLI + " preview " +
+                               test::source_path("tests/data/media/car-detection.mp4") + " --frames 0:12 --surfaces " +
+                               surfaces + " --save-surfaces " + saved + " & pid=$!\n" + kFindWindow +
+                               R"(xdotool windowfocus --sync "$id"
+xdotool key b w
+)" + kSaveAndQuit);
+  const auto result = test::run_command(xvfb_run(5, "2048x1024") + "sh " + script);
+  EXPECT_EQ(result.exit_code, 0) << result.output;
+  MemoryBudget budget(std::uint64_t{1} << 30);
+  auto file = read_surface_file(saved, budget);
+  ASSERT_TRUE(file) << file.error().message << "\n" << result.output;
+  ASSERT_EQ(file->surfaces.size(), 2U);
+  EXPECT_EQ(file->slices, 2);
+  EXPECT_EQ(file->surfaces[0].heightfield.t_black, 0.0);
+  EXPECT_EQ(file->surfaces[1].heightfield.t_black, 1.0) << "w moved the back one frame later";
+  EXPECT_EQ(file->surfaces[1].heightfield.t_white, 2.0);
+  EXPECT_EQ(file->surfaces[1].heightfield.expression, "2 + 4 * u");
+  const auto rendered =
+      test::run_command(std::string(STFX_CLI) + " render " + test::source_path("tests/data/media/car-detection.mp4") +
+                        " --frames 0:12 --surfaces " + saved + " -o " + dir.file("out.y4m"));
+  EXPECT_EQ(rendered.exit_code, 0) << rendered.output;
+  EXPECT_NE(rendered.output.find("wrote 2 frames"), std::string::npos) << rendered.output;
+}
+
 // Bad preview options and a save file that would be overwritten are refused
 // (exit 2, one line) before any window opens: no display needed.
 TEST(Preview, RefusesMixedOptionsAndAnExistingSaveFileWithoutForce) {

@@ -146,6 +146,11 @@ Result<void> save_edits(const PreviewArguments& args, const SurfaceEditor& edito
   if (file != nullptr) {
     SurfaceFile edited = *file;
     edited.surfaces = editor.surfaces();
+    // An explicit file makes one frame per surface: a back added with b
+    // changes its count.
+    if (edited.between == Between::Explicit && edited.slices) {
+      edited.slices = static_cast<int>(edited.surfaces.size());
+    }
     STFX_TRY(write_surface_file(args.save_surfaces, edited, true));
     std::fprintf(stderr, "stfx: saved %zu surfaces to %s\n", edited.surfaces.size(), args.save_surfaces.c_str());
     return {};
