@@ -20,6 +20,7 @@
 #include "frame_helpers.h"
 #include "geometry/plane_file.h"
 #include "geometry/surface_file.h"
+#include "gles/gles_renderer.h"
 #include "io/format.h"
 #include "presenters/presenter.h"
 #include "presenters/window_presenter.h"
@@ -156,6 +157,47 @@ TEST(WindowPresenter, RunsInAWindowUnderXvfbAndTeesIntoTheOutput) {
   // Every presented frame is also written.
   EXPECT_EQ(dir.entries().size(), 60U);
   EXPECT_TRUE(std::filesystem::exists(dir.file("shown-0059.png")));
+}
+
+// The GLES backend's EGL context and SDL's renderer share one thread: SDL
+// uses EGL on X11 as well (libglvnd refuses an EGL context beside a GLX one)
+// and takes its own context back each frame. The piece runs and tees, and
+// the preview's window shows what the software renderer's shows (the MIP
+// view and the slice, within the GLES backend's 1).
+TEST(WindowPresenter, TheGlesRendererSharesTheThreadWithTheWindow) {
+  if (!have("xvfb-run")) GTEST_SKIP() << "xvfb-run not installed (apt-get install xvfb xauth)";
+  if (!have("xdotool")) GTEST_SKIP() << "xdotool not installed (apt-get install xdotool)";
+  if (!have("ffmpeg")) GTEST_SKIP() << "ffmpeg not installed (its x11grab takes the screenshots)";
+  if (auto gles = open_gles_renderer(); !gles) GTEST_SKIP() << "no GLES renderer here: " << gles.error().message;
+  test::ScratchDir dir;
+  const auto run =
+      test::run_command(xvfb_run(6) + run_args("--renderer gles --virtual-clock --frames 20 --present window -o " +
+                                               dir.file("gles-%04d.png")));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(std::filesystem::exists(dir.file("gles-0019.png")));
+  std::string script = std::string(kWaitForDisplay) + screenshot_function(dir);
+  for (const char* renderer : {"software", "gles"}) {
+    script += std::string(STFX_CLI) + " preview " + test::source_path("tests/data/media/car-detection.mp4") +
+              " --frames 0:20 --renderer " + renderer + " --save-planes " + dir.file(std::string(renderer) + ".plane") +
+              " & pid=$!\n" + kFindWindow + "xdotool windowfocus --sync \"$id\"\nshot " +
+              dir.file(std::string(renderer) + ".png") + " || { kill $pid; exit 12; }\n" + kSaveAndQuit;
+  }
+  test::write_file(dir.file("both.sh"), script);
+  const auto result = test::run_command(xvfb_run(7, "2048x1024") + "sh " + dir.file("both.sh"));
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const Frame software = read_png(dir.file("software.png"));
+  const Frame gles = read_png(dir.file("gles.png"));
+  ASSERT_EQ(software.format, gles.format) << result.output;
+  ASSERT_GT(software.format.width, 0);
+  int worst = 0;
+  std::size_t differing = 0;
+  for (std::size_t k = 0; k < software.planes[0].pixels.size(); ++k) {
+    const int d = std::abs(software.planes[0].pixels[k] - gles.planes[0].pixels[k]);
+    worst = std::max(worst, d);
+    differing += d != 0 ? 1 : 0;
+  }
+  EXPECT_LE(worst, 1) << "the GLES preview's window differs from the software one's";
+  EXPECT_LT(differing, software.planes[0].pixels.size() / 20);
 }
 
 TEST(WindowPresenter, EscapeInTheWindowEndsTheRunCleanly) {

@@ -82,6 +82,10 @@ class WindowPresenter final : public Presenter {
     // in the environment still wins). Wayland only when there is a
     // compositor, so its library does not complain on stderr otherwise.
     SDL_SetHint(SDL_HINT_VIDEODRIVER, SDL_getenv("WAYLAND_DISPLAY") != nullptr ? "x11,wayland,KMSDRM" : "x11,KMSDRM");
+    // EGL on X11 too, not GLX: the GLES backend's context is EGL, and
+    // libglvnd refuses to make an EGL context current on a thread with a
+    // GLX one (EGL_BAD_ACCESS, or GLX BadAccess the other way round).
+    SDL_SetHint(SDL_HINT_VIDEO_X11_FORCE_EGL, "1");
     if (SDL_InitSubSystem(SDL_INIT_VIDEO) != 0) return sdl_error("no display");
     initialised_ = true;
     int width = options_.width > 0 ? options_.width : 640;
@@ -96,6 +100,9 @@ class WindowPresenter final : public Presenter {
     renderer_ = SDL_CreateRenderer(window_, -1, SDL_RENDERER_ACCELERATED);
     if (renderer_ == nullptr) renderer_ = SDL_CreateRenderer(window_, -1, SDL_RENDERER_SOFTWARE);
     if (renderer_ == nullptr) return sdl_error("cannot create a renderer");
+    SDL_RendererInfo info{};
+    gl_renderer_ = SDL_GetRendererInfo(renderer_, &info) == 0 && info.name != nullptr &&
+                   std::string(info.name).rfind("opengl", 0) == 0;
     if (options_.hide_cursor) SDL_ShowCursor(SDL_DISABLE);
     SDL_SetRenderDrawColor(renderer_, 0, 0, 0, 255);
     SDL_RenderClear(renderer_);
@@ -104,6 +111,11 @@ class WindowPresenter final : public Presenter {
   }
 
   Result<void> present(const Frame& frame) override {
+    // The GLES backend may have made its own context current since the
+    // last frame, and SDL only tracks what it made current itself: let go
+    // of whatever is current, so that SDL's renderer makes its own current
+    // again (the backend does the same before each of its calls).
+    if (gl_renderer_) SDL_GL_MakeCurrent(window_, nullptr);
     STFX_TRY(fit_texture(frame.format));
     const Image& first = frame.planes[0];
     int update = 0;
@@ -242,6 +254,7 @@ class WindowPresenter final : public Presenter {
   bool quit_ = false;
   bool sized_ = false;
   bool shift_ = false;
+  bool gl_renderer_ = false;  // SDL renders with OpenGL (ES): a context to share the thread with
   SDL_Window* window_ = nullptr;
   SDL_Renderer* renderer_ = nullptr;
   SDL_Texture* texture_ = nullptr;
