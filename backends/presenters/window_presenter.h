@@ -6,6 +6,12 @@
 // Without a display SDL_Init fails and so does opening: "window: no display
 // (SDL: ...)". SDL's own SIGINT/SIGTERM handlers are turned off, the app's
 // stay in charge.
+//
+// It shares its thread with the GLES backend: SDL renders through EGL on
+// every platform (on X11 too: libglvnd refuses an EGL context beside a GLX
+// one on a thread), and present() lets go of the current context first, so
+// that SDL makes its own current again; the backend makes its own current
+// before each of its calls.
 #pragma once
 
 #include <memory>
