@@ -1,0 +1,94 @@
+// Seeds that choose an object (segment/seeds.h): boxes and points at a
+// frame, positive and negative; every malformed or misplaced one is one
+// BadInput line naming the option, its text and the problem.
+#include <gtest/gtest.h>
+
+#include "segment/seeds.h"
+
+namespace stfx {
+namespace {
+
+constexpr SeedClip kClip{320, 180, 40};
+
+TEST(Seeds, BoxesAndPointsParse) {
+  auto box = parse_seed("--box", "10,20,40,30@7");
+  ASSERT_TRUE(box) << box.error().message;
+  EXPECT_EQ(box->kind, Seed::Kind::Box);
+  EXPECT_TRUE(box->positive);
+  EXPECT_EQ(box->x, 10);
+  EXPECT_EQ(box->y, 20);
+  EXPECT_EQ(box->width, 40);
+  EXPECT_EQ(box->height, 30);
+  EXPECT_EQ(box->frame, 7);
+  auto point = parse_seed("--exclude-point", "319,179@39");
+  ASSERT_TRUE(point) << point.error().message;
+  EXPECT_EQ(point->kind, Seed::Kind::Point);
+  EXPECT_FALSE(point->positive);
+  EXPECT_EQ(point->x, 319);
+  EXPECT_EQ(point->width, 1);
+  EXPECT_EQ(point->frame, 39);
+  EXPECT_TRUE(check_seeds({*box, *point}, kClip));
+  auto excluded = parse_seed("--exclude-box", "0,0,5,5@0");
+  ASSERT_TRUE(excluded);
+  EXPECT_FALSE(excluded->positive);
+  EXPECT_EQ(excluded->kind, Seed::Kind::Box);
+}
+
+TEST(Seeds, MalformedSeedsAreOneLineEach) {
+  const struct {
+    const char* option;
+    const char* text;
+    const char* problem;
+  } cases[] = {
+      {"--box", "10,20,40@7", "expected x,y,w,h@t"},
+      {"--box", "10,20,40,30", "expected x,y,w,h@t"},
+      {"--box", "10,20,40,30@7@8", "expected x,y,w,h@t"},
+      {"--box", "10,,40,30@7", "expected x,y,w,h@t"},
+      {"--box", "1.5,20,40,30@7", "expected x,y,w,h@t"},
+      {"--point", "10,20,30@1", "expected x,y@t"},
+      {"--point", "a,b@c", "expected x,y@t"},
+      {"--point", "", "expected x,y@t"},
+      {"--point", "-3,4@1", "coordinates must be 0 or more"},
+      {"--point", "3,4@-1", "the frame must be 0 or more"},
+      {"--point", "99999999999,4@1", "99999999999 is too large for a pixel"},
+      {"--point", "1,4@99999999999", "99999999999 is too large for a frame"},
+      {"--box", "1,2,0,5@1", "width and height must be at least 1"},
+  };
+  for (const auto& c : cases) {
+    auto seed = parse_seed(c.option, c.text);
+    ASSERT_FALSE(seed) << c.option << " " << c.text;
+    EXPECT_EQ(seed.error().kind, ErrorKind::BadInput);
+    const std::string& message = seed.error().message;
+    EXPECT_EQ(message.rfind(std::string(c.option) + " '" + c.text + "': ", 0), 0U) << message;
+    EXPECT_NE(message.find(c.problem), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
+}
+
+// The bad seeds: outside the frame, at a frame past the end; and a
+// command with only negative seeds chose nothing.
+TEST(Seeds, SeedsOutsideTheFrameOrPastTheEndAreRefused) {
+  const auto problem = [](const char* option, const char* text) {
+    auto seed = parse_seed(option, text);
+    EXPECT_TRUE(seed) << text;
+    if (!seed) return std::string();
+    auto checked = check_seed(*seed, kClip);
+    return checked ? std::string() : checked.error().message;
+  };
+  EXPECT_EQ(problem("--box", "280,150,40,30@0"), "");  // exactly inside
+  EXPECT_EQ(problem("--box", "281,150,40,30@0"), "--box '281,150,40,30@0': the box reaches outside the 320x180 frame");
+  EXPECT_EQ(problem("--point", "320,10@0"), "--point '320,10@0': the point lies outside the 320x180 frame");
+  EXPECT_EQ(problem("--point", "10,10@40"),
+            "--point '10,10@40': frame 40 is past the end (the clip has 40 frames, 0..39)");
+  EXPECT_EQ(problem("--box", "2147483647,1,2147483647,1@0"),
+            "--box '2147483647,1,2147483647,1@0': the box reaches outside the 320x180 frame");
+  auto only_negative = parse_seed("--exclude-box", "0,0,10,10@0");
+  ASSERT_TRUE(only_negative);
+  auto none = check_seeds({*only_negative}, kClip);
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().message.find("no object chosen"), std::string::npos);
+  EXPECT_FALSE(check_seeds({}, kClip));
+}
+
+}  // namespace
+}  // namespace stfx
