@@ -28,6 +28,7 @@ add_library(stfx_core STATIC
   view/surface_handles.cpp
   view/surface_editor.cpp
   segment/seeds.cpp
+  segment/clean_plate.cpp
 )
 target_include_directories(stfx_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stfx_core PUBLIC glm::glm PRIVATE OpenMP::OpenMP_CXX PkgConfig::HWY)
