@@ -122,6 +122,15 @@ target_sources(stfx_control PRIVATE
 target_link_libraries(stfx_control PUBLIC stfx_live stfx_io stfx_core PRIVATE stfx_surfaces stfx_toml PkgConfig::TOMLPP OpenMP::OpenMP_CXX spdlog::spdlog)
 stfx_warnings(stfx_control)
 
+# stfx_segment: a chosen object's spatio-temporal object (OpenCV's
+# morphology and connected components on the STV's frames).
+add_library(stfx_segment STATIC
+  segment/segment.cpp
+)
+target_include_directories(stfx_segment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stfx_segment PUBLIC stfx_core PRIVATE OpenCV::imgproc)
+stfx_warnings(stfx_segment)
+
 # stfx_presence: where visitors are (scripted tracks, the OpenCV tracker).
 add_library(stfx_presence STATIC
   presence/scripted_presence.cpp

@@ -9,7 +9,7 @@ file(GLOB STFX_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test
 foreach(source IN LISTS STFX_TEST_SOURCES)
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source} test_support.cpp)
-  target_link_libraries(${name} PRIVATE stfx_surfaces stfx_service stfx_presenters stfx_backends stfx_live stfx_control stfx_capture stfx_presence stfx_osc stfx_io stfx_core
+  target_link_libraries(${name} PRIVATE stfx_segment stfx_surfaces stfx_service stfx_presenters stfx_backends stfx_live stfx_control stfx_capture stfx_presence stfx_osc stfx_io stfx_core
                                         GTest::gtest_main GTest::gmock)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   stfx_warnings(${name})

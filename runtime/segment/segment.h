@@ -1,0 +1,60 @@
+// Segmenting a chosen object's spatio-temporal object (STO, thesis 2.2.3 and
+// 3.2.4; issue 18) in a clip from a fixed camera: a mask volume that
+// follows it through the frames where it is visible.
+//
+// The method ("difference", the first of issue 18's):
+//   1. the clean plate: the per-pixel temporal median (segment/clean_plate.h);
+//   2. per frame, the foreground: pixels whose largest channel difference
+//      from the plate exceeds `threshold`, opened (3x3) and closed (5x5)
+//      with OpenCV's morphology;
+//   3. at the seeds' frame, the foreground's 8-connected components
+//      (cv::connectedComponents) that a positive seed touches and no
+//      negative seed does are the object;
+//   4. from there forwards and backwards, frame by frame, the components
+//      that touch the previous frame's mask grown by `link_radius` pixels:
+//      the tube ends (every further frame empty) where none does: the
+//      object was occluded or left the frame, so the tube never jumps to
+//      an object elsewhere;
+//   5. once more with the plate taken where the first pass's mask leaves
+//      each pixel free (a slow object otherwise stays in its own plate).
+// It fails where the camera moves (no global motion compensation yet) and
+// where the object touches another moving object (they merge).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/memory_budget.h"
+#include "core/result.h"
+#include "segment/seeds.h"
+#include "stv/volume.h"
+
+namespace stfx {
+
+struct SegmentOptions {
+  int threshold = 25;   // levels of the largest channel difference
+  int link_radius = 4;  // pixels a frame's mask grows to reach the next
+  int threads = 1;
+};
+
+struct ObjectMask {
+  int width = 0;
+  int height = 0;
+  int depth = 0;
+  std::vector<std::uint8_t> voxels;  // 255 object, 0 not; frames of rows, time order
+  int first = -1;                    // the tube's frames [first, last]; -1: empty
+  int last = -1;
+
+  [[nodiscard]] const std::uint8_t* frame(int t) const {
+    return voxels.data() + static_cast<std::size_t>(t) * static_cast<std::size_t>(width) * height;
+  }
+};
+
+// The seeds are checked first (check_seeds); all positive seeds must be at
+// one frame. A seed that touches no foreground is BadInput naming it
+// ("... touches nothing that moves: the frame matches the background
+// there"). The mask's bytes are claimed from `budget`.
+Result<ObjectMask> segment_object(const VolumeView& volume, const std::vector<Seed>& seeds,
+                                  const SegmentOptions& options, MemoryBudget& budget);
+
+}  // namespace stfx

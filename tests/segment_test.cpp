@@ -1,0 +1,141 @@
+// Segmenting a chosen object (segment/segment.h) on a synthetic scene from a
+// fixed camera with known ground truth: a textured square A crossing a
+// textured background and leaving the frame, a second square B moving
+// elsewhere. A box on A at frame 20 must give A's mask in every frame where
+// it is visible (IoU >= 0.9), nothing of B, and an empty mask once A has
+// gone (the tube ends, it does not jump to B). Bad seeds are BadInput.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "core/memory_budget.h"
+#include "segment/segment.h"
+#include "stv/volume.h"
+
+namespace stfx {
+namespace {
+
+constexpr int kW = 96;
+constexpr int kH = 48;
+constexpr int kFrames = 60;
+constexpr int kSide = 20;
+
+std::uint8_t background(int x, int y) {
+  return static_cast<std::uint8_t>(60 + (x * 7 + y * 13) % 40);
+}
+std::uint8_t texture(int x, int y) {
+  return static_cast<std::uint8_t>(190 + (x * 5 + y * 3) % 50);
+}
+
+int a_left(int t) {
+  return 10 + 2 * t;
+}  // leaves the frame at t = 43
+int b_left(int t) {
+  return 70 - t;
+}
+bool in_a(int x, int y, int t) {
+  return x >= a_left(t) && x < a_left(t) + kSide && y >= 2 && y < 2 + kSide;
+}
+bool in_b(int x, int y, int t) {
+  return x >= b_left(t) && x < b_left(t) + 12 && y >= 30 && y < 42;
+}
+
+Volume scene(int channels) {
+  MemoryBudget budget(std::uint64_t{1} << 30);
+  Volume volume = std::move(Volume::create({kW, kH, channels}, kFrames, budget, "scene").value());
+  std::vector<std::uint8_t> frame(static_cast<std::size_t>(kW) * kH * channels);
+  for (int t = 0; t < kFrames; ++t) {
+    for (int y = 0; y < kH; ++y) {
+      for (int x = 0; x < kW; ++x) {
+        std::uint8_t v = background(x, y);
+        if (in_a(x, y, t)) v = texture(x - a_left(t), y);
+        if (in_b(x, y, t)) v = texture(x, y - 30);
+        for (int c = 0; c < channels; ++c) frame[(static_cast<std::size_t>(y) * kW + x) * channels + c] = v;
+      }
+    }
+    volume.push(frame.data());
+  }
+  return volume;
+}
+
+std::vector<Seed> seeds_of(const std::vector<std::pair<const char*, const char*>>& given) {
+  std::vector<Seed> seeds;
+  for (const auto& [option, text] : given) {
+    auto seed = parse_seed(option, text);
+    EXPECT_TRUE(seed) << text;
+    if (seed) seeds.push_back(*seed);
+  }
+  return seeds;
+}
+
+TEST(Segment, ABoxFollowsItsObjectUntilItLeavesAndNeverTakesTheOther) {
+  for (const int channels : {1, 3}) {
+    const Volume volume = scene(channels);
+    MemoryBudget budget(std::uint64_t{1} << 30);
+    auto mask = segment_object(volume.view(), seeds_of({{"--box", "52,4,16,16@20"}}), {}, budget);
+    ASSERT_TRUE(mask) << mask.error().message;
+    EXPECT_EQ(mask->first, 0);
+    EXPECT_GE(mask->last, 41);
+    EXPECT_LE(mask->last, 42);
+    for (int t = 0; t < kFrames; ++t) {
+      int both = 0;
+      int either = 0;
+      int of_b = 0;
+      for (int y = 0; y < kH; ++y) {
+        for (int x = 0; x < kW; ++x) {
+          const bool got = mask->frame(t)[y * kW + x] != 0;
+          const bool truth = in_a(x, y, t);
+          both += got && truth ? 1 : 0;
+          either += got || truth ? 1 : 0;
+          of_b += got && in_b(x, y, t) ? 1 : 0;
+        }
+      }
+      EXPECT_EQ(of_b, 0) << "frame " << t << ": the other square";
+      if (t <= mask->last && a_left(t) + 8 <= kW) {
+        EXPECT_GE(static_cast<double>(both) / either, 0.9) << "frame " << t << ", " << channels << " channels";
+      }
+      if (t > mask->last) {
+        EXPECT_EQ(either - both, 0) << "frame " << t << ": the tube has ended";
+      }
+    }
+  }
+}
+
+TEST(Segment, ANegativeSeedKeepsAnObjectOut) {
+  const Volume volume = scene(1);
+  MemoryBudget budget(std::uint64_t{1} << 30);
+  // Both squares boxed, B excluded by a point on it.
+  auto mask = segment_object(
+      volume.view(),
+      seeds_of({{"--box", "52,4,16,16@20"}, {"--box", "50,30,12,12@20"}, {"--exclude-point", "55,35@20"}}), {}, budget);
+  ASSERT_TRUE(mask) << mask.error().message;
+  int of_b = 0;
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) of_b += mask->frame(20)[y * kW + x] != 0 && in_b(x, y, 20) ? 1 : 0;
+  }
+  EXPECT_EQ(of_b, 0);
+  EXPECT_GT(mask->frame(20)[10 * kW + 60], 0) << "A stays";
+}
+
+TEST(Segment, BadSeedsAreBadInput) {
+  const Volume volume = scene(1);
+  MemoryBudget budget(std::uint64_t{1} << 30);
+  const auto fails = [&](const std::vector<std::pair<const char*, const char*>>& given, const std::string& problem) {
+    auto mask = segment_object(volume.view(), seeds_of(given), {}, budget);
+    ASSERT_FALSE(mask) << problem;
+    EXPECT_EQ(mask.error().kind, ErrorKind::BadInput);
+    EXPECT_NE(mask.error().message.find(problem), std::string::npos) << mask.error().message;
+  };
+  fails({{"--point", "5,45@20"}}, "--point '5,45@20': touches nothing that moves");
+  fails({{"--box", "52,4,16,16@20"}, {"--point", "30,10@10"}}, "must all be at one frame");
+  fails({{"--box", "90,4,16,16@20"}}, "outside the 96x48 frame");
+  fails({{"--point", "60,10@60"}}, "past the end");
+  MemoryBudget tiny(1000);
+  auto mask = segment_object(volume.view(), seeds_of({{"--box", "52,4,16,16@20"}}), {}, tiny);
+  ASSERT_FALSE(mask);
+  EXPECT_NE(mask.error().message.find("the object mask"), std::string::npos) << mask.error().message;
+}
+
+}  // namespace
+}  // namespace stfx
