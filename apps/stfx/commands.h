@@ -24,5 +24,6 @@ Command add_view_command(CLI::App& app);
 Command add_backends_command(CLI::App& app);
 Command add_preview_command(CLI::App& app);
 Command add_devices_command(CLI::App& app);
+Command add_segment_command(CLI::App& app);
 
 }  // namespace stfx::cli

@@ -79,7 +79,8 @@ int run(int argc, char** argv) {
 
   const std::vector<Command> commands = {add_info_command(app),   add_render_command(app),  add_planes_command(app),
                                          add_config_command(app), add_run_command(app),     add_backends_command(app),
-                                         add_view_command(app),   add_preview_command(app), add_devices_command(app)};
+                                         add_view_command(app),   add_preview_command(app), add_devices_command(app),
+                                         add_segment_command(app)};
 
   // Generated from the definitions above (scripts/run.sh install writes them).
   if (argc == 2 && std::string(argv[1]) == "--man-page") {

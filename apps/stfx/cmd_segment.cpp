@@ -1,0 +1,133 @@
+// stfx segment INPUT (--box 'x,y,w,h@t' | --point 'x,y@t' ...) -o MASK: the
+// chosen object's spatio-temporal object as a mask (segment/segment.h: a
+// fixed camera's difference method), written as a grey video, image
+// sequence, .y4m or raw (+ .id) volume, 255 where the object is.
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli_common.h"
+#include "commands.h"
+#include "core/interrupt.h"
+#include "io/format.h"
+#include "io/load.h"
+#include "segment/segment.h"
+
+namespace stfx::cli {
+namespace {
+
+struct SegmentArguments {
+  std::string input;
+  std::string output;
+  std::string frames;
+  std::vector<std::string> boxes;
+  std::vector<std::string> points;
+  std::vector<std::string> exclude_boxes;
+  std::vector<std::string> exclude_points;
+  int threshold = 25;
+  bool force = false;
+  int threads = 0;
+  InputArguments in;
+};
+
+Result<std::vector<Seed>> parse_seeds(const SegmentArguments& args) {
+  std::vector<Seed> seeds;
+  const std::pair<const char*, const std::vector<std::string>*> given[] = {{"--box", &args.boxes},
+                                                                           {"--point", &args.points},
+                                                                           {"--exclude-box", &args.exclude_boxes},
+                                                                           {"--exclude-point", &args.exclude_points}};
+  for (const auto& [option, texts] : given) {
+    for (const std::string& text : *texts) {
+      auto seed = parse_seed(option, text);
+      if (!seed) return seed.error();
+      seeds.push_back(*seed);
+    }
+  }
+  if (args.boxes.empty() && args.points.empty()) {
+    return bad_input("no object chosen: give --box 'x,y,w,h@t' or --point 'x,y@t'");
+  }
+  return seeds;
+}
+
+int run_segment(const SegmentArguments& args) {
+  if (args.threshold < 1 || args.threshold > 254) return report(bad_input("--threshold must be 1..254"));
+  auto seeds = parse_seeds(args);
+  if (!seeds) return report(seeds.error());
+  auto options = input_options(args.in);
+  if (!options) return report(options.error());
+  auto budget = memory_budget(args.in);
+  if (!budget) return report(budget.error());
+  FrameRange range;
+  if (!args.frames.empty()) {
+    auto parsed = parse_frame_range(args.frames);
+    if (!parsed) return report(parsed.error());
+    range = *parsed;
+  }
+  if (auto same = check_output_is_not_input(args.input, args.output); !same) return report(same.error());
+  auto reader = open_reader(args.input, *options);
+  if (!reader) return report(reader.error());
+  const StreamInfo info = (*reader)->info();
+  install_interrupt_handlers();
+  auto loaded = load_clip(**reader, args.input, range, *budget);
+  if (!loaded) return report(loaded.error());
+  Clip& clip = *loaded;
+  if (clip.depth() < 1) return report(bad_input(args.input + ": no frames to segment"));
+  // A YUV clip is segmented on its luma (full resolution); grey and colour
+  // clips on all their channels.
+  const VolumeView view = clip.components.front().view();
+  SegmentOptions segment_options;
+  segment_options.threshold = args.threshold;
+  segment_options.threads = worker_threads(args.threads);
+  auto mask = segment_object(view, *seeds, segment_options, *budget);
+  if (!mask) return report(mask.error());
+
+  const FrameFormat format{view.width, view.height, ColourModel::Grey};
+  OutputOptions output;
+  output.force = args.force;
+  output.fps = info.fps > 0 ? info.fps : 25.0;
+  output.frame_count = static_cast<std::size_t>(mask->depth);
+  auto writer = open_writer(args.output, format, output);
+  if (!writer) return report(writer.error());
+  Frame frame;
+  frame.allocate(format);
+  for (int t = 0; t < mask->depth; ++t) {
+    if (interrupted()) return report(interrupted_error(std::string(interrupt_name()) + "; no output was written"));
+    std::copy(mask->frame(t), mask->frame(t) + frame.planes[0].pixels.size(), frame.planes[0].pixels.begin());
+    if (auto written = (*writer)->write(frame); !written) return report(written.error());
+  }
+  if (auto finished = (*writer)->finish(); !finished) return report(finished.error());
+  if (mask->first < 0) {
+    std::printf("stfx: wrote an empty mask of %d frames to %s\n", mask->depth, args.output.c_str());
+  } else {
+    std::printf("stfx: wrote the object's mask (frames %d..%d of %d) to %s\n", mask->first, mask->last, mask->depth,
+                args.output.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_segment_command(CLI::App& app) {
+  auto args = std::make_shared<SegmentArguments>();
+  CLI::App* sub = app.add_subcommand("segment", "A chosen object's mask through the clip (fixed camera)");
+  sub->add_option("INPUT", args->input, "video, image sequence, .y4m, .qcif, .y, .raw")->required();
+  sub->add_option("-o,--output", args->output, "the mask: grey video, image sequence, .y4m or .raw (+ .id)")
+      ->required();
+  sub->add_option("--box", args->boxes, "the object: a box 'x,y,w,h@t' (pixels, frame) on it")->allow_extra_args(false);
+  sub->add_option("--point", args->points, "the object: a point 'x,y@t' on it")->allow_extra_args(false);
+  sub->add_option("--exclude-box", args->exclude_boxes, "not the object: a box 'x,y,w,h@t'")->allow_extra_args(false);
+  sub->add_option("--exclude-point", args->exclude_points, "not the object: a point 'x,y@t'")->allow_extra_args(false);
+  sub->add_option("--threshold", args->threshold, "levels a pixel differs from the clean plate to move (default 25)");
+  sub->add_option("--frames", args->frames, "input frames A:B (A to B-1); seeds count frames from A");
+  sub->add_flag("--force", args->force, "overwrite an existing output");
+  add_threads_option(*sub, args->threads, "worker threads (default: all cores)");
+  add_input_options(*sub, args->in);
+  sub->footer(
+      "Each seed option may be given more than once, one seed each. Seeds count pixels from the frame's top "
+      "left and frames from the first loaded frame (--frames A:B: from A). A YUV clip is segmented on its "
+      "luma.");
+  return {sub, [args] { return run_segment(*args); }};
+}
+
+}  // namespace stfx::cli
