@@ -140,6 +140,20 @@ Result<MemoryBudget> memory_budget(const InputArguments& args) {
   return MemoryBudget::parse(args.memory_budget);
 }
 
+Result<ClipInput> clip_input(const InputArguments& args, const std::string& frames) {
+  auto options = input_options(args);
+  if (!options) return options.error();
+  auto budget = memory_budget(args);
+  if (!budget) return budget.error();
+  ClipInput input{*options, *budget, {}};
+  if (!frames.empty()) {
+    auto parsed = parse_frame_range(frames);
+    if (!parsed) return parsed.error();
+    input.range = *parsed;
+  }
+  return input;
+}
+
 std::string count_of(std::size_t count, const std::string& noun) {
   return std::to_string(count) + " " + noun + (count == 1 ? "" : "s");
 }

@@ -12,6 +12,7 @@
 #include "core/result.h"
 #include "geometry/plane.h"
 #include "io/format.h"
+#include "io/load.h"
 #include "stv/clip.h"
 
 namespace stfx::cli {
@@ -55,6 +56,15 @@ Result<InputOptions> input_options(const InputArguments& args);
 // --format, --yuv and --memory-budget, the same on every command that reads an input.
 void add_input_options(CLI::App& sub, InputArguments& args);
 Result<MemoryBudget> memory_budget(const InputArguments& args);
+
+// What a command that loads a clip reads from its input options and
+// --frames (empty: every frame), checked in that order.
+struct ClipInput {
+  InputOptions options;
+  MemoryBudget budget{0};
+  FrameRange range;
+};
+Result<ClipInput> clip_input(const InputArguments& args, const std::string& frames);
 
 // A progress line on stderr: "\rrendering 12/101 [====    ]  11% 0:04, 3.0/s,
 // ETA 0:30". Draws only when enabled; redraws at most every 1 %.

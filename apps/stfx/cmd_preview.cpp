@@ -207,16 +207,11 @@ class PreviewSampling {
 
 int run_preview(PreviewArguments args) {
   if (auto checked = check_preview_options(args); !checked) return report(checked.error());
-  auto options = input_options(args.in);
-  if (!options) return report(options.error());
-  auto budget = memory_budget(args.in);
-  if (!budget) return report(budget.error());
-  FrameRange range;
-  if (!args.frames.empty()) {
-    auto parsed = parse_frame_range(args.frames);
-    if (!parsed) return report(parsed.error());
-    range = *parsed;
-  }
+  auto input = clip_input(args.in, args.frames);
+  if (!input) return report(input.error());
+  const InputOptions& options = input->options;
+  MemoryBudget& budget = input->budget;
+  const FrameRange& range = input->range;
   std::vector<Plane> planes;
   if (!args.planes_file.empty()) {
     auto read = read_plane_file(args.planes_file);
@@ -225,11 +220,11 @@ int run_preview(PreviewArguments args) {
   }
   std::optional<SurfaceFile> surface_file;
   if (!args.surfaces_file.empty()) {
-    auto read = read_surface_file(args.surfaces_file, *budget);
+    auto read = read_surface_file(args.surfaces_file, budget);
     if (!read) return report(read.error());
     surface_file = std::move(read.value());
   }
-  auto reader = open_reader(args.input, *options);
+  auto reader = open_reader(args.input, options);
   if (!reader) return report(reader.error());
   const bool yuv = (*reader)->info().format.model == ColourModel::Yuv420;
   // The view's renderer, and for a YUV clip three more for its components
@@ -242,7 +237,7 @@ int run_preview(PreviewArguments args) {
     if (!opened) return report(opened.error());
     components = std::move(opened.value());
   }
-  auto loaded = load_clip(**reader, args.input, range, *budget);
+  auto loaded = load_clip(**reader, args.input, range, budget);
   if (!loaded) return report(loaded.error());
   Clip& clip = *loaded;
   const int width = clip.format.width;
@@ -257,7 +252,7 @@ int run_preview(PreviewArguments args) {
     if (!path) return report(bad_input(args.surfaces_file + ": " + path.error().message));
   }
   if (yuv) {
-    auto rgb = rgb_volume(clip, *budget);
+    auto rgb = rgb_volume(clip, budget);
     if (!rgb) return report(rgb.error());
     if (auto held = viewer->first().adopt(std::move(rgb.value())); !held) return report(held.error());
     if (auto held = hand_over(clip, components); !held) return report(held.error());

@@ -54,22 +54,17 @@ int run_segment(const SegmentArguments& args) {
   if (args.threshold < 1 || args.threshold > 254) return report(bad_input("--threshold must be 1..254"));
   auto seeds = parse_seeds(args);
   if (!seeds) return report(seeds.error());
-  auto options = input_options(args.in);
-  if (!options) return report(options.error());
-  auto budget = memory_budget(args.in);
-  if (!budget) return report(budget.error());
-  FrameRange range;
-  if (!args.frames.empty()) {
-    auto parsed = parse_frame_range(args.frames);
-    if (!parsed) return report(parsed.error());
-    range = *parsed;
-  }
+  auto input = clip_input(args.in, args.frames);
+  if (!input) return report(input.error());
+  const InputOptions& options = input->options;
+  MemoryBudget& budget = input->budget;
+  const FrameRange& range = input->range;
   if (auto same = check_output_is_not_input(args.input, args.output); !same) return report(same.error());
-  auto reader = open_reader(args.input, *options);
+  auto reader = open_reader(args.input, options);
   if (!reader) return report(reader.error());
   const StreamInfo info = (*reader)->info();
   install_interrupt_handlers();
-  auto loaded = load_clip(**reader, args.input, range, *budget);
+  auto loaded = load_clip(**reader, args.input, range, budget);
   if (!loaded) return report(loaded.error());
   Clip& clip = *loaded;
   if (clip.depth() < 1) return report(bad_input(args.input + ": no frames to segment"));
@@ -79,7 +74,7 @@ int run_segment(const SegmentArguments& args) {
   SegmentOptions segment_options;
   segment_options.threshold = args.threshold;
   segment_options.threads = worker_threads(args.threads);
-  auto mask = segment_object(view, *seeds, segment_options, *budget);
+  auto mask = segment_object(view, *seeds, segment_options, budget);
   if (!mask) return report(mask.error());
 
   const FrameFormat format{view.width, view.height, ColourModel::Grey};

@@ -135,22 +135,17 @@ int run_view(const ViewArguments& args) {
   if (!args.front_plane_image.empty() && args.planes_file.empty()) {
     return report(bad_input("--front-plane-image needs --planes (its first plane is the front plane)"));
   }
-  auto options = input_options(args.in);
-  if (!options) return report(options.error());
-  auto budget = memory_budget(args.in);
-  if (!budget) return report(budget.error());
-  FrameRange range;
-  if (!args.frames.empty()) {
-    auto parsed = parse_frame_range(args.frames);
-    if (!parsed) return report(parsed.error());
-    range = *parsed;
-  }
+  auto input = clip_input(args.in, args.frames);
+  if (!input) return report(input.error());
+  const InputOptions& options = input->options;
+  MemoryBudget& budget = input->budget;
+  const FrameRange& range = input->range;
   if (auto same = check_output_is_not_input(args.input, args.output); !same) return report(same.error());
   if (!args.front_plane_image.empty()) {
     if (auto same = check_output_is_not_input(args.input, args.front_plane_image); !same) return report(same.error());
     if (auto same = check_distinct_outputs(args.output, args.front_plane_image); !same) return report(same.error());
   }
-  auto reader = open_reader(args.input, *options);
+  auto reader = open_reader(args.input, options);
   if (!reader) return report(reader.error());
   const StreamInfo info = (*reader)->info();
   auto settings = view_settings(args, info);
@@ -180,14 +175,14 @@ int run_view(const ViewArguments& args) {
   // once the clip's extent is known.
   std::optional<SurfaceFile> surfaces;
   if (!args.surfaces_file.empty()) {
-    auto file = read_surface_file(args.surfaces_file, *budget);
+    auto file = read_surface_file(args.surfaces_file, budget);
     if (!file) return report(file.error());
     surfaces = std::move(*file);
   }
 
   warn_if_reduced(args.input, info);
   install_interrupt_handlers();
-  auto loaded = load_clip(**reader, args.input, range, *budget);
+  auto loaded = load_clip(**reader, args.input, range, budget);
   if (!loaded) return report(loaded.error());
   Clip& clip = *loaded;
   const int depth = clip.depth();
@@ -200,7 +195,7 @@ int run_view(const ViewArguments& args) {
   // itself for an interleaved clip, on three more of its kind (Y, U, V) for YUV.
   ClipRenderers sampled;
   if (clip.format.model == ColourModel::Yuv420) {
-    auto rgb = rgb_volume(clip, *budget);
+    auto rgb = rgb_volume(clip, budget);
     if (!rgb) return report(rgb.error());
     if (auto held = viewer->first().adopt(std::move(rgb.value())); !held) return report(held.error());
     if (front_writer) {
