@@ -10,6 +10,7 @@ set(STFX_FUZZ_HARNESSES
   yuv:stfx_io
   config:stfx_control
   surface_file:stfx_surfaces
+  seeds:stfx_core
 )
 add_custom_target(stfx_fuzzers)
 foreach(entry IN LISTS STFX_FUZZ_HARNESSES)

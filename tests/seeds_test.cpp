@@ -65,6 +65,15 @@ TEST(Seeds, MalformedSeedsAreOneLineEach) {
   }
 }
 
+// Whatever the text holds, the message stays one line: control characters
+// are quoted escaped.
+TEST(Seeds, ControlCharactersInTheTextAreEscapedInTheMessage) {
+  auto seed = parse_seed("--point", std::string("1,2\n@3\x01"));
+  ASSERT_FALSE(seed);
+  EXPECT_EQ(seed.error().message.rfind("--point '1,2\\n@3\\x01': expected x,y@t", 0), 0U) << seed.error().message;
+  EXPECT_EQ(seed.error().message.find('\n'), std::string::npos);
+}
+
 // The bad seeds: outside the frame, at a frame past the end; and a
 // command with only negative seeds chose nothing.
 TEST(Seeds, SeedsOutsideTheFrameOrPastTheEndAreRefused) {

@@ -30,13 +30,33 @@ bool split_numbers(const std::string& text, std::vector<long long>& numbers, lon
 
 constexpr long long kLargest = INT32_MAX;
 
+// The text as messages quote it: control characters escaped (\n, \xNN),
+// so that a message stays one line whatever was given.
+std::string printable(const std::string& text) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (const char ch : text) {
+    const auto byte = static_cast<unsigned char>(ch);
+    if (ch == '\n') {
+      out += "\\n";
+    } else if (byte < 0x20 || byte == 0x7f) {
+      out += "\\x";
+      out += kHex[byte >> 4];
+      out += kHex[byte & 15];
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 Result<Seed> parse_seed(const std::string& option, const std::string& text) {
   Seed seed;
   seed.positive = option.rfind("--exclude-", 0) != 0;
   seed.kind = option.find("box") != std::string::npos ? Seed::Kind::Box : Seed::Kind::Point;
-  seed.option = option + " '" + text + "'";
+  seed.option = option + " '" + printable(text) + "'";
   const bool box = seed.kind == Seed::Kind::Box;
   const auto fail = [&](const std::string& problem) { return bad_input(seed.option + ": " + problem); };
   std::vector<long long> numbers;
