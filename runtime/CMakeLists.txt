@@ -29,6 +29,7 @@ add_library(stfx_core STATIC
   view/surface_editor.cpp
   segment/seeds.cpp
   segment/clean_plate.cpp
+  segment/object_effect.cpp
 )
 target_include_directories(stfx_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stfx_core PUBLIC glm::glm PRIVATE OpenMP::OpenMP_CXX PkgConfig::HWY)
@@ -123,12 +124,17 @@ target_link_libraries(stfx_control PUBLIC stfx_live stfx_io stfx_core PRIVATE st
 stfx_warnings(stfx_control)
 
 # stfx_segment: a chosen object's spatio-temporal object (OpenCV's
-# morphology and connected components on the STV's frames).
+# morphology and connected components on the STV's frames), the camera's
+# motion (ORB matches, RANSAC homographies) and the object effects' frames.
 add_library(stfx_segment STATIC
+  segment/camera_motion.cpp
+  segment/frame_mats.cpp
+  segment/local_plate.cpp
+  segment/object_compositor.cpp
   segment/segment.cpp
 )
 target_include_directories(stfx_segment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(stfx_segment PUBLIC stfx_core PRIVATE OpenCV::imgproc)
+target_link_libraries(stfx_segment PUBLIC stfx_core PRIVATE OpenCV::calib3d OpenCV::video OpenMP::OpenMP_CXX)
 stfx_warnings(stfx_segment)
 
 # stfx_presence: where visitors are (scripted tracks, the OpenCV tracker).

@@ -19,7 +19,8 @@ root=$(pwd)
 
 # Debian 12 packages the build, the tests and the reference checks need.
 # libopencv-core-dev: OpenImageIO's CMake config names /usr/include/opencv4.
-# libopencv-video-dev/imgproc: the presence tracker; liblo-dev: OSC presence.
+# libopencv-video-dev/imgproc: the presence tracker; libopencv-features2d-dev,
+# libopencv-calib3d-dev: a panning camera's motion (ORB matches, homographies); liblo-dev: OSC presence.
 # libturbojpeg0-dev: MJPEG from V4L2 cameras; libcamera-dev: libcamera sources;
 # libhwy-dev: Google Highway, the portable SIMD kernels; libmuparser-dev,
 # libassimp-dev: surface files' expressions and meshes;
@@ -31,7 +32,7 @@ root=$(pwd)
 # (not pulled in with --no-install-recommends).
 packages=(
   build-essential cmake ninja-build pkg-config git
-  libopenimageio-dev openimageio-tools python3-imath libopencv-core-dev libopencv-imgproc-dev libopencv-video-dev liblo-dev
+  libopenimageio-dev openimageio-tools python3-imath libopencv-core-dev libopencv-imgproc-dev libopencv-video-dev libopencv-features2d-dev libopencv-calib3d-dev liblo-dev
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev
   libglm-dev libhwy-dev libmuparser-dev libassimp-dev libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev

@@ -57,7 +57,7 @@ TEST(CliSegment, TheWrittenMaskFollowsTheBoxedObject) {
   const auto result =
       test::run_command(std::string(STFX_CLI) + " segment " + clip + " --box '42,14,12,12@15' -o " + mask);
   ASSERT_EQ(result.exit_code, 0) << result.output;
-  EXPECT_NE(result.output.find("stfx: wrote the object's mask (frames 0..29 of 30)"), std::string::npos)
+  EXPECT_NE(result.output.find("stfx: wrote the object's mask (frames 0..29 of 30, camera fixed)"), std::string::npos)
       << result.output;
   auto reader = open_reader(mask, {});
   ASSERT_TRUE(reader) << reader.error().message;

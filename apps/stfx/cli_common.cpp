@@ -121,6 +121,13 @@ Result<InputFormat> parse_input_format(const std::string& text) {
   return bad_input("--format: '" + text + "' is not one of qcif, yuv420, y4m, raw");
 }
 
+Result<CameraKind> parse_camera_kind(const std::string& text) {
+  if (text == "auto") return CameraKind::Auto;
+  if (text == "fixed") return CameraKind::Fixed;
+  if (text == "moving") return CameraKind::Moving;
+  return bad_input("--camera: '" + text + "' is not one of auto, fixed, moving");
+}
+
 Result<InputOptions> input_options(const InputArguments& args) {
   InputOptions options;
   auto format = parse_input_format(args.format);

@@ -13,6 +13,7 @@
 #include "geometry/plane.h"
 #include "io/format.h"
 #include "io/load.h"
+#include "segment/camera_motion.h"
 #include "stv/clip.h"
 
 namespace stfx::cli {
@@ -32,6 +33,8 @@ Result<Size2> parse_size(const std::string& text, const std::string& option);
 // 'ox,oy,ot;ux,uy,ut;vx,vy,vt'
 Result<Plane> parse_plane_argument(const std::string& text, const std::string& option);
 Result<InputFormat> parse_input_format(const std::string& text);
+// --camera auto | fixed | moving (segment, render --object).
+Result<CameraKind> parse_camera_kind(const std::string& text);
 
 struct InputArguments {
   std::string format = "auto";

@@ -19,6 +19,7 @@
 #include "geometry/slicing.h"
 #include "geometry/surface_file.h"
 #include "io/load.h"
+#include "object_render.h"
 #include "sampling/colour.h"
 #include "sampling/frame_sampler.h"
 #include "sampling/surface_frames.h"
@@ -49,6 +50,7 @@ struct RenderArguments {
   std::string surfaces_file;
   std::string save_surfaces;
   double scale = 1.0;
+  ObjectRenderArguments object;  // --object: an effect on one object
   std::string codec;
   int crf = -1;
   InputArguments in;
@@ -142,7 +144,47 @@ Result<void> render_surfaces(SurfaceFrames& frames, int count, Frame& frame, Fra
   return {};
 }
 
+// --object goes with its own options only: the frames are the input's.
+int run_render_object(const RenderArguments& args) {
+  const std::pair<bool, const char*> sampling_only[] = {{!args.planes_file.empty(), "--planes"},
+                                                        {!args.front.empty(), "--front"},
+                                                        {!args.back.empty(), "--back"},
+                                                        {!args.mode.empty(), "--mode"},
+                                                        {args.slices.has_value(), "--slices"},
+                                                        {args.axes != "linear", "--axes"},
+                                                        {args.constrain_z, "--constrain-z"},
+                                                        {args.interp != "linear", "--interp"},
+                                                        {!args.size.empty(), "--size"},
+                                                        {args.scale != 1.0, "--scale"},
+                                                        {args.renderer != "software", "--renderer"},
+                                                        {!args.save_planes.empty(), "--save-planes"},
+                                                        {!args.surfaces_file.empty(), "--surfaces"},
+                                                        {!args.save_surfaces.empty(), "--save-surfaces"}};
+  for (const auto& [given, name] : sampling_only) {
+    if (given)
+      return report(
+          bad_input(std::string(name) + " does not go with --object (an object effect keeps the clip's frames)"));
+  }
+  if (args.object.effect.empty()) return report(bad_input("--object needs --object-effect EFFECT"));
+  ObjectRenderArguments object = args.object;
+  object.input = args.input;
+  object.output = args.output;
+  object.frames = args.frames;
+  object.threads = args.threads;
+  object.force = args.force;
+  object.progress = args.progress;
+  object.codec = args.codec;
+  object.crf = args.crf;
+  object.in = args.in;
+  return run_object_render(object);
+}
+
 int run_render(const RenderArguments& args) {
+  if (!args.object.mask.empty()) return run_render_object(args);
+  if (!args.object.effect.empty()) return report(bad_input("--object-effect goes with --object MASK"));
+  if (args.object.camera != "auto" || args.object.feather != 1) {
+    return report(bad_input("--camera and --feather go with --object MASK"));
+  }
   if (args.slices && *args.slices < 1)
     return report(
         bad_input("--slices " + std::to_string(*args.slices) + ": must be at least 1 (the number of output frames)"));
@@ -340,6 +382,12 @@ Command add_render_command(CLI::App& app) {
                   "surface file (TOML: planes, heightfields, quadrics, bezier, nurbs, meshes; docs/formats.md)");
   sub->add_option("--save-surfaces", args->save_surfaces,
                   "also write the surface file as rendered (its slices filled in)");
+  sub->add_option("--object", args->object.mask, "an object's mask (stfx segment): apply --object-effect to it");
+  sub->add_option("--object-effect", args->object.effect,
+                  "standstill@T | reverse | speed:K | remove | echo:K,D (the object only; the rest plays on)");
+  sub->add_option("--camera", args->object.camera,
+                  "with --object: auto (default: estimated, fixed when it does not move) | fixed | moving");
+  sub->add_option("--feather", args->object.feather, "with --object: pixels of the object's soft edge (default 1)");
   add_video_options(*sub, args->codec, args->crf);
   add_input_options(*sub, args->in);
   return {sub, [args] { return run_render(*args); }};

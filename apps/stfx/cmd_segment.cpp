@@ -1,6 +1,6 @@
 // stfx segment INPUT (--box 'x,y,w,h@t' | --point 'x,y@t' ...) -o MASK: the
-// chosen object's spatio-temporal object as a mask (segment/segment.h: a
-// fixed camera's difference method), written as a grey video, image
+// chosen object's spatio-temporal object as a mask (segment/segment.h: the
+// difference method, with a panning camera's motion compensated), written as a grey video, image
 // sequence, .y4m or raw (+ .id) volume, 255 where the object is.
 #include <cstdio>
 #include <memory>
@@ -26,6 +26,7 @@ struct SegmentArguments {
   std::vector<std::string> exclude_boxes;
   std::vector<std::string> exclude_points;
   int threshold = 25;
+  std::string camera = "auto";
   bool force = false;
   int threads = 0;
   InputArguments in;
@@ -54,6 +55,8 @@ int run_segment(const SegmentArguments& args) {
   if (args.threshold < 1 || args.threshold > 254) return report(bad_input("--threshold must be 1..254"));
   auto seeds = parse_seeds(args);
   if (!seeds) return report(seeds.error());
+  auto camera = parse_camera_kind(args.camera);
+  if (!camera) return report(camera.error());
   auto input = clip_input(args.in, args.frames);
   if (!input) return report(input.error());
   const InputOptions& options = input->options;
@@ -71,19 +74,21 @@ int run_segment(const SegmentArguments& args) {
   // A YUV clip is segmented on its luma (full resolution); grey and colour
   // clips on all their channels.
   const VolumeView view = clip.components.front().view();
-  SegmentOptions segment_options;
-  segment_options.threshold = args.threshold;
-  segment_options.threads = worker_threads(args.threads);
-  auto mask = segment_object(view, *seeds, segment_options, budget);
-  if (!mask) return report(mask.error());
-
+  // The output is opened (an existing one refused) before the slow part.
   const FrameFormat format{view.width, view.height, ColourModel::Grey};
   OutputOptions output;
   output.force = args.force;
   output.fps = info.fps > 0 ? info.fps : 25.0;
-  output.frame_count = static_cast<std::size_t>(mask->depth);
+  output.frame_count = static_cast<std::size_t>(view.depth);
   auto writer = open_writer(args.output, format, output);
   if (!writer) return report(writer.error());
+  SegmentOptions segment_options;
+  segment_options.threshold = args.threshold;
+  segment_options.camera = *camera;
+  segment_options.threads = worker_threads(args.threads);
+  auto mask = segment_object(view, *seeds, segment_options, budget);
+  if (!mask) return report(mask.error());
+
   Frame frame;
   frame.allocate(format);
   for (int t = 0; t < mask->depth; ++t) {
@@ -95,8 +100,8 @@ int run_segment(const SegmentArguments& args) {
   if (mask->first < 0) {
     std::printf("stfx: wrote an empty mask of %d frames to %s\n", mask->depth, args.output.c_str());
   } else {
-    std::printf("stfx: wrote the object's mask (frames %d..%d of %d) to %s\n", mask->first, mask->last, mask->depth,
-                args.output.c_str());
+    std::printf("stfx: wrote the object's mask (frames %d..%d of %d, camera %s) to %s\n", mask->first, mask->last,
+                mask->depth, mask->camera_moved ? "moving" : "fixed", args.output.c_str());
   }
   return kExitOk;
 }
@@ -105,7 +110,7 @@ int run_segment(const SegmentArguments& args) {
 
 Command add_segment_command(CLI::App& app) {
   auto args = std::make_shared<SegmentArguments>();
-  CLI::App* sub = app.add_subcommand("segment", "A chosen object's mask through the clip (fixed camera)");
+  CLI::App* sub = app.add_subcommand("segment", "A chosen object's mask through the clip (fixed or panning camera)");
   sub->add_option("INPUT", args->input, "video, image sequence, .y4m, .qcif, .y, .raw")->required();
   sub->add_option("-o,--output", args->output, "the mask: grey video, image sequence, .y4m or .raw (+ .id)")
       ->required();
@@ -114,6 +119,9 @@ Command add_segment_command(CLI::App& app) {
   sub->add_option("--exclude-box", args->exclude_boxes, "not the object: a box 'x,y,w,h@t'")->allow_extra_args(false);
   sub->add_option("--exclude-point", args->exclude_points, "not the object: a point 'x,y@t'")->allow_extra_args(false);
   sub->add_option("--threshold", args->threshold, "levels a pixel differs from the clean plate to move (default 25)");
+  sub->add_option(
+      "--camera", args->camera,
+      "auto (default: estimated, fixed when it does not move) | fixed | moving (panning: plates follow it)");
   sub->add_option("--frames", args->frames, "input frames A:B (A to B-1); seeds count frames from A");
   sub->add_flag("--force", args->force, "overwrite an existing output");
   add_threads_option(*sub, args->threads, "worker threads (default: all cores)");

@@ -30,9 +30,9 @@ bool split_numbers(const std::string& text, std::vector<long long>& numbers, lon
 
 constexpr long long kLargest = INT32_MAX;
 
-// The text as messages quote it: control characters escaped (\n, \xNN),
-// so that a message stays one line whatever was given.
-std::string printable(const std::string& text) {
+}  // namespace
+
+std::string escape_for_message(const std::string& text) {
   static constexpr char kHex[] = "0123456789abcdef";
   std::string out;
   for (const char ch : text) {
@@ -50,13 +50,11 @@ std::string printable(const std::string& text) {
   return out;
 }
 
-}  // namespace
-
 Result<Seed> parse_seed(const std::string& option, const std::string& text) {
   Seed seed;
   seed.positive = option.rfind("--exclude-", 0) != 0;
   seed.kind = option.find("box") != std::string::npos ? Seed::Kind::Box : Seed::Kind::Point;
-  seed.option = option + " '" + printable(text) + "'";
+  seed.option = option + " '" + escape_for_message(text) + "'";
   const bool box = seed.kind == Seed::Kind::Box;
   const auto fail = [&](const std::string& problem) { return bad_input(seed.option + ": " + problem); };
   std::vector<long long> numbers;

@@ -44,6 +44,10 @@ struct SeedClip {
 // frame the clip has.
 Result<void> check_seed(const Seed& seed, const SeedClip& clip);
 
+// Text given on the command line as messages quote it: control characters
+// escaped (\n, \xNN), so that a message stays one line whatever was given.
+std::string escape_for_message(const std::string& text);
+
 // All seeds of a command: at least one positive, each checked.
 Result<void> check_seeds(const std::vector<Seed>& seeds, const SeedClip& clip);
 

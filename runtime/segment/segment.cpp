@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <functional>
 #include <span>
 
 #include <opencv2/imgproc.hpp>
 
+#include "segment/camera_motion.h"
 #include "segment/clean_plate.h"
+#include "segment/local_plate.h"
 
 namespace stfx {
 namespace {
@@ -54,6 +57,20 @@ std::vector<std::uint8_t> labels_reached(const cv::Mat& labels, int count, const
   return reached;
 }
 
+// Fills the holes of `mask` (CV_8U, 0 or 255): background the frame's edge
+// cannot reach. An object whose colours match the background in places
+// would otherwise be pierced there, and an effect would show through it.
+void fill_holes(cv::Mat& mask) {
+  cv::Mat outside;
+  cv::copyMakeBorder(mask, outside, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+  cv::floodFill(outside, cv::Point(0, 0), 128);
+  for (int y = 0; y < mask.rows; ++y) {
+    const std::uint8_t* o = outside.ptr<std::uint8_t>(y + 1) + 1;
+    std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < mask.cols; ++x) m[x] = o[x] == 128 ? 0 : 255;
+  }
+}
+
 // The labels `chosen` marks, as 255 in `mask`; how many were chosen.
 int paint(const cv::Mat& labels, const std::vector<std::uint8_t>& chosen, cv::Mat& mask) {
   for (int y = 0; y < labels.rows; ++y) {
@@ -73,9 +90,12 @@ void mark_seed(const Seed& seed, const cv::Mat& labels, std::vector<std::uint8_t
   marks[0] = 0;
 }
 
-// One pass of steps 2 to 4 against `plate`.
-Result<void> link_tube(const VolumeView& volume, const Image& plate, const std::vector<Seed>& seeds, int seed_frame,
-                       const SegmentOptions& options, ObjectMask& result) {
+// The plate frame t is compared with.
+using PlateAt = std::function<const Image&(int t)>;
+
+// One pass of steps 2 to 4 against the plates.
+Result<void> link_tube(const VolumeView& volume, const PlateAt& plate_at, const std::vector<Seed>& seeds,
+                       int seed_frame, const SegmentOptions& options, ObjectMask& result) {
   const int w = volume.width;
   const int h = volume.height;
   std::fill(result.voxels.begin(), result.voxels.end(), std::uint8_t{0});
@@ -92,7 +112,7 @@ Result<void> link_tube(const VolumeView& volume, const Image& plate, const std::
     }
     for (std::size_t k = 0; k < chosen.size(); ++k) chosen[k] = negative[k] != 0 ? 0 : chosen[k];
   };
-  foreground(volume, plate, seed_frame, options.threshold, fg);
+  foreground(volume, plate_at(seed_frame), seed_frame, options.threshold, fg);
   int count = cv::connectedComponents(fg, labels, 8, CV_32S);
   std::vector<std::uint8_t> chosen(static_cast<std::size_t>(count), 0);
   for (const Seed& seed : seeds) {
@@ -107,6 +127,7 @@ Result<void> link_tube(const VolumeView& volume, const Image& plate, const std::
   strike_negatives(seed_frame, chosen);
   cv::Mat start = mask_of(seed_frame);
   paint(labels, chosen, start);
+  fill_holes(start);
   result.first = result.last = seed_frame;
   const int r = options.link_radius;
   const cv::Mat grow = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1});
@@ -114,17 +135,30 @@ Result<void> link_tube(const VolumeView& volume, const Image& plate, const std::
   for (const int step : {1, -1}) {
     for (int t = seed_frame + step; t >= 0 && t < volume.depth; t += step) {
       cv::dilate(mask_of(t - step), reach, grow);
-      foreground(volume, plate, t, options.threshold, fg);
+      foreground(volume, plate_at(t), t, options.threshold, fg);
       count = cv::connectedComponents(fg, labels, 8, CV_32S);
       chosen = labels_reached(labels, count, reach);
       strike_negatives(t, chosen);
       cv::Mat here = mask_of(t);
       if (paint(labels, chosen, here) == 0) break;  // occluded or gone: the tube ends
+      fill_holes(here);
       if (step > 0) result.last = t;
       if (step < 0) result.first = t;
     }
   }
   return {};
+}
+
+// The mask grown by `margin` pixels, every frame (nonzero: not free).
+void blocked_by(const ObjectMask& mask, int margin, std::vector<std::uint8_t>& out) {
+  out.assign(mask.voxels.size(), 0);
+  const cv::Mat grow = cv::getStructuringElement(cv::MORPH_RECT, {2 * margin + 1, 2 * margin + 1});
+  const std::size_t pixels = static_cast<std::size_t>(mask.width) * mask.height;
+  for (int t = 0; t < mask.depth; ++t) {
+    const cv::Mat from(mask.height, mask.width, CV_8U, const_cast<std::uint8_t*>(mask.frame(t)));
+    cv::Mat to(mask.height, mask.width, CV_8U, out.data() + pixels * t);
+    cv::dilate(from, to, grow);
+  }
 }
 
 }  // namespace
@@ -149,12 +183,42 @@ Result<ObjectMask> segment_object(const VolumeView& volume, const std::vector<Se
   result.height = volume.height;
   result.depth = volume.depth;
   result.voxels.assign(bytes, 0);
+  auto estimated = camera_motion_for(options.camera, volume, {}, options.threads, "the clip");
+  if (!estimated) return estimated.error();
+  const CameraMotion& motion = *estimated;
   Image plate;
-  STFX_TRY(clean_plate(volume, {}, plate, options.threads));
-  STFX_TRY(link_tube(volume, plate, seeds, seed_frame, options, result));
-  // Step 5: the plate without the object, then the tube again.
-  STFX_TRY(clean_plate(volume, result.voxels, plate, options.threads));
-  STFX_TRY(link_tube(volume, plate, seeds, seed_frame, options, result));
+  if (motion.fixed()) {
+    const PlateAt same = [&](int) -> const Image& { return plate; };
+    STFX_TRY(clean_plate(volume, {}, plate, options.threads));
+    STFX_TRY(link_tube(volume, same, seeds, seed_frame, options, result));
+    // Step 5: the plate without the object, then the tube again.
+    STFX_TRY(clean_plate(volume, result.voxels, plate, options.threads));
+    STFX_TRY(link_tube(volume, same, seeds, seed_frame, options, result));
+    return result;
+  }
+  // A moving camera: a plate per frame, first from every other frame of a
+  // wide window, then from the frames the first mask leaves free.
+  result.camera_moved = true;
+  plate.allocate({volume.width, volume.height, volume.channels});
+  STFX_TRY(budget.reserve(bytes, "the object mask's margin"));
+  std::vector<std::uint8_t> blocked;
+  {
+    PlateSampler first(volume, {}, motion, 15, 2);
+    const PlateAt sampled = [&](int t) -> const Image& {
+      first.begin_frame(t);
+      first.fill(plate.pixels.data(), options.threads);
+      return plate;
+    };
+    STFX_TRY(link_tube(volume, sampled, seeds, seed_frame, options, result));
+  }
+  blocked_by(result, 2, blocked);
+  PlateSampler second(volume, blocked, motion, 7, 1);
+  const PlateAt sampled = [&](int t) -> const Image& {
+    second.begin_frame(t);
+    second.fill(plate.pixels.data(), options.threads);
+    return plate;
+  };
+  STFX_TRY(link_tube(volume, sampled, seeds, seed_frame, options, result));
   return result;
 }
 

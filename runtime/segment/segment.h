@@ -10,15 +10,22 @@
 //   3. at the seeds' frame, the foreground's 8-connected components
 //      (cv::connectedComponents) that a positive seed touches and no
 //      negative seed does are the object;
-//   4. from there forwards and backwards, frame by frame, the components
+//   4. (each frame's mask has its holes filled: an object is solid where
+//      its colours match the background's)
+//      from there forwards and backwards, frame by frame, the components
 //      that touch the previous frame's mask grown by `link_radius` pixels:
 //      the tube ends (every further frame empty) where none does: the
 //      object was occluded or left the frame, so the tube never jumps to
 //      an object elsewhere;
 //   5. once more with the plate taken where the first pass's mask leaves
 //      each pixel free (a slow object otherwise stays in its own plate).
-// It fails where the camera moves (no global motion compensation yet) and
-// where the object touches another moving object (they merge).
+// A moving camera (estimated, segment/camera_motion.h, or told) takes the
+// plate per frame instead (segment/local_plate.h): the nearest frames
+// brought onto it by their homographies, their median: first 15 of every
+// other frame, then 7 where the first pass's mask leaves the point free.
+// It fails where the object touches another moving object (they merge),
+// and where it moves so slowly that it covers a place for most of the
+// plate's window.
 #pragma once
 
 #include <cstdint>
@@ -26,14 +33,16 @@
 
 #include "core/memory_budget.h"
 #include "core/result.h"
+#include "segment/camera_motion.h"
 #include "segment/seeds.h"
 #include "stv/volume.h"
 
 namespace stfx {
 
 struct SegmentOptions {
-  int threshold = 25;   // levels of the largest channel difference
-  int link_radius = 4;  // pixels a frame's mask grows to reach the next
+  int threshold = 25;                    // levels of the largest channel difference
+  int link_radius = 4;                   // pixels a frame's mask grows to reach the next
+  CameraKind camera = CameraKind::Auto;  // Auto: estimated, fixed when it does not move
   int threads = 1;
 };
 
@@ -44,6 +53,7 @@ struct ObjectMask {
   std::vector<std::uint8_t> voxels;  // 255 object, 0 not; frames of rows, time order
   int first = -1;                    // the tube's frames [first, last]; -1: empty
   int last = -1;
+  bool camera_moved = false;  // segmented with a moving camera's plates
 
   [[nodiscard]] const std::uint8_t* frame(int t) const {
     return voxels.data() + static_cast<std::size_t>(t) * static_cast<std::size_t>(width) * height;

@@ -1,0 +1,189 @@
+// stfx render INPUT --object MASK --object-effect EFFECT -o OUTPUT (issue
+// 18): the clip and the object's mask (stfx segment's, or any grey video or
+// sequence of the clip's size and frames) are loaded, the camera's motion is
+// estimated unless it is fixed, and each output frame is composed per
+// component by segment/object_compositor.h.
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+#include "core/interrupt.h"
+#include "io/load.h"
+#include "object_render.h"
+#include "sampling/colour.h"
+#include "segment/camera_motion.h"
+#include "segment/object_compositor.h"
+#include "segment/object_effect.h"
+
+namespace stfx::cli {
+namespace {
+
+// The mask's frames, one byte per luma pixel, checked against the clip.
+Result<std::vector<std::uint8_t>> load_mask(const ObjectRenderArguments& args, const Clip& clip, MemoryBudget& budget) {
+  // The mask is its own file: the input's --format and --yuv are not its.
+  auto reader = open_reader(args.mask, InputOptions{});
+  if (!reader) return reader.error();
+  const FrameFormat format = (*reader)->info().format;
+  if (format.width != clip.format.width || format.height != clip.format.height) {
+    return bad_input(args.mask + ": the mask is " + std::to_string(format.width) + "x" + std::to_string(format.height) +
+                     ", the clip " + std::to_string(clip.format.width) + "x" + std::to_string(clip.format.height) +
+                     ": it must be the clip's own (stfx segment)");
+  }
+  auto loaded = load_clip(**reader, args.mask, FrameRange{}, budget);
+  if (!loaded) return loaded.error();
+  if (loaded->depth() != clip.depth()) {
+    return bad_input(args.mask + ": the mask has " + std::to_string(loaded->depth()) + " frames, the clip " +
+                     std::to_string(clip.depth()) +
+                     (args.frames.empty() ? std::string() : " (--frames " + args.frames + ")") +
+                     ": give the same frames as when segmenting");
+  }
+  // The first channel (grey or luma) of each frame, rows packed.
+  const VolumeView view = loaded->components.front().view();
+  const std::size_t pixels = static_cast<std::size_t>(view.width) * view.height;
+  std::vector<std::uint8_t> mask(pixels * static_cast<std::size_t>(view.depth));
+  for (int t = 0; t < view.depth; ++t) {
+    for (int y = 0; y < view.height; ++y) {
+      for (int x = 0; x < view.width; ++x) {
+        mask[pixels * t + static_cast<std::size_t>(y) * view.width + x] = view.frames[t][view.voxel_offset(x, y)];
+      }
+    }
+  }
+  return mask;
+}
+
+ObjectSpan span_of(const std::vector<std::uint8_t>& mask, int width, int height, int depth) {
+  ObjectSpan span;
+  span.depth = depth;
+  const std::size_t pixels = static_cast<std::size_t>(width) * height;
+  for (int t = 0; t < depth; ++t) {
+    const auto* first = mask.data() + pixels * t;
+    if (std::any_of(first, first + pixels, [](std::uint8_t m) { return m >= 128; })) {
+      if (span.first < 0) span.first = t;
+      span.last = t;
+    }
+  }
+  return span;
+}
+
+}  // namespace
+
+int run_object_render(const ObjectRenderArguments& args) {
+  auto effect = parse_object_effect(args.effect);
+  if (!effect) return report(effect.error());
+  if (effect->kind == ObjectEffect::Kind::Surface) {
+    return report(bad_input(effect->text + ": surface effects on an object are not built yet"));
+  }
+  auto camera = parse_camera_kind(args.camera);
+  if (!camera) return report(camera.error());
+  if (args.feather < 0 || args.feather > 16) return report(bad_input("--feather must be 0..16 pixels"));
+  auto input = clip_input(args.in, args.frames);
+  if (!input) return report(input.error());
+  MemoryBudget& budget = input->budget;
+  for (const std::string* other : {&args.input, &args.mask}) {
+    if (auto same = check_output_is_not_input(*other, args.output); !same) return report(same.error());
+  }
+  auto reader = open_reader(args.input, input->options);
+  if (!reader) return report(reader.error());
+  const StreamInfo info = (*reader)->info();
+  std::size_t input_frames = 0;
+  if (info.frame_count) {
+    auto selected = checked_frames(input->range, *info.frame_count, args.input);
+    if (!selected) return report(selected.error());
+    input_frames = *selected;
+  }
+  auto model = output_model_for(args.output, info.format.model);
+  if (!model) return report(model.error());
+  const FrameFormat out_format{info.format.width, info.format.height, *model};
+  OutputOptions out_options;
+  out_options.force = args.force;
+  out_options.fps = info.fps;
+  out_options.frame_count = input_frames;
+  out_options.video_codec = args.codec;
+  out_options.crf = args.crf;
+  auto writer = open_writer(args.output, out_format, out_options);
+  if (!writer) return report(writer.error());
+  warn_if_reduced(args.input, info);
+
+  install_interrupt_handlers();
+  const bool show = progress_wanted(args.progress);
+  Clip clip;
+  {
+    Progress progress("loading", input_frames, show);
+    auto loaded = load_clip(**reader, args.input, input->range, budget,
+                            [&](std::size_t done, std::size_t) { progress.update(done); });
+    if (!loaded) return report(loaded.error());
+    clip = std::move(*loaded);
+  }
+  auto mask = load_mask(args, clip, budget);
+  if (!mask) return report(mask.error());
+  const int depth = clip.depth();
+  const ObjectSpan span = span_of(*mask, clip.format.width, clip.format.height, depth);
+  if (auto checked = check_object_effect(*effect, span); !checked) {
+    return report(bad_input(args.mask + ": " + checked.error().message));
+  }
+  const int threads = worker_threads(args.threads);
+  auto estimated = camera_motion_for(*camera, clip.components.front().view(), *mask, threads, args.input);
+  if (!estimated) return report(estimated.error());
+  const CameraMotion& motion = *estimated;
+
+  // One compositor per component; a YUV clip's chroma gets the mask and
+  // the motion at its size.
+  CompositorOptions compositor_options;
+  compositor_options.feather = args.feather;
+  compositor_options.threads = threads;
+  std::vector<std::vector<std::uint8_t>> plane_masks;
+  std::vector<CameraMotion> plane_motions;
+  std::vector<ObjectCompositor> compositors;
+  plane_masks.reserve(clip.components.size());
+  plane_motions.reserve(clip.components.size());
+  for (const Volume& component : clip.components) {
+    const VolumeView view = component.view();
+    const bool full = view.width == clip.format.width && view.height == clip.format.height;
+    plane_masks.push_back(
+        full ? *mask : resize_mask(*mask, clip.format.width, clip.format.height, depth, view.width, view.height));
+    plane_motions.push_back(full ? motion
+                                 : motion.scaled(static_cast<double>(view.width) / clip.format.width,
+                                                 static_cast<double>(view.height) / clip.format.height));
+    auto made = ObjectCompositor::create(view, plane_masks.back(), plane_motions.back(), compositor_options, budget);
+    if (!made) return report(made.error());
+    compositors.push_back(std::move(*made));
+  }
+
+  Frame composed;
+  composed.allocate(clip.format);
+  Frame converted;
+  if (out_format.model != clip.format.model) converted.allocate(out_format);
+  Progress progress("rendering", static_cast<std::size_t>(depth), show);
+  for (int k = 0; k < depth; ++k) {
+    if (interrupted()) return report(interrupted_error(std::string(interrupt_name()) + "; no output was written"));
+    for (std::size_t c = 0; c < compositors.size(); ++c) {
+      compositors[c].compose(*effect, span, k, composed.planes[c].pixels.data());
+    }
+    const Frame* written = &composed;
+    if (out_format.model != clip.format.model) {
+      convert_frame(composed, converted, threads);
+      written = &converted;
+    }
+    if (auto done = (*writer)->write(*written); !done) return report(done.error());
+    progress.update(static_cast<std::size_t>(k) + 1);
+  }
+  if (auto finished = (*writer)->finish(); !finished) return report(finished.error());
+  progress.done();
+  std::size_t never_free = 0;
+  for (const ObjectCompositor& c : compositors) never_free += c.stats().never_free;
+  if (never_free > 0) {
+    spdlog::warn("{}: {} pixels of the object's places were never free of it: they keep the object", args.mask,
+                 never_free);
+  }
+  std::printf("stfx: wrote %s of %dx%d %s to %s (%s on the object in frames %d..%d, camera %s)\n",
+              count_of(static_cast<std::size_t>(depth), "frame").c_str(), out_format.width, out_format.height,
+              to_string(out_format.model).c_str(), args.output.c_str(), args.effect.c_str(), span.first, span.last,
+              motion.fixed() ? "fixed" : "moving");
+  return kExitOk;
+}
+
+}  // namespace stfx::cli

@@ -1,0 +1,59 @@
+// The clean plate at one frame (issue 18): per pixel, the same scene point
+// at the nearest times where it is free of the object, the lower median of
+// the first `samples` such values per channel. Frames are visited k, then
+// k - s, k + s, k - 2s, ... for a stride s (a wider window for the same
+// cost). A fixed camera reads the same pixel; a moving one the point its
+// homography maps to (segment/camera_motion.h), sampled linearly, or the
+// whole pixel where the homography is a whole-pixel shift; a point outside
+// a frame is not a sample.
+//
+// Ownership: borrows the volume, the blocked mask and the motion; they must
+// outlive it. sample() and fill() allocate nothing and may run on many
+// threads at once after begin_frame().
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "segment/camera_motion.h"
+#include "stv/volume.h"
+
+namespace stfx {
+
+class PlateSampler {
+ public:
+  static constexpr int kMostSamples = 31;
+  static constexpr int kMostChannels = 4;
+
+  // `blocked`: empty (every pixel free) or one byte per pixel of every
+  // frame, nonzero where the pixel is not free. `samples` is clamped to
+  // 1..kMostSamples, `stride` to 1 or more.
+  PlateSampler(const VolumeView& volume, std::span<const std::uint8_t> blocked, const CameraMotion& motion, int samples,
+               int stride = 1);
+
+  // Prepares the frame the samples are for (its homographies to the others).
+  void begin_frame(int k);
+
+  // The plate at (x, y) of the frame into `value` (channels bytes); false
+  // when no frame has the point free (`value` untouched).
+  bool sample(int x, int y, std::uint8_t* value) const;
+
+  // The whole frame's plate, rows packed; a pixel without a free sample
+  // takes the frame's own value. Returns how many did.
+  std::size_t fill(std::uint8_t* out, int threads) const;
+
+ private:
+  VolumeView volume_;
+  std::span<const std::uint8_t> blocked_;
+  const CameraMotion* motion_;
+  int samples_;
+  int stride_;
+  int frame_ = 0;
+  std::vector<Homography> from_frame_;            // between(frame_, j) for every j
+  std::vector<std::optional<PixelShift>> shift_;  // the same as a whole-pixel shift, where it is one
+};
+
+}  // namespace stfx

@@ -1,0 +1,101 @@
+// Output frames of an object effect (issue 18; the rule is
+// segment/object_effect.h): frame k with the object's own place filled from
+// the clean plate, then the effect's copies of the object painted over it.
+//
+// The clean plate (segment/local_plate.h), per pixel: the same scene point
+// at the nearest times (k, k - 1, k + 1, k - 2, ...) where the mask, grown
+// by `margin` pixels, leaves it free: the lower median of the first
+// `plate_samples` such samples, per channel. A pixel never free keeps the
+// frame's own value (counted).
+//
+// Edges are feathered (OpenCV's morphology and box filter): a copy of the
+// object is opaque from `feather` + 1 pixels inside its mask and fades to 0
+// at its edge, so nothing of it shows outside; the plate covers the
+// object's place and `feather` + 1 pixels round it, and fades out over the
+// next 2 * `feather` + 1. A copy from frame s lands where the object was in
+// the scene at s: through between(s, k) when the camera moves, resampled
+// linearly unless that is a whole-pixel shift (whole_pixel_shift).
+//
+// Ownership: the compositor borrows the volume, the mask and the motion;
+// they must outlive it. It owns its scratch (claimed from the budget at
+// create(), for the budget's life); only OpenCV's morphology allocates
+// per frame.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "core/memory_budget.h"
+#include "core/result.h"
+#include "segment/camera_motion.h"
+#include "segment/local_plate.h"
+#include "segment/object_effect.h"
+#include "stv/volume.h"
+
+namespace stfx {
+
+struct CompositorOptions {
+  int feather = 1;        // pixels of each edge's ramp (0: hard edges)
+  int margin = 2;         // pixels round the mask that are not free for the plate
+  int plate_samples = 7;  // free samples the plate's median takes
+  int threads = 1;
+};
+
+struct CompositorStats {
+  std::size_t never_free = 0;  // plate pixels that found no free sample (kept as they were)
+};
+
+class ObjectCompositor {
+ public:
+  // `mask`: one byte per pixel of each of the volume's frames (>= 128: the
+  // object). BadInput when the sizes differ or the options are out of range.
+  static Result<ObjectCompositor> create(const VolumeView& volume, std::span<const std::uint8_t> mask,
+                                         const CameraMotion& motion, const CompositorOptions& options,
+                                         MemoryBudget& budget);
+
+  ObjectCompositor(ObjectCompositor&&) noexcept = default;
+  ObjectCompositor& operator=(ObjectCompositor&&) noexcept = default;
+  ObjectCompositor(const ObjectCompositor&) = delete;
+  ObjectCompositor& operator=(const ObjectCompositor&) = delete;
+  ~ObjectCompositor() = default;
+
+  // Output frame k (rows packed, channels interleaved: width * height *
+  // channels bytes) of `effect` into `out`.
+  void compose(const ObjectEffect& effect, const ObjectSpan& span, int k, std::uint8_t* out);
+
+  // Frame k with the object's place filled from the plate (remove).
+  void background(int k, std::uint8_t* out);
+
+  // Paints `image` (the frame's layout) over `out` where `alpha` (one byte
+  // per pixel, 255 opaque) says, times `opacity`.
+  void paint(const std::uint8_t* image, const std::uint8_t* alpha, float opacity, std::uint8_t* out) const;
+
+  [[nodiscard]] const CompositorStats& stats() const { return stats_; }
+
+ private:
+  ObjectCompositor() = default;
+  void paste(int source, int k, float opacity, std::uint8_t* out);
+  void fill_plate(int k, std::uint8_t* out);
+
+  VolumeView volume_;
+  std::span<const std::uint8_t> mask_;
+  const CameraMotion* motion_ = nullptr;
+  CompositorOptions options_;
+  std::vector<std::uint8_t> blocked_;    // the mask grown by margin, every frame
+  std::vector<std::uint8_t> alpha_;      // scratch: one frame of alpha
+  std::vector<std::uint8_t> work_;       // scratch: one frame of a grown or shrunk mask
+  std::vector<std::uint8_t> source_;     // scratch: one frame in row order
+  std::unique_ptr<PlateSampler> plate_;  // reads blocked_
+  CompositorStats stats_;
+};
+
+// `mask` (depth frames of width x height) resized to plane_width x
+// plane_height per frame, averaging (OpenCV's INTER_AREA): a YUV clip's
+// chroma planes' mask.
+std::vector<std::uint8_t> resize_mask(std::span<const std::uint8_t> mask, int width, int height, int depth,
+                                      int plane_width, int plane_height);
+
+}  // namespace stfx
