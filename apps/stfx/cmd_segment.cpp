@@ -27,6 +27,9 @@ struct SegmentArguments {
   std::vector<std::string> exclude_points;
   int threshold = 25;
   std::string camera = "auto";
+  std::string plate_frames;
+  std::string shadows = "background";
+  bool no_refine = false;
   bool force = false;
   int threads = 0;
   InputArguments in;
@@ -57,6 +60,9 @@ int run_segment(const SegmentArguments& args) {
   if (!seeds) return report(seeds.error());
   auto camera = parse_camera_kind(args.camera);
   if (!camera) return report(camera.error());
+  if (args.shadows != "object" && args.shadows != "background") {
+    return report(bad_input("--shadows: '" + args.shadows + "' is not one of object, background"));
+  }
   auto input = clip_input(args.in, args.frames);
   if (!input) return report(input.error());
   const InputOptions& options = input->options;
@@ -85,6 +91,19 @@ int run_segment(const SegmentArguments& args) {
   SegmentOptions segment_options;
   segment_options.threshold = args.threshold;
   segment_options.camera = *camera;
+  segment_options.shadows_are_background = args.shadows == "background";
+  segment_options.refine = !args.no_refine;
+  if (!args.plate_frames.empty()) {
+    auto plate = parse_frame_range(args.plate_frames);
+    if (!plate) return report(bad_input("--plate-frames: " + plate.error().message));
+    const std::size_t end = plate->end.value_or(static_cast<std::size_t>(view.depth));
+    if (plate->first >= end || end > static_cast<std::size_t>(view.depth)) {
+      return report(bad_input("--plate-frames " + args.plate_frames + ": must be frames of the " +
+                              std::to_string(view.depth) + " loaded (0.." + std::to_string(view.depth - 1) + ")"));
+    }
+    segment_options.plate_first = static_cast<int>(plate->first);
+    segment_options.plate_end = static_cast<int>(end);
+  }
   segment_options.threads = worker_threads(args.threads);
   auto mask = segment_object(view, *seeds, segment_options, budget);
   if (!mask) return report(mask.error());
@@ -122,6 +141,13 @@ Command add_segment_command(CLI::App& app) {
   sub->add_option(
       "--camera", args->camera,
       "auto (default: estimated, fixed when it does not move) | fixed | moving (panning: plates follow it)");
+  sub->add_option("--plate-frames", args->plate_frames,
+                  "A:B: frames without the object, the first clean plate's (fixed camera; for an object that stays "
+                  "still most of the clip)");
+  sub->add_option("--shadows", args->shadows,
+                  "background (default, colour clips: evenly darkened places that add no texture are shadows, not "
+                  "the object) | object (a cast shadow is part of it; also for a plain grey object on white)");
+  sub->add_flag("--no-refine", args->no_refine, "skip GrabCut's refinement of each frame's edges (colour clips)");
   sub->add_option("--frames", args->frames, "input frames A:B (A to B-1); seeds count frames from A");
   sub->add_flag("--force", args->force, "overwrite an existing output");
   add_threads_option(*sub, args->threads, "worker threads (default: all cores)");

@@ -221,6 +221,8 @@ Result<CameraMotion> estimate_camera_motion(const VolumeView& volume, std::span<
     motion.to_reference[static_cast<std::size_t>(t)] =
         multiply(motion.to_reference[static_cast<std::size_t>(key.frame)], coarse);
     to_key = coarse;
+    // A new keyframe once half its corners are lost (left the frame, or
+    // hidden): far from its keyframe a frame's fit is less exact.
     if (agreeing * 2 < key.points.size() || agreeing < 4 * kFewest) {
       take_keyframe(t, grey);
       to_key = identity_homography();
@@ -232,9 +234,44 @@ Result<CameraMotion> estimate_camera_motion(const VolumeView& volume, std::span<
   return motion;
 }
 
+bool camera_looks_fixed(const VolumeView& volume, std::span<const std::uint8_t> mask, double tolerance) {
+  if (volume.depth < 2) return true;
+  cv::Mat first;
+  frame_luma(volume, 0, first);
+  cv::Mat allowed;
+  allowed_at(mask, volume, 0, allowed);
+  std::vector<cv::Point2f> corners;
+  cv::goodFeaturesToTrack(first, corners, 400, 0.01, 8, allowed);
+  if (corners.size() < kFewest) return false;
+  const cv::TermCriteria until(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
+  const int step = std::max(1, volume.depth / 40);
+  int frames = 0;
+  int still = 0;
+  cv::Mat grey;
+  for (int t = step; t < volume.depth; t += step) {
+    frame_luma(volume, t, grey);
+    std::vector<cv::Point2f> tracked = corners;
+    std::vector<std::uint8_t> status;
+    std::vector<float> error;
+    cv::calcOpticalFlowPyrLK(first, grey, corners, tracked, status, error, {21, 21}, 2, until,
+                             cv::OPTFLOW_USE_INITIAL_FLOW);
+    // Still when a tenth of the corners stay: people passing hide or drag
+    // many (a white room's corners are few, round its furniture), a moving
+    // camera moves all of them.
+    std::size_t stayed = 0;
+    for (std::size_t i = 0; i < corners.size(); ++i) {
+      stayed += status[i] != 0 && cv::norm(tracked[i] - corners[i]) <= tolerance ? 1 : 0;
+    }
+    ++frames;
+    still += stayed >= std::max(kFewest, corners.size() / 10) ? 1 : 0;
+  }
+  return still * 10 >= frames * 9;
+}
+
 Result<CameraMotion> camera_motion_for(CameraKind kind, const VolumeView& volume, std::span<const std::uint8_t> mask,
                                        int threads, const std::string& what) {
   if (kind == CameraKind::Fixed) return CameraMotion{};
+  if (kind == CameraKind::Auto && camera_looks_fixed(volume, mask)) return CameraMotion{};
   CameraMotionOptions options;
   options.threads = threads;
   if (kind == CameraKind::Moving) options.fixed_tolerance = -1;

@@ -74,9 +74,16 @@ struct CameraMotionOptions {
 Result<CameraMotion> estimate_camera_motion(const VolumeView& volume, std::span<const std::uint8_t> mask,
                                             const CameraMotionOptions& options, const std::string& what);
 
-// What the camera is taken to do: Auto estimates it, fixed when it moves
-// under fixed_tolerance and also when its frames cannot be matched (a blank
-// wall has no features to follow); Moving estimates it and fails there.
+// True when a tenth of frame 0's corners (goodFeaturesToTrack, off the
+// mask; at least 12) stay within `tolerance` pixels, tracked by
+// Lucas-Kanade, in 9 of 10 of 40 frames spread over the clip: people
+// passing hide or drag many corners, a moving camera moves all of them.
+bool camera_looks_fixed(const VolumeView& volume, std::span<const std::uint8_t> mask, double tolerance = 1.0);
+
+// What the camera is taken to do: Auto is fixed when it looks fixed, else
+// estimated, and fixed again when it moves under fixed_tolerance or its
+// frames cannot be matched (a blank wall has no features to follow);
+// Moving estimates it and fails there.
 enum class CameraKind { Auto, Fixed, Moving };
 
 Result<CameraMotion> camera_motion_for(CameraKind kind, const VolumeView& volume, std::span<const std::uint8_t> mask,
