@@ -40,3 +40,11 @@ add_executable(surface_bench surface_bench.cpp)
 target_link_libraries(surface_bench PRIVATE stfx_core benchmark::benchmark)
 target_include_directories(surface_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 stfx_warnings(surface_bench)
+
+# Issue 18 on the bundled car clip: segmenting from one box, and object
+# effects per frame beside a plain plane render of the same frames.
+add_executable(object_bench object_bench.cpp)
+target_link_libraries(object_bench PRIVATE stfx_segment stfx_backends stfx_io stfx_core benchmark::benchmark)
+target_include_directories(object_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(object_bench PRIVATE STFX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+stfx_warnings(object_bench)
