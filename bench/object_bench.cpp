@@ -7,8 +7,8 @@
 //     frame (the flat plane t = k through FrameSampler on the software
 //     renderer), alternating in one loop so that both see the same machine;
 //     counters effect_ms, plane_ms and speed = plane_ms / effect_ms (the
-//     issue asks >= 0.5). A fixed camera, and the same forced to be treated
-//     as moving (estimated motion, linear resampling of copies and plates).
+//     issue asks >= 0.5). A fixed camera, and a made-up pan (the moving
+//     camera's paths: copies and plates resampled linearly).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -36,7 +36,9 @@ using namespace stfx;
 constexpr int kThreads = 2;
 constexpr std::size_t kFrames = 300;
 
-std::string clip_path() { return std::string(STFX_SOURCE_DIR) + "/tests/data/media/car-detection.mp4"; }
+std::string clip_path() {
+  return std::string(STFX_SOURCE_DIR) + "/tests/data/media/car-detection.mp4";
+}
 
 std::optional<Clip> load(VoxelOrder order) {
   MemoryBudget budget = MemoryBudget::from_physical_ram(0.9);
@@ -98,14 +100,20 @@ void effect_vs_plane(benchmark::State& state, const std::string& text, bool movi
   const VolumeView view = clip->components.front().view();
   auto effect = parse_object_effect(text);
   MemoryBudget budget = MemoryBudget::from_physical_ram(0.9);
-  auto motion = camera_motion_for(moving ? CameraKind::Moving : CameraKind::Fixed, view, mask->voxels, kThreads, "car");
-  if (!effect || !motion) {
-    state.SkipWithError("bad effect or motion");
+  // "Moving": the cost of a moving camera's paths (copies and plates
+  // resampled linearly), with a made-up pan of 1.3 px a frame; the clip's
+  // own camera is fixed.
+  CameraMotion motion;
+  if (moving) {
+    for (int t = 0; t < view.depth; ++t) motion.to_reference.push_back({1, 0, 1.3 * t, 0, 1, 0, 0, 0, 1});
+  }
+  if (!effect) {
+    state.SkipWithError("bad effect");
     return;
   }
   CompositorOptions options;
   options.threads = kThreads;
-  auto compositor = ObjectCompositor::create(view, mask->voxels, *motion, options, budget);
+  auto compositor = ObjectCompositor::create(view, mask->voxels, motion, options, budget);
   if (!compositor) {
     state.SkipWithError(compositor.error().message.c_str());
     return;
@@ -149,7 +157,9 @@ void effect_vs_plane(benchmark::State& state, const std::string& text, bool movi
   state.counters["speed"] = plane_seconds / effect_seconds;
 }
 
-void BM_EffectVsPlane(benchmark::State& state, const char* text, bool moving) { effect_vs_plane(state, text, moving); }
+void BM_EffectVsPlane(benchmark::State& state, const char* text, bool moving) {
+  effect_vs_plane(state, text, moving);
+}
 
 BENCHMARK(BM_SegmentOneBox)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1)->Repetitions(3);
 BENCHMARK_CAPTURE(BM_EffectVsPlane, standstill, "standstill@81", false)->Unit(benchmark::kMillisecond)->UseRealTime();

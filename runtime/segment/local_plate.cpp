@@ -5,6 +5,17 @@
 #include <cmath>
 
 namespace stfx {
+namespace {
+
+// The ((n - 1) / 2)-th smallest of v's first n (n >= 1).
+std::uint8_t lower_median(std::array<std::uint8_t, PlateSampler::kMostSamples>& v, int n) {
+  if (n <= 2) return std::min(v[0], v[n - 1]);
+  if (n == 3) return std::max(std::min(v[0], v[1]), std::min(std::max(v[0], v[1]), v[2]));
+  std::nth_element(v.begin(), v.begin() + (n - 1) / 2, v.begin() + n);
+  return v[static_cast<std::size_t>((n - 1) / 2)];
+}
+
+}  // namespace
 
 PlateSampler::PlateSampler(const VolumeView& volume, std::span<const std::uint8_t> blocked, const CameraMotion& motion,
                            int samples, int stride)
@@ -14,7 +25,60 @@ PlateSampler::PlateSampler(const VolumeView& volume, std::span<const std::uint8_
       samples_(std::clamp(samples, 1, kMostSamples)),
       stride_(std::max(1, stride)),
       from_frame_(static_cast<std::size_t>(volume.depth), identity_homography()),
-      shift_(static_cast<std::size_t>(volume.depth), PixelShift{}) {}
+      shift_(static_cast<std::size_t>(volume.depth), PixelShift{}) {
+  // A fixed camera with stride 1: each pixel's blocked frames, where they
+  // are one run (an object passes once), let a point find its free frames
+  // without visiting the run (sample_fixed()).
+  if (!motion.fixed() || blocked.empty() || stride_ != 1) return;
+  const std::size_t pixels = static_cast<std::size_t>(volume.width) * volume.height;
+  first_blocked_.assign(pixels, -1);
+  last_blocked_.assign(pixels, -1);
+  one_run_.assign(pixels, 1);
+  for (int t = 0; t < volume.depth; ++t) {
+    const std::uint8_t* frame = blocked.data() + pixels * static_cast<std::size_t>(t);
+    for (std::size_t p = 0; p < pixels; ++p) {
+      if (frame[p] == 0) continue;
+      if (first_blocked_[p] < 0) {
+        first_blocked_[p] = t;
+      } else if (last_blocked_[p] != t - 1) {
+        one_run_[p] = 0;
+      }
+      last_blocked_[p] = t;
+    }
+  }
+}
+
+bool PlateSampler::sample_fixed(int x, int y, std::uint8_t* value) const {
+  const std::size_t p = static_cast<std::size_t>(y) * volume_.width + x;
+  const int a = first_blocked_[p];
+  const int b = last_blocked_[p];
+  const int depth = volume_.depth;
+  const int channels = volume_.channels;
+  // Two fronts moving out from the frame, each jumping over the run
+  // [a, b]; the nearer one is taken.
+  const auto free_below = [&](int t) { return a >= 0 && t >= a && t <= b ? a - 1 : t; };
+  const auto free_above = [&](int t) { return a >= 0 && t >= a && t <= b ? b + 1 : t; };
+  int below = free_below(frame_);
+  int above = free_above(below == frame_ ? frame_ + 1 : frame_);
+  std::array<std::array<std::uint8_t, kMostSamples>, kMostChannels> found_values{};
+  int found = 0;
+  const std::size_t offset = volume_.voxel_offset(x, y);
+  while (found < samples_ && (below >= 0 || above < depth)) {
+    const bool take_below = below >= 0 && (above >= depth || frame_ - below <= above - frame_);
+    const int j = take_below ? below : above;
+    const std::uint8_t* voxel = volume_.frames[j] + offset;
+    for (int c = 0; c < channels; ++c) found_values[c][found] = voxel[c];
+    ++found;
+    if (take_below) {
+      below = free_below(below - 1);
+    } else {
+      above = free_above(above + 1);
+    }
+  }
+  if (found == 0) return false;
+  for (int c = 0; c < channels; ++c) value[c] = lower_median(found_values[c], found);
+  return true;
+}
 
 void PlateSampler::begin_frame(int k) {
   frame_ = k;
@@ -27,6 +91,9 @@ void PlateSampler::begin_frame(int k) {
 }
 
 bool PlateSampler::sample(int x, int y, std::uint8_t* value) const {
+  if (!one_run_.empty() && one_run_[static_cast<std::size_t>(y) * volume_.width + x] != 0) {
+    return sample_fixed(x, y, value);
+  }
   const int w = volume_.width;
   const int h = volume_.height;
   const int channels = volume_.channels;
@@ -81,11 +148,7 @@ bool PlateSampler::sample(int x, int y, std::uint8_t* value) const {
     ++found;
   }
   if (found == 0) return false;
-  for (int c = 0; c < channels; ++c) {
-    auto& v = found_values[c];
-    std::nth_element(v.begin(), v.begin() + (found - 1) / 2, v.begin() + found);
-    value[c] = v[(found - 1) / 2];
-  }
+  for (int c = 0; c < channels; ++c) value[c] = lower_median(found_values[c], found);
   return true;
 }
 
@@ -101,6 +164,123 @@ std::size_t PlateSampler::fill(std::uint8_t* out, int threads) const {
       const std::uint8_t* own = volume_.frames[frame_] + volume_.voxel_offset(x, y);
       std::copy(own, own + channels, value);
       ++missing;
+    }
+  }
+  return missing;
+}
+
+std::size_t PlateSampler::sample_points(std::span<const Point> points, std::uint8_t* values, std::uint8_t* found,
+                                        int threads) {
+  const std::size_t n = points.size();
+  const int channels = volume_.channels;
+  if (!one_run_.empty()) {
+    // A fixed camera: point by point, each at the cost of its samples.
+    std::size_t missing = 0;
+#pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) reduction(+ : missing)
+    for (std::size_t i = 0; i < n; ++i) {
+      found[i] = sample(points[i].x, points[i].y, values + i * channels) ? 1 : 0;
+      missing += found[i] == 0 ? 1 : 0;
+    }
+    return missing;
+  }
+  const std::size_t stride = static_cast<std::size_t>(kMostSamples) * channels;
+  if (gathered_.size() < n * stride) gathered_.resize(n * stride);
+  if (counts_.size() < n) counts_.resize(n);
+  if (pending_.size() < n) pending_.resize(n);
+  const int w = volume_.width;
+  const int h = volume_.height;
+  const int depth = volume_.depth;
+  const std::size_t pixels = static_cast<std::size_t>(w) * h;
+  const int reach = depth / stride_ + 1;
+  const int parts = std::max(1, threads);
+#pragma omp parallel for schedule(static, 1) num_threads(parts)
+  for (int part = 0; part < parts; ++part) {
+    // Each thread its own slice of the points, all frames.
+    const std::size_t first = n * static_cast<std::size_t>(part) / parts;
+    const std::size_t end = n * static_cast<std::size_t>(part + 1) / parts;
+    std::size_t left = end - first;
+    for (std::size_t i = 0; i < left; ++i) {
+      pending_[first + i] = static_cast<std::uint32_t>(first + i);
+      counts_[first + i] = 0;
+    }
+    for (int i = 0; i <= 2 * reach && left > 0; ++i) {
+      const int j = frame_ + stride_ * ((i & 1) != 0 ? -(i + 1) / 2 : i / 2);
+      if (j < 0 || j >= depth) continue;
+      const std::optional<PixelShift>& shift = shift_[static_cast<std::size_t>(j)];
+      const Homography& m = from_frame_[static_cast<std::size_t>(j)];
+      const std::uint8_t* blocked = blocked_.empty() ? nullptr : blocked_.data() + pixels * static_cast<std::size_t>(j);
+      const std::uint8_t* frame = volume_.frames[j];
+      for (std::size_t q = 0; q < left;) {
+        const std::uint32_t index = pending_[first + q];
+        const Point p = points[index];
+        double qx = p.x;
+        double qy = p.y;
+        if (shift) {
+          qx = p.x + shift->dx;
+          qy = p.y + shift->dy;
+        } else {
+          const MappedPoint mapped = map_point(m, p.x, p.y);
+          qx = mapped.x;
+          qy = mapped.y;
+        }
+        if (!(qx >= 0 && qy >= 0 && qx <= w - 1 && qy <= h - 1)) {
+          ++q;
+          continue;
+        }
+        const int nx = static_cast<int>(std::lround(qx));
+        const int ny = static_cast<int>(std::lround(qy));
+        if (blocked != nullptr && blocked[static_cast<std::size_t>(ny) * w + nx] != 0) {
+          ++q;
+          continue;
+        }
+        std::uint8_t* sample = gathered_.data() + index * stride + static_cast<std::size_t>(counts_[index]) * channels;
+        if (shift) {
+          const std::uint8_t* voxel = frame + volume_.voxel_offset(nx, ny);
+          for (int c = 0; c < channels; ++c) sample[c] = voxel[c];
+        } else {
+          const int x0 = std::min(static_cast<int>(qx), std::max(0, w - 2));
+          const int y0 = std::min(static_cast<int>(qy), std::max(0, h - 2));
+          const int x1 = std::min(x0 + 1, w - 1);
+          const int y1 = std::min(y0 + 1, h - 1);
+          const double fx = qx - x0;
+          const double fy = qy - y0;
+          const std::uint8_t* a = frame + volume_.voxel_offset(x0, y0);
+          const std::uint8_t* b = frame + volume_.voxel_offset(x1, y0);
+          const std::uint8_t* c0 = frame + volume_.voxel_offset(x0, y1);
+          const std::uint8_t* c1 = frame + volume_.voxel_offset(x1, y1);
+          for (int c = 0; c < channels; ++c) {
+            const double top = a[c] + (b[c] - a[c]) * fx;
+            const double bottom = c0[c] + (c1[c] - c0[c]) * fx;
+            sample[c] = static_cast<std::uint8_t>(std::lround(top + (bottom - top) * fy));
+          }
+        }
+        ++counts_[index];
+        ++q;
+      }
+      // The points done leave the list, the rest keep their order (rows:
+      // each frame is then read in order).
+      std::size_t kept = 0;
+      for (std::size_t q = 0; q < left; ++q) {
+        const std::uint32_t index = pending_[first + q];
+        if (counts_[index] < samples_) pending_[first + kept++] = index;
+      }
+      left = kept;
+    }
+  }
+  std::size_t missing = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int count = counts_[i];
+    found[i] = count > 0 ? 1 : 0;
+    if (count == 0) {
+      ++missing;
+      continue;
+    }
+    const std::uint8_t* sample = gathered_.data() + i * stride;
+    for (int c = 0; c < channels; ++c) {
+      std::array<std::uint8_t, kMostSamples> v{};
+      for (int k = 0; k < count; ++k) v[static_cast<std::size_t>(k)] = sample[k * channels + c];
+      std::nth_element(v.begin(), v.begin() + (count - 1) / 2, v.begin() + count);
+      values[i * channels + c] = v[static_cast<std::size_t>((count - 1) / 2)];
     }
   }
   return missing;

@@ -45,6 +45,17 @@ class PlateSampler {
   // takes the frame's own value. Returns how many did.
   std::size_t fill(std::uint8_t* out, int threads) const;
 
+  // The plate at many points at once (as sample(), frame by frame: each
+  // frame's rows are read in order, not the clip's frames per point):
+  // values[i * channels ...] and found[i] (0: no free sample, the value
+  // untouched). Returns how many found none. Its scratch grows to the
+  // largest count asked for, then is reused.
+  struct Point {
+    int x;
+    int y;
+  };
+  std::size_t sample_points(std::span<const Point> points, std::uint8_t* values, std::uint8_t* found, int threads);
+
  private:
   VolumeView volume_;
   std::span<const std::uint8_t> blocked_;
@@ -54,6 +65,14 @@ class PlateSampler {
   int frame_ = 0;
   std::vector<Homography> from_frame_;            // between(frame_, j) for every j
   std::vector<std::optional<PixelShift>> shift_;  // the same as a whole-pixel shift, where it is one
+  bool sample_fixed(int x, int y, std::uint8_t* value) const;
+
+  std::vector<int> first_blocked_;  // fixed camera: each pixel's first and last blocked frame (-1: none)
+  std::vector<int> last_blocked_;
+  std::vector<std::uint8_t> one_run_;   // 1 where the blocked frames are one run (empty: not fixed)
+  std::vector<std::uint8_t> gathered_;  // sample_points' scratch: kMostSamples x channels per point
+  std::vector<std::uint8_t> counts_;
+  std::vector<std::uint32_t> pending_;
 };
 
 }  // namespace stfx

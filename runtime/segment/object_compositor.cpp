@@ -19,8 +19,9 @@ cv::Mat wrap(int height, int width, int type, std::uint8_t* data) {
   return {height, width, type, data};
 }
 
+// Rounded half up (the sum is never negative): no libm call per channel.
 inline std::uint8_t blend(std::uint8_t over, std::uint8_t under, float alpha) {
-  return static_cast<std::uint8_t>(std::lround(alpha * over + (1.0F - alpha) * under));
+  return static_cast<std::uint8_t>(alpha * over + (1.0F - alpha) * under + 0.5F);
 }
 
 }  // namespace
@@ -42,7 +43,7 @@ Result<ObjectCompositor> ObjectCompositor::create(const VolumeView& volume, std:
   if (options.plate_samples < 1 || options.plate_samples > kMostPlateSamples) {
     return bad_input("the plate takes 1.." + std::to_string(kMostPlateSamples) + " samples");
   }
-  const std::uint64_t scratch = static_cast<std::uint64_t>(pixels) * (2 + volume.channels);
+  const std::uint64_t scratch = static_cast<std::uint64_t>(pixels) * (4 + volume.channels + 8);
   STFX_TRY(budget.reserve(mask.size() + scratch, "the object effect's masks"));
   ObjectCompositor c;
   c.volume_ = volume;
@@ -50,19 +51,30 @@ Result<ObjectCompositor> ObjectCompositor::create(const VolumeView& volume, std:
   c.motion_ = &motion;
   c.options_ = options;
   c.blocked_.resize(mask.size());
-  c.alpha_.resize(pixels);
+  c.boxes_.resize(static_cast<std::size_t>(volume.depth));
+  c.cover_.resize(pixels);
   c.work_.resize(pixels);
-  c.source_.resize(pixels * static_cast<std::size_t>(volume.channels));
   const cv::Mat grow = cv::getStructuringElement(cv::MORPH_RECT, {2 * options.margin + 1, 2 * options.margin + 1});
   for (int t = 0; t < volume.depth; ++t) {
     const std::size_t at = pixels * static_cast<std::size_t>(t);
     const cv::Mat object = wrap(volume.height, volume.width, CV_8U, const_cast<std::uint8_t*>(mask.data() + at));
     cv::Mat blocked = wrap(volume.height, volume.width, CV_8U, c.blocked_.data() + at);
     cv::compare(object, 128, blocked, cv::CMP_GE);
-    cv::dilate(blocked, blocked, grow);
+    const cv::Rect box = cv::boundingRect(blocked);
+    c.boxes_[static_cast<std::size_t>(t)] = {box.x, box.y, box.width, box.height};
+    if (!box.empty()) cv::dilate(blocked, blocked, grow);
   }
   c.plate_ = std::make_unique<PlateSampler>(volume, c.blocked_, motion, options.plate_samples);
   return c;
+}
+
+ObjectCompositor::Box ObjectCompositor::grown(const Box& box, int by) const {
+  if (box.empty()) return {};
+  const int x0 = std::max(0, box.x - by);
+  const int y0 = std::max(0, box.y - by);
+  const int x1 = std::min(volume_.width, box.x + box.width + by);
+  const int y1 = std::min(volume_.height, box.y + box.height + by);
+  return {x0, y0, x1 - x0, y1 - y0};
 }
 
 void ObjectCompositor::compose(const ObjectEffect& effect, const ObjectSpan& span, int k, std::uint8_t* out) {
@@ -74,106 +86,119 @@ void ObjectCompositor::compose(const ObjectEffect& effect, const ObjectSpan& spa
   background(k, out);
   std::array<ObjectLayer, kMaxObjectLayers> layers{};
   const int count = object_layers(effect, span, k, layers);
-  for (int i = 0; i < count; ++i)
+  for (int i = 0; i < count; ++i) {
     paste(layers[static_cast<std::size_t>(i)].source, k, layers[static_cast<std::size_t>(i)].opacity, out);
+  }
 }
 
 void ObjectCompositor::background(int k, std::uint8_t* out) {
   const int w = volume_.width;
   const int h = volume_.height;
-  cv::Mat rows = wrap(h, w, CV_8UC(volume_.channels), out);
+  const int channels = volume_.channels;
+  cv::Mat rows = wrap(h, w, CV_8UC(channels), out);
   frame_rows(volume_, k, rows);
-  // The plate's cover: the mask grown by feather + 1, then faded over
-  // 2 * feather + 1 pixels.
   const int f = options_.feather;
+  // The plate's cover: the mask grown by feather + 1, then faded over
+  // 2 * feather + 1 pixels; all within the object's box grown by 2f + 3.
+  const Box box = grown(boxes_[static_cast<std::size_t>(k)], 2 * f + 3);
+  if (box.empty()) return;
   const std::size_t pixels = static_cast<std::size_t>(w) * h;
+  const cv::Rect roi(box.x, box.y, box.width, box.height);
   const cv::Mat object =
-      wrap(h, w, CV_8U, const_cast<std::uint8_t*>(mask_.data() + pixels * static_cast<std::size_t>(k)));
-  cv::Mat grown = wrap(h, w, CV_8U, work_.data());
-  cv::compare(object, 128, grown, cv::CMP_GE);
-  cv::dilate(grown, grown, cv::getStructuringElement(cv::MORPH_RECT, {2 * f + 3, 2 * f + 3}));
-  cv::Mat cover = wrap(h, w, CV_8U, alpha_.data());
-  cv::boxFilter(grown, cover, CV_8U, {2 * f + 1, 2 * f + 1});
-  fill_plate(k, out);
-}
-
-void ObjectCompositor::fill_plate(int k, std::uint8_t* out) {
-  const int w = volume_.width;
-  const int channels = volume_.channels;
+      wrap(h, w, CV_8U, const_cast<std::uint8_t*>(mask_.data() + pixels * static_cast<std::size_t>(k)))(roi);
+  cv::Mat grown_mask = wrap(box.height, box.width, CV_8U, work_.data());
+  cv::compare(object, 128, grown_mask, cv::CMP_GE);
+  cv::dilate(grown_mask, grown_mask, cv::getStructuringElement(cv::MORPH_RECT, {2 * f + 3, 2 * f + 3}));
+  cv::Mat cover = wrap(box.height, box.width, CV_8U, cover_.data());
+  cv::boxFilter(grown_mask, cover, CV_8U, {2 * f + 1, 2 * f + 1});
+  points_.clear();
+  for (int y = 0; y < box.height; ++y) {
+    const std::uint8_t* c = cover.ptr<std::uint8_t>(y);
+    for (int x = 0; x < box.width; ++x) {
+      if (c[x] != 0) points_.push_back({box.x + x, box.y + y});
+    }
+  }
+  values_.resize(points_.size() * static_cast<std::size_t>(channels));
+  found_.resize(points_.size());
   plate_->begin_frame(k);
-  std::size_t never_free = 0;
-#pragma omp parallel for schedule(dynamic, 8) num_threads(std::max(1, options_.threads)) reduction(+ : never_free)
-  for (int y = 0; y < volume_.height; ++y) {
-    std::array<std::uint8_t, PlateSampler::kMostChannels> value{};
-    for (int x = 0; x < w; ++x) {
-      const std::uint8_t cover = alpha_[static_cast<std::size_t>(y) * w + x];
-      if (cover == 0) continue;
-      if (!plate_->sample(x, y, value.data())) {
-        ++never_free;
-        continue;
-      }
-      std::uint8_t* pixel = out + (static_cast<std::size_t>(y) * w + x) * channels;
-      const float alpha = cover / 255.0F;
-      for (int c = 0; c < channels; ++c) pixel[c] = blend(value[c], pixel[c], alpha);
-    }
+  stats_.never_free += plate_->sample_points(points_, values_.data(), found_.data(), options_.threads);
+  for (std::size_t i = 0; i < points_.size(); ++i) {
+    if (found_[i] == 0) continue;
+    const auto [x, y] = points_[i];
+    const float alpha = cover.at<std::uint8_t>(y - box.y, x - box.x) / 255.0F;
+    std::uint8_t* pixel = out + (static_cast<std::size_t>(y) * w + x) * channels;
+    for (int c = 0; c < channels; ++c) pixel[c] = blend(values_[i * channels + c], pixel[c], alpha);
   }
-  stats_.never_free += never_free;
 }
 
-void ObjectCompositor::paint(const std::uint8_t* image, const std::uint8_t* alpha, float opacity,
-                             std::uint8_t* out) const {
-  const std::size_t pixels = static_cast<std::size_t>(volume_.width) * volume_.height;
-  const int channels = volume_.channels;
-  for (std::size_t p = 0; p < pixels; ++p) {
-    if (alpha[p] == 0) continue;
-    const float a = alpha[p] / 255.0F * opacity;
-    for (int c = 0; c < channels; ++c) {
-      out[p * channels + c] = blend(image[p * channels + c], out[p * channels + c], a);
+const ObjectCompositor::CachedAlpha& ObjectCompositor::alpha_of(int source) {
+  ++uses_;
+  CachedAlpha* entry = &cache_[0];
+  for (CachedAlpha& cached : cache_) {
+    if (cached.source == source) {
+      cached.used = uses_;
+      return cached;
     }
+    if (cached.used < entry->used) entry = &cached;  // the least recently used
   }
+  // The mask shrunk by feather, then faded over 2 * feather + 1 pixels
+  // (opaque from feather + 1 inside the edge, 0 outside), in its box grown
+  // by feather + 1 (at the frame's edge the box stops, as the frame does).
+  const int f = options_.feather;
+  const int w = volume_.width;
+  const int h = volume_.height;
+  entry->source = source;
+  entry->used = uses_;
+  entry->box = grown(boxes_[static_cast<std::size_t>(source)], f + 1);
+  if (entry->box.empty()) return *entry;
+  const Box& box = entry->box;
+  const std::size_t pixels = static_cast<std::size_t>(w) * h;
+  const cv::Rect roi(box.x, box.y, box.width, box.height);
+  const cv::Mat object =
+      wrap(h, w, CV_8U, const_cast<std::uint8_t*>(mask_.data() + pixels * static_cast<std::size_t>(source)))(roi);
+  cv::Mat shrunk = wrap(box.height, box.width, CV_8U, work_.data());
+  cv::compare(object, 128, shrunk, cv::CMP_GE);
+  if (f > 0) cv::erode(shrunk, shrunk, cv::getStructuringElement(cv::MORPH_RECT, {2 * f + 1, 2 * f + 1}));
+  entry->alpha.resize(static_cast<std::size_t>(box.width) * box.height);
+  cv::Mat alpha = wrap(box.height, box.width, CV_8U, entry->alpha.data());
+  cv::boxFilter(shrunk, alpha, CV_8U, {2 * f + 1, 2 * f + 1});
+  return *entry;
 }
 
 void ObjectCompositor::paste(int source, int k, float opacity, std::uint8_t* out) {
   const int w = volume_.width;
   const int h = volume_.height;
   const int channels = volume_.channels;
-  const std::size_t pixels = static_cast<std::size_t>(w) * h;
-  // The copy's alpha: the mask shrunk by feather, then faded over
-  // 2 * feather + 1 pixels (opaque from feather + 1 inside the edge, 0 outside).
-  const int f = options_.feather;
-  const cv::Mat object =
-      wrap(h, w, CV_8U, const_cast<std::uint8_t*>(mask_.data() + pixels * static_cast<std::size_t>(source)));
-  cv::Mat shrunk = wrap(h, w, CV_8U, work_.data());
-  cv::compare(object, 128, shrunk, cv::CMP_GE);
-  if (f > 0) cv::erode(shrunk, shrunk, cv::getStructuringElement(cv::MORPH_RECT, {2 * f + 1, 2 * f + 1}));
-  cv::Mat alpha = wrap(h, w, CV_8U, alpha_.data());
-  cv::boxFilter(shrunk, alpha, CV_8U, {2 * f + 1, 2 * f + 1});
-  cv::Mat image = wrap(h, w, CV_8UC(channels), source_.data());
-  frame_rows(volume_, source, image);
+  const CachedAlpha& cached = alpha_of(source);
+  const Box& box = cached.box;
+  if (box.empty()) return;
+  const std::uint8_t* alpha = cached.alpha.data();
+  const std::uint8_t* frame = volume_.frames[source];
   const Homography to_source = motion_->between(k, source);
   if (const auto shift = whole_pixel_shift(to_source, w, h)) {
     // A fixed camera (no shift), or a pan by whole pixels: no resampling.
-    const int x_first = std::max(0, -shift->dx);
-    const int x_end = std::min(w, w - shift->dx);
+    // Output (x, y) reads the source at (x + dx, y + dy).
+    const int x_first = std::max(0, box.x - shift->dx);
+    const int x_end = std::min(w, box.x + box.width - shift->dx);
+    const int y_first = std::max(0, box.y - shift->dy);
+    const int y_end = std::min(h, box.y + box.height - shift->dy);
 #pragma omp parallel for schedule(static) num_threads(std::max(1, options_.threads))
-    for (int y = std::max(0, -shift->dy); y < std::min(h, h - shift->dy); ++y) {
-      const std::size_t from = static_cast<std::size_t>(y + shift->dy) * w + shift->dx;
-      const std::size_t to = static_cast<std::size_t>(y) * w;
+    for (int y = y_first; y < y_end; ++y) {
+      const int sy = y + shift->dy;
+      const std::uint8_t* alpha_row = alpha + static_cast<std::size_t>(sy - box.y) * box.width - box.x;
       for (int x = x_first; x < x_end; ++x) {
-        const std::uint8_t a = alpha_[from + x];
+        const int sx = x + shift->dx;
+        const std::uint8_t a = alpha_row[sx];
         if (a == 0) continue;
         const float weight = a / 255.0F * opacity;
-        for (int c = 0; c < channels; ++c) {
-          out[(to + x) * channels + c] =
-              blend(source_[(from + x) * channels + c], out[(to + x) * channels + c], weight);
-        }
+        const std::uint8_t* voxel = frame + volume_.voxel_offset(sx, sy);
+        std::uint8_t* pixel = out + (static_cast<std::size_t>(y) * w + x) * channels;
+        for (int c = 0; c < channels; ++c) pixel[c] = blend(voxel[c], pixel[c], weight);
       }
     }
     return;
   }
   // Where each output pixel was in frame `source`, sampled linearly.
-  const cv::Rect box = cv::boundingRect(alpha);
-  if (box.empty()) return;
   const Homography to_k = motion_->between(source, k);
   double lo_x = w;
   double lo_y = h;
@@ -193,6 +218,11 @@ void ObjectCompositor::paste(int source, int k, float opacity, std::uint8_t* out
   const int y_first = std::max(0, static_cast<int>(std::floor(lo_y)) - 1);
   const int x_last = std::min(w - 1, static_cast<int>(std::ceil(hi_x)) + 1);
   const int y_last = std::min(h - 1, static_cast<int>(std::ceil(hi_y)) + 1);
+  // The cached alpha, 0 outside its box.
+  const auto alpha_at = [&](int px, int py) -> double {
+    if (px < box.x || py < box.y || px >= box.x + box.width || py >= box.y + box.height) return 0;
+    return alpha[static_cast<std::size_t>(py - box.y) * box.width + (px - box.x)];
+  };
 #pragma omp parallel for schedule(static) num_threads(std::max(1, options_.threads))
   for (int y = y_first; y <= y_last; ++y) {
     for (int x = x_first; x <= x_last; ++x) {
@@ -204,24 +234,25 @@ void ObjectCompositor::paste(int source, int k, float opacity, std::uint8_t* out
       const int y1 = std::min(y0 + 1, h - 1);
       const double fx = qx - x0;
       const double fy = qy - y0;
-      const auto at = [&](int px, int py) { return static_cast<std::size_t>(py) * w + px; };
       const auto lerp = [&](double a, double b, double c, double d) {
         const double top = a + (b - a) * fx;
         return top + (c + (d - c) * fx - top) * fy;
       };
-      const double a = lerp(alpha_[at(x0, y0)], alpha_[at(x1, y0)], alpha_[at(x0, y1)], alpha_[at(x1, y1)]);
+      const double a = lerp(alpha_at(x0, y0), alpha_at(x1, y0), alpha_at(x0, y1), alpha_at(x1, y1));
       if (a <= 0) continue;
-      std::uint8_t* pixel = out + at(x, y) * channels;
+      std::uint8_t* pixel = out + (static_cast<std::size_t>(y) * w + x) * channels;
       const float weight = static_cast<float>(a / 255.0) * opacity;
+      const std::uint8_t* v00 = frame + volume_.voxel_offset(x0, y0);
+      const std::uint8_t* v10 = frame + volume_.voxel_offset(x1, y0);
+      const std::uint8_t* v01 = frame + volume_.voxel_offset(x0, y1);
+      const std::uint8_t* v11 = frame + volume_.voxel_offset(x1, y1);
       for (int c = 0; c < channels; ++c) {
-        const auto s = [&](int px, int py) { return static_cast<double>(source_[at(px, py) * channels + c]); };
-        const double value = lerp(s(x0, y0), s(x1, y0), s(x0, y1), s(x1, y1));
-        pixel[c] = blend(static_cast<std::uint8_t>(std::lround(value)), pixel[c], weight);
+        const double value = lerp(v00[c], v10[c], v01[c], v11[c]);
+        pixel[c] = blend(static_cast<std::uint8_t>(value + 0.5), pixel[c], weight);
       }
     }
   }
 }
-
 std::vector<std::uint8_t> resize_mask(std::span<const std::uint8_t> mask, int width, int height, int depth,
                                       int plane_width, int plane_height) {
   const std::size_t in_pixels = static_cast<std::size_t>(width) * height;

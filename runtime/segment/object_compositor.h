@@ -18,10 +18,11 @@
 //
 // Ownership: the compositor borrows the volume, the mask and the motion;
 // they must outlive it. It owns its scratch (claimed from the budget at
-// create(), for the budget's life); only OpenCV's morphology allocates
-// per frame.
+// create(), for the budget's life). Per frame it works in the object's box
+// only, and a copy's alpha is made once per source frame while it is in use.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -40,7 +41,7 @@ namespace stfx {
 struct CompositorOptions {
   int feather = 1;        // pixels of each edge's ramp (0: hard edges)
   int margin = 2;         // pixels round the mask that are not free for the plate
-  int plate_samples = 7;  // free samples the plate's median takes
+  int plate_samples = 3;  // free samples the plate's median takes (3: one outlier is outvoted)
   int threads = 1;
 };
 
@@ -69,25 +70,43 @@ class ObjectCompositor {
   // Frame k with the object's place filled from the plate (remove).
   void background(int k, std::uint8_t* out);
 
-  // Paints `image` (the frame's layout) over `out` where `alpha` (one byte
-  // per pixel, 255 opaque) says, times `opacity`.
-  void paint(const std::uint8_t* image, const std::uint8_t* alpha, float opacity, std::uint8_t* out) const;
-
   [[nodiscard]] const CompositorStats& stats() const { return stats_; }
 
  private:
+  struct Box {
+    int x = 0;
+    int y = 0;
+    int width = 0;
+    int height = 0;
+    [[nodiscard]] bool empty() const { return width <= 0 || height <= 0; }
+  };
+  // A copy's alpha of one source frame, within its box (the object's box
+  // grown by feather + 1): copies of one frame are reused (standstill, echo).
+  struct CachedAlpha {
+    int source = -1;
+    std::uint64_t used = 0;
+    Box box;
+    std::vector<std::uint8_t> alpha;
+  };
+
   ObjectCompositor() = default;
   void paste(int source, int k, float opacity, std::uint8_t* out);
-  void fill_plate(int k, std::uint8_t* out);
+  const CachedAlpha& alpha_of(int source);
+  [[nodiscard]] Box grown(const Box& box, int by) const;
 
   VolumeView volume_;
   std::span<const std::uint8_t> mask_;
   const CameraMotion* motion_ = nullptr;
   CompositorOptions options_;
-  std::vector<std::uint8_t> blocked_;    // the mask grown by margin, every frame
-  std::vector<std::uint8_t> alpha_;      // scratch: one frame of alpha
-  std::vector<std::uint8_t> work_;       // scratch: one frame of a grown or shrunk mask
-  std::vector<std::uint8_t> source_;     // scratch: one frame in row order
+  std::vector<std::uint8_t> blocked_;  // the mask grown by margin, every frame
+  std::vector<Box> boxes_;             // the object's box per frame (empty where it is absent)
+  std::vector<std::uint8_t> cover_;    // scratch: the plate's cover over its box
+  std::vector<std::uint8_t> work_;     // scratch: a grown or shrunk mask over a box
+  std::vector<PlateSampler::Point> points_;
+  std::vector<std::uint8_t> values_;
+  std::vector<std::uint8_t> found_;
+  std::array<CachedAlpha, kMaxObjectLayers + 1> cache_;
+  std::uint64_t uses_ = 0;
   std::unique_ptr<PlateSampler> plate_;  // reads blocked_
   CompositorStats stats_;
 };
