@@ -163,6 +163,50 @@ TEST(CliObjectEffects, AYuvClipIsComposedPlaneByPlane) {
   check_standstill(test::read_all(**input), frames);
 }
 
+// stfx view --object: looking along t (the default camera), the object's
+// voxels alone cover exactly the places the square passed through: in MIP
+// their brightest, as an isosurface its tube; nothing elsewhere.
+TEST(CliObjectEffects, ViewShowsOnlyTheObjectsTube) {
+  test::ScratchDir dir;
+  const std::string clip = write_clip(dir);
+  const std::string mask = segment(dir, clip);
+  const auto swept = [](int x, int y, int margin) {
+    for (int t = 0; t < kFrames; ++t) {
+      if (!far_from(x, y, t, margin)) return true;
+    }
+    return false;
+  };
+  for (const char* mode : {"mip", "iso"}) {
+    const std::string out = dir.file(std::string(mode) + ".png");
+    const auto result = test::run_command(std::string(STFX_CLI) + " view " + clip + " --object " + mask +
+                                          " --renderer software --mode " + mode + " -o " + out);
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    auto reader = open_reader(out, {});
+    ASSERT_TRUE(reader) << reader.error().message;
+    const auto frames = test::read_all(**reader);
+    ASSERT_EQ(frames.size(), 1U);
+    const Frame& view = frames.front();
+    ASSERT_EQ(view.format.width, kW);
+    int inside = 0;
+    int outside = 0;
+    for (int y = 0; y < kH; ++y) {
+      for (int x = 0; x < kW; ++x) {
+        const std::uint8_t* pixel = view.planes[0].row(y) + static_cast<std::size_t>(x) * 3;
+        const int brightest = std::max({pixel[0], pixel[1], pixel[2]});
+        if (swept(x, y, -1)) {  // a pixel inside the swept region
+          ASSERT_GT(brightest, 0) << mode << " (" << x << ", " << y << ")";
+          ++inside;
+        } else if (!swept(x, y, 1)) {
+          ASSERT_EQ(brightest, 0) << mode << " (" << x << ", " << y << ")";
+          ++outside;
+        }
+      }
+    }
+    EXPECT_GT(inside, 0);
+    EXPECT_GT(outside, 0);
+  }
+}
+
 TEST(CliObjectEffects, BadEffectsMasksAndOptionsAreExit2WithTheReason) {
   test::ScratchDir dir;
   const std::string clip = write_clip(dir);

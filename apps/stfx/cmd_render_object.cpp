@@ -20,25 +20,23 @@
 #include "segment/object_effect.h"
 
 namespace stfx::cli {
-namespace {
 
-// The mask's frames, one byte per luma pixel, checked against the clip.
-Result<std::vector<std::uint8_t>> load_mask(const ObjectRenderArguments& args, const Clip& clip, MemoryBudget& budget) {
+Result<std::vector<std::uint8_t>> load_object_mask(const std::string& mask_path, const std::string& frames,
+                                                   const Clip& clip, MemoryBudget& budget) {
   // The mask is its own file: the input's --format and --yuv are not its.
-  auto reader = open_reader(args.mask, InputOptions{});
+  auto reader = open_reader(mask_path, InputOptions{});
   if (!reader) return reader.error();
   const FrameFormat format = (*reader)->info().format;
   if (format.width != clip.format.width || format.height != clip.format.height) {
-    return bad_input(args.mask + ": the mask is " + std::to_string(format.width) + "x" + std::to_string(format.height) +
+    return bad_input(mask_path + ": the mask is " + std::to_string(format.width) + "x" + std::to_string(format.height) +
                      ", the clip " + std::to_string(clip.format.width) + "x" + std::to_string(clip.format.height) +
                      ": it must be the clip's own (stfx segment)");
   }
-  auto loaded = load_clip(**reader, args.mask, FrameRange{}, budget);
+  auto loaded = load_clip(**reader, mask_path, FrameRange{}, budget);
   if (!loaded) return loaded.error();
   if (loaded->depth() != clip.depth()) {
-    return bad_input(args.mask + ": the mask has " + std::to_string(loaded->depth()) + " frames, the clip " +
-                     std::to_string(clip.depth()) +
-                     (args.frames.empty() ? std::string() : " (--frames " + args.frames + ")") +
+    return bad_input(mask_path + ": the mask has " + std::to_string(loaded->depth()) + " frames, the clip " +
+                     std::to_string(clip.depth()) + (frames.empty() ? std::string() : " (--frames " + frames + ")") +
                      ": give the same frames as when segmenting");
   }
   // The first channel (grey or luma) of each frame, rows packed.
@@ -54,6 +52,8 @@ Result<std::vector<std::uint8_t>> load_mask(const ObjectRenderArguments& args, c
   }
   return mask;
 }
+
+namespace {
 
 ObjectSpan span_of(const std::vector<std::uint8_t>& mask, int width, int height, int depth) {
   ObjectSpan span;
@@ -118,7 +118,7 @@ int run_object_render(const ObjectRenderArguments& args) {
     if (!loaded) return report(loaded.error());
     clip = std::move(*loaded);
   }
-  auto mask = load_mask(args, clip, budget);
+  auto mask = load_object_mask(args.mask, args.frames, clip, budget);
   if (!mask) return report(mask.error());
   const int depth = clip.depth();
   const ObjectSpan span = span_of(*mask, clip.format.width, clip.format.height, depth);

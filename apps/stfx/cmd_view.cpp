@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <thread>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -16,6 +18,7 @@
 #include "geometry/plane_file.h"
 #include "geometry/surface_file.h"
 #include "io/load.h"
+#include "object_render.h"
 #include "sampling/colour.h"
 #include "sampling/frame_sampler.h"
 #include "view/view.h"
@@ -33,6 +36,7 @@ struct ViewArguments {
   double threshold_max = ViewSettings::kUnset;
   double threshold_range = ViewSettings::kUnset;
   double iso = 128;
+  std::string object;  // --object MASK: only the object's voxels
   bool color = false;
   double azimuth = 0;
   double elevation = 0;
@@ -125,7 +129,43 @@ Result<void> write_one(FrameWriter& writer, const Frame& frame) {
   return writer.write(*out);
 }
 
+// The volume `stfx view --object` shows: the clip's voxels (as RGB for a
+// YUV clip) where the mask is >= 128, 0 elsewhere; for an iso view the
+// mask itself (255 inside).
+Result<Volume> object_volume(const Clip& clip, const std::vector<std::uint8_t>& mask, bool iso, MemoryBudget& budget) {
+  const std::size_t depth = static_cast<std::size_t>(clip.depth());
+  const std::size_t pixels = static_cast<std::size_t>(clip.format.width) * clip.format.height;
+  std::optional<Volume> rgb;
+  if (!iso && clip.format.model == ColourModel::Yuv420) {
+    auto made = rgb_volume(clip, budget);
+    if (!made) return made.error();
+    rgb = std::move(*made);
+  }
+  const Volume& source = rgb ? *rgb : clip.components.front();
+  const PlaneLayout layout = iso ? PlaneLayout{clip.format.width, clip.format.height, 1} : source.layout();
+  auto created = Volume::create(layout, depth, budget, clip.source + " (its object's voxels)");
+  if (!created) return created.error();
+  std::vector<std::uint8_t> frame(layout.bytes());
+  const auto channels = static_cast<std::size_t>(layout.channels);
+  for (std::size_t t = 0; t < depth; ++t) {
+    const std::uint8_t* object = mask.data() + pixels * t;
+    if (iso) {
+      for (std::size_t p = 0; p < pixels; ++p) frame[p] = object[p] >= 128 ? 255 : 0;
+    } else {
+      (void)source.copy_rows_at(t, frame.data());
+      for (std::size_t p = 0; p < pixels; ++p) {
+        if (object[p] < 128) std::fill_n(frame.data() + p * channels, channels, std::uint8_t{0});
+      }
+    }
+    created->push(frame.data());
+  }
+  return std::move(*created);
+}
+
 int run_view(const ViewArguments& args) {
+  if (!args.object.empty() && !args.front_plane_image.empty()) {
+    return report(bad_input("--front-plane-image does not go with --object (the view shows only the object)"));
+  }
   if (args.threshold_min != ViewSettings::kUnset && args.threshold_max != ViewSettings::kUnset &&
       args.threshold_min > args.threshold_max) {
     return report(bad_input("--threshold-min " + std::to_string(static_cast<int>(args.threshold_min)) +
@@ -194,7 +234,7 @@ int run_view(const ViewArguments& args) {
   // The front plane is sampled from the clip's own components: on the viewer
   // itself for an interleaved clip, on three more of its kind (Y, U, V) for YUV.
   ClipRenderers sampled;
-  if (clip.format.model == ColourModel::Yuv420) {
+  if (clip.format.model == ColourModel::Yuv420 && args.object.empty()) {
     auto rgb = rgb_volume(clip, budget);
     if (!rgb) return report(rgb.error());
     if (auto held = viewer->first().adopt(std::move(rgb.value())); !held) return report(held.error());
@@ -204,8 +244,19 @@ int run_view(const ViewArguments& args) {
       sampled = std::move(opened.value());
       if (auto held = hand_over(clip, sampled); !held) return report(held.error());
     }
-  } else {
+  } else if (args.object.empty()) {
     if (auto held = hand_over(clip, *viewer); !held) return report(held.error());
+  }
+  if (!args.object.empty()) {
+    // The spatio-temporal object inside the volume (thesis 2.2.3): its own
+    // voxels, the rest empty (transparent from --threshold-min 1 unless
+    // given); in iso mode the mask's surface at 128.
+    auto mask = load_object_mask(args.object, args.frames, clip, budget);
+    if (!mask) return report(mask.error());
+    auto volume = object_volume(clip, *mask, settings->mode == ViewMode::Iso, budget);
+    if (!volume) return report(volume.error());
+    if (auto held = viewer->first().adopt(std::move(*volume)); !held) return report(held.error());
+    if (settings->mode != ViewMode::Iso && args.threshold_min == ViewSettings::kUnset) settings->threshold_min = 1;
   }
 
   Image image;
@@ -262,6 +313,8 @@ Command add_view_command(CLI::App& app) {
                   "surface file whose front and back surfaces are drawn as wireframes (docs/formats.md)");
   sub->add_flag("--outline", args->outline, "draw the volume's bounding box");
   sub->add_option("--front-plane-image", args->front_plane_image, "also write the front plane resampled to this image");
+  sub->add_option("--object", args->object,
+                  "an object's mask (stfx segment): view only its voxels (--mode iso: its surface)");
   sub->add_option("--frames", args->frames, "input frames A:B (A to B-1)");
   sub->add_option("--step", args->step, "sample distance along rays in voxels (default 1)");
   add_threads_option(*sub, args->threads, "worker threads (default: all cores)");

@@ -3,7 +3,9 @@
 // plays on, one output frame per input frame.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "cli_common.h"
 
@@ -26,5 +28,12 @@ struct ObjectRenderArguments {
 };
 
 int run_object_render(const ObjectRenderArguments& args);
+
+// An object's mask for `clip` (stfx segment's, or any grey video or
+// sequence): one byte per luma pixel per frame, rows packed; BadInput
+// naming `mask_path` when its size or frame count is not the clip's
+// (`frames`: the --frames given, for the message).
+Result<std::vector<std::uint8_t>> load_object_mask(const std::string& mask_path, const std::string& frames,
+                                                   const Clip& clip, MemoryBudget& budget);
 
 }  // namespace stfx::cli
