@@ -1,22 +1,62 @@
-// libFuzzer harness: the seeds that choose an object (segment/seeds.h).
-// The first byte picks the option, the rest is its text. Properties: never
-// crashes; a rejected seed gives one BadInput line starting with the option
-// and its quoted text; an accepted one, written back as x,y[,w,h]@t, parses
-// to the same seed, and checking it against a clip gives either nothing or
-// one such line.
+// libFuzzer harness: the seeds that choose an object (segment/seeds.h) and
+// the effects applied to it (segment/object_effect.h). The first byte picks
+// the option, the rest is its text. Properties: never crashes; a rejected
+// seed or effect gives one BadInput line starting with the option and its
+// quoted text; an accepted seed, written back as x,y[,w,h]@t, parses to the
+// same seed, and checking it against a clip gives either nothing or one
+// such line; an accepted effect's layers, for any frame of a few clips, are
+// at most kMaxObjectLayers, oldest first, from the object's own frames, at
+// opacities in (0, 1].
 #include <cstddef>
 #include <cstdint>
 #include <string>
 
 #include "fuzz_support.h"
+#include "segment/object_effect.h"
 #include "segment/seeds.h"
+
+namespace {
+
+void check_effect(const std::string& text) {
+  using namespace stfx;
+  auto effect = parse_object_effect(text);
+  if (!effect) {
+    fuzz::check_bad_input(effect.error(), "--object-effect '");
+    return;
+  }
+  for (const ObjectSpan span :
+       {ObjectSpan{-1, -1, 10}, ObjectSpan{0, 0, 1}, ObjectSpan{3, 40, 60}, ObjectSpan{0, 99999, 100000}}) {
+    auto checked = check_object_effect(*effect, span);
+    if (!checked) fuzz::check_bad_input(checked.error(), "--object-effect '");
+    for (const int k : {0, 1, 7, 39, 40, 59, span.depth - 1}) {
+      if (k < 0) continue;
+      ObjectLayer layers[kMaxObjectLayers];
+      const int count = object_layers(*effect, span, k, layers);
+      if (count < 0 || count > kMaxObjectLayers) fuzz::fail("layer count out of range: " + text);
+      for (int i = 0; i < count; ++i) {
+        if (layers[i].source < span.first || layers[i].source > span.last)
+          fuzz::fail("a layer outside the object: " + text);
+        if (!(layers[i].opacity > 0 && layers[i].opacity <= 1))
+          fuzz::fail("a layer's opacity is out of (0, 1]: " + text);
+        if (i > 0 && layers[i].opacity < layers[i - 1].opacity) fuzz::fail("layers are not oldest first: " + text);
+      }
+      (void)frame_unchanged(*effect, span, k);
+    }
+  }
+}
+
+}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace stfx;
   if (size == 0) return 0;
-  static const char* const kOptions[] = {"--box", "--point", "--exclude-box", "--exclude-point"};
-  const std::string option = kOptions[data[0] % 4];
+  static const char* const kOptions[] = {"--box", "--point", "--exclude-box", "--exclude-point", "--object-effect"};
+  const std::string option = kOptions[data[0] % 5];
   const std::string text(reinterpret_cast<const char*>(data + 1), size - 1);
+  if (option == "--object-effect") {
+    check_effect(text);
+    return 0;
+  }
   auto seed = parse_seed(option, text);
   if (!seed) {
     fuzz::check_bad_input(seed.error(), option + " '");

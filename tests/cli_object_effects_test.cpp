@@ -77,7 +77,7 @@ std::string segment(const test::ScratchDir& dir, const std::string& clip) {
 
 // Standstill@15's physics on the first (grey or luma) channel of `frames`,
 // against the input's frames as read (a YUV clip's luma is in video range).
-void check_standstill(const std::vector<Frame>& input, const std::vector<Frame>& frames) {
+void check_standstill(const std::vector<Frame>& input, const std::vector<Frame>& frames, int first_frozen = 15) {
   ASSERT_EQ(frames.size(), static_cast<std::size_t>(kFrames));
   ASSERT_EQ(input.size(), static_cast<std::size_t>(kFrames));
   const auto in = [&](int x, int y, int t) {
@@ -89,7 +89,7 @@ void check_standstill(const std::vector<Frame>& input, const std::vector<Frame>&
   int copies = 0;
   int plate = 0;
   int untouched = 0;
-  for (int k = 15; k < kFrames; ++k) {
+  for (int k = first_frozen; k < kFrames; ++k) {
     const Frame& f = frames[static_cast<std::size_t>(k)];
     const int channels = f.format.model == ColourModel::Yuv420 ? 1 : f.format.channels();
     for (int y = 0; y < kH; ++y) {
@@ -161,6 +161,36 @@ TEST(CliObjectEffects, AYuvClipIsComposedPlaneByPlane) {
   auto input = open_reader(clip, {});
   ASSERT_TRUE(input) << input.error().message;
   check_standstill(test::read_all(**input), frames);
+}
+
+// surface:FILE with every surface the plane t = 15 (two constant
+// heightfields): the object as at frame 15 in every output frame, over the
+// rest played flat: standstill's physics from frame 0 on.
+TEST(CliObjectEffects, ASurfaceEffectSamplesTheObjectOnItsSurfaces) {
+  test::ScratchDir dir;
+  const std::string clip = write_clip(dir);
+  const std::string mask = segment(dir, clip);
+  const std::string surfaces = dir.file("frozen.toml");
+  test::write_file(surfaces,
+                   "between = \"warp\"\n[[surface]]\nkind = \"heightfield\"\nexpression = \"0\"\n"
+                   "t_black = 15\nt_white = 16\n[[surface]]\nkind = \"heightfield\"\nexpression = \"0\"\n"
+                   "t_black = 15\nt_white = 16\n");
+  const std::string out = dir.file("out-%04d.png");
+  const auto result = test::run_command(std::string(STFX_CLI) + " render " + clip + " --object " + mask +
+                                        " --object-effect surface:" + surfaces + " -o " + out);
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  auto reader = open_reader(out, {});
+  ASSERT_TRUE(reader) << reader.error().message;
+  auto input = open_reader(clip, {});
+  ASSERT_TRUE(input) << input.error().message;
+  check_standstill(test::read_all(**input), test::read_all(**reader), 0);
+  // A surface file that does not read is exit 2 naming it.
+  test::write_file(dir.file("bad.toml"), "[[surface]]\nkind = \"sphere\"\n");
+  const auto bad = test::run_command(std::string(STFX_CLI) + " render " + clip + " --object " + mask +
+                                     " --object-effect surface:" + dir.file("bad.toml") + " -o " + dir.file("b.y4m"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("bad.toml"), std::string::npos) << bad.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("b.y4m")));
 }
 
 // stfx view --object: looking along t (the default camera), the object's

@@ -383,8 +383,9 @@ Command add_render_command(CLI::App& app) {
   sub->add_option("--save-surfaces", args->save_surfaces,
                   "also write the surface file as rendered (its slices filled in)");
   sub->add_option("--object", args->object.mask, "an object's mask (stfx segment): apply --object-effect to it");
-  sub->add_option("--object-effect", args->object.effect,
-                  "standstill@T | reverse | speed:K | remove | echo:K,D (the object only; the rest plays on)");
+  sub->add_option(
+      "--object-effect", args->object.effect,
+      "standstill@T | reverse | speed:K | remove | echo:K,D | surface:FILE (the object only; the rest plays on)");
   sub->add_option("--camera", args->object.camera,
                   "with --object: auto (default: estimated, fixed when it does not move) | fixed | moving");
   sub->add_option("--feather", args->object.feather, "with --object: pixels of the object's soft edge (default 1)");

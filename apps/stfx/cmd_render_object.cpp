@@ -14,6 +14,7 @@
 #include "core/interrupt.h"
 #include "io/load.h"
 #include "object_render.h"
+#include "object_surface.h"
 #include "sampling/colour.h"
 #include "segment/camera_motion.h"
 #include "segment/object_compositor.h"
@@ -74,9 +75,6 @@ ObjectSpan span_of(const std::vector<std::uint8_t>& mask, int width, int height,
 int run_object_render(const ObjectRenderArguments& args) {
   auto effect = parse_object_effect(args.effect);
   if (!effect) return report(effect.error());
-  if (effect->kind == ObjectEffect::Kind::Surface) {
-    return report(bad_input(effect->text + ": surface effects on an object are not built yet"));
-  }
   auto camera = parse_camera_kind(args.camera);
   if (!camera) return report(camera.error());
   if (args.feather < 0 || args.feather > 16) return report(bad_input("--feather must be 0..16 pixels"));
@@ -153,6 +151,15 @@ int run_object_render(const ObjectRenderArguments& args) {
     compositors.push_back(std::move(*made));
   }
 
+  // The surface effect samples the clip and the mask on its surfaces.
+  std::unique_ptr<ObjectOnSurface> on_surface;
+  if (effect->kind == ObjectEffect::Kind::Surface) {
+    auto opened =
+        ObjectOnSurface::open(effect->surface, args.input, input->options, input->range, clip, *mask, threads, budget);
+    if (!opened) return report(opened.error());
+    on_surface = std::move(*opened);
+  }
+
   Frame composed;
   composed.allocate(clip.format);
   Frame converted;
@@ -160,8 +167,18 @@ int run_object_render(const ObjectRenderArguments& args) {
   Progress progress("rendering", static_cast<std::size_t>(depth), show);
   for (int k = 0; k < depth; ++k) {
     if (interrupted()) return report(interrupted_error(std::string(interrupt_name()) + "; no output was written"));
-    for (std::size_t c = 0; c < compositors.size(); ++c) {
-      compositors[c].compose(*effect, span, k, composed.planes[c].pixels.data());
+    if (on_surface) {
+      if (auto sampled = on_surface->sample(k); !sampled) return report(sampled.error());
+      for (std::size_t c = 0; c < compositors.size(); ++c) {
+        std::uint8_t* plane = composed.planes[c].pixels.data();
+        compositors[c].background(k, plane);
+        compositors[c].paint(on_surface->image().planes[c].pixels.data(), on_surface->alpha().planes[c].pixels.data(),
+                             plane);
+      }
+    } else {
+      for (std::size_t c = 0; c < compositors.size(); ++c) {
+        compositors[c].compose(*effect, span, k, composed.planes[c].pixels.data());
+      }
     }
     const Frame* written = &composed;
     if (out_format.model != clip.format.model) {

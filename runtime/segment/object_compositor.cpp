@@ -131,6 +131,17 @@ void ObjectCompositor::background(int k, std::uint8_t* out) {
   }
 }
 
+void ObjectCompositor::paint(const std::uint8_t* image, const std::uint8_t* alpha, std::uint8_t* out) const {
+  const std::size_t pixels = static_cast<std::size_t>(volume_.width) * volume_.height;
+  const int channels = volume_.channels;
+#pragma omp parallel for schedule(static) num_threads(std::max(1, options_.threads))
+  for (std::size_t p = 0; p < pixels; ++p) {
+    if (alpha[p] == 0) continue;
+    const float a = alpha[p] / 255.0F;
+    for (int c = 0; c < channels; ++c) out[p * channels + c] = blend(image[p * channels + c], out[p * channels + c], a);
+  }
+}
+
 const ObjectCompositor::CachedAlpha& ObjectCompositor::alpha_of(int source) {
   ++uses_;
   CachedAlpha* entry = &cache_[0];

@@ -70,6 +70,11 @@ class ObjectCompositor {
   // Frame k with the object's place filled from the plate (remove).
   void background(int k, std::uint8_t* out);
 
+  // Paints `image` (the volume's frame layout, rows packed) over `out`
+  // where `alpha` (one byte per pixel, 255 opaque) says: a copy sampled
+  // elsewhere (the surface effect's).
+  void paint(const std::uint8_t* image, const std::uint8_t* alpha, std::uint8_t* out) const;
+
   [[nodiscard]] const CompositorStats& stats() const { return stats_; }
 
  private:

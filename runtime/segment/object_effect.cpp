@@ -101,7 +101,7 @@ int object_layers(const ObjectEffect& effect, const ObjectSpan& span, int k, std
 }
 
 bool frame_unchanged(const ObjectEffect& effect, const ObjectSpan& span, int k) {
-  if (effect.kind == ObjectEffect::Kind::Surface) return !in_span(span, k) && span.first < 0;
+  if (effect.kind == ObjectEffect::Kind::Surface) return false;  // it samples the volume: never a copy
   ObjectLayer layers[kMaxObjectLayers];
   const int count = object_layers(effect, span, k, layers);
   if (count == 0) return !in_span(span, k);
