@@ -126,7 +126,8 @@ void BM_SurfaceFill(benchmark::State& state) {
   double phase = 0.0;
   for (auto _ : state) {
     phase += 0.1;
-    for (std::size_t k = 0; k < moved.size(); ++k) moved[k].z = start.spline.points[k].z + 3.0 * std::sin(phase + k);
+    for (std::size_t k = 0; k < moved.size(); ++k)
+      moved[k].z = start.spline.points[k].z + 3.0 * std::sin(phase + static_cast<double>(k));
     key.spline.points = moved;
     (void)path.fill(0, options, grid);
     benchmark::DoNotOptimize(grid.t.data());

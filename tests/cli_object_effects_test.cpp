@@ -193,6 +193,76 @@ TEST(CliObjectEffects, ASurfaceEffectSamplesTheObjectOnItsSurfaces) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("b.y4m")));
 }
 
+// A surface file's kind = "object": t follows the mask's leading (or
+// trailing) edge, so each pixel the square crossed shows the frame it
+// arrived (left) there, and the rest `outside`'s frame.
+TEST(CliObjectEffects, AnObjectSurfaceFollowsTheMasksEdge) {
+  test::ScratchDir dir;
+  const std::string clip = write_clip(dir);
+  // The true mask, written as stfx segment would.
+  std::vector<Frame> masks;
+  for (int t = 0; t < kFrames; ++t) {
+    Frame frame;
+    frame.allocate({kW, kH, ColourModel::Grey});
+    for (int y = 0; y < kH; ++y) {
+      for (int x = 0; x < kW; ++x) frame.planes[0].row(y)[x] = in_square(x, y, t) ? 255 : 0;
+    }
+    masks.push_back(std::move(frame));
+  }
+  OutputOptions options;
+  options.frame_count = masks.size();
+  auto writer = open_writer(dir.file("mask.y4m"), masks.front().format, options);
+  ASSERT_TRUE(writer) << writer.error().message;
+  test::write_frames(**writer, masks);
+  auto input = open_reader(clip, {});
+  ASSERT_TRUE(input);
+  const auto frames = test::read_all(**input);
+  for (const char* edge : {"leading", "trailing"}) {
+    const std::string surfaces = dir.file(std::string(edge) + ".toml");
+    test::write_file(
+        surfaces,
+        std::string("between = \"explicit\"\n[[surface]]\nkind = \"object\"\nmask = \"mask.y4m\"\nedge = \"") + edge +
+            "\"\noutside = 3\n");
+    const std::string out = dir.file(std::string(edge) + ".png");
+    const auto result =
+        test::run_command(std::string(STFX_CLI) + " render " + clip + " --surfaces " + surfaces + " --save-surfaces " +
+                          dir.file(std::string(edge) + "-saved.toml") + " -o " + out);
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+    auto reader = open_reader(out, {});
+    ASSERT_TRUE(reader) << reader.error().message;
+    const auto rendered = test::read_all(**reader);
+    ASSERT_EQ(rendered.size(), 1U);
+    const Frame& view = rendered.front();
+    const int channels = view.format.channels();
+    int crossed = 0;
+    for (int y = 0; y < kH; ++y) {
+      for (int x = 0; x < kW; ++x) {
+        int t_edge = 3;
+        for (int t = 0; t < kFrames; ++t) {
+          if (!in_square(x, y, t)) continue;
+          t_edge = t;
+          if (std::string(edge) == "leading") break;
+        }
+        crossed += t_edge != 3 ? 1 : 0;
+        ASSERT_NEAR(view.planes[0].row(y)[x * channels], frames[static_cast<std::size_t>(t_edge)].planes[0].row(y)[x],
+                    1)
+            << edge << " (" << x << ", " << y << "): the frame " << t_edge;
+      }
+    }
+    EXPECT_GT(crossed, 0);
+    // Saved as it was given: kind = "object", its mask absolute.
+    const std::string saved = test::read_file(dir.file(std::string(edge) + "-saved.toml"));
+    EXPECT_NE(saved.find("kind = \"object\""), std::string::npos) << saved;
+    EXPECT_NE(saved.find(dir.file("mask.y4m")), std::string::npos) << saved;
+  }
+  // No mask, or an empty one: exit 2 naming the file and the place.
+  test::write_file(dir.file("nomask.toml"), "[[surface]]\nkind = \"object\"\n");
+  const auto missing = test::run_command(std::string(STFX_CLI) + " render " + clip + " --surfaces " +
+                                         dir.file("nomask.toml") + " -o " + dir.file("n.png"));
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  EXPECT_NE(missing.output.find("nomask.toml:1:1: surface[0].mask: missing"), std::string::npos) << missing.output;
+}
+
 // stfx view --object: looking along t (the default camera), the object's
 // voxels alone cover exactly the places the square passed through: in MIP
 // their brightest, as an isosurface its tube; nothing elsewhere.

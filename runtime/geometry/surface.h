@@ -51,6 +51,22 @@ class ScalarField {
   [[nodiscard]] virtual double at(double u, double v) const = 0;
 };
 
+// A surface defined by a segmented object (thesis 3.2.4; surface files'
+// kind = "object"): per pixel, the frame where the object's mask first
+// covers it (leading edge) or last does (trailing), plus `offset`; where it
+// never does, `outside` (default: the mask's first or last frame). It is
+// read into a heightfield whose map holds those frames.
+enum class ObjectEdge { Leading, Trailing };
+inline constexpr std::array<EnumName<ObjectEdge>, 2> kObjectEdges{
+    {{ObjectEdge::Leading, "leading"}, {ObjectEdge::Trailing, "trailing"}}};
+
+struct ObjectEdgeSource {
+  std::string mask_path;  // empty: not an object surface
+  ObjectEdge edge = ObjectEdge::Leading;
+  std::optional<double> outside;
+  double offset = 0.0;
+};
+
 struct HeightfieldSurface {
   std::shared_ptr<const GreyMap> map;           // the map image, or
   std::shared_ptr<const ScalarField> function;  // the expression
@@ -58,6 +74,7 @@ struct HeightfieldSurface {
   std::string expression;
   double t_black = 0.0;
   double t_white = 0.0;
+  ObjectEdgeSource object;  // set when the map was made from an object's mask
 };
 
 enum class QuadricRoot { Low, High };

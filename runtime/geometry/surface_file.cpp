@@ -15,6 +15,8 @@
 #include "geometry/mesh_file.h"
 #include "geometry/plane_file.h"
 #include "geometry/spline_basis.h"
+#include "io/format.h"
+#include "io/load.h"
 #include "io/map_image.h"
 
 namespace stfx {
@@ -149,6 +151,76 @@ Result<void> read_heightfield(const TableReader& t, Surface& s, MemoryBudget& bu
   return {};
 }
 
+// An object surface's map (surface.h, ObjectEdgeSource): per pixel the
+// first or last frame of the mask >= 128, plus the offset, or `outside`.
+Result<void> object_edge_map(const ObjectEdgeSource& o, MemoryBudget& budget, HeightfieldSurface& h) {
+  auto reader = open_reader(o.mask_path, {});
+  if (!reader) return reader.error();
+  auto clip = load_clip(**reader, o.mask_path, FrameRange{}, budget);
+  if (!clip) return clip.error();
+  const VolumeView view = clip->components.front().view();
+  const std::size_t pixels = static_cast<std::size_t>(view.width) * view.height;
+  std::vector<int> first(pixels, -1);
+  std::vector<int> last(pixels, -1);
+  int span_first = -1;
+  int span_last = -1;
+  for (int t = 0; t < view.depth; ++t) {
+    for (int y = 0; y < view.height; ++y) {
+      for (int x = 0; x < view.width; ++x) {
+        if (view.frames[t][view.voxel_offset(x, y)] < 128) continue;
+        const std::size_t p = static_cast<std::size_t>(y) * view.width + x;
+        if (first[p] < 0) first[p] = t;
+        last[p] = t;
+        if (span_first < 0) span_first = t;
+        span_last = t;
+      }
+    }
+  }
+  if (span_first < 0) return bad_input("the mask is empty: no object to take an edge from");
+  const bool leading = o.edge == ObjectEdge::Leading;
+  const double outside = o.outside.value_or(leading ? span_first : span_last);
+  std::vector<double> frames(pixels);
+  double lo = outside;
+  double hi = outside;
+  for (std::size_t p = 0; p < pixels; ++p) {
+    frames[p] = first[p] < 0 ? outside : (leading ? first[p] : last[p]) + o.offset;
+    lo = std::min(lo, frames[p]);
+    hi = std::max(hi, frames[p]);
+  }
+  auto map = std::make_shared<GreyMap>();
+  map->width = view.width;
+  map->height = view.height;
+  map->values.resize(pixels);
+  const double range = hi > lo ? hi - lo : 1.0;
+  for (std::size_t p = 0; p < pixels; ++p) map->values[p] = static_cast<float>((frames[p] - lo) / range);
+  h.map = std::move(map);
+  h.t_black = lo;
+  h.t_white = lo + range;
+  return {};
+}
+
+Result<void> read_object(const TableReader& t, Surface& s, MemoryBudget& budget) {
+  STFX_TRY(t.allow_only({"kind", "mask", "edge", "outside", "offset"}));
+  HeightfieldSurface& h = s.heightfield;
+  ObjectEdgeSource& o = h.object;
+  if (!t.has("mask")) {
+    return t.error(t.sub("mask"), "missing (expected mask = \"MASK\": an object's mask, as stfx segment writes)");
+  }
+  std::string place;
+  STFX_TRY(t.get_path_with_place("mask", o.mask_path, place));
+  STFX_TRY(check_input_file(o.mask_path, place));
+  if (t.has("edge")) STFX_TRY(t.get_enum("edge", o.edge, kObjectEdges));
+  if (t.has("outside")) {
+    double outside = 0;
+    STFX_TRY(t.get("outside", outside, Range{-kGridLimit, kGridLimit}));
+    o.outside = outside;
+  }
+  if (t.has("offset")) STFX_TRY(t.get("offset", o.offset, Range{-kGridLimit, kGridLimit}));
+  if (auto made = object_edge_map(o, budget, h); !made) return bad_input(place + ": " + made.error().message);
+  s.kind = SurfaceKind::Heightfield;
+  return {};
+}
+
 Result<void> read_quadric(const TableReader& t, Surface& s) {
   STFX_TRY(t.allow_only({"kind", "coefficients", "value", "root", "space"}));
   QuadricSurface& q = s.quadric;
@@ -269,9 +341,14 @@ Result<void> read_mesh(const TableReader& t, Surface& s) {
 Result<Surface> read_surface(const TableReader& t, MemoryBudget& budget) {
   if (!t.has("kind")) {
     return t.error(t.sub("kind"),
-                   "missing (expected kind = one of plane, heightfield, quadric, bezier, nurbs or mesh)");
+                   "missing (expected kind = one of plane, heightfield, quadric, bezier, nurbs, mesh or object)");
   }
   Surface s;
+  std::string kind;
+  if (t.get("kind", kind) && kind == "object") {
+    STFX_TRY(read_object(t, s, budget));
+    return s;
+  }
   STFX_TRY(t.get_enum("kind", s.kind, kSurfaceKinds));
   switch (s.kind) {
     case SurfaceKind::Plane:
@@ -342,6 +419,13 @@ std::string absolute(const std::string& path) {
 }
 
 void format_surface(const Surface& s, std::string& out) {
+  if (const ObjectEdgeSource& o = s.heightfield.object; s.kind == SurfaceKind::Heightfield && !o.mask_path.empty()) {
+    out += "\n[[surface]]\nkind = \"object\"\nmask = " + in_quotes(absolute(o.mask_path)) +
+           "\nedge = " + in_quotes(std::string(name_of<ObjectEdge>(kObjectEdges, o.edge))) + "\n";
+    if (o.outside) out += "outside = " + stfx::format_number(*o.outside) + "\n";
+    out += "offset = " + stfx::format_number(o.offset) + "\n";
+    return;
+  }
   out += "\n[[surface]]\nkind = " + in_quotes(std::string(name_of<decltype(s.kind)>(kSurfaceKinds, s.kind))) + "\n";
   switch (s.kind) {
     case SurfaceKind::Plane:
