@@ -90,15 +90,60 @@ void PlateSampler::begin_frame(int k) {
   }
 }
 
+bool PlateSampler::free_at(int j, int x, int y, double& qx, double& qy) const {
+  const std::optional<PixelShift>& shift = shift_[static_cast<std::size_t>(j)];
+  if (shift) {
+    qx = x + shift->dx;
+    qy = y + shift->dy;
+  } else {
+    const MappedPoint q = map_point(from_frame_[static_cast<std::size_t>(j)], x, y);
+    qx = q.x;
+    qy = q.y;
+  }
+  const int w = volume_.width;
+  const int h = volume_.height;
+  if (!(qx >= 0 && qy >= 0 && qx <= w - 1 && qy <= h - 1)) return false;
+  if (blocked_.empty()) return true;
+  const std::size_t pixels = static_cast<std::size_t>(w) * h;
+  const auto nx = static_cast<std::size_t>(std::lround(qx));
+  const auto ny = static_cast<std::size_t>(std::lround(qy));
+  return blocked_[pixels * static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(w) + nx] == 0;
+}
+
+void PlateSampler::read_at(int j, double qx, double qy, std::uint8_t* out) const {
+  const std::uint8_t* frame = volume_.frames[j];
+  const int channels = volume_.channels;
+  if (shift_[static_cast<std::size_t>(j)]) {
+    const std::uint8_t* voxel =
+        frame + volume_.voxel_offset(static_cast<int>(std::lround(qx)), static_cast<int>(std::lround(qy)));
+    for (int c = 0; c < channels; ++c) out[c] = voxel[c];
+    return;
+  }
+  const int w = volume_.width;
+  const int h = volume_.height;
+  const int x0 = std::min(static_cast<int>(qx), std::max(0, w - 2));
+  const int y0 = std::min(static_cast<int>(qy), std::max(0, h - 2));
+  const int x1 = std::min(x0 + 1, w - 1);
+  const int y1 = std::min(y0 + 1, h - 1);
+  const double fx = qx - x0;
+  const double fy = qy - y0;
+  const std::uint8_t* a = frame + volume_.voxel_offset(x0, y0);
+  const std::uint8_t* b = frame + volume_.voxel_offset(x1, y0);
+  const std::uint8_t* c0 = frame + volume_.voxel_offset(x0, y1);
+  const std::uint8_t* c1 = frame + volume_.voxel_offset(x1, y1);
+  for (int c = 0; c < channels; ++c) {
+    const double top = a[c] + (b[c] - a[c]) * fx;
+    const double bottom = c0[c] + (c1[c] - c0[c]) * fx;
+    out[c] = static_cast<std::uint8_t>(std::lround(top + (bottom - top) * fy));
+  }
+}
+
 bool PlateSampler::sample(int x, int y, std::uint8_t* value) const {
   if (!one_run_.empty() && one_run_[static_cast<std::size_t>(y) * volume_.width + x] != 0) {
     return sample_fixed(x, y, value);
   }
-  const int w = volume_.width;
-  const int h = volume_.height;
   const int channels = volume_.channels;
   const int depth = volume_.depth;
-  const std::size_t pixels = static_cast<std::size_t>(w) * h;
   std::array<std::array<std::uint8_t, kMostSamples>, kMostChannels> found_values{};
   int found = 0;
   const int reach = depth / stride_ + 1;
@@ -106,45 +151,12 @@ bool PlateSampler::sample(int x, int y, std::uint8_t* value) const {
     // k, k - s, k + s, k - 2s, ...
     const int j = frame_ + stride_ * ((i & 1) != 0 ? -(i + 1) / 2 : i / 2);
     if (j < 0 || j >= depth) continue;
-    const std::optional<PixelShift>& shift = shift_[static_cast<std::size_t>(j)];
-    double qx = x;
-    double qy = y;
-    if (shift) {
-      qx = x + shift->dx;
-      qy = y + shift->dy;
-    } else {
-      const MappedPoint q = map_point(from_frame_[static_cast<std::size_t>(j)], x, y);
-      qx = q.x;
-      qy = q.y;
-    }
-    if (!(qx >= 0 && qy >= 0 && qx <= w - 1 && qy <= h - 1)) continue;
-    const int nx = static_cast<int>(std::lround(qx));
-    const int ny = static_cast<int>(std::lround(qy));
-    if (!blocked_.empty() &&
-        blocked_[pixels * static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * w + nx] != 0) {
-      continue;
-    }
-    const std::uint8_t* frame = volume_.frames[j];
-    if (shift) {
-      const std::uint8_t* voxel = frame + volume_.voxel_offset(nx, ny);
-      for (int c = 0; c < channels; ++c) found_values[c][found] = voxel[c];
-    } else {
-      const int x0 = std::min(static_cast<int>(qx), std::max(0, w - 2));
-      const int y0 = std::min(static_cast<int>(qy), std::max(0, h - 2));
-      const int x1 = std::min(x0 + 1, w - 1);
-      const int y1 = std::min(y0 + 1, h - 1);
-      const double fx = qx - x0;
-      const double fy = qy - y0;
-      const std::uint8_t* a = frame + volume_.voxel_offset(x0, y0);
-      const std::uint8_t* b = frame + volume_.voxel_offset(x1, y0);
-      const std::uint8_t* c0 = frame + volume_.voxel_offset(x0, y1);
-      const std::uint8_t* c1 = frame + volume_.voxel_offset(x1, y1);
-      for (int c = 0; c < channels; ++c) {
-        const double top = a[c] + (b[c] - a[c]) * fx;
-        const double bottom = c0[c] + (c1[c] - c0[c]) * fx;
-        found_values[c][found] = static_cast<std::uint8_t>(std::lround(top + (bottom - top) * fy));
-      }
-    }
+    double qx = 0;
+    double qy = 0;
+    if (!free_at(j, x, y, qx, qy)) continue;
+    std::array<std::uint8_t, kMostChannels> read{};
+    read_at(j, qx, qy, read.data());
+    for (int c = 0; c < channels; ++c) found_values[c][found] = read[c];
     ++found;
   }
   if (found == 0) return false;
@@ -187,10 +199,7 @@ std::size_t PlateSampler::sample_points(std::span<const Point> points, std::uint
   if (gathered_.size() < n * stride) gathered_.resize(n * stride);
   if (counts_.size() < n) counts_.resize(n);
   if (pending_.size() < n) pending_.resize(n);
-  const int w = volume_.width;
-  const int h = volume_.height;
   const int depth = volume_.depth;
-  const std::size_t pixels = static_cast<std::size_t>(w) * h;
   const int reach = depth / stride_ + 1;
   const int parts = std::max(1, threads);
 #pragma omp parallel for schedule(static, 1) num_threads(parts)
@@ -206,56 +215,13 @@ std::size_t PlateSampler::sample_points(std::span<const Point> points, std::uint
     for (int i = 0; i <= 2 * reach && left > 0; ++i) {
       const int j = frame_ + stride_ * ((i & 1) != 0 ? -(i + 1) / 2 : i / 2);
       if (j < 0 || j >= depth) continue;
-      const std::optional<PixelShift>& shift = shift_[static_cast<std::size_t>(j)];
-      const Homography& m = from_frame_[static_cast<std::size_t>(j)];
-      const std::uint8_t* blocked = blocked_.empty() ? nullptr : blocked_.data() + pixels * static_cast<std::size_t>(j);
-      const std::uint8_t* frame = volume_.frames[j];
-      for (std::size_t q = 0; q < left;) {
+      for (std::size_t q = 0; q < left; ++q) {
         const std::uint32_t index = pending_[first + q];
-        const Point p = points[index];
-        double qx = p.x;
-        double qy = p.y;
-        if (shift) {
-          qx = p.x + shift->dx;
-          qy = p.y + shift->dy;
-        } else {
-          const MappedPoint mapped = map_point(m, p.x, p.y);
-          qx = mapped.x;
-          qy = mapped.y;
-        }
-        if (!(qx >= 0 && qy >= 0 && qx <= w - 1 && qy <= h - 1)) {
-          ++q;
-          continue;
-        }
-        const int nx = static_cast<int>(std::lround(qx));
-        const int ny = static_cast<int>(std::lround(qy));
-        if (blocked != nullptr && blocked[static_cast<std::size_t>(ny) * w + nx] != 0) {
-          ++q;
-          continue;
-        }
-        std::uint8_t* sample = gathered_.data() + index * stride + static_cast<std::size_t>(counts_[index]) * channels;
-        if (shift) {
-          const std::uint8_t* voxel = frame + volume_.voxel_offset(nx, ny);
-          for (int c = 0; c < channels; ++c) sample[c] = voxel[c];
-        } else {
-          const int x0 = std::min(static_cast<int>(qx), std::max(0, w - 2));
-          const int y0 = std::min(static_cast<int>(qy), std::max(0, h - 2));
-          const int x1 = std::min(x0 + 1, w - 1);
-          const int y1 = std::min(y0 + 1, h - 1);
-          const double fx = qx - x0;
-          const double fy = qy - y0;
-          const std::uint8_t* a = frame + volume_.voxel_offset(x0, y0);
-          const std::uint8_t* b = frame + volume_.voxel_offset(x1, y0);
-          const std::uint8_t* c0 = frame + volume_.voxel_offset(x0, y1);
-          const std::uint8_t* c1 = frame + volume_.voxel_offset(x1, y1);
-          for (int c = 0; c < channels; ++c) {
-            const double top = a[c] + (b[c] - a[c]) * fx;
-            const double bottom = c0[c] + (c1[c] - c0[c]) * fx;
-            sample[c] = static_cast<std::uint8_t>(std::lround(top + (bottom - top) * fy));
-          }
-        }
+        double qx = 0;
+        double qy = 0;
+        if (!free_at(j, points[index].x, points[index].y, qx, qy)) continue;
+        read_at(j, qx, qy, gathered_.data() + index * stride + static_cast<std::size_t>(counts_[index]) * channels);
         ++counts_[index];
-        ++q;
       }
       // The points done leave the list, the rest keep their order (rows:
       // each frame is then read in order).

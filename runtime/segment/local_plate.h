@@ -66,6 +66,12 @@ class PlateSampler {
   std::vector<Homography> from_frame_;            // between(frame_, j) for every j
   std::vector<std::optional<PixelShift>> shift_;  // the same as a whole-pixel shift, where it is one
   bool sample_fixed(int x, int y, std::uint8_t* value) const;
+  // Where (x, y) of the frame lies in frame j (qx, qy); false when outside
+  // frame j or not free there.
+  bool free_at(int j, int x, int y, double& qx, double& qy) const;
+  // Frame j's value at (qx, qy): the whole pixel where frame j is a
+  // whole-pixel shift away, else linear.
+  void read_at(int j, double qx, double qy, std::uint8_t* out) const;
 
   std::vector<int> first_blocked_;  // fixed camera: each pixel's first and last blocked frame (-1: none)
   std::vector<int> last_blocked_;
