@@ -50,22 +50,7 @@ std::uint8_t truth(int x, int y, int t) {
 }
 
 std::string write_clip(const test::ScratchDir& dir) {
-  std::vector<Frame> frames;
-  for (int t = 0; t < kFrames; ++t) {
-    Frame frame;
-    frame.allocate({kW, kH, ColourModel::Grey});
-    for (int y = 0; y < kH; ++y) {
-      for (int x = 0; x < kW; ++x) frame.planes[0].row(y)[x] = truth(x, y, t);
-    }
-    frames.push_back(std::move(frame));
-  }
-  const std::string pattern = dir.file("in-%04d.png");
-  OutputOptions options;
-  options.frame_count = frames.size();
-  auto writer = open_writer(pattern, frames.front().format, options);
-  EXPECT_TRUE(writer) << writer.error().message;
-  if (writer) test::write_frames(**writer, frames);
-  return pattern;
+  return test::write_grey_clip(dir.file("in-%04d.png"), kW, kH, kFrames, truth);
 }
 
 std::string segment(const test::ScratchDir& dir, const std::string& clip) {
@@ -200,20 +185,8 @@ TEST(CliObjectEffects, AnObjectSurfaceFollowsTheMasksEdge) {
   test::ScratchDir dir;
   const std::string clip = write_clip(dir);
   // The true mask, written as stfx segment would.
-  std::vector<Frame> masks;
-  for (int t = 0; t < kFrames; ++t) {
-    Frame frame;
-    frame.allocate({kW, kH, ColourModel::Grey});
-    for (int y = 0; y < kH; ++y) {
-      for (int x = 0; x < kW; ++x) frame.planes[0].row(y)[x] = in_square(x, y, t) ? 255 : 0;
-    }
-    masks.push_back(std::move(frame));
-  }
-  OutputOptions options;
-  options.frame_count = masks.size();
-  auto writer = open_writer(dir.file("mask.y4m"), masks.front().format, options);
-  ASSERT_TRUE(writer) << writer.error().message;
-  test::write_frames(**writer, masks);
+  test::write_grey_clip(dir.file("mask.y4m"), kW, kH, kFrames,
+                        [](int x, int y, int t) { return in_square(x, y, t) ? 255 : 0; });
   auto input = open_reader(clip, {});
   ASSERT_TRUE(input);
   const auto frames = test::read_all(**input);

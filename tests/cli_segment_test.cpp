@@ -29,25 +29,9 @@ bool in_square(int x, int y, int t) {
 
 // The clip as grey PNGs; returns the sequence's pattern.
 std::string write_clip(const test::ScratchDir& dir) {
-  std::vector<Frame> frames;
-  for (int t = 0; t < kFrames; ++t) {
-    Frame frame;
-    frame.allocate({kW, kH, ColourModel::Grey});
-    for (int y = 0; y < kH; ++y) {
-      for (int x = 0; x < kW; ++x) {
-        frame.planes[0].row(y)[x] = in_square(x, y, t) ? static_cast<std::uint8_t>(200 + (x - left(t) + y) % 40)
-                                                       : static_cast<std::uint8_t>(50 + (x * 7 + y * 3) % 30);
-      }
-    }
-    frames.push_back(std::move(frame));
-  }
-  const std::string pattern = dir.file("in-%04d.png");
-  OutputOptions options;
-  options.frame_count = frames.size();
-  auto writer = open_writer(pattern, frames.front().format, options);
-  EXPECT_TRUE(writer) << writer.error().message;
-  if (writer) test::write_frames(**writer, frames);
-  return pattern;
+  return test::write_grey_clip(dir.file("in-%04d.png"), kW, kH, kFrames, [](int x, int y, int t) {
+    return in_square(x, y, t) ? 200 + (x - left(t) + y) % 40 : 50 + (x * 7 + y * 3) % 30;
+  });
 }
 
 TEST(CliSegment, TheWrittenMaskFollowsTheBoxedObject) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "io/format.h"
@@ -53,6 +54,27 @@ inline void write_frames(FrameWriter& writer, const std::vector<Frame>& frames) 
   }
   auto finished = writer.finish();
   ASSERT_TRUE(finished) << finished.error().message;
+}
+
+// A grey clip of `count` frames of w x h, pixel (x, y) of frame t being
+// level(x, y, t), written to `path` (a pattern or a video); returns `path`.
+template <typename Level>
+std::string write_grey_clip(const std::string& path, int w, int h, int count, Level level) {
+  std::vector<Frame> frames;
+  for (int t = 0; t < count; ++t) {
+    Frame frame;
+    frame.allocate({w, h, ColourModel::Grey});
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) frame.planes[0].row(y)[x] = static_cast<std::uint8_t>(level(x, y, t));
+    }
+    frames.push_back(std::move(frame));
+  }
+  OutputOptions options;
+  options.frame_count = frames.size();
+  auto writer = open_writer(path, frames.front().format, options);
+  EXPECT_TRUE(writer) << writer.error().message;
+  if (writer) write_frames(**writer, frames);
+  return path;
 }
 
 inline void expect_same_pixels(const Frame& a, const Frame& b) {

@@ -262,6 +262,13 @@ void Progress::update(std::size_t done) {
 
 // The clip as one RGB volume (YUV and grey converted frame by frame), for the
 // volume views, which composite colour from interleaved voxels.
+Result<Clip> load_clip_with_progress(FrameReader& reader, const std::string& name, const FrameRange& range,
+                                     MemoryBudget& budget, std::size_t frames, bool show, VoxelOrder order) {
+  Progress progress("loading", frames, show);
+  return load_clip(
+      reader, name, range, budget, [&](std::size_t done, std::size_t) { progress.update(done); }, order);
+}
+
 Result<Volume> rgb_volume(const Clip& clip, MemoryBudget& budget) {
   const FrameFormat rgb_format{clip.format.width, clip.format.height, ColourModel::Rgb};
   auto created = Volume::create(rgb_format.plane(0), static_cast<std::size_t>(clip.depth()), budget,

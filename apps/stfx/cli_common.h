@@ -106,4 +106,10 @@ Result<Volume> rgb_volume(const Clip& clip, MemoryBudget& budget);
 // --progress given, or stderr is a terminal.
 bool progress_wanted(bool flag);
 
+// load_clip() with a "loading" progress line when `show` (of `frames`, the
+// frames the reader counts; 0 when it does not).
+Result<Clip> load_clip_with_progress(FrameReader& reader, const std::string& name, const FrameRange& range,
+                                     MemoryBudget& budget, std::size_t frames, bool show,
+                                     VoxelOrder order = VoxelOrder::Rows);
+
 }  // namespace stfx::cli

@@ -290,29 +290,20 @@ int run_render(const RenderArguments& args) {
   if (auto fits = budget->reserve(frames_held, "the output frame"); !fits) return report(fits.error());
 
   // Open the output before loading: a refused output costs nothing.
-  OutputOptions out_options;
-  out_options.force = args.force;
-  out_options.fps = info.fps;
-  out_options.frame_count = output_frames;
-  out_options.video_codec = args.codec;
-  out_options.crf = args.crf;
-  auto writer = open_writer(args.output, out_format, out_options);
+  auto writer =
+      open_writer(args.output, out_format, OutputOptions{args.force, info.fps, output_frames, args.codec, args.crf});
   if (!writer) return report(writer.error());
   warn_if_reduced(args.input, info);
 
   install_interrupt_handlers();
   const bool show = progress_wanted(args.progress);
-  Clip clip;
-  {
-    Progress progress("loading", input_frames, show);
-    // Loaded in the order the renderer samples fastest (strips for the CPU
-    // resampler, rows for a device that copies them in).
-    auto loaded = load_clip(
-        **reader, args.input, range, *budget, [&](std::size_t done, std::size_t) { progress.update(done); },
-        renderers->first().preferred_order(*interpolation, info.format.channels(), planes));
-    if (!loaded) return report(loaded.error());
-    clip = std::move(loaded.value());
-  }
+  // Loaded in the order the renderer samples fastest (strips for the CPU
+  // resampler, rows for a device that copies them in).
+  auto loaded =
+      load_clip_with_progress(**reader, args.input, range, *budget, input_frames, show,
+                              renderers->first().preferred_order(*interpolation, info.format.channels(), planes));
+  if (!loaded) return report(loaded.error());
+  Clip clip = std::move(*loaded);
   const int depth = clip.depth();
   if (auto held = hand_over(clip, *renderers); !held) return report(held.error());
 

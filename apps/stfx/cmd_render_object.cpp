@@ -96,26 +96,16 @@ int run_object_render(const ObjectRenderArguments& args) {
   auto model = output_model_for(args.output, info.format.model);
   if (!model) return report(model.error());
   const FrameFormat out_format{info.format.width, info.format.height, *model};
-  OutputOptions out_options;
-  out_options.force = args.force;
-  out_options.fps = info.fps;
-  out_options.frame_count = input_frames;
-  out_options.video_codec = args.codec;
-  out_options.crf = args.crf;
-  auto writer = open_writer(args.output, out_format, out_options);
+  auto writer =
+      open_writer(args.output, out_format, OutputOptions{args.force, info.fps, input_frames, args.codec, args.crf});
   if (!writer) return report(writer.error());
   warn_if_reduced(args.input, info);
 
   install_interrupt_handlers();
   const bool show = progress_wanted(args.progress);
-  Clip clip;
-  {
-    Progress progress("loading", input_frames, show);
-    auto loaded = load_clip(**reader, args.input, input->range, budget,
-                            [&](std::size_t done, std::size_t) { progress.update(done); });
-    if (!loaded) return report(loaded.error());
-    clip = std::move(*loaded);
-  }
+  auto loaded = load_clip_with_progress(**reader, args.input, input->range, budget, input_frames, show);
+  if (!loaded) return report(loaded.error());
+  Clip clip = std::move(*loaded);
   auto mask = load_object_mask(args.mask, args.frames, clip, budget);
   if (!mask) return report(mask.error());
   const int depth = clip.depth();

@@ -12,6 +12,7 @@
 // everywhere, exactly (no resampling blur).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -39,6 +40,22 @@ struct MappedPoint {
 inline MappedPoint map_point(const Homography& h, double x, double y) {
   const double w = h[6] * x + h[7] * y + h[8];
   return {(h[0] * x + h[1] * y + h[2]) / w, (h[3] * x + h[4] * y + h[5]) / w};
+}
+
+// The 2x2 pixels and weights of linear sampling at (x, y), inside a
+// width x height frame (the point clamped to its last pixel pair).
+struct LinearTaps {
+  int x0;
+  int y0;
+  int x1;
+  int y1;
+  double fx;
+  double fy;
+};
+inline LinearTaps linear_taps(double x, double y, int width, int height) {
+  const int x0 = std::min(static_cast<int>(x), std::max(0, width - 2));
+  const int y0 = std::min(static_cast<int>(y), std::max(0, height - 2));
+  return {x0, y0, std::min(x0 + 1, width - 1), std::min(y0 + 1, height - 1), x - x0, y - y0};
 }
 
 // The whole-pixel shift h amounts to, when it moves every corner of a

@@ -119,14 +119,7 @@ void PlateSampler::read_at(int j, double qx, double qy, std::uint8_t* out) const
     for (int c = 0; c < channels; ++c) out[c] = voxel[c];
     return;
   }
-  const int w = volume_.width;
-  const int h = volume_.height;
-  const int x0 = std::min(static_cast<int>(qx), std::max(0, w - 2));
-  const int y0 = std::min(static_cast<int>(qy), std::max(0, h - 2));
-  const int x1 = std::min(x0 + 1, w - 1);
-  const int y1 = std::min(y0 + 1, h - 1);
-  const double fx = qx - x0;
-  const double fy = qy - y0;
+  const auto [x0, y0, x1, y1, fx, fy] = linear_taps(qx, qy, volume_.width, volume_.height);
   const std::uint8_t* a = frame + volume_.voxel_offset(x0, y0);
   const std::uint8_t* b = frame + volume_.voxel_offset(x1, y0);
   const std::uint8_t* c0 = frame + volume_.voxel_offset(x0, y1);

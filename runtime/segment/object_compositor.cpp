@@ -19,9 +19,22 @@ cv::Mat wrap(int height, int width, int type, std::uint8_t* data) {
   return {height, width, type, data};
 }
 
+// Frame t of `mask` (width x height frames) over `roi`, 255 where >= 128,
+// into `scratch` (roi's size).
+cv::Mat binary_in(std::span<const std::uint8_t> mask, int width, int height, int t, const cv::Rect& roi,
+                  std::uint8_t* scratch) {
+  const std::size_t pixels = static_cast<std::size_t>(width) * height;
+  const cv::Mat frame =
+      wrap(height, width, CV_8U, const_cast<std::uint8_t*>(mask.data() + pixels * static_cast<std::size_t>(t)));
+  cv::Mat out = wrap(roi.height, roi.width, CV_8U, scratch);
+  cv::compare(frame(roi), 128, out, cv::CMP_GE);
+  return out;
+}
+
 // Rounded half up (the sum is never negative): no libm call per channel.
 inline std::uint8_t blend(std::uint8_t over, std::uint8_t under, float alpha) {
-  return static_cast<std::uint8_t>(alpha * over + (1.0F - alpha) * under + 0.5F);
+  const float value = alpha * over + (1.0F - alpha) * under;
+  return static_cast<std::uint8_t>(value + 0.5F);  // NOLINT(bugprone-incorrect-roundings): never negative
 }
 
 }  // namespace
@@ -102,12 +115,7 @@ void ObjectCompositor::background(int k, std::uint8_t* out) {
   // 2 * feather + 1 pixels; all within the object's box grown by 2f + 3.
   const Box box = grown(boxes_[static_cast<std::size_t>(k)], 2 * f + 3);
   if (box.empty()) return;
-  const std::size_t pixels = static_cast<std::size_t>(w) * h;
-  const cv::Rect roi(box.x, box.y, box.width, box.height);
-  const cv::Mat object =
-      wrap(h, w, CV_8U, const_cast<std::uint8_t*>(mask_.data() + pixels * static_cast<std::size_t>(k)))(roi);
-  cv::Mat grown_mask = wrap(box.height, box.width, CV_8U, work_.data());
-  cv::compare(object, 128, grown_mask, cv::CMP_GE);
+  cv::Mat grown_mask = binary_in(mask_, w, h, k, {box.x, box.y, box.width, box.height}, work_.data());
   cv::dilate(grown_mask, grown_mask, cv::getStructuringElement(cv::MORPH_RECT, {2 * f + 3, 2 * f + 3}));
   cv::Mat cover = wrap(box.height, box.width, CV_8U, cover_.data());
   cv::boxFilter(grown_mask, cover, CV_8U, {2 * f + 1, 2 * f + 1});
@@ -163,12 +171,7 @@ const ObjectCompositor::CachedAlpha& ObjectCompositor::alpha_of(int source) {
   entry->box = grown(boxes_[static_cast<std::size_t>(source)], f + 1);
   if (entry->box.empty()) return *entry;
   const Box& box = entry->box;
-  const std::size_t pixels = static_cast<std::size_t>(w) * h;
-  const cv::Rect roi(box.x, box.y, box.width, box.height);
-  const cv::Mat object =
-      wrap(h, w, CV_8U, const_cast<std::uint8_t*>(mask_.data() + pixels * static_cast<std::size_t>(source)))(roi);
-  cv::Mat shrunk = wrap(box.height, box.width, CV_8U, work_.data());
-  cv::compare(object, 128, shrunk, cv::CMP_GE);
+  cv::Mat shrunk = binary_in(mask_, w, h, source, {box.x, box.y, box.width, box.height}, work_.data());
   if (f > 0) cv::erode(shrunk, shrunk, cv::getStructuringElement(cv::MORPH_RECT, {2 * f + 1, 2 * f + 1}));
   entry->alpha.resize(static_cast<std::size_t>(box.width) * box.height);
   cv::Mat alpha = wrap(box.height, box.width, CV_8U, entry->alpha.data());
@@ -239,12 +242,7 @@ void ObjectCompositor::paste(int source, int k, float opacity, std::uint8_t* out
     for (int x = x_first; x <= x_last; ++x) {
       const auto [qx, qy] = map_point(to_source, x, y);
       if (!(qx >= 0 && qy >= 0 && qx <= w - 1 && qy <= h - 1)) continue;
-      const int x0 = std::min(static_cast<int>(qx), std::max(0, w - 2));
-      const int y0 = std::min(static_cast<int>(qy), std::max(0, h - 2));
-      const int x1 = std::min(x0 + 1, w - 1);
-      const int y1 = std::min(y0 + 1, h - 1);
-      const double fx = qx - x0;
-      const double fy = qy - y0;
+      const auto [x0, y0, x1, y1, fx, fy] = linear_taps(qx, qy, w, h);
       const auto lerp = [&](double a, double b, double c, double d) {
         const double top = a + (b - a) * fx;
         return top + (c + (d - c) * fx - top) * fy;
@@ -259,7 +257,8 @@ void ObjectCompositor::paste(int source, int k, float opacity, std::uint8_t* out
       const std::uint8_t* v11 = frame + volume_.voxel_offset(x1, y1);
       for (int c = 0; c < channels; ++c) {
         const double value = lerp(v00[c], v10[c], v01[c], v11[c]);
-        pixel[c] = blend(static_cast<std::uint8_t>(value + 0.5), pixel[c], weight);
+        const auto rounded = static_cast<std::uint8_t>(value + 0.5);  // NOLINT(bugprone-incorrect-roundings)
+        pixel[c] = blend(rounded, pixel[c], weight);
       }
     }
   }
