@@ -82,6 +82,12 @@ TEST(CliSegment, BadSeedsAndAnExistingOutputAreExit2WithTheReason) {
       {"-o " + dir.file("e.y4m"), "no object chosen"},
       {"--exclude-point '5,5@1' -o " + dir.file("f.y4m"), "no object chosen"},
       {"--box '42,14,12,12@15' -o " + kept, "exists"},
+      {"--box '42,14,12,12@15' --plate-frames 10:5 -o " + dir.file("g.y4m"),
+       "--plate-frames: '10:5' selects no frames"},
+      {"--box '42,14,12,12@15' --plate-frames 0:99 -o " + dir.file("h.y4m"), "--plate-frames 0:99: must be frames"},
+      {"--box '42,14,12,12@15' --plate-frames x -o " + dir.file("i.y4m"), "--plate-frames: "},
+      {"--box '42,14,12,12@15' --shadows none -o " + dir.file("j.y4m"), "--shadows: 'none' is not one of"},
+      {"--box '42,14,12,12@15' --camera tripod -o " + dir.file("k.y4m"), "--camera: 'tripod' is not one of"},
   };
   for (const auto& c : cases) {
     const auto result = test::run_command(std::string(STFX_CLI) + " segment " + clip + " " + c.args);
@@ -90,7 +96,8 @@ TEST(CliSegment, BadSeedsAndAnExistingOutputAreExit2WithTheReason) {
     EXPECT_EQ(result.output.find('\n'), result.output.size() - 1) << result.output;
   }
   EXPECT_EQ(test::read_file(kept), "keep me\n");
-  for (const char* name : {"a.y4m", "b.y4m", "c.y4m"}) EXPECT_FALSE(std::filesystem::exists(dir.file(name))) << name;
+  for (const char* name : {"a.y4m", "b.y4m", "c.y4m", "g.y4m", "h.y4m", "i.y4m"})
+    EXPECT_FALSE(std::filesystem::exists(dir.file(name))) << name;
 }
 
 }  // namespace

@@ -4,7 +4,9 @@
 // sequence, .y4m or raw (+ .id) volume, 255 where the object is.
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "cli_common.h"
@@ -60,6 +62,19 @@ int run_segment(const SegmentArguments& args) {
   if (!seeds) return report(seeds.error());
   auto camera = parse_camera_kind(args.camera);
   if (!camera) return report(camera.error());
+  // --plate-frames is read now (a typo costs nothing), checked against the
+  // clip once it is loaded.
+  std::optional<FrameRange> plate_range;
+  if (!args.plate_frames.empty()) {
+    auto parsed = parse_frame_range(args.plate_frames);
+    if (!parsed) {
+      // The range parser speaks of --frames: this is --plate-frames.
+      std::string message = parsed.error().message;
+      if (message.rfind("--frames", 0) == 0) message = message.substr(std::string_view("--frames").size());
+      return report(bad_input("--plate-frames" + message));
+    }
+    plate_range = *parsed;
+  }
   if (args.shadows != "object" && args.shadows != "background") {
     return report(bad_input("--shadows: '" + args.shadows + "' is not one of object, background"));
   }
@@ -93,15 +108,14 @@ int run_segment(const SegmentArguments& args) {
   segment_options.camera = *camera;
   segment_options.shadows_are_background = args.shadows == "background";
   segment_options.refine = !args.no_refine;
-  if (!args.plate_frames.empty()) {
-    auto plate = parse_frame_range(args.plate_frames);
-    if (!plate) return report(bad_input("--plate-frames: " + plate.error().message));
-    const std::size_t end = plate->end.value_or(static_cast<std::size_t>(view.depth));
-    if (plate->first >= end || end > static_cast<std::size_t>(view.depth)) {
+  if (plate_range) {
+    const FrameRange& plate = *plate_range;
+    const std::size_t end = plate.end.value_or(static_cast<std::size_t>(view.depth));
+    if (plate.first >= end || end > static_cast<std::size_t>(view.depth)) {
       return report(bad_input("--plate-frames " + args.plate_frames + ": must be frames of the " +
                               std::to_string(view.depth) + " loaded (0.." + std::to_string(view.depth - 1) + ")"));
     }
-    segment_options.plate_first = static_cast<int>(plate->first);
+    segment_options.plate_first = static_cast<int>(plate.first);
     segment_options.plate_end = static_cast<int>(end);
   }
   segment_options.threads = worker_threads(args.threads);

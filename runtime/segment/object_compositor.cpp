@@ -56,7 +56,12 @@ Result<ObjectCompositor> ObjectCompositor::create(const VolumeView& volume, std:
   if (options.plate_samples < 1 || options.plate_samples > kMostPlateSamples) {
     return bad_input("the plate takes 1.." + std::to_string(kMostPlateSamples) + " samples");
   }
-  const std::uint64_t scratch = static_cast<std::uint64_t>(pixels) * (4 + volume.channels + 8);
+  // Per pixel of a frame, at most: the cover and the work boxes (2), the
+  // cached alphas (kMaxObjectLayers + 1), the plate's points, values and
+  // flags (8 + channels + 1) and its sampler's blocked runs (4 + 4 + 1); the
+  // blocked mask itself is the mask's size.
+  const std::uint64_t per_pixel = 2 + (kMaxObjectLayers + 1) + (8 + volume.channels + 1) + 9;
+  const std::uint64_t scratch = static_cast<std::uint64_t>(pixels) * per_pixel;
   STFX_TRY(budget.reserve(mask.size() + scratch, "the object effect's masks"));
   ObjectCompositor c;
   c.volume_ = volume;
