@@ -43,7 +43,9 @@ Result<std::vector<std::uint8_t>> load_object_mask(const std::string& mask_path,
   // The first channel (grey or luma) of each frame, rows packed.
   const VolumeView view = loaded->components.front().view();
   const std::size_t pixels = static_cast<std::size_t>(view.width) * view.height;
-  std::vector<std::uint8_t> mask(pixels * static_cast<std::size_t>(view.depth));
+  const std::uint64_t bytes = static_cast<std::uint64_t>(pixels) * static_cast<std::uint64_t>(view.depth);
+  STFX_TRY(budget.reserve(bytes, "the object's mask"));
+  std::vector<std::uint8_t> mask(bytes);
   for (int t = 0; t < view.depth; ++t) {
     for (int y = 0; y < view.height; ++y) {
       for (int x = 0; x < view.width; ++x) {
