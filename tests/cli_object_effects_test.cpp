@@ -160,15 +160,21 @@ TEST(CliObjectEffects, ASurfaceEffectSamplesTheObjectOnItsSurfaces) {
                    "between = \"warp\"\n[[surface]]\nkind = \"heightfield\"\nexpression = \"0\"\n"
                    "t_black = 15\nt_white = 16\n[[surface]]\nkind = \"heightfield\"\nexpression = \"0\"\n"
                    "t_black = 15\nt_white = 16\n");
-  const std::string out = dir.file("out-%04d.png");
-  const auto result = test::run_command(std::string(STFX_CLI) + " render " + clip + " --object " + mask +
-                                        " --object-effect surface:" + surfaces + " -o " + out);
-  ASSERT_EQ(result.exit_code, 0) << result.output;
-  auto reader = open_reader(out, {});
-  ASSERT_TRUE(reader) << reader.error().message;
-  auto input = open_reader(clip, {});
-  ASSERT_TRUE(input) << input.error().message;
-  check_standstill(test::read_all(**input), test::read_all(**reader), 0);
+  // Through the renderer --renderer names: the software one and the
+  // VolumePro-style board model.
+  for (const char* renderer : {"software", "volumepro"}) {
+    const std::string out = dir.file(std::string(renderer) + "-%04d.png");
+    const auto result =
+        test::run_command(std::string(STFX_CLI) + " render " + clip + " --object " + mask +
+                          " --object-effect surface:" + surfaces + " --renderer " + renderer + " -o " + out);
+    ASSERT_EQ(result.exit_code, 0) << renderer << "\n" << result.output;
+    auto reader = open_reader(out, {});
+    ASSERT_TRUE(reader) << reader.error().message;
+    auto input = open_reader(clip, {});
+    ASSERT_TRUE(input) << input.error().message;
+    SCOPED_TRACE(renderer);
+    check_standstill(test::read_all(**input), test::read_all(**reader), 0);
+  }
   // A surface file that does not read is exit 2 naming it.
   test::write_file(dir.file("bad.toml"), "[[surface]]\nkind = \"sphere\"\n");
   const auto bad = test::run_command(std::string(STFX_CLI) + " render " + clip + " --object " + mask +

@@ -156,7 +156,6 @@ int run_render_object(const RenderArguments& args) {
                                                         {args.interp != "linear", "--interp"},
                                                         {!args.size.empty(), "--size"},
                                                         {args.scale != 1.0, "--scale"},
-                                                        {args.renderer != "software", "--renderer"},
                                                         {!args.save_planes.empty(), "--save-planes"},
                                                         {!args.surfaces_file.empty(), "--surfaces"},
                                                         {!args.save_surfaces.empty(), "--save-surfaces"}};
@@ -175,6 +174,7 @@ int run_render_object(const RenderArguments& args) {
   object.progress = args.progress;
   object.codec = args.codec;
   object.crf = args.crf;
+  object.renderer = args.renderer;
   object.in = args.in;
   return run_object_render(object);
 }

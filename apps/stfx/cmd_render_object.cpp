@@ -146,8 +146,8 @@ int run_object_render(const ObjectRenderArguments& args) {
   // The surface effect samples the clip and the mask on its surfaces.
   std::unique_ptr<ObjectOnSurface> on_surface;
   if (effect->kind == ObjectEffect::Kind::Surface) {
-    auto opened =
-        ObjectOnSurface::open(effect->surface, args.input, input->options, input->range, clip, *mask, threads, budget);
+    auto opened = ObjectOnSurface::open(args.renderer, effect->surface, args.input, input->options, input->range, clip,
+                                        *mask, threads, budget);
     if (!opened) return report(opened.error());
     on_surface = std::move(*opened);
   }

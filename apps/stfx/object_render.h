@@ -19,6 +19,7 @@ struct ObjectRenderArguments {
   std::string frames;
   std::string camera = "auto";  // auto | fixed | moving
   int feather = 1;
+  std::string renderer;  // --renderer: what surface:FILE samples the clip and the mask through
   int threads = 0;
   bool force = false;
   bool progress = false;

@@ -34,7 +34,8 @@ Result<Clip> mask_clip(const Clip& clip, const std::vector<std::uint8_t>& mask, 
 
 }  // namespace
 
-Result<std::unique_ptr<ObjectOnSurface>> ObjectOnSurface::open(const std::string& surface_file,
+Result<std::unique_ptr<ObjectOnSurface>> ObjectOnSurface::open(const std::string& renderer,
+                                                               const std::string& surface_file,
                                                                const std::string& input, const InputOptions& options,
                                                                const FrameRange& range, const Clip& clip,
                                                                const std::vector<std::uint8_t>& mask, int threads,
@@ -48,9 +49,9 @@ Result<std::unique_ptr<ObjectOnSurface>> ObjectOnSurface::open(const std::string
     if (!made) return bad_input(surface_file + ": " + made.error().message);
     *path = std::make_unique<SurfacePath>(std::move(*made));
   }
-  // The renderer's own copy of the clip, loaded in the order it samples
-  // fastest; the software renderer: this effect's frames are the CPU's.
-  auto renderers = open_clip_renderers("software", clip.format.plane_count());
+  // The renderers' own copy of the clip, loaded in the order they sample
+  // fastest; the mask on more of the same kind.
+  auto renderers = open_clip_renderers(renderer, clip.format.plane_count());
   if (!renderers) return renderers.error();
   on->clip_renderers_ = std::move(*renderers);
   auto reader = open_reader(input, options);
@@ -61,7 +62,7 @@ Result<std::unique_ptr<ObjectOnSurface>> ObjectOnSurface::open(const std::string
   STFX_TRY(hand_over(*copy, on->clip_renderers_));
   auto masks = mask_clip(clip, mask, budget);
   if (!masks) return masks.error();
-  auto mask_renderers = open_clip_renderers("software", masks->format.plane_count());
+  auto mask_renderers = open_clip_renderers(on->clip_renderers_.kind, masks->format.plane_count());
   if (!mask_renderers) return mask_renderers.error();
   on->mask_renderers_ = std::move(*mask_renderers);
   const FrameFormat mask_format = masks->format;

@@ -1,7 +1,7 @@
 // The surface effect on one object (stfx render --object MASK
 // --object-effect surface:FILE): output frame k shows the object as the
 // surface file's surface k cuts the volume, over the rest of frame k played
-// flat. The clip and the object's mask are each held by software renderers
+// flat. The clip and the object's mask are each held by renderers
 // and sampled on the same surfaces: the sampled clip is the copy, the
 // sampled mask its alpha (soft where the surface cuts the mask's edge; a YUV
 // clip's mask has its chroma planes too, so each plane has its own alpha).
@@ -29,12 +29,14 @@ namespace stfx::cli {
 class ObjectOnSurface {
  public:
   // Reads `surface_file` (one surface per frame of the clip, its `between`
-  // filling in), loads a second copy of `input` for the renderer and holds
-  // `mask` (the clip's luma size, every frame) beside it.
-  static Result<std::unique_ptr<ObjectOnSurface>> open(const std::string& surface_file, const std::string& input,
-                                                       const InputOptions& options, const FrameRange& range,
-                                                       const Clip& clip, const std::vector<std::uint8_t>& mask,
-                                                       int threads, MemoryBudget& budget);
+  // filling in), loads a second copy of `input` for renderers of
+  // `renderer` (as --renderer names them) and holds `mask` (the clip's luma
+  // size, every frame) beside it on renderers of the same kind.
+  static Result<std::unique_ptr<ObjectOnSurface>> open(const std::string& renderer, const std::string& surface_file,
+                                                       const std::string& input, const InputOptions& options,
+                                                       const FrameRange& range, const Clip& clip,
+                                                       const std::vector<std::uint8_t>& mask, int threads,
+                                                       MemoryBudget& budget);
 
   // Frame k's copy and alpha (image(), alpha()).
   Result<void> sample(int k);
