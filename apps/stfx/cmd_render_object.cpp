@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include <spdlog/spdlog.h>
@@ -125,20 +126,24 @@ int run_object_render(const ObjectRenderArguments& args) {
   CompositorOptions compositor_options;
   compositor_options.feather = args.feather;
   compositor_options.threads = threads;
-  std::vector<std::vector<std::uint8_t>> plane_masks;
-  std::vector<CameraMotion> plane_motions;
+  // The luma (or the one interleaved plane) borrows the mask and the
+  // motion; both chroma planes share one copy made at their size.
+  std::vector<std::uint8_t> chroma_mask;
+  CameraMotion chroma_motion;
   std::vector<ObjectCompositor> compositors;
-  plane_masks.reserve(clip.components.size());
-  plane_motions.reserve(clip.components.size());
   for (const Volume& component : clip.components) {
     const VolumeView view = component.view();
     const bool full = view.width == clip.format.width && view.height == clip.format.height;
-    plane_masks.push_back(
-        full ? *mask : resize_mask(*mask, clip.format.width, clip.format.height, depth, view.width, view.height));
-    plane_motions.push_back(full ? motion
-                                 : motion.scaled(static_cast<double>(view.width) / clip.format.width,
-                                                 static_cast<double>(view.height) / clip.format.height));
-    auto made = ObjectCompositor::create(view, plane_masks.back(), plane_motions.back(), compositor_options, budget);
+    if (!full && chroma_mask.empty()) {
+      const std::uint64_t bytes =
+          static_cast<std::uint64_t>(view.width) * view.height * static_cast<std::uint64_t>(depth);
+      if (auto fits = budget.reserve(bytes, "the object's chroma mask"); !fits) return report(fits.error());
+      chroma_mask = resize_mask(*mask, clip.format.width, clip.format.height, depth, view.width, view.height);
+      chroma_motion = motion.scaled(static_cast<double>(view.width) / clip.format.width,
+                                    static_cast<double>(view.height) / clip.format.height);
+    }
+    auto made = ObjectCompositor::create(view, full ? std::span<const std::uint8_t>(*mask) : chroma_mask,
+                                         full ? motion : chroma_motion, compositor_options, budget);
     if (!made) return report(made.error());
     compositors.push_back(std::move(*made));
   }
