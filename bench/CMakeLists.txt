@@ -15,7 +15,7 @@ stfx_warnings(view_bench)
 
 # Internal latency of the run loop (source -> sink), 1280x720, software renderer.
 add_executable(latency_bench latency_bench.cpp)
-target_link_libraries(latency_bench PRIVATE stfx_backends stfx_control stfx_capture stfx_live stfx_core)
+target_link_libraries(latency_bench PRIVATE stfx_backends stfx_control stfx_capture stfx_presence stfx_live stfx_core)
 stfx_warnings(latency_bench)
 
 # The VolumePro-style board model (shear-warp) against the software ray caster,

@@ -8,7 +8,10 @@
 // released at their real time (so making them costs nothing here),
 // and the loop runs on the real clock, dropping frames when late, as in a
 // gallery. The effect's own delay (the past a time map shows) is content, not
-// latency: it is not in these numbers. Target: <= 5 ms.
+// latency: it is not in these numbers. Target: <= 5 ms. The visitor pieces
+// (freeze, echo, remove) watch the walking figure with the tracker on (its
+// cost is in their latency, and in the split's ingest); their target is the
+// frame budget, p99 <= 33 ms at 30 fps.
 //
 //   latency_bench [--frames N] [--fps F] [--threads T] [--prewarm MS] [--unpaced] [--piece NAME]...
 //                 [--target NAME]
@@ -45,6 +48,7 @@
 #include "control/piece.h"
 #include "control/run_loop.h"
 #include "live/clock.h"
+#include "presence/tracker.h"
 #include "sampling/resampler.h"
 #include "software/software_renderer.h"
 #include "sources.h"
@@ -143,6 +147,13 @@ Result<std::unique_ptr<PresenceProvider>> no_presence(const Config& /*config*/) 
   return std::unique_ptr<PresenceProvider>(std::make_unique<NoPresence>());
 }
 
+// The piece's own tracker when it asks for one (the visitor pieces), as
+// `stfx run` makes it; nobody otherwise.
+Result<std::unique_ptr<PresenceProvider>> piece_presence(const Config& config) {
+  if (config.presence.mode == PresenceMode::Tracker) return make_tracker_presence(config.presence.tracker);
+  return no_presence(config);
+}
+
 double percentile(std::vector<double> sorted, double p) {
   if (sorted.empty()) return 0.0;
   const auto k = static_cast<std::size_t>(p * static_cast<double>(sorted.size() - 1) + 0.5);
@@ -152,6 +163,7 @@ double percentile(std::vector<double> sorted, double p) {
 struct BenchPiece {
   const char* name;
   const char* toml;
+  const char* scene = "shapes";  // the virtual scene it watches
 };
 
 int measure(const BenchPiece& piece, int frames, double fps, int threads, double prewarm_ms, bool paced) {
@@ -170,7 +182,7 @@ int measure(const BenchPiece& piece, int frames, double fps, int threads, double
   config->render.threads = threads;
   if (prewarm_ms >= 0.0) config->render.prewarm = prewarm_ms / 1000.0;
   char spec[128];
-  std::snprintf(spec, sizeof spec, "virtual:shapes?size=1280x720&fps=%g", fps);
+  std::snprintf(spec, sizeof spec, "virtual:%s?size=1280x720&fps=%g", piece.scene, fps);
   auto inner = open_source(spec);
   if (!inner) {
     std::fprintf(stderr, "latency_bench: %s\n", inner.error().message.c_str());
@@ -188,7 +200,7 @@ int measure(const BenchPiece& piece, int frames, double fps, int threads, double
   SteadyClock steady;
   VirtualClock unpaced;
   Clock& clock = paced ? static_cast<Clock&>(steady) : static_cast<Clock&>(unpaced);
-  auto stats = run_piece(*config, source, sink, clock, no_presence, options);
+  auto stats = run_piece(*config, source, sink, clock, piece_presence, options);
   if (!stats) {
     std::fprintf(stderr, "latency_bench: %s\n", stats.error().message.c_str());
     return 1;
@@ -219,14 +231,18 @@ int measure(const BenchPiece& piece, int frames, double fps, int threads, double
     in.allocate(replay.info().format);
     Frame out;
     out.allocate(replay.info().format);
-    PresenceSnapshot none;
+    auto presence = piece_presence(*config);
+    if (!presence) return 1;
+    PresenceSnapshot seen;
     double ts = 0.0;
     for (int k = 0; k < 300; ++k) {
       (void)replay.next(in, ts);
       const auto a = Steady::now();
       if (!direct.ingest(in)) return 1;
+      (*presence)->on_frame(in, ts);
+      (*presence)->current(ts, seen);
       const auto b = Steady::now();
-      (void)direct.render(ts, 1.0 / fps, LocalTime{0, 43200.0 + ts}, none, out);
+      (void)direct.render(ts, 1.0 / fps, LocalTime{0, 43200.0 + ts}, seen, out);
       const auto c = Steady::now();
       if (k < kWarmUp) continue;
       ingest_ms.push_back(std::chrono::duration<double, std::milli>(b - a).count());
@@ -302,6 +318,20 @@ int main(int argc, char** argv) {
        "[scene.time_map]\ngenerator = \"horizontal\"\ndepth = 30\n"},
       {"liquid-time",
        "[buffer]\nframes = 240\n[[scene]]\nname = \"pond\"\neffect = \"liquid-time\"\nduration = \"1h\"\n"},
+      // The visitor effect on the walking figure, followed by the tracker
+      // (issue 18: p99 <= 33 ms at 720p30 on 2 cores).
+      {"freeze",
+       "[buffer]\nframes = 240\n[presence]\nmode = \"tracker\"\n[[scene]]\nname = \"statues\"\n"
+       "effect = \"visitors\"\nduration = \"1h\"\n[scene.visitors]\nmode = \"freeze\"\nevery = 1.5\nhold = 2\n",
+       "walker"},
+      {"echo",
+       "[buffer]\nframes = 240\n[presence]\nmode = \"tracker\"\n[[scene]]\nname = \"echoes\"\n"
+       "effect = \"visitors\"\nduration = \"1h\"\n[scene.visitors]\nmode = \"echo\"\ncopies = 3\nspacing = 12\n",
+       "walker"},
+      {"remove",
+       "[buffer]\nframes = 240\n[presence]\nmode = \"tracker\"\n[[scene]]\nname = \"vanish\"\n"
+       "effect = \"visitors\"\nduration = \"1h\"\n[scene.visitors]\nmode = \"remove\"\n",
+       "walker"},
   };
   char prewarm[32];
   std::snprintf(prewarm, sizeof prewarm, prewarm_ms < 0.0 ? "default" : "%g ms", prewarm_ms);

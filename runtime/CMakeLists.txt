@@ -76,6 +76,7 @@ add_library(stfx_live STATIC
   live/easing.cpp
   live/time_map.cpp
   live/liquid_time.cpp
+  live/visitor_effect.cpp
   live/plane_effect.cpp
   live/surface_effect.cpp
 )

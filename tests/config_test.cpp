@@ -222,7 +222,50 @@ TEST(Config, AnimatableParamsPerEffect) {
   EXPECT_EQ(animatable_params(EffectKind::TimeMap), (std::vector<std::string>{"gain", "offset", "depth"}));
   EXPECT_EQ(animatable_params(EffectKind::LiquidTime),
             (std::vector<std::string>{"depth", "radius", "attack", "relax"}));
+  EXPECT_EQ(animatable_params(EffectKind::Visitors), (std::vector<std::string>{"attack", "relax", "hold"}));
   EXPECT_TRUE(animatable_params(EffectKind::Passthrough).empty());
+}
+
+TEST(Config, VisitorEffect) {
+  const Config c = parse_ok(
+      "[buffer]\nframes = 60\n[[scene]]\neffect = \"visitors\"\n[scene.visitors]\nmode = \"echo\"\ncopies = 4\n"
+      "spacing = 10\nsize = 0.1\naspect = 3\nmargin = 0.05\nafter = \"250ms\"\nevery = 2\nhold = \"1m\"\n"
+      "attack = 0.5\nrelax = 4\nfield_divisor = 8\nkey = 0\n");
+  const VisitorEffectConfig& v = c.scenes[0].visitors;
+  EXPECT_EQ(c.scenes[0].effect, EffectKind::Visitors);
+  EXPECT_EQ(v.mode, VisitorMode::Echo);
+  EXPECT_EQ(v.copies, 4);
+  EXPECT_EQ(v.spacing, 10);
+  EXPECT_DOUBLE_EQ(v.size, 0.1);
+  EXPECT_DOUBLE_EQ(v.aspect, 3.0);
+  EXPECT_DOUBLE_EQ(v.margin, 0.05);
+  EXPECT_DOUBLE_EQ(v.after, 0.25);
+  EXPECT_DOUBLE_EQ(v.every, 2.0);
+  EXPECT_DOUBLE_EQ(v.hold, 60.0);
+  EXPECT_DOUBLE_EQ(v.attack, 0.5);
+  EXPECT_DOUBLE_EQ(v.relax, 4.0);
+  EXPECT_EQ(v.field_divisor, 8);
+  EXPECT_EQ(v.key, 0);
+  // A short buffer's default spacing fits it (3 copies in 10 frames: 3 apart).
+  EXPECT_EQ(parse_ok("[buffer]\nframes = 10\n[[scene]]\neffect = \"visitors\"\n").scenes[0].visitors.spacing, 3);
+}
+
+TEST(ConfigErrors, VisitorEffect) {
+  EXPECT_EQ(error_of("[[scene]]\n[scene.visitors]\nmode = \"melt\"\n"),
+            "piece.toml:3:8: scene[0].visitors.mode: \"melt\" is not a choice (expected freeze, echo or remove)");
+  EXPECT_EQ(error_of("[buffer]\nframes = 30\n[[scene]]\n[scene.visitors]\nmode = \"echo\"\ncopies = 4\nspacing = 8\n"),
+            "piece.toml:7:11: scene[0].visitors.spacing: copies * spacing = 32 frames does not fit the 30-frame "
+            "buffer (expected at most 29)");
+  EXPECT_EQ(error_of("[[scene]]\n[scene.visitors]\ncopies = 16\n"),
+            "piece.toml:3:10: scene[0].visitors.copies: 16 is out of range (expected 1..15)");
+  EXPECT_EQ(error_of("[[scene]]\n[scene.visitors]\nrelax = 0\n"),
+            "piece.toml:3:9: scene[0].visitors.relax: 0 is out of range (expected 0.01..600)");
+  EXPECT_EQ(error_of("[[scene]]\n[scene.visitors]\nshape = \"round\"\n"),
+            "piece.toml:3:1: scene[0].visitors.shape: unknown key (expected one of mode, size, aspect, margin, after, "
+            "every, hold, copies, spacing, attack, relax, field_divisor or key)");
+  EXPECT_EQ(error_of("[[scene]]\neffect = \"visitors\"\n[[scene.animate]]\nparam = \"depth\"\nkeys = [[0, 1]]\n"),
+            "piece.toml:4:9: scene[0].animate[0].param: \"depth\" cannot be animated in effect visitors (expected "
+            "attack, relax or hold)");
 }
 
 TEST(Config, ScriptedVisitorsAndTracks) {
@@ -273,7 +316,7 @@ TEST(ConfigErrors, UnknownKeysAnywhere) {
             "origin, u or v)");
   EXPECT_EQ(error_of("[[scene]]\n[scene.timemap]\n"),
             "piece.toml:2:8: scene[0].timemap: unknown key (expected one of name, effect, duration, transition, "
-            "planes, time_map, liquid, surface or animate)");
+            "planes, time_map, liquid, surface, visitors or animate)");
   // The first unknown key in file order, not in alphabetical order.
   EXPECT_EQ(error_of("[render]\nzz = 1\naa = 2\n").substr(0, 24), "piece.toml:2:1: render.z");
 }
@@ -301,7 +344,7 @@ TEST(ConfigErrors, EnumValues) {
             "piece.toml:2:17: render.interpolation: \"bicubic\" is not a choice (expected nearest, linear or cubic)");
   EXPECT_EQ(error_of("[[scene]]\neffect = \"melt\"\n"),
             "piece.toml:2:10: scene[0].effect: \"melt\" is not a choice (expected passthrough, planes, time-map, "
-            "liquid-time or surface)");
+            "liquid-time, surface or visitors)");
   EXPECT_EQ(error_of("[[scene]]\n[scene.time_map]\npolarity = \"grey\"\n"),
             "piece.toml:3:12: scene[0].time_map.polarity: \"grey\" is not a choice (expected black-oldest, "
             "white-oldest or grey-now)");

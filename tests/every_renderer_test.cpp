@@ -3,7 +3,8 @@
 // clip, under the virtual clock) through `--renderer software`, `volumepro`
 // and, where EGL works, `gles`. The pieces cover the three ways effects
 // sample: planes (thesis-effects), time maps (slit-scan), Liquid Time's
-// per-pixel delays and a surface's points (elastic-screen). The board samples with the CPU's own code, so its frames
+// per-pixel delays and a surface's points (elastic-screen), and the visitor
+// effect's three modes (the newest frame read back, delays). The board samples with the CPU's own code, so its frames
 // must hash alike; the GPU's too: its linear planes blend in the CPU
 // kernels' integers, except at the volume's borders where both blend in
 // float (backends/gles: "within 1"), so a frame whose hash differs must be
@@ -28,7 +29,9 @@ namespace {
 constexpr int kFrames = 200;
 
 test::CommandResult run_on(const std::string& piece, const std::string& renderer, const std::string& frames = "") {
-  return test::run_stfx("run " + test::source_path("config/" + piece + ".toml") +
+  // A shipped piece by name, or a test piece by its path in the source tree.
+  const std::string path = piece.find('/') != std::string::npos ? piece : "config/" + piece + ".toml";
+  return test::run_stfx("run " + test::source_path(path) +
                         " --source 'file:" + test::source_path("tests/data/media/car-detection.mp4") +
                         "' --virtual-clock --count " + std::to_string(kFrames) + " --hash -q --threads 2 --renderer " +
                         renderer + (frames.empty() ? "" : " -o '" + frames + "'"));
@@ -87,9 +90,13 @@ TEST_P(EveryRenderer, RunsThePieceWithTheSoftwareRenderersFrames) {
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedPieces, EveryRenderer,
-                         ::testing::Values("thesis-effects", "slit-scan", "liquid-time", "elastic-screen"),
+                         ::testing::Values("thesis-effects", "slit-scan", "liquid-time", "elastic-screen", "visitors",
+                                           "tests/data/pieces/visitors-echo.toml",
+                                           "tests/data/pieces/visitors-remove.toml"),
                          [](const ::testing::TestParamInfo<const char*>& param_info) {
                            std::string name = param_info.param;
+                           if (name.find('/') != std::string::npos)
+                             name = name.substr(name.rfind('/') + 1, name.size() - name.rfind('/') - 6);
                            for (char& c : name) {
                              if (c == '-') c = '_';
                            }

@@ -1,6 +1,6 @@
 // The live path allocates nothing per frame in steady state: Piece::render for
 // every effect (passthrough, time map, Liquid Time with a visitor, planes with
-// an animated parameter), a crossfade, a whole playlist cycle with its scene
+// an animated parameter, the visitor effect's three modes), a crossfade, a whole playlist cycle with its scene
 // restarts, LiveVolume::offer, and the run loop itself (source, hot-reload
 // stat, presence, render, sink), counted with a replaced operator new.
 #include <gtest/gtest.h>
@@ -207,6 +207,20 @@ TEST(LiveAllocation, TimeMapRendersWithoutAllocating) {
 TEST(LiveAllocation, LiquidTimeWithVisitorsRendersWithoutAllocating) {
   for (int threads : {1, 2}) {
     EXPECT_EQ(allocations_while_rendering(kLiquid, threads, 5, 50, 0.0, /*visitor=*/true), 0) << threads;
+  }
+}
+
+// Each visitor mode, with statues taken (every 0.2 s), echoes drawn from
+// the history and the plate updated, while the visitors move.
+TEST(LiveAllocation, VisitorEffectsRenderWithoutAllocating) {
+  for (const char* mode : {"freeze", "echo", "remove"}) {
+    const std::string toml = std::string("[buffer]\nframes = 30\n[[scene]]\neffect = \"visitors\"\n") +
+                             "[scene.visitors]\nmode = \"" + mode +
+                             "\"\nafter = 0\nevery = 0.2\nhold = 0.3\nrelax = 0.2\ncopies = 3\nspacing = 5\n" +
+                             "[[scene.animate]]\nparam = \"relax\"\nkeys = [[0, 0.2], [1, 0.5]]\n";
+    for (int threads : {1, 2}) {
+      EXPECT_EQ(allocations_while_rendering(toml, threads, 5, 60, 0.0, /*visitor=*/true), 0) << mode << " " << threads;
+    }
   }
 }
 

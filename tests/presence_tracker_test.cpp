@@ -204,6 +204,14 @@ TEST(PresenceTracker, FollowsASyntheticVisitorAt720p) {
       EXPECT_NEAR(s.visitors[0].x, (cx - 20 + 0.5) / kWidth, 0.01) << "frame " << k;
       EXPECT_NEAR(s.visitors[0].y, (cy + 0.5) / kHeight, 0.01) << "frame " << k;
       EXPECT_EQ(s.visitors[0].id, 1 + k / kPerCrossing) << "frame " << k;
+      // The blob's box: the square's 160 x 160 within 20 pixels (12 %; in
+      // the first crossing's first frames the young background model cuts
+      // the box to 142), once it has been wholly in the frame for a few
+      // frames (the box is smoothed as the position is).
+      if (cx >= 80 + 3 * 20 && cx + 80 <= kWidth) {
+        EXPECT_NEAR(s.visitors[0].width * kWidth, 160.0, 20.0) << "frame " << k;
+        EXPECT_NEAR(s.visitors[0].height * kHeight, 160.0, 20.0) << "frame " << k;
+      }
     }
   }
   std::sort(ms.begin(), ms.end());

@@ -26,6 +26,7 @@ install(CODE "
   file(INSTALL \"${CMAKE_CURRENT_BINARY_DIR}/unit/stfx.service\" DESTINATION \"\${CMAKE_INSTALL_PREFIX}/share/stfx/systemd\")
 ")
 install(FILES ${PROJECT_SOURCE_DIR}/config/liquid-time.toml ${PROJECT_SOURCE_DIR}/config/slit-scan.toml
+              ${PROJECT_SOURCE_DIR}/config/visitors.toml
               ${PROJECT_SOURCE_DIR}/config/elastic-screen.toml
               ${PROJECT_SOURCE_DIR}/config/thesis-effects.toml DESTINATION share/stfx/pieces)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/effects DESTINATION share/stfx/pieces)

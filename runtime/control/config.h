@@ -23,6 +23,7 @@
 #include "live/plane_settings.h"
 #include "live/surface_settings.h"
 #include "live/time_map_settings.h"
+#include "live/visitor_settings.h"
 #include "presence/presence_settings.h"
 #include "sampling/resampler.h"
 
@@ -73,12 +74,13 @@ struct PresenceConfig {
 // ---- effects ---------------------------------------------------------------
 
 // The effects a scene can show (live/: each declares its settings).
-enum class EffectKind { Passthrough, Planes, TimeMap, LiquidTime, Surface };
-inline constexpr std::array<EnumName<EffectKind>, 5> kEffectKinds{{{EffectKind::Passthrough, "passthrough"},
+enum class EffectKind { Passthrough, Planes, TimeMap, LiquidTime, Surface, Visitors };
+inline constexpr std::array<EnumName<EffectKind>, 6> kEffectKinds{{{EffectKind::Passthrough, "passthrough"},
                                                                    {EffectKind::Planes, "planes"},
                                                                    {EffectKind::TimeMap, "time-map"},
                                                                    {EffectKind::LiquidTime, "liquid-time"},
-                                                                   {EffectKind::Surface, "surface"}}};
+                                                                   {EffectKind::Surface, "surface"},
+                                                                   {EffectKind::Visitors, "visitors"}}};
 
 struct SceneConfig {
   std::string name;
@@ -89,6 +91,7 @@ struct SceneConfig {
   TimeMapConfig time_map;
   LiquidConfig liquid;
   SurfaceEffectConfig surface;
+  VisitorEffectConfig visitors;
   std::vector<EaseTrack> animate;
 };
 

@@ -198,6 +198,22 @@ void write_scene(Writer& w, const SceneConfig& scene) {
   w.value("field_divisor", liquid.field_divisor);
   w.value("shutter", liquid.shutter);
 
+  const VisitorEffectConfig& visitors = scene.visitors;
+  w.header("scene.visitors");
+  w.value("mode", visitors.mode, kVisitorModes);
+  w.value("size", visitors.size);
+  w.value("aspect", visitors.aspect);
+  w.value("margin", visitors.margin);
+  w.value("after", visitors.after);
+  w.value("every", visitors.every);
+  w.value("hold", visitors.hold);
+  w.value("copies", visitors.copies);
+  w.value("spacing", visitors.spacing);
+  w.value("attack", visitors.attack);
+  w.value("relax", visitors.relax);
+  w.value("field_divisor", visitors.field_divisor);
+  w.value("key", visitors.key);
+
   const SurfaceEffectConfig& surface = scene.surface;
   w.header("scene.surface");
   w.value("file", surface.file);

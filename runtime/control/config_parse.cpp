@@ -39,6 +39,8 @@ std::vector<std::string> animatable_params(EffectKind effect) {
     case EffectKind::LiquidTime:
     case EffectKind::Surface:
       return {"depth", "radius", "attack", "relax"};
+    case EffectKind::Visitors:
+      return {"attack", "relax", "hold"};
     case EffectKind::Passthrough:
       break;
   }
@@ -368,8 +370,7 @@ Result<void> read_scenes(const TableReader& root, int buffer_frames, std::vector
     scene.effect = EffectKind::Passthrough;
     // The same clamp as a written [[scene]] gets (read_scene): without it the
     // dump of a short buffer's config did not parse (found by fuzz/config_fuzz).
-    scene.liquid.depth = std::min(scene.liquid.depth, static_cast<double>(buffer_frames - 1));
-    scene.surface.depth = std::min(scene.surface.depth, static_cast<double>(buffer_frames - 1));
+    toml_reading::fit_defaults_to_buffer(buffer_frames, scene);
     scenes.push_back(scene);
     return {};
   }

@@ -152,6 +152,31 @@ Result<void> read_liquid(const TableReader& t, int buffer_frames, LiquidConfig& 
   return {};
 }
 
+Result<void> read_visitors(const TableReader& t, int buffer_frames, VisitorEffectConfig& visitors) {
+  STFX_TRY(t.allow_only({"mode", "size", "aspect", "margin", "after", "every", "hold", "copies", "spacing", "attack",
+                         "relax", "field_divisor", "key"}));
+  STFX_TRY(t.get_enum("mode", visitors.mode, kVisitorModes));
+  STFX_TRY(t.get("size", visitors.size, Range{0.0, 1.0}));
+  STFX_TRY(t.get("aspect", visitors.aspect, Range{0.1, 10.0}));
+  STFX_TRY(t.get("margin", visitors.margin, Range{0.0, 0.5}));
+  STFX_TRY(t.get_duration("after", visitors.after, Range{0.0, 60.0}));
+  STFX_TRY(t.get_duration("every", visitors.every, Range{0.0, 3600.0}));
+  STFX_TRY(t.get_duration("hold", visitors.hold, Range{0.0, 3600.0}));
+  STFX_TRY(t.get("copies", visitors.copies, 1, 15));
+  STFX_TRY(t.get("spacing", visitors.spacing, 1, std::max(1, buffer_frames - 1)));
+  if (visitors.mode == VisitorMode::Echo && visitors.copies * visitors.spacing > buffer_frames - 1) {
+    return t.error_at_key(t.has("spacing") ? "spacing" : "copies",
+                          "copies * spacing = " + std::to_string(visitors.copies * visitors.spacing) +
+                              " frames does not fit the " + std::to_string(buffer_frames) +
+                              "-frame buffer (expected at most " + std::to_string(buffer_frames - 1) + ")");
+  }
+  STFX_TRY(t.get_duration("attack", visitors.attack, Range{0.0, 60.0}));
+  STFX_TRY(t.get_duration("relax", visitors.relax, Range{0.01, 600.0}));
+  STFX_TRY(t.get("field_divisor", visitors.field_divisor, 1, 64));
+  STFX_TRY(t.get("key", visitors.key, 0, 127));
+  return {};
+}
+
 // The surface effect's settings (its file is read when the piece is made).
 Result<void> read_surface_effect(const TableReader& t, int buffer_frames, SurfaceEffectConfig& surface) {
   STFX_TRY(t.allow_only({"file", "size", "cycle", "presence", "depth", "radius", "falloff", "attack", "relax"}));
@@ -184,6 +209,11 @@ Range param_range(EffectKind effect, const std::string& param, int buffer_frames
     if (param == "radius") return Range{0.0, 1.0};
     if (param == "attack") return Range{0.0, 60.0};
     if (param == "relax") return Range{0.01, 600.0};
+  }
+  if (effect == EffectKind::Visitors) {
+    if (param == "attack") return Range{0.0, 60.0};
+    if (param == "relax") return Range{0.01, 600.0};
+    if (param == "hold") return Range{0.0, 3600.0};
   }
   return Range{};
 }
@@ -240,11 +270,18 @@ Result<void> read_track(const TableReader& t, const std::string& scene_path, con
 
 }  // namespace
 
+void fit_defaults_to_buffer(int buffer_frames, SceneConfig& scene) {
+  const double deepest = static_cast<double>(buffer_frames - 1);
+  scene.liquid.depth = std::min(scene.liquid.depth, deepest);
+  scene.surface.depth = std::min(scene.surface.depth, deepest);
+  scene.visitors.spacing = std::min(scene.visitors.spacing, std::max(1, (buffer_frames - 1) / scene.visitors.copies));
+}
+
 Result<void> read_scene(const Context& ctx, const toml::table& table, std::size_t index, int buffer_frames,
                         SceneConfig& scene) {
   const TableReader t(ctx, table, "scene[" + std::to_string(index) + "]");
-  STFX_TRY(
-      t.allow_only({"name", "effect", "duration", "transition", "planes", "time_map", "liquid", "surface", "animate"}));
+  STFX_TRY(t.allow_only(
+      {"name", "effect", "duration", "transition", "planes", "time_map", "liquid", "surface", "visitors", "animate"}));
   scene.name = "scene-" + std::to_string(index + 1);
   STFX_TRY(t.get("name", scene.name));
   if (scene.name.empty()) return t.error_at_key("name", "empty name (expected a name, or no name key)");
@@ -268,13 +305,12 @@ Result<void> read_scene(const Context& ctx, const toml::table& table, std::size_
   if (!time_map) return time_map.error();
   if (*time_map != nullptr) STFX_TRY(read_time_map(TableReader(ctx, **time_map, t.sub("time_map")), scene.time_map));
 
-  scene.liquid.depth = std::min(scene.liquid.depth, static_cast<double>(buffer_frames - 1));
+  fit_defaults_to_buffer(buffer_frames, scene);
   auto liquid = t.table("liquid");
   if (!liquid) return liquid.error();
   if (*liquid != nullptr)
     STFX_TRY(read_liquid(TableReader(ctx, **liquid, t.sub("liquid")), buffer_frames, scene.liquid));
 
-  scene.surface.depth = std::min(scene.surface.depth, static_cast<double>(buffer_frames - 1));
   auto surface = t.table("surface");
   if (!surface) return surface.error();
   if (*surface != nullptr) {
@@ -284,6 +320,11 @@ Result<void> read_scene(const Context& ctx, const toml::table& table, std::size_
     return t.error(t.sub("surface"),
                    "missing (effect = \"surface\" needs [scene.surface] with file = \"SURFACES.toml\")");
   }
+
+  auto visitors = t.table("visitors");
+  if (!visitors) return visitors.error();
+  if (*visitors != nullptr)
+    STFX_TRY(read_visitors(TableReader(ctx, **visitors, t.sub("visitors")), buffer_frames, scene.visitors));
 
   auto animate = t.array("animate");
   if (!animate) return animate.error();

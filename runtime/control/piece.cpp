@@ -10,6 +10,7 @@
 #include "live/plane_effect.h"
 #include "live/surface_effect.h"
 #include "live/time_map.h"
+#include "live/visitor_effect.h"
 #include "sampling/resampler.h"
 
 namespace stfx {
@@ -58,6 +59,13 @@ Result<std::unique_ptr<Effect>> make_effect(const Config& config, const SceneCon
       auto file = read_surface_file(scene.surface.file, budget);
       if (!file) return file.error();  // names the surface file, line and column
       auto e = SurfaceEffect::create(scene.surface, std::move(*file), config.render.interpolation, w, h, capacity);
+      if (!e) return fail(e.error());
+      return std::unique_ptr<Effect>(std::move(e.value()));
+    }
+    case EffectKind::Visitors: {
+      STFX_TRY(budget.reserve(VisitorEffect::bytes_needed(scene.visitors, w, h, config.buffer.step),
+                              "scene " + scene.name + ": the visitor effect's layer"));
+      auto e = VisitorEffect::create(scene.visitors, w, h, capacity, config.buffer.step);
       if (!e) return fail(e.error());
       return std::unique_ptr<Effect>(std::move(e.value()));
     }

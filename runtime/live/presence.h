@@ -19,6 +19,10 @@ struct Visitor {
   float y = 0.5f;
   float weight = 1.0f;  // 0..1, how strongly this visitor pushes (blob size, OSC value)
   std::int32_t id = 0;  // stable while the same visitor is followed; 0 = unknown
+  // The visitor's box (their blob's), as fractions of the frame's width and
+  // height; 0 = unknown (point sources: OSC, a script).
+  float width = 0.0f;
+  float height = 0.0f;
 };
 
 // A fixed-capacity set: no allocation per frame.

@@ -36,13 +36,17 @@ struct Track {
   double y = 0.0;
   float weight = 0.0f;
   std::int32_t id = 0;
-  int missed = 0;  // frames since the blob was last seen
+  int missed = 0;      // frames since the blob was last seen
+  double width = 0.0;  // the blob's box, fractions of the frame's width and height
+  double height = 0.0;
 };
 
 struct Blob {
   double x = 0.0;
   double y = 0.0;
-  double area = 0.0;  // fraction of the frame
+  double area = 0.0;   // fraction of the frame
+  double width = 0.0;  // its box, fractions of the frame's width and height
+  double height = 0.0;
 };
 
 Result<void> check_range(const char* key, double value, double low, double high) {
@@ -198,7 +202,9 @@ class TrackerPresence final : public PresenceProvider {
       // Centroids are in pixel indices; +0.5 puts them on pixel centres so
       // that the normalised frame spans exactly [0, 1].
       blobs_[at] = Blob{(centroids_.at<double>(label, 0) + 0.5) / small_.cols,
-                        (centroids_.at<double>(label, 1) + 0.5) / small_.rows, area};
+                        (centroids_.at<double>(label, 1) + 0.5) / small_.rows, area,
+                        static_cast<double>(stats_.at<int>(label, cv::CC_STAT_WIDTH)) / small_.cols,
+                        static_cast<double>(stats_.at<int>(label, cv::CC_STAT_HEIGHT)) / small_.rows};
     }
   }
 
@@ -234,6 +240,8 @@ class TrackerPresence final : public PresenceProvider {
       track.x = keep * track.x + (1.0 - keep) * blobs_[best_blob].x;
       track.y = keep * track.y + (1.0 - keep) * blobs_[best_blob].y;
       track.weight = weight_of(blobs_[best_blob].area);
+      track.width = keep * track.width + (1.0 - keep) * blobs_[best_blob].width;
+      track.height = keep * track.height + (1.0 - keep) * blobs_[best_blob].height;
       track.missed = 0;
     }
     // Tracks not seen age out; the survivors are compacted in place.
@@ -248,7 +256,8 @@ class TrackerPresence final : public PresenceProvider {
       if (blob_used[b]) continue;
       if (track_count_ == kCapacity) drop_most_missed();
       if (track_count_ == kCapacity) break;
-      tracks_[track_count_++] = Track{blobs_[b].x, blobs_[b].y, weight_of(blobs_[b].area), next_id(), 0};
+      tracks_[track_count_++] =
+          Track{blobs_[b].x, blobs_[b].y, weight_of(blobs_[b].area), next_id(), 0, blobs_[b].width, blobs_[b].height};
     }
   }
 
@@ -276,7 +285,9 @@ class TrackerPresence final : public PresenceProvider {
       const Track& track = tracks_[t];
       if (track.missed > 0) continue;
       latest_.add(Visitor{static_cast<float>(std::clamp(track.x, 0.0, 1.0)),
-                          static_cast<float>(std::clamp(track.y, 0.0, 1.0)), track.weight, track.id});
+                          static_cast<float>(std::clamp(track.y, 0.0, 1.0)), track.weight, track.id,
+                          static_cast<float>(std::clamp(track.width, 0.0, 1.0)),
+                          static_cast<float>(std::clamp(track.height, 0.0, 1.0))});
     }
   }
 
