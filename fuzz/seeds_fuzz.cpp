@@ -6,7 +6,9 @@
 // same seed, and checking it against a clip gives either nothing or one
 // such line; an accepted effect's layers, for any frame of a few clips, are
 // at most kMaxObjectLayers, oldest first, from the object's own frames, at
-// opacities in (0, 1].
+// opacities in (0, 1]. A seeds file (segment/seeds.h) is rejected with one
+// BadInput line starting with its name, or read back alike from the text
+// seeds_file_text() writes of it.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -45,16 +47,41 @@ void check_effect(const std::string& text) {
   }
 }
 
+void check_seeds_file(const std::string& text) {
+  using namespace stfx;
+  auto seeds = parse_seeds_file("f.seeds", text);
+  if (!seeds) {
+    fuzz::check_bad_input(seeds.error(), "f.seeds:");
+    return;
+  }
+  const std::string written = seeds_file_text(*seeds);
+  auto again = parse_seeds_file("f.seeds", written);
+  if (!again || again->size() != seeds->size()) fuzz::fail("a seeds file written back does not parse: " + written);
+  for (std::size_t k = 0; k < seeds->size(); ++k) {
+    const Seed& a = (*seeds)[k];
+    const Seed& b = (*again)[k];
+    if (a.x != b.x || a.y != b.y || a.width != b.width || a.height != b.height || a.frame != b.frame ||
+        a.positive != b.positive || a.kind != b.kind) {
+      fuzz::fail("a seeds file does not read back: " + written);
+    }
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace stfx;
   if (size == 0) return 0;
-  static const char* const kOptions[] = {"--box", "--point", "--exclude-box", "--exclude-point", "--object-effect"};
-  const std::string option = kOptions[data[0] % 5];
+  static const char* const kOptions[] = {"--box",           "--point",  "--exclude-box", "--exclude-point",
+                                         "--object-effect", "--seeds"};
+  const std::string option = kOptions[data[0] % 6];
   const std::string text(reinterpret_cast<const char*>(data + 1), size - 1);
   if (option == "--object-effect") {
     check_effect(text);
+    return 0;
+  }
+  if (option == "--seeds") {
+    check_seeds_file(text);
     return 0;
   }
   auto seed = parse_seed(option, text);

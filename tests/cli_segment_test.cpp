@@ -65,11 +65,33 @@ TEST(CliSegment, TheWrittenMaskFollowsTheBoxedObject) {
   }
 }
 
+TEST(CliSegment, ASeedsFileChoosesTheObjectAsTheOptionsDo) {
+  test::ScratchDir dir;
+  const std::string clip = write_clip(dir);
+  const std::string seeds = dir.file("square.seeds");
+  test::write_file(seeds, "# made by hand\n\n  --box 42,14,12,12@15  \r\n--exclude-point 5,5@1\n");
+  const auto from_file = test::run_command(std::string(STFX_CLI) + " segment " + clip + " --seeds " + seeds + " -o " +
+                                           dir.file("file.raw"));
+  ASSERT_EQ(from_file.exit_code, 0) << from_file.output;
+  const auto from_options = test::run_command(std::string(STFX_CLI) + " segment " + clip +
+                                              " --box '42,14,12,12@15' --exclude-point '5,5@1' -o " + dir.file("opt.raw"));
+  ASSERT_EQ(from_options.exit_code, 0) << from_options.output;
+  const std::string mask = test::read_file(dir.file("file.raw"));
+  EXPECT_GT(std::count(mask.begin(), mask.end(), '\xff'), 12 * 12 * 20) << "the square, in most frames";
+  EXPECT_EQ(mask, test::read_file(dir.file("opt.raw")));
+}
+
 TEST(CliSegment, BadSeedsAndAnExistingOutputAreExit2WithTheReason) {
   test::ScratchDir dir;
   const std::string clip = write_clip(dir);
   const std::string kept = dir.file("kept.y4m");
   test::write_file(kept, "keep me\n");
+  const std::string bad_line = dir.file("bad-line.seeds");
+  test::write_file(bad_line, "--box 42,14,12,12@15\n--box 1,2@3\n");
+  const std::string bad_option = dir.file("bad-option.seeds");
+  test::write_file(bad_option, "# ok\nbox 42,14,12,12@15\n");
+  const std::string only_excluded = dir.file("excluded.seeds");
+  test::write_file(only_excluded, "--exclude-box 1,1,4,4@2\n");
   const struct {
     std::string args;
     std::string message;
@@ -88,6 +110,12 @@ TEST(CliSegment, BadSeedsAndAnExistingOutputAreExit2WithTheReason) {
       {"--box '42,14,12,12@15' --plate-frames x -o " + dir.file("i.y4m"), "--plate-frames: "},
       {"--box '42,14,12,12@15' --shadows none -o " + dir.file("j.y4m"), "--shadows: 'none' is not one of"},
       {"--box '42,14,12,12@15' --camera tripod -o " + dir.file("k.y4m"), "--camera: 'tripod' is not one of"},
+      {"--seeds " + bad_line + " -o " + dir.file("l.y4m"), bad_line + ":2: --box '1,2@3': expected x,y,w,h@t"},
+      {"--seeds " + bad_option + " -o " + dir.file("m.y4m"),
+       bad_option + ":2: 'box' is not a seed (expected --box, --point, --exclude-box or --exclude-point"},
+      {"--seeds " + only_excluded + " -o " + dir.file("n.y4m"), "or a --box or --point line in " + only_excluded},
+      {"--seeds " + dir.file("missing.seeds") + " -o " + dir.file("o.y4m"), "missing.seeds: no such file"},
+      {"--seeds " + dir.path().string() + " -o " + dir.file("p.y4m"), "is a folder"},
   };
   for (const auto& c : cases) {
     const auto result = test::run_command(std::string(STFX_CLI) + " segment " + clip + " " + c.args);
@@ -96,7 +124,7 @@ TEST(CliSegment, BadSeedsAndAnExistingOutputAreExit2WithTheReason) {
     EXPECT_EQ(result.output.find('\n'), result.output.size() - 1) << result.output;
   }
   EXPECT_EQ(test::read_file(kept), "keep me\n");
-  for (const char* name : {"a.y4m", "b.y4m", "c.y4m", "g.y4m", "h.y4m", "i.y4m"})
+  for (const char* name : {"a.y4m", "b.y4m", "c.y4m", "g.y4m", "h.y4m", "i.y4m", "l.y4m", "m.y4m", "n.y4m"})
     EXPECT_FALSE(std::filesystem::exists(dir.file(name))) << name;
 }
 

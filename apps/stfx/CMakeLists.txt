@@ -1,4 +1,4 @@
-add_executable(stfx main.cpp cli_common.cpp cli_docs.cpp cmd_info.cpp cmd_planes.cpp cmd_render.cpp cmd_render_object.cpp object_surface.cpp cmd_run.cpp cmd_backends.cpp cmd_config.cpp cmd_view.cpp cmd_preview.cpp cmd_devices.cpp cmd_segment.cpp clip_renderers.cpp)
+add_executable(stfx main.cpp cli_common.cpp cli_docs.cpp cmd_info.cpp cmd_planes.cpp cmd_render.cpp cmd_render_object.cpp object_surface.cpp cmd_run.cpp cmd_backends.cpp cmd_config.cpp cmd_view.cpp cmd_preview.cpp preview_seeds.cpp cmd_devices.cpp cmd_segment.cpp clip_renderers.cpp)
 target_link_libraries(stfx PRIVATE stfx_segment stfx_surfaces stfx_service stfx_presenters stfx_backends stfx_live stfx_control stfx_capture stfx_presence stfx_osc stfx_io stfx_core CLI11::CLI11
                            spdlog::spdlog OpenCV::imgproc)
 stfx_warnings(stfx)

@@ -9,6 +9,10 @@
 // --surfaces), Esc or closing the window quits. The mouse drags the selected
 // one's handles in the view (plane corners, control points: thesis 3.2.3),
 // the left button in the view plane, the right button or Shift+left along t.
+// On the right half, while it shows one whole frame, the left button drags a
+// box round an object (Shift: round what is not the object; u takes the last
+// back): seeds for `stfx segment`, printed as they are made and saved by p
+// to --save-seeds (preview_seeds.h).
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -28,7 +32,9 @@
 #include "core/enum_names.h"
 #include "geometry/plane_file.h"
 #include "geometry/surface_file.h"
+#include "core/atomic_output.h"
 #include "io/load.h"
+#include "preview_seeds.h"
 #include "presenters/window_presenter.h"
 #include "sampling/colour.h"
 #include "sampling/frame_sampler.h"
@@ -40,11 +46,13 @@ namespace stfx::cli {
 namespace {
 
 // On screen over the view until h hides it (h shows it again).
-constexpr std::array<const char*, 7> kHelpLines = {
+constexpr std::array<const char*, 9> kHelpLines = {
     "arrows: orbit the view     + -: zoom",
     "w s: move the selected one along t     a d: tilt a plane",
     "mouse: drag a corner or control point",
     "   right button or Shift: along t     b or Tab: next one",
+    "on a frame (right): drag a box round the object",
+    "   Shift: not the object     u: take the last box back",
     "space: play the sliced video     r: reverse     . : step",
     "p: save     Esc or q: quit",
     "h: hide this help",
@@ -72,7 +80,11 @@ constexpr const char* kPreviewKeys =
     "and d tilt a plane, b or Tab selects the next one (the front, the back), space plays the sliced video, r "
     "reverses it, . steps one frame, p saves the planes (--save-planes) or surfaces (--save-surfaces), Esc or q "
     "quits, h hides or shows this help on screen. The mouse drags the selected one's plane corners or control "
-    "points in the view: the left button in the view plane, the right button or Shift+left along t.";
+    "points in the view: the left button in the view plane, the right button or Shift+left along t. While the right "
+    "half shows one whole frame (the plane untilted at a frame), the left button drags a box round an object there, "
+    "Shift+left one round what is not the object, and u takes the last box back: the boxes are printed as stfx "
+    "segment's --box and --exclude-box options, and p also saves them to --save-seeds (default preview.seeds) for "
+    "stfx segment --seeds.";
 
 struct PreviewArguments {
   std::string input;
@@ -81,6 +93,7 @@ struct PreviewArguments {
   std::string save_planes;
   std::string surfaces_file;
   std::string save_surfaces;
+  std::string save_seeds;
   std::string renderer = "software";
   bool fullscreen = false;
   bool force = false;
@@ -129,6 +142,9 @@ Result<void> check_save_path(const std::string& path, bool force, const char* op
 }
 
 Result<void> check_preview_options(PreviewArguments& args) {
+  // A seeds file named on purpose is checked now, as the others; the default
+  // one when p saves (an old preview.seeds then stays, with a message).
+  if (!args.save_seeds.empty()) STFX_TRY(check_save_path(args.save_seeds, args.force, "--save-seeds"));
   if (!args.surfaces_file.empty()) {
     if (!args.planes_file.empty()) return bad_input("--planes and --surfaces: give one of them");
     if (!args.save_planes.empty())
@@ -160,6 +176,22 @@ Result<void> save_edits(const PreviewArguments& args, const SurfaceEditor& edito
   STFX_TRY(write_plane_file(args.save_planes, planes, true));
   std::fprintf(stderr, "stfx: saved %zu planes to %s\n", planes.size(), args.save_planes.c_str());
   return {};
+}
+
+// p's seeds: written beside the planes when any box was drawn. A default
+// path that exists is left alone (the boxes are on stderr too).
+void save_seeds(const PreviewArguments& args, const SeedPicker& picker) {
+  if (picker.seeds().empty()) return;
+  const std::string path = args.save_seeds.empty() ? "preview.seeds" : args.save_seeds;
+  auto saved = write_text_atomically(path, seeds_file_text(picker.seeds()), args.force || !args.save_seeds.empty(),
+                                     "seeds file");
+  if (!saved) {
+    std::fprintf(stderr, "stfx: seeds not saved: %s (give --save-seeds FILE or --force)\n",
+                 saved.error().message.c_str());
+    return;
+  }
+  std::fprintf(stderr, "stfx: saved %zu seeds to %s (stfx segment --seeds %s)\n", picker.seeds().size(), path.c_str(),
+               path.c_str());
 }
 
 // What the window shows of the edited planes or surfaces: the lines in the
@@ -298,6 +330,8 @@ int run_preview(PreviewArguments args) {
   slice_rgb.allocate({width, height, ColourModel::Rgb});
   Image view;
 
+  SeedPicker picker(width, height);
+  auto frame_on_right = [&] { return frame_shown(editor.surfaces()[editor.selected()], depth); };
   bool dirty = true;
   bool help_shown = true;
   bool playing = false;
@@ -315,15 +349,29 @@ int run_preview(PreviewArguments args) {
     for (const InputEvent& event : events) {
       switch (event.kind) {
         case InputEvent::Kind::Press:
-          // Only over the view (the window's left half).
+          // Over the view (the window's left half): the handles.
           if (event.x < width && (event.button == kButtonLeft || event.button == kButtonRight)) {
             editor.press(geometry(), event.x, event.y, event.button == kButtonRight || event.shift, kHandleRadius);
+          } else if (event.x >= width && event.button == kButtonLeft &&
+                     !picker.press(event.x - width, event.y, event.shift, frame_on_right())) {
+            std::fprintf(stderr,
+                         "stfx: a box needs the right half to show one whole frame: untilt the plane (a, d) and "
+                         "move it to a frame (w, s)\n");
           }
           continue;
         case InputEvent::Kind::Move:
-          editor.drag(geometry(), event.x, event.y);
+          if (picker.drag(event.x - width, event.y)) {
+            dirty = true;
+          } else {
+            editor.drag(geometry(), event.x, event.y);
+          }
           continue;
         case InputEvent::Kind::Release:
+          if (picker.dragging()) {
+            if (auto seed = picker.release()) std::fprintf(stderr, "stfx: %s\n", seed->option.c_str());
+            dirty = true;
+            continue;
+          }
           if (editor.dragged() >= 0) dirty = true;
           editor.release();
           continue;
@@ -377,10 +425,14 @@ int run_preview(PreviewArguments args) {
         case 'h':
           help_shown = !help_shown;
           break;
+        case 'u':
+          if (picker.undo()) std::fprintf(stderr, "stfx: took the last box back (%zu left)\n", picker.seeds().size());
+          break;
         case 'p':
           if (auto saved = save_edits(args, editor, surface_file ? &*surface_file : nullptr); !saved) {
             return report(saved.error());
           }
+          save_seeds(args, picker);
           break;
         default:
           continue;
@@ -400,6 +452,7 @@ int run_preview(PreviewArguments args) {
         std::memcpy(shown_frame.planes[0].row(y), view.row(y), half);
         std::memcpy(shown_frame.planes[0].row(y) + half, slice_rgb.planes[0].row(y), half);
       }
+      picker.draw(shown_frame, width, frame_on_right());
       if (help_shown) draw_help(shown_frame);
       draw_status(editor, shown_frame);
       dirty = false;
@@ -427,6 +480,8 @@ Command add_preview_command(CLI::App& app) {
   sub->add_option("--surfaces", args->surfaces_file, "surface file to edit instead of planes (docs/formats.md)");
   sub->add_option("--save-surfaces", args->save_surfaces,
                   "where p saves the edited surface file (default preview.surfaces.toml)");
+  sub->add_option("--save-seeds", args->save_seeds,
+                  "where p saves the boxes dragged on a frame, for stfx segment --seeds (default preview.seeds)");
   sub->add_flag("--force", args->force, "let p overwrite a save file that already exists");
   sub->add_flag("--fullscreen", args->fullscreen, "fullscreen on the desktop");
   add_threads_option(*sub, args->threads, "worker threads (default: all cores)");

@@ -2,6 +2,8 @@
 // chosen object's spatio-temporal object as a mask (segment/segment.h: the
 // difference method, with a panning camera's motion compensated), written as a grey video, image
 // sequence, .y4m or raw (+ .id) volume, 255 where the object is.
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -12,6 +14,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "core/interrupt.h"
+#include "core/text_file.h"
 #include "io/format.h"
 #include "io/load.h"
 #include "segment/segment.h"
@@ -27,6 +30,7 @@ struct SegmentArguments {
   std::vector<std::string> points;
   std::vector<std::string> exclude_boxes;
   std::vector<std::string> exclude_points;
+  std::string seeds_file;
   int threshold = 25;
   std::string camera = "auto";
   std::string plate_frames;
@@ -36,6 +40,9 @@ struct SegmentArguments {
   int threads = 0;
   InputArguments in;
 };
+
+// A seeds file holds a handful of lines (stfx preview writes one a box).
+constexpr std::uint64_t kSeedsFileLimit = 1U << 20;
 
 Result<std::vector<Seed>> parse_seeds(const SegmentArguments& args) {
   std::vector<Seed> seeds;
@@ -50,8 +57,18 @@ Result<std::vector<Seed>> parse_seeds(const SegmentArguments& args) {
       seeds.push_back(*seed);
     }
   }
-  if (args.boxes.empty() && args.points.empty()) {
-    return bad_input("no object chosen: give --box 'x,y,w,h@t' or --point 'x,y@t'");
+  if (!args.seeds_file.empty()) {
+    auto text = read_text_file(args.seeds_file, kSeedsFileLimit, "a seeds file");
+    if (!text) return text.error();
+    auto from_file = parse_seeds_file(args.seeds_file, *text);
+    if (!from_file) return from_file.error();
+    seeds.insert(seeds.end(), from_file->begin(), from_file->end());
+  }
+  if (std::none_of(seeds.begin(), seeds.end(), [](const Seed& s) { return s.positive; })) {
+    return bad_input(args.seeds_file.empty()
+                         ? "no object chosen: give --box 'x,y,w,h@t' or --point 'x,y@t'"
+                         : "no object chosen: give --box 'x,y,w,h@t' or --point 'x,y@t', or a --box or --point line in " +
+                               escape_for_message(args.seeds_file));
   }
   return seeds;
 }
@@ -151,6 +168,8 @@ Command add_segment_command(CLI::App& app) {
   sub->add_option("--point", args->points, "the object: a point 'x,y@t' on it")->allow_extra_args(false);
   sub->add_option("--exclude-box", args->exclude_boxes, "not the object: a box 'x,y,w,h@t'")->allow_extra_args(false);
   sub->add_option("--exclude-point", args->exclude_points, "not the object: a point 'x,y@t'")->allow_extra_args(false);
+  sub->add_option("--seeds", args->seeds_file,
+                  "a seeds file: one --box, --point, --exclude-box or --exclude-point a line (stfx preview saves one)");
   sub->add_option("--threshold", args->threshold, "levels a pixel differs from the clean plate to move (default 25)");
   sub->add_option(
       "--camera", args->camera,

@@ -107,4 +107,46 @@ Result<void> check_seeds(const std::vector<Seed>& seeds, const SeedClip& clip) {
   return {};
 }
 
+std::string seeds_file_text(const std::vector<Seed>& seeds) {
+  std::string text = "# stfx seeds: one a line, as stfx segment's options (stfx segment --seeds FILE)\n";
+  for (const Seed& seed : seeds) {
+    const bool box = seed.kind == Seed::Kind::Box;
+    text += seed.positive ? (box ? "--box " : "--point ") : (box ? "--exclude-box " : "--exclude-point ");
+    text += std::to_string(seed.x) + "," + std::to_string(seed.y);
+    if (box) text += "," + std::to_string(seed.width) + "," + std::to_string(seed.height);
+    text += "@" + std::to_string(seed.frame) + "\n";
+  }
+  return text;
+}
+
+Result<std::vector<Seed>> parse_seeds_file(const std::string& path, std::string_view text) {
+  std::vector<Seed> seeds;
+  std::size_t line_number = 0;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string line(text.substr(start, end - start));
+    start = end + 1;
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::size_t first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    line = line.substr(first, line.find_last_not_of(" \t") + 1 - first);
+    const std::string where = escape_for_message(path) + ":" + std::to_string(line_number) + ": ";
+    const std::size_t space = line.find_first_of(" \t");
+    const std::string option = line.substr(0, space);
+    if (option != "--box" && option != "--point" && option != "--exclude-box" && option != "--exclude-point") {
+      return bad_input(where + "'" + escape_for_message(option) +
+                       "' is not a seed (expected --box, --point, --exclude-box or --exclude-point and its text)");
+    }
+    const std::string value =
+        space == std::string::npos ? "" : line.substr(line.find_first_not_of(" \t", space));
+    auto seed = parse_seed(option, value);
+    if (!seed) return bad_input(where + seed.error().message);
+    seeds.push_back(std::move(*seed));
+  }
+  return seeds;
+}
+
 }  // namespace stfx

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/result.h"
@@ -50,5 +51,14 @@ std::string escape_for_message(const std::string& text);
 
 // All seeds of a command: at least one positive, each checked.
 Result<void> check_seeds(const std::vector<Seed>& seeds, const SeedClip& clip);
+
+// A seeds file (what `stfx preview` saves, `stfx segment --seeds` reads):
+// one seed a line as its command-line option and text, e.g.
+//   --box 120,80,40,60@20
+//   --exclude-point 10,12@20
+// with blank lines and lines starting with # ignored.
+std::string seeds_file_text(const std::vector<Seed>& seeds);
+// The seeds of a file's text; a bad line is BadInput "PATH:LINE: problem".
+Result<std::vector<Seed>> parse_seeds_file(const std::string& path, std::string_view text);
 
 }  // namespace stfx
