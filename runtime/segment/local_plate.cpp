@@ -26,10 +26,14 @@ PlateSampler::PlateSampler(const VolumeView& volume, std::span<const std::uint8_
       stride_(std::max(1, stride)),
       from_frame_(static_cast<std::size_t>(volume.depth), identity_homography()),
       shift_(static_cast<std::size_t>(volume.depth), PixelShift{}) {
-  // A fixed camera with stride 1: each pixel's blocked frames, where they
-  // are one run (an object passes once), let a point find its free frames
-  // without visiting the run (sample_fixed()).
-  if (!motion.fixed() || blocked.empty() || stride_ != 1) return;
+  // With stride 1, each pixel's (or scene point's) blocked frames, where
+  // they are one run (an object passes once), let a point find its free
+  // frames without visiting the run (sample_runs()).
+  if (blocked.empty() || stride_ != 1) return;
+  if (!motion.fixed()) {
+    build_mosaic(motion);
+    return;
+  }
   const std::size_t pixels = static_cast<std::size_t>(volume.width) * volume.height;
   first_blocked_.assign(pixels, -1);
   last_blocked_.assign(pixels, -1);
@@ -48,8 +52,73 @@ PlateSampler::PlateSampler(const VolumeView& volume, std::span<const std::uint8_
   }
 }
 
-bool PlateSampler::sample_fixed(int x, int y, std::uint8_t* value) const {
-  const std::size_t p = static_cast<std::size_t>(y) * volume_.width + x;
+void PlateSampler::build_mosaic(const CameraMotion& motion) {
+  const int w = volume_.width;
+  const int h = volume_.height;
+  double lo_x = 0;
+  double lo_y = 0;
+  double hi_x = w - 1;
+  double hi_y = h - 1;
+  for (const Homography& to_reference : motion.to_reference) {
+    for (const auto& [cx, cy] : {std::pair{0, 0}, {w - 1, 0}, {0, h - 1}, {w - 1, h - 1}}) {
+      const MappedPoint m = map_point(to_reference, cx, cy);
+      if (!(std::abs(m.x) < 1e6 && std::abs(m.y) < 1e6)) return;  // a degenerate motion: no mosaic
+      lo_x = std::min(lo_x, m.x);
+      lo_y = std::min(lo_y, m.y);
+      hi_x = std::max(hi_x, m.x);
+      hi_y = std::max(hi_y, m.y);
+    }
+  }
+  mosaic_x0_ = static_cast<int>(std::floor(lo_x)) - 1;
+  mosaic_y0_ = static_cast<int>(std::floor(lo_y)) - 1;
+  mosaic_w_ = static_cast<int>(std::ceil(hi_x)) + 2 - mosaic_x0_;
+  mosaic_h_ = static_cast<int>(std::ceil(hi_y)) + 2 - mosaic_y0_;
+  const auto pixels = static_cast<std::size_t>(w) * h;
+  const auto cells = static_cast<std::size_t>(mosaic_w_) * mosaic_h_;
+  // A long pan or a zoom makes the union large: beyond 4 frames' worth, each
+  // point visits its frames one by one instead.
+  if (cells > 4 * pixels) {
+    mosaic_w_ = mosaic_h_ = 0;
+    return;
+  }
+  first_blocked_.assign(cells, -1);
+  last_blocked_.assign(cells, -1);
+  one_run_.assign(cells, 1);
+  for (int t = 0; t < volume_.depth; ++t) {
+    const std::uint8_t* frame = blocked_.data() + pixels * static_cast<std::size_t>(t);
+    const Homography& m = motion.to_reference[static_cast<std::size_t>(t)];
+    for (int y = 0; y < h; ++y) {
+      const std::uint8_t* row = frame + static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < w; ++x) {
+        if (row[x] == 0) continue;
+        const MappedPoint r = map_point(m, x, y);
+        const auto cx = static_cast<std::size_t>(std::floor(r.x + 0.5) - mosaic_x0_);
+        const auto cy = static_cast<std::size_t>(std::floor(r.y + 0.5) - mosaic_y0_);
+        const std::size_t p = cy * static_cast<std::size_t>(mosaic_w_) + cx;
+        if (first_blocked_[p] < 0) {
+          first_blocked_[p] = t;
+        } else if (last_blocked_[p] < t - 1) {
+          one_run_[p] = 0;
+        }
+        last_blocked_[p] = t;
+      }
+    }
+  }
+}
+
+bool PlateSampler::mosaic_index(int x, int y, std::size_t& index) const {
+  if (mosaic_w_ == 0) return false;
+  const MappedPoint r = map_point(to_reference_, x, y);
+  const double cx = std::floor(r.x + 0.5) - mosaic_x0_;
+  const double cy = std::floor(r.y + 0.5) - mosaic_y0_;
+  if (!(cx >= 0 && cy >= 0 && cx < mosaic_w_ && cy < mosaic_h_)) return false;
+  index = static_cast<std::size_t>(cy) * static_cast<std::size_t>(mosaic_w_) + static_cast<std::size_t>(cx);
+  return true;
+}
+
+bool PlateSampler::sample_runs(int x, int y, std::size_t run, std::uint8_t* value) const {
+  const std::size_t p = run;
+  const bool moving = !motion_->fixed();
   const int a = first_blocked_[p];
   const int b = last_blocked_[p];
   const int depth = volume_.depth;
@@ -66,14 +135,25 @@ bool PlateSampler::sample_fixed(int x, int y, std::uint8_t* value) const {
   while (found < samples_ && (below >= 0 || above < depth)) {
     const bool take_below = below >= 0 && (above >= depth || frame_ - below <= above - frame_);
     const int j = take_below ? below : above;
-    const std::uint8_t* voxel = volume_.frames[j] + offset;
-    for (int c = 0; c < channels; ++c) found_values[c][found] = voxel[c];
-    ++found;
     if (take_below) {
       below = free_below(below - 1);
     } else {
       above = free_above(above + 1);
     }
+    if (moving) {
+      // The mosaic's runs are rounded in frame 0's pixels: the frame's own
+      // mask has the last word (and the point may lie outside that frame).
+      double qx = 0;
+      double qy = 0;
+      if (!free_at(j, x, y, qx, qy)) continue;
+      std::array<std::uint8_t, kMostChannels> read{};
+      read_at(j, qx, qy, read.data());
+      for (int c = 0; c < channels; ++c) found_values[c][found] = read[c];
+    } else {
+      const std::uint8_t* voxel = volume_.frames[j] + offset;
+      for (int c = 0; c < channels; ++c) found_values[c][found] = voxel[c];
+    }
+    ++found;
   }
   if (found == 0) return false;
   for (int c = 0; c < channels; ++c) value[c] = lower_median(found_values[c], found);
@@ -83,6 +163,7 @@ bool PlateSampler::sample_fixed(int x, int y, std::uint8_t* value) const {
 void PlateSampler::begin_frame(int k) {
   frame_ = k;
   if (motion_->fixed()) return;
+  to_reference_ = motion_->to_reference[static_cast<std::size_t>(k)];
   for (int j = 0; j < volume_.depth; ++j) {
     from_frame_[static_cast<std::size_t>(j)] = motion_->between(k, j);
     shift_[static_cast<std::size_t>(j)] =
@@ -105,8 +186,10 @@ bool PlateSampler::free_at(int j, int x, int y, double& qx, double& qy) const {
   if (!(qx >= 0 && qy >= 0 && qx <= w - 1 && qy <= h - 1)) return false;
   if (blocked_.empty()) return true;
   const std::size_t pixels = static_cast<std::size_t>(w) * h;
-  const auto nx = static_cast<std::size_t>(std::lround(qx));
-  const auto ny = static_cast<std::size_t>(std::lround(qy));
+  // Nearest pixel; qx, qy >= 0 here, so adding a half and truncating rounds
+  // (half up) without a libm call per visit.
+  const auto nx = static_cast<std::size_t>(qx + 0.5);  // NOLINT(bugprone-incorrect-roundings): never negative
+  const auto ny = static_cast<std::size_t>(qy + 0.5);  // NOLINT(bugprone-incorrect-roundings): never negative
   return blocked_[pixels * static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(w) + nx] == 0;
 }
 
@@ -114,26 +197,30 @@ void PlateSampler::read_at(int j, double qx, double qy, std::uint8_t* out) const
   const std::uint8_t* frame = volume_.frames[j];
   const int channels = volume_.channels;
   if (shift_[static_cast<std::size_t>(j)]) {
-    const std::uint8_t* voxel =
-        frame + volume_.voxel_offset(static_cast<int>(std::lround(qx)), static_cast<int>(std::lround(qy)));
+    // Whole-pixel positions inside the frame (>= 0): + 0.5 and truncation round.
+    const std::uint8_t* voxel = frame + volume_.voxel_offset(static_cast<int>(qx + 0.5),   // NOLINT
+                                                             static_cast<int>(qy + 0.5));  // NOLINT
     for (int c = 0; c < channels; ++c) out[c] = voxel[c];
     return;
   }
-  const auto [x0, y0, x1, y1, fx, fy] = linear_taps(qx, qy, volume_.width, volume_.height);
+  const auto [x0, y0, x1, y1, fx_wide, fy_wide] = linear_taps(qx, qy, volume_.width, volume_.height);
+  const auto fx = static_cast<float>(fx_wide);  // 8-bit values: float weights suffice
+  const auto fy = static_cast<float>(fy_wide);
   const std::uint8_t* a = frame + volume_.voxel_offset(x0, y0);
   const std::uint8_t* b = frame + volume_.voxel_offset(x1, y0);
   const std::uint8_t* c0 = frame + volume_.voxel_offset(x0, y1);
   const std::uint8_t* c1 = frame + volume_.voxel_offset(x1, y1);
   for (int c = 0; c < channels; ++c) {
-    const double top = a[c] + (b[c] - a[c]) * fx;
-    const double bottom = c0[c] + (c1[c] - c0[c]) * fx;
-    out[c] = static_cast<std::uint8_t>(std::lround(top + (bottom - top) * fy));
+    const float top = a[c] + (b[c] - a[c]) * fx;
+    const float bottom = c0[c] + (c1[c] - c0[c]) * fx;
+    out[c] = static_cast<std::uint8_t>(top + (bottom - top) * fy + 0.5F);  // NOLINT(bugprone-incorrect-roundings): >= 0
   }
 }
 
 bool PlateSampler::sample(int x, int y, std::uint8_t* value) const {
-  if (!one_run_.empty() && one_run_[static_cast<std::size_t>(y) * volume_.width + x] != 0) {
-    return sample_fixed(x, y, value);
+  if (!one_run_.empty()) {
+    std::size_t run = static_cast<std::size_t>(y) * volume_.width + x;
+    if ((motion_->fixed() || mosaic_index(x, y, run)) && one_run_[run] != 0) return sample_runs(x, y, run, value);
   }
   const int channels = volume_.channels;
   const int depth = volume_.depth;
@@ -179,7 +266,8 @@ std::size_t PlateSampler::sample_points(std::span<const Point> points, std::uint
   const std::size_t n = points.size();
   const int channels = volume_.channels;
   if (!one_run_.empty()) {
-    // A fixed camera: point by point, each at the cost of its samples.
+    // Runs to jump (a fixed camera, a moving one's mosaic): point by point,
+    // each at the cost of its samples.
     std::size_t missing = 0;
 #pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) reduction(+ : missing)
     for (std::size_t i = 0; i < n; ++i) {
@@ -194,12 +282,16 @@ std::size_t PlateSampler::sample_points(std::span<const Point> points, std::uint
   if (pending_.size() < n) pending_.resize(n);
   const int depth = volume_.depth;
   const int reach = depth / stride_ + 1;
-  const int parts = std::max(1, threads);
-#pragma omp parallel for schedule(static, 1) num_threads(parts)
-  for (int part = 0; part < parts; ++part) {
-    // Each thread its own slice of the points, all frames.
-    const std::size_t first = n * static_cast<std::size_t>(part) / parts;
-    const std::size_t end = n * static_cast<std::size_t>(part + 1) / parts;
+  // Chunks of points handed out as threads free up: how many frames a point
+  // needs to visit varies along the object (where it stood long, many), so
+  // equal halves left one thread waiting.
+  constexpr std::size_t kChunk = 1024;
+  const auto parts = static_cast<std::int64_t>((n + kChunk - 1) / kChunk);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, threads))
+  for (std::int64_t part = 0; part < parts; ++part) {
+    // Each chunk its own slice of the points, all frames.
+    const std::size_t first = static_cast<std::size_t>(part) * kChunk;
+    const std::size_t end = std::min(n, first + kChunk);
     std::size_t left = end - first;
     for (std::size_t i = 0; i < left; ++i) {
       pending_[first + i] = static_cast<std::uint32_t>(first + i);

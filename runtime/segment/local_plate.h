@@ -65,7 +65,15 @@ class PlateSampler {
   int frame_ = 0;
   std::vector<Homography> from_frame_;            // between(frame_, j) for every j
   std::vector<std::optional<PixelShift>> shift_;  // the same as a whole-pixel shift, where it is one
-  bool sample_fixed(int x, int y, std::uint8_t* value) const;
+  // Visits only the frames outside the blocked run at `run` (a pixel of a
+  // fixed camera, a point of the moving camera's mosaic), nearest first; a
+  // moving camera still checks each frame it takes (free_at()).
+  bool sample_runs(int x, int y, std::size_t run, std::uint8_t* value) const;
+  // The moving camera's mosaic: the blocked runs per scene point, in frame
+  // 0's coordinates (to_reference), over the frames' union.
+  void build_mosaic(const CameraMotion& motion);
+  // The mosaic index of (x, y) of the frame; false outside it or without one.
+  [[nodiscard]] bool mosaic_index(int x, int y, std::size_t& index) const;
   // Where (x, y) of the frame lies in frame j (qx, qy); false when outside
   // frame j or not free there.
   bool free_at(int j, int x, int y, double& qx, double& qy) const;
@@ -73,9 +81,17 @@ class PlateSampler {
   // whole-pixel shift away, else linear.
   void read_at(int j, double qx, double qy, std::uint8_t* out) const;
 
-  std::vector<int> first_blocked_;  // fixed camera: each pixel's first and last blocked frame (-1: none)
+  // Each pixel's (fixed camera) or scene point's (moving camera's mosaic)
+  // first and last blocked frame (-1: none), and 1 where the blocked frames
+  // are one run; empty when neither applies.
+  std::vector<int> first_blocked_;
   std::vector<int> last_blocked_;
-  std::vector<std::uint8_t> one_run_;   // 1 where the blocked frames are one run (empty: not fixed)
+  std::vector<std::uint8_t> one_run_;
+  int mosaic_x0_ = 0;  // the moving camera's mosaic: its top left in reference pixels, and size
+  int mosaic_y0_ = 0;
+  int mosaic_w_ = 0;
+  int mosaic_h_ = 0;
+  Homography to_reference_{};           // the frame's (begin_frame) to the mosaic's coordinates
   std::vector<std::uint8_t> gathered_;  // sample_points' scratch: kMostSamples x channels per point
   std::vector<std::uint8_t> counts_;
   std::vector<std::uint32_t> pending_;

@@ -242,27 +242,47 @@ void ObjectCompositor::paste(int source, int k, float opacity, std::uint8_t* out
     if (px < box.x || py < box.y || px >= box.x + box.width || py >= box.y + box.height) return 0;
     return alpha[static_cast<std::size_t>(py - box.y) * box.width + (px - box.x)];
   };
+  const Homography& m = to_source;
 #pragma omp parallel for schedule(static) num_threads(std::max(1, options_.threads))
   for (int y = y_first; y <= y_last; ++y) {
-    for (int x = x_first; x <= x_last; ++x) {
-      const auto [qx, qy] = map_point(to_source, x, y);
+    // Along a row the homography's numerators and denominator grow by a
+    // constant per pixel: one division a pixel, no products.
+    double num_x = m[0] * x_first + m[1] * y + m[2];
+    double num_y = m[3] * x_first + m[4] * y + m[5];
+    double den = m[6] * x_first + m[7] * y + m[8];
+    for (int x = x_first; x <= x_last; ++x, num_x += m[0], num_y += m[3], den += m[6]) {
+      const double qx = num_x / den;
+      const double qy = num_y / den;
       if (!(qx >= 0 && qy >= 0 && qx <= w - 1 && qy <= h - 1)) continue;
-      const auto [x0, y0, x1, y1, fx, fy] = linear_taps(qx, qy, w, h);
-      const auto lerp = [&](double a, double b, double c, double d) {
-        const double top = a + (b - a) * fx;
+      const auto [x0, y0, x1, y1, fx_wide, fy_wide] = linear_taps(qx, qy, w, h);
+      // Weights in float: 8-bit values blended, the double's digits buy nothing.
+      const auto fx = static_cast<float>(fx_wide);
+      const auto fy = static_cast<float>(fy_wide);
+      const auto lerp = [&](float a, float b, float c, float d) {
+        const float top = a + (b - a) * fx;
         return top + (c + (d - c) * fx - top) * fy;
       };
-      const double a = lerp(alpha_at(x0, y0), alpha_at(x1, y0), alpha_at(x0, y1), alpha_at(x1, y1));
+      // The four alpha taps: straight from the cache when all lie in its box.
+      float a = 0;
+      if (x0 >= box.x && y0 >= box.y && x1 < box.x + box.width && y1 < box.y + box.height) {
+        const std::uint8_t* top = alpha + static_cast<std::size_t>(y0 - box.y) * box.width + (x0 - box.x);
+        const std::uint8_t* bottom = top + (y1 - y0) * box.width;
+        if ((top[0] | top[x1 - x0] | bottom[0] | bottom[x1 - x0]) == 0) continue;
+        a = lerp(top[0], top[x1 - x0], bottom[0], bottom[x1 - x0]);
+      } else {
+        a = static_cast<float>(lerp(static_cast<float>(alpha_at(x0, y0)), static_cast<float>(alpha_at(x1, y0)),
+                                    static_cast<float>(alpha_at(x0, y1)), static_cast<float>(alpha_at(x1, y1))));
+      }
       if (a <= 0) continue;
       std::uint8_t* pixel = out + (static_cast<std::size_t>(y) * w + x) * channels;
-      const float weight = static_cast<float>(a / 255.0) * opacity;
+      const float weight = a / 255.0F * opacity;
       const std::uint8_t* v00 = frame + volume_.voxel_offset(x0, y0);
       const std::uint8_t* v10 = frame + volume_.voxel_offset(x1, y0);
       const std::uint8_t* v01 = frame + volume_.voxel_offset(x0, y1);
       const std::uint8_t* v11 = frame + volume_.voxel_offset(x1, y1);
       for (int c = 0; c < channels; ++c) {
-        const double value = lerp(v00[c], v10[c], v01[c], v11[c]);
-        const auto rounded = static_cast<std::uint8_t>(value + 0.5);  // NOLINT(bugprone-incorrect-roundings)
+        const float value = lerp(v00[c], v10[c], v01[c], v11[c]);
+        const auto rounded = static_cast<std::uint8_t>(value + 0.5F);  // NOLINT(bugprone-incorrect-roundings)
         pixel[c] = blend(rounded, pixel[c], weight);
       }
     }
