@@ -102,6 +102,56 @@ TEST(Segment, ABoxFollowsItsObjectUntilItLeavesAndNeverTakesTheOther) {
   }
 }
 
+// A change the object leaves behind (a patch under its path that turns
+// bright as it passes, frames 8..25: a highlight, a bag put down) touches
+// the tube once; it must leave the tube once the object is far from it,
+// not ride along in every later frame. A wider frame and a faster square
+// (4 pixels a frame) than the scene above.
+TEST(Segment, AChangeLeftBehindLeavesTheTubeOnceTheObjectIsFar) {
+  constexpr int kWide = 160;
+  const auto left = [](int t) { return 10 + 4 * t; };
+  const auto in_square = [&](int x, int y, int t) { return x >= left(t) && x < left(t) + kSide && y >= 2 && y < 22; };
+  const auto in_patch = [](int x, int y) { return x >= 40 && x < 52 && y >= 22 && y < 28; };
+  for (const int channels : {1, 3}) {
+    MemoryBudget budget(std::uint64_t{1} << 30);
+    Volume volume = std::move(Volume::create({kWide, kH, channels}, kFrames, budget, "scene").value());
+    std::vector<std::uint8_t> frame(static_cast<std::size_t>(kWide) * kH * channels);
+    for (int t = 0; t < kFrames; ++t) {
+      for (int y = 0; y < kH; ++y) {
+        for (int x = 0; x < kWide; ++x) {
+          std::uint8_t v = background(x, y);
+          if (t >= 8 && t <= 25 && in_patch(x, y)) v = 250;
+          if (in_square(x, y, t)) v = texture(x - left(t), y);
+          for (int c = 0; c < channels; ++c) frame[(static_cast<std::size_t>(y) * kWide + x) * channels + c] = v;
+        }
+      }
+      volume.push(frame.data());
+    }
+    auto mask = segment_object(volume.view(), seeds_of({{"--box", "20,4,16,16@2"}}), {}, budget);
+    ASSERT_TRUE(mask) << mask.error().message;
+    int taken = 0;  // frames the patch was in the tube (while the square was near it)
+    for (int t = 8; t <= 25; ++t) {
+      int of_patch = 0;
+      int of_square = 0;
+      for (int y = 0; y < kH; ++y) {
+        for (int x = 0; x < kWide; ++x) {
+          const bool got = mask->frame(t)[y * kWide + x] != 0;
+          of_patch += got && in_patch(x, y) ? 1 : 0;
+          of_square += got && in_square(x, y, t) ? 1 : 0;
+        }
+      }
+      EXPECT_GE(of_square, kSide * kSide * 9 / 10) << "frame " << t << ", " << channels << " channels";
+      // From frame 19 the square's box is more than 32 pixels from the patch's.
+      if (t >= 19) {
+        EXPECT_EQ(of_patch, 0) << "frame " << t << ", " << channels << " channels";
+      } else if (of_patch > 0) {
+        ++taken;
+      }
+    }
+    EXPECT_GT(taken, 0) << "the scene must put the patch in the tube while the square is near";
+  }
+}
+
 TEST(Segment, ANegativeSeedKeepsAnObjectOut) {
   const Volume volume = scene(1);
   MemoryBudget budget(std::uint64_t{1} << 30);

@@ -179,6 +179,33 @@ void drop_specks(const cv::Mat& stats, std::vector<std::uint8_t>& chosen) {
   }
 }
 
+// Unchooses components whose box lies more than kDetached pixels from the
+// largest chosen one's box. A change the object caused once (a highlight on
+// a table top as it passed) stays in the difference after it has walked on,
+// and the frame-to-frame reach would keep it in the tube for good; parts of
+// the object split by a thin occluder stay within that distance.
+constexpr int kDetached = 32;
+void drop_detached(const cv::Mat& stats, std::vector<std::uint8_t>& chosen) {
+  int largest = -1;
+  for (std::size_t k = 1; k < chosen.size(); ++k) {
+    if (chosen[k] == 0) continue;
+    if (largest < 0 ||
+        stats.at<int>(static_cast<int>(k), cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA)) {
+      largest = static_cast<int>(k);
+    }
+  }
+  if (largest < 0) return;
+  const auto box_of = [&](int k) {
+    return cv::Rect(stats.at<int>(k, cv::CC_STAT_LEFT), stats.at<int>(k, cv::CC_STAT_TOP),
+                    stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT));
+  };
+  const cv::Rect main = box_of(largest);
+  const cv::Rect near(main.x - kDetached, main.y - kDetached, main.width + 2 * kDetached, main.height + 2 * kDetached);
+  for (std::size_t k = 1; k < chosen.size(); ++k) {
+    if (chosen[k] != 0 && (box_of(static_cast<int>(k)) & near).empty()) chosen[k] = 0;
+  }
+}
+
 // The labels `chosen` marks, as 255 in `mask`; how many were chosen.
 int paint(const cv::Mat& labels, const std::vector<std::uint8_t>& chosen, cv::Mat& mask) {
   for (int y = 0; y < labels.rows; ++y) {
@@ -253,6 +280,7 @@ Result<void> link_tube(const VolumeView& volume, const PlateAt& plate_at, const 
       count = cv::connectedComponentsWithStats(fg, labels, stats, centroids, 8, CV_32S);
       chosen = labels_reached(labels, count, reach);
       drop_specks(stats, chosen);
+      drop_detached(stats, chosen);
       strike_negatives(t, chosen);
       cv::Mat here = mask_of(t);
       if (paint(labels, chosen, here) == 0) break;  // occluded or gone: the tube ends
