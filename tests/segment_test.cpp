@@ -6,6 +6,7 @@
 // gone (the tube ends, it does not jump to B). Bad seeds are BadInput.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -149,6 +150,78 @@ TEST(Segment, AChangeLeftBehindLeavesTheTubeOnceTheObjectIsFar) {
       }
     }
     EXPECT_GT(taken, 0) << "the scene must put the patch in the tube while the square is near";
+  }
+}
+
+// A colour square with a cast shadow (the floor darkened evenly to 0.7 in
+// every channel, sharp where it meets the square, over a 14-pixel penumbra
+// elsewhere) below it, or the light it throws there (1.25), moving with
+// it: with shadows as background (the default) the patch's core is not in
+// the mask; with --shadows object it is.
+TEST(Segment, CastShadowsAndThrownLightAreBackgroundUnlessAsked) {
+  constexpr int kWide = 160;
+  constexpr int kTall = 80;
+  constexpr int kRamp = 14;
+  const auto left = [](int t) { return 20 + 2 * t; };
+  const auto in_square = [&](int x, int y, int t) { return x >= left(t) && x < left(t) + kSide && y >= 8 && y < 28; };
+  // How far inside the patch below the square (x left - 14 .. left + 34,
+  // y 28 .. 70) a pixel is, 0..1 over the penumbra (none along the top).
+  const auto inside = [&](int x, int y, int t) {
+    if (y < 28) return 0.0F;
+    const int d = std::min({x - (left(t) - kRamp), left(t) + kSide + kRamp - 1 - x, 69 - y});
+    return std::clamp(static_cast<float>(d) / kRamp, 0.0F, 1.0F);
+  };
+  // The core: the full darkening, beyond the 7x7 texture window's reach of
+  // the square (whose contact edge reads as texture, so belongs to it).
+  const auto in_core = [&](int x, int y, int t) { return y >= 28 + 4 && inside(x, y, t) >= 1.0F; };
+  for (const float darkening : {0.7F, 1.25F}) {
+    MemoryBudget budget(std::uint64_t{1} << 30);
+    Volume volume = std::move(Volume::create({kWide, kTall, 3}, kFrames, budget, "scene").value());
+    std::vector<std::uint8_t> frame(static_cast<std::size_t>(kWide) * kTall * 3);
+    for (int t = 0; t < kFrames; ++t) {
+      for (int y = 0; y < kTall; ++y) {
+        for (int x = 0; x < kWide; ++x) {
+          // A warm, lightly textured floor.
+          const float base = 110.0F + static_cast<float>((x * 7 + y * 13) % 17);
+          const float scale = 1.0F + (darkening - 1.0F) * inside(x, y, t);
+          const float rgb[3] = {base * 1.2F * scale, base * scale, base * 0.7F * scale};
+          std::uint8_t* p = frame.data() + (static_cast<std::size_t>(y) * kWide + x) * 3;
+          for (int c = 0; c < 3; ++c) p[c] = static_cast<std::uint8_t>(std::min(255.0F, rgb[c] + 0.5F));
+          if (in_square(x, y, t)) {  // a blue, strongly textured square
+            p[0] = static_cast<std::uint8_t>(20 + (x - left(t)) * 9 % 60);
+            p[1] = static_cast<std::uint8_t>(40 + y * 11 % 70);
+            p[2] = static_cast<std::uint8_t>(200 + (x + y) % 50);
+          }
+        }
+      }
+      volume.push(frame.data());
+    }
+    for (const bool shadows_are_background : {true, false}) {
+      SegmentOptions options;
+      options.shadows_are_background = shadows_are_background;
+      auto mask = segment_object(volume.view(), seeds_of({{"--box", "64,12,12,12@20"}}), options, budget);
+      ASSERT_TRUE(mask) << mask.error().message;
+      for (int t = 10; t <= 40; t += 10) {
+        int square = 0;
+        int core = 0;
+        int cores = 0;
+        for (int y = 0; y < kTall; ++y) {
+          for (int x = 0; x < kWide; ++x) {
+            const bool got = mask->frame(t)[y * kWide + x] != 0;
+            square += got && in_square(x, y, t) ? 1 : 0;
+            core += got && in_core(x, y, t) ? 1 : 0;
+            cores += in_core(x, y, t) ? 1 : 0;
+          }
+        }
+        const std::string what = std::string(darkening < 1 ? "shadow" : "light") + ", frame " + std::to_string(t);
+        EXPECT_GE(square, kSide * kSide * 9 / 10) << what;
+        if (shadows_are_background) {
+          EXPECT_EQ(core, 0) << what << ": background";
+        } else {
+          EXPECT_GE(core, cores * 9 / 10) << what << ": --shadows object keeps it";
+        }
+      }
+    }
   }
 }
 

@@ -65,10 +65,11 @@ Result<std::vector<Seed>> parse_seeds(const SegmentArguments& args) {
     seeds.insert(seeds.end(), from_file->begin(), from_file->end());
   }
   if (std::none_of(seeds.begin(), seeds.end(), [](const Seed& s) { return s.positive; })) {
-    return bad_input(args.seeds_file.empty()
-                         ? "no object chosen: give --box 'x,y,w,h@t' or --point 'x,y@t'"
-                         : "no object chosen: give --box 'x,y,w,h@t' or --point 'x,y@t', or a --box or --point line in " +
-                               escape_for_message(args.seeds_file));
+    return bad_input(
+        args.seeds_file.empty()
+            ? "no object chosen: give --box 'x,y,w,h@t' or --point 'x,y@t'"
+            : "no object chosen: give --box 'x,y,w,h@t' or --point 'x,y@t', or a --box or --point line in " +
+                  escape_for_message(args.seeds_file));
   }
   return seeds;
 }
@@ -178,8 +179,9 @@ Command add_segment_command(CLI::App& app) {
                   "A:B: frames without the object, the first clean plate's (fixed camera; for an object that stays "
                   "still most of the clip)");
   sub->add_option("--shadows", args->shadows,
-                  "background (default, colour clips: evenly darkened places that add no texture are shadows, not "
-                  "the object) | object (a cast shadow is part of it; also for a plain grey object on white)");
+                  "background (default, colour clips: evenly darkened or lightened places that add no texture are "
+                  "shadows or thrown light, not the object) | object (they are part of it; also for a plain grey "
+                  "object on white)");
   sub->add_flag("--no-refine", args->no_refine, "skip GrabCut's refinement of each frame's edges (colour clips)");
   sub->add_option("--frames", args->frames, "input frames A:B (A to B-1); seeds count frames from A");
   sub->add_flag("--force", args->force, "overwrite an existing output");

@@ -53,9 +53,13 @@ float exposure_gain(const VolumeView& volume, const Image& plate, int t) {
 // adds no texture of its own (its local deviation at most the plate's
 // scaled by that ratio, plus kShadowGrain) is a cast shadow, not an object:
 // the chromaticity test of shadow detectors, with a texture test that keeps
-// a knitted grey jumper in front of a white wall.
+// a knitted grey jumper in front of a white wall. The same test with the
+// plate lightened evenly (kLightFaintest..kLightBrightest) takes the light
+// an object throws on a wall or floor (a pale cardigan in a sunlit room).
 constexpr float kShadowDarkest = 0.3F;
 constexpr float kShadowLightest = 0.95F;
+constexpr float kLightFaintest = 1.05F;
+constexpr float kLightBrightest = 1.8F;
 constexpr float kShadowSpread = 0.15F;
 constexpr float kShadowGrain = 4.0F;
 
@@ -68,7 +72,9 @@ bool shadow(const std::uint8_t* voxel, const std::uint8_t* background, float gai
     lowest = std::min(lowest, ratio);
     highest = std::max(highest, ratio);
   }
-  return lowest >= kShadowDarkest && highest <= kShadowLightest && highest - lowest <= kShadowSpread &&
+  const bool darker = lowest >= kShadowDarkest && highest <= kShadowLightest;
+  const bool lighter = lowest >= kLightFaintest && highest <= kLightBrightest;
+  return (darker || lighter) && highest - lowest <= kShadowSpread &&
          deviation <= highest * gain * plate_deviation + kShadowGrain;
 }
 
