@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 
 #include "live/visitor_effect.h"
 #include "live_fixtures.h"
@@ -283,6 +284,30 @@ TEST(VisitorEffect, EveryModeIsTheSameOnOneAndTwoThreadsAndResetForgetsEverythin
     const PresenceSnapshot nobody;
     one.frame(19, 1, &nobody);
     EXPECT_EQ(one.out.planes[0].pixels, one.inputs.back().planes[0].pixels) << static_cast<int>(mode);
+  }
+}
+
+// A misbehaving presence source (positions not a number, infinite or far
+// outside, a box size not a number) neither crashes the effect nor paints
+// anything.
+TEST(VisitorEffect, HostileVisitorPositionsPaintNothing) {
+  for (VisitorMode mode : {VisitorMode::Freeze, VisitorMode::Echo, VisitorMode::Remove}) {
+    VisitorRun run(base_config(mode));
+    PresenceSnapshot hostile;
+    Visitor v;
+    v.x = std::nanf("");
+    v.y = 0.5f;
+    hostile.add(v);
+    v.x = 1e30f;
+    v.y = -1e30f;
+    hostile.add(v);
+    v.x = -5.0f;  // off the frame, a box of no number's size
+    v.y = std::numeric_limits<float>::infinity();
+    v.width = std::nanf("");
+    v.height = 1e-30f;
+    hostile.add(v);
+    for (int k = 0; k <= 12; ++k) run.frame(k, 2, &hostile);
+    EXPECT_EQ(run.out.planes[0].pixels, run.inputs.back().planes[0].pixels) << static_cast<int>(mode);
   }
 }
 

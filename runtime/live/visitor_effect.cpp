@@ -113,8 +113,12 @@ VisitorEffect::Box VisitorEffect::footprint(const Visitor& v) const {
 
 void VisitorEffect::cells_of(const Box& box, int& cx0, int& cy0, int& cx1, int& cy1) const {
   // Cell c's centre is at (c + 0.5) * divisor: inside when x0 <= centre < x1.
+  // Clamped as doubles first: a position far outside (or not a number, from
+  // a misbehaving presence source) must not overflow the conversion.
   auto first = [this](double edge, int cells) {
-    return std::clamp(static_cast<int>(std::ceil(edge / divisor_ - 0.5)), 0, cells);
+    const double c = std::ceil(edge / divisor_ - 0.5);
+    if (!(c > 0.0)) return 0;
+    return c >= cells ? cells : static_cast<int>(c);
   };
   cx0 = first(box.x0, field_w_);
   cx1 = first(box.x1, field_w_);
@@ -134,7 +138,7 @@ void VisitorEffect::mark_covered(const PresenceSnapshot& presence) {
 }
 
 // freeze: the statues due now, copied from the newest frame.
-Result<void> VisitorEffect::take_statues(const RenderContext& ctx, const Frame& live) {
+void VisitorEffect::take_statues(const RenderContext& ctx, const Frame& live) {
   const double now = ctx.scene_time;
   for (Clock& clock : clocks_) {
     if (clock.used && now - clock.last_seen > kClockTimeout) clock = {};
@@ -180,7 +184,6 @@ Result<void> VisitorEffect::take_statues(const RenderContext& ctx, const Frame& 
                   live.planes[0].row(y) + static_cast<std::size_t>(x0) * 3, static_cast<std::size_t>(x1 - x0) * 3);
     }
   }
-  return {};
 }
 
 void VisitorEffect::step_freeze(double now, double dt) {
@@ -350,7 +353,7 @@ Result<void> VisitorEffect::render(const RenderContext& ctx, Frame& out) {
   switch (config_.mode) {
     case VisitorMode::Freeze:
       STFX_TRY(ctx.renderer.copy_newest(out.planes[0]));
-      STFX_TRY(take_statues(ctx, out));
+      take_statues(ctx, out);
       step_freeze(ctx.scene_time, ctx.dt);
       blend(out, threads, -1);
       return {};

@@ -78,7 +78,7 @@ class VisitorEffect final : public Effect {
   // Cells whose centre lies in `box`: [cx0, cx1) x [cy0, cy1).
   void cells_of(const Box& box, int& cx0, int& cy0, int& cx1, int& cy1) const;
   void mark_covered(const PresenceSnapshot& presence);
-  Result<void> take_statues(const RenderContext& ctx, const Frame& live);
+  void take_statues(const RenderContext& ctx, const Frame& live);
   void step_freeze(double now, double dt);
   void step_echo(const PresenceSnapshot& presence, double dt);
   void step_remove(double dt);

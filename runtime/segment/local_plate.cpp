@@ -75,9 +75,9 @@ void PlateSampler::build_mosaic(const CameraMotion& motion) {
   mosaic_h_ = static_cast<int>(std::ceil(hi_y)) + 2 - mosaic_y0_;
   const auto pixels = static_cast<std::size_t>(w) * h;
   const auto cells = static_cast<std::size_t>(mosaic_w_) * mosaic_h_;
-  // A long pan or a zoom makes the union large: beyond 4 frames' worth, each
-  // point visits its frames one by one instead.
-  if (cells > 4 * pixels) {
+  // A long pan or a zoom makes the union large: beyond kMosaicFrames
+  // frames' worth, each point visits its frames one by one instead.
+  if (cells > static_cast<std::size_t>(kMosaicFrames) * pixels) {
     mosaic_w_ = mosaic_h_ = 0;
     return;
   }
@@ -92,9 +92,13 @@ void PlateSampler::build_mosaic(const CameraMotion& motion) {
       for (int x = 0; x < w; ++x) {
         if (row[x] == 0) continue;
         const MappedPoint r = map_point(m, x, y);
-        const auto cx = static_cast<std::size_t>(std::floor(r.x + 0.5) - mosaic_x0_);
-        const auto cy = static_cast<std::size_t>(std::floor(r.y + 0.5) - mosaic_y0_);
-        const std::size_t p = cy * static_cast<std::size_t>(mosaic_w_) + cx;
+        const double rx = std::floor(r.x + 0.5) - mosaic_x0_;
+        const double ry = std::floor(r.y + 0.5) - mosaic_y0_;
+        // Inside by construction (the union of the frames' corners, with a
+        // margin); checked, as a projective map's rounding is not.
+        if (!(rx >= 0 && ry >= 0 && rx < mosaic_w_ && ry < mosaic_h_)) continue;
+        const std::size_t p =
+            static_cast<std::size_t>(ry) * static_cast<std::size_t>(mosaic_w_) + static_cast<std::size_t>(rx);
         if (first_blocked_[p] < 0) {
           first_blocked_[p] = t;
         } else if (last_blocked_[p] < t - 1) {

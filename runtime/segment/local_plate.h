@@ -27,6 +27,14 @@ class PlateSampler {
  public:
   static constexpr int kMostSamples = 31;
   static constexpr int kMostChannels = 4;
+  // The moving camera's mosaic covers at most this many frames' area.
+  static constexpr int kMosaicFrames = 4;
+  // At most what a sampler of the volume allocates for its blocked runs
+  // (beside its scratch for sample_points), for the memory budget.
+  [[nodiscard]] static std::uint64_t runs_bytes(const VolumeView& volume, bool moving) {
+    return static_cast<std::uint64_t>(volume.width) * static_cast<std::uint64_t>(volume.height) *
+           (sizeof(int) * 2 + 1) * (moving ? kMosaicFrames : 1);
+  }
 
   // `blocked`: empty (every pixel free) or one byte per pixel of every
   // frame, nonzero where the pixel is not free. `samples` is clamped to

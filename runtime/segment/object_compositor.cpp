@@ -58,10 +58,11 @@ Result<ObjectCompositor> ObjectCompositor::create(const VolumeView& volume, std:
   }
   // Per pixel of a frame, at most: the cover and the work boxes (2), the
   // cached alphas (kMaxObjectLayers + 1), the plate's points, values and
-  // flags (8 + channels + 1) and its sampler's blocked runs (4 + 4 + 1); the
-  // blocked mask itself is the mask's size.
-  const std::uint64_t per_pixel = 2 + (kMaxObjectLayers + 1) + (8 + volume.channels + 1) + 9;
-  const std::uint64_t scratch = static_cast<std::uint64_t>(pixels) * per_pixel;
+  // flags (8 + channels + 1), and its sampler's blocked runs; the blocked
+  // mask itself is the mask's size.
+  const std::uint64_t per_pixel = 2 + (kMaxObjectLayers + 1) + (8 + volume.channels + 1);
+  const std::uint64_t scratch =
+      static_cast<std::uint64_t>(pixels) * per_pixel + PlateSampler::runs_bytes(volume, !motion.fixed());
   STFX_TRY(budget.reserve(mask.size() + scratch, "the object effect's masks"));
   ObjectCompositor c;
   c.volume_ = volume;

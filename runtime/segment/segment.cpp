@@ -435,6 +435,7 @@ Result<ObjectMask> segment_object(const VolumeView& volume, const std::vector<Se
     STFX_TRY(link_tube(volume, sampled, seeds, seed_frame, options, result));
   }
   blocked_by(result, 2, blocked);
+  STFX_TRY(budget.reserve(PlateSampler::runs_bytes(volume, true), "the clean plate's runs"));
   PlateSampler second(volume, blocked, motion, 7, 1);
   const PlateAt sampled = [&](int t) -> const Image& {
     second.begin_frame(t);
