@@ -32,10 +32,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -156,7 +158,7 @@ Result<std::unique_ptr<PresenceProvider>> piece_presence(const Config& config) {
 
 double percentile(std::vector<double> sorted, double p) {
   if (sorted.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(p * static_cast<double>(sorted.size() - 1) + 0.5);
+  const auto k = static_cast<std::size_t>(std::llround(p * static_cast<double>(sorted.size() - 1)));
   return sorted[std::min(k, sorted.size() - 1)];
 }
 
@@ -270,7 +272,7 @@ int measure(const BenchPiece& piece, int frames, double fps, int threads, double
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run_bench(int argc, char** argv) {
   int frames = 1200;
   double fps = 30.0;
   int threads = 0;
@@ -345,4 +347,13 @@ int main(int argc, char** argv) {
     if (measure(piece, frames, fps, threads, prewarm_ms, paced) != 0) return 1;
   }
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run_bench(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "latency_bench: %s\n", e.what());
+    return 1;
+  }
 }

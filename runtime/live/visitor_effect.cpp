@@ -329,7 +329,9 @@ void VisitorEffect::blend(Frame& out, int threads, int plate_rate) {
         const float ax = column_weight_[static_cast<std::size_t>(x)];
         const float t = top[c0] + (top[c1] - top[c0]) * ax;
         const float b = bottom[c0] + (bottom[c1] - bottom[c0]) * ax;
-        a = static_cast<int>(std::clamp(t + (b - t) * ay, 0.0f, 1.0f) * 256.0f + 0.5f);
+        // Clamped to [0, 1] first: never negative, so + 0.5 and truncation round.
+        const float share = std::clamp(t + (b - t) * ay, 0.0f, 1.0f) * 256.0f;
+        a = static_cast<int>(share + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
       }
       std::uint8_t* px = o + static_cast<std::size_t>(x) * 3;
       std::uint8_t* lx = l + static_cast<std::size_t>(x) * 3;

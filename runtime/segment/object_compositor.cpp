@@ -267,7 +267,7 @@ void ObjectCompositor::paste(int source, int k, float opacity, std::uint8_t* out
       float a = 0;
       if (x0 >= box.x && y0 >= box.y && x1 < box.x + box.width && y1 < box.y + box.height) {
         const std::uint8_t* top = alpha + static_cast<std::size_t>(y0 - box.y) * box.width + (x0 - box.x);
-        const std::uint8_t* bottom = top + (y1 - y0) * box.width;
+        const std::uint8_t* bottom = top + static_cast<std::ptrdiff_t>(y1 - y0) * box.width;
         if ((top[0] | top[x1 - x0] | bottom[0] | bottom[x1 - x0]) == 0) continue;
         a = lerp(top[0], top[x1 - x0], bottom[0], bottom[x1 - x0]);
       } else {
