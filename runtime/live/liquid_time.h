@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "core/result.h"
+#include "live/cell_field.h"
 #include "live/effect.h"
 #include "live/liquid_settings.h"
 
@@ -58,15 +59,14 @@ class LiquidTimeEffect final : public Effect {
   double ripple_ = 0.0;
   Falloff falloff_ = Falloff::Smooth;
   int shutter_ = 1;
-  std::vector<float> field_;          // field_w x field_h
-  std::vector<float> velocity_;       // ripple: the surface's velocity
-  std::vector<float> surface_;        // ripple: the surface's height, shown on top of the field
-  std::vector<float> before_;         // the field before this step (what excites the ripple)
-  std::vector<float> shown_;          // field + ripple, clamped: what render() and delay_at() read
-  std::vector<float> scratch_;        // diffusion pass
-  std::vector<int> column_cell_;      // per output column: left field cell
-  std::vector<float> column_weight_;  // and the weight of the right one
-  std::vector<float> delays_;         // width x height: the frame's per-pixel delays, what the renderer samples
+  std::vector<float> field_;     // field_w x field_h
+  std::vector<float> velocity_;  // ripple: the surface's velocity
+  std::vector<float> surface_;   // ripple: the surface's height, shown on top of the field
+  std::vector<float> before_;    // the field before this step (what excites the ripple)
+  std::vector<float> shown_;     // field + ripple, clamped: what render() and delay_at() read
+  std::vector<float> scratch_;   // diffusion pass
+  CellColumns columns_;          // per output column: its bilinear pair of cells
+  std::vector<float> delays_;    // width x height: the frame's per-pixel delays, what the renderer samples
   int max_threads_ = 1;
 };
 

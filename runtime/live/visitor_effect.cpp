@@ -64,14 +64,7 @@ Result<std::unique_ptr<VisitorEffect>> VisitorEffect::create(const VisitorEffect
   e.guard_.assign(cells, 0);
   e.shown_.assign(cells, 0.0f);
   e.row_peak_.assign(static_cast<std::size_t>(e.field_h_), 0.0f);
-  e.column_cell_.resize(static_cast<std::size_t>(width));
-  e.column_weight_.resize(static_cast<std::size_t>(width));
-  for (int x = 0; x < width; ++x) {
-    const double f = std::clamp((x + 0.5) / e.divisor_ - 0.5, 0.0, e.field_w_ - 1.0);
-    const int cell = std::min(static_cast<int>(f), std::max(0, e.field_w_ - 2));
-    e.column_cell_[static_cast<std::size_t>(x)] = cell;
-    e.column_weight_[static_cast<std::size_t>(x)] = e.field_w_ > 1 ? static_cast<float>(f - cell) : 0.0f;
-  }
+  e.columns_ = cell_columns(width, e.divisor_, e.field_w_);
   e.layer_.allocate({width, height, ColourModel::Rgb});
   if (config.mode == VisitorMode::Echo) {
     e.delays_.assign(static_cast<std::size_t>(width) * height, 0.0f);
@@ -307,10 +300,7 @@ void VisitorEffect::blend(Frame& out, int threads, int plate_rate) {
   const int key = config_.key;
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (int y = 0; y < height_; ++y) {
-    const double fy = std::clamp((y + 0.5) / divisor_ - 0.5, 0.0, field_h_ - 1.0);
-    const int y0 = std::min(static_cast<int>(fy), std::max(0, field_h_ - 2));
-    const int y1 = std::min(y0 + 1, field_h_ - 1);
-    const auto ay = static_cast<float>(fy - y0);
+    const auto [y0, y1, ay] = cell_row(y, divisor_, field_h_);
     const std::size_t row_start = static_cast<std::size_t>(y) * width_ * 3;
     std::uint8_t* o = out.planes[0].pixels.data() + row_start;
     std::uint8_t* l = layer + row_start;
@@ -324,9 +314,9 @@ void VisitorEffect::blend(Frame& out, int threads, int plate_rate) {
     for (int x = 0; x < width_; ++x) {
       int a = 0;
       if (!quiet) {
-        const int c0 = column_cell_[static_cast<std::size_t>(x)];
+        const int c0 = columns_.cell[static_cast<std::size_t>(x)];
         const int c1 = std::min(c0 + 1, field_w_ - 1);
-        const float ax = column_weight_[static_cast<std::size_t>(x)];
+        const float ax = columns_.weight[static_cast<std::size_t>(x)];
         const float t = top[c0] + (top[c1] - top[c0]) * ax;
         const float b = bottom[c0] + (bottom[c1] - bottom[c0]) * ax;
         // Clamped to [0, 1] first: never negative, so + 0.5 and truncation round.
@@ -386,16 +376,7 @@ Result<void> VisitorEffect::render(const RenderContext& ctx, Frame& out) {
 }
 
 double VisitorEffect::opacity_at(double x, double y) const {
-  const double fx = std::clamp(x * width_ / divisor_ - 0.5, 0.0, field_w_ - 1.0);
-  const double fy = std::clamp(y * height_ / divisor_ - 0.5, 0.0, field_h_ - 1.0);
-  const int x0 = static_cast<int>(fx);
-  const int y0 = static_cast<int>(fy);
-  const int x1 = std::min(x0 + 1, field_w_ - 1);
-  const int y1 = std::min(y0 + 1, field_h_ - 1);
-  auto at = [&](int cx, int cy) { return static_cast<double>(shown_[static_cast<std::size_t>(cy) * field_w_ + cx]); };
-  const double top = at(x0, y0) + (at(x1, y0) - at(x0, y0)) * (fx - x0);
-  const double bottom = at(x0, y1) + (at(x1, y1) - at(x0, y1)) * (fx - x0);
-  return top + (bottom - top) * (fy - y0);
+  return cell_field_at(shown_, field_w_, field_h_, divisor_, width_, height_, x, y);
 }
 
 }  // namespace stfx

@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "core/result.h"
+#include "live/cell_field.h"
 #include "live/effect.h"
 #include "live/visitor_settings.h"
 
@@ -102,8 +103,7 @@ class VisitorEffect final : public Effect {
   std::vector<std::uint8_t> guard_;    // remove: covered grown by one cell (the plate does not follow there)
   std::vector<float> shown_;           // the opacity drawn: alpha_, 0 under the live visitor (freeze, echo)
   std::vector<float> row_peak_;        // per field row: the largest shown_ (0: the row is the newest frame)
-  std::vector<int> column_cell_;       // per output column: left field cell of the bilinear opacity
-  std::vector<float> column_weight_;   // and the weight of the right one
+  CellColumns columns_;                // per output column: its bilinear pair of cells
   std::vector<float> delays_;          // echo: width x height, what the renderer samples
   Frame layer_;                        // statues, the sampled echoes or the clean plate
   bool plate_valid_ = false;

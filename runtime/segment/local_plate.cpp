@@ -133,7 +133,7 @@ bool PlateSampler::sample_runs(int x, int y, std::size_t run, std::uint8_t* valu
   const auto free_above = [&](int t) { return a >= 0 && t >= a && t <= b ? b + 1 : t; };
   int below = free_below(frame_);
   int above = free_above(below == frame_ ? frame_ + 1 : frame_);
-  std::array<std::array<std::uint8_t, kMostSamples>, kMostChannels> found_values{};
+  Samples found_values{};
   int found = 0;
   const std::size_t offset = volume_.voxel_offset(x, y);
   while (found < samples_ && (below >= 0 || above < depth)) {
@@ -147,16 +147,11 @@ bool PlateSampler::sample_runs(int x, int y, std::size_t run, std::uint8_t* valu
     if (moving) {
       // The mosaic's runs are rounded in frame 0's pixels: the frame's own
       // mask has the last word (and the point may lie outside that frame).
-      double qx = 0;
-      double qy = 0;
-      if (!free_at(j, x, y, qx, qy)) continue;
-      std::array<std::uint8_t, kMostChannels> read{};
-      read_at(j, qx, qy, read.data());
-      for (int c = 0; c < channels; ++c) found_values[c][found] = read[c];
-    } else {
-      const std::uint8_t* voxel = volume_.frames[j] + offset;
-      for (int c = 0; c < channels; ++c) found_values[c][found] = voxel[c];
+      take_free(j, x, y, found_values, found);
+      continue;
     }
+    const std::uint8_t* voxel = volume_.frames[j] + offset;
+    for (int c = 0; c < channels; ++c) found_values[c][found] = voxel[c];
     ++found;
   }
   if (found == 0) return false;
@@ -221,6 +216,18 @@ void PlateSampler::read_at(int j, double qx, double qy, std::uint8_t* out) const
   }
 }
 
+bool PlateSampler::take_free(int j, int x, int y, Samples& samples, int& found) const {
+  double qx = 0;
+  double qy = 0;
+  if (!free_at(j, x, y, qx, qy)) return false;
+  std::array<std::uint8_t, kMostChannels> read{};
+  read_at(j, qx, qy, read.data());
+  for (int c = 0; c < volume_.channels; ++c)
+    samples[static_cast<std::size_t>(c)][static_cast<std::size_t>(found)] = read[static_cast<std::size_t>(c)];
+  ++found;
+  return true;
+}
+
 bool PlateSampler::sample(int x, int y, std::uint8_t* value) const {
   if (!one_run_.empty()) {
     std::size_t run = static_cast<std::size_t>(y) * volume_.width + x;
@@ -228,20 +235,14 @@ bool PlateSampler::sample(int x, int y, std::uint8_t* value) const {
   }
   const int channels = volume_.channels;
   const int depth = volume_.depth;
-  std::array<std::array<std::uint8_t, kMostSamples>, kMostChannels> found_values{};
+  Samples found_values{};
   int found = 0;
   const int reach = depth / stride_ + 1;
   for (int i = 0; i <= 2 * reach && found < samples_; ++i) {
     // k, k - s, k + s, k - 2s, ...
     const int j = frame_ + stride_ * ((i & 1) != 0 ? -(i + 1) / 2 : i / 2);
     if (j < 0 || j >= depth) continue;
-    double qx = 0;
-    double qy = 0;
-    if (!free_at(j, x, y, qx, qy)) continue;
-    std::array<std::uint8_t, kMostChannels> read{};
-    read_at(j, qx, qy, read.data());
-    for (int c = 0; c < channels; ++c) found_values[c][found] = read[c];
-    ++found;
+    take_free(j, x, y, found_values, found);
   }
   if (found == 0) return false;
   for (int c = 0; c < channels; ++c) value[c] = lower_median(found_values[c], found);
@@ -334,8 +335,7 @@ std::size_t PlateSampler::sample_points(std::span<const Point> points, std::uint
     for (int c = 0; c < channels; ++c) {
       std::array<std::uint8_t, kMostSamples> v{};
       for (int k = 0; k < count; ++k) v[static_cast<std::size_t>(k)] = sample[k * channels + c];
-      std::nth_element(v.begin(), v.begin() + (count - 1) / 2, v.begin() + count);
-      values[i * channels + c] = v[static_cast<std::size_t>((count - 1) / 2)];
+      values[i * channels + c] = lower_median(v, count);
     }
   }
   return missing;

@@ -12,6 +12,7 @@
 // threads at once after begin_frame().
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -88,6 +89,11 @@ class PlateSampler {
   // Frame j's value at (qx, qy): the whole pixel where frame j is a
   // whole-pixel shift away, else linear.
   void read_at(int j, double qx, double qy, std::uint8_t* out) const;
+  // Per channel, the samples found so far.
+  using Samples = std::array<std::array<std::uint8_t, kMostSamples>, kMostChannels>;
+  // Frame j's sample of (x, y) appended to `samples` (found grows) where the
+  // point is in frame j and free there; false otherwise.
+  bool take_free(int j, int x, int y, Samples& samples, int& found) const;
 
   // Each pixel's (fixed camera) or scene point's (moving camera's mosaic)
   // first and last blocked frame (-1: none), and 1 where the blocked frames
