@@ -59,9 +59,13 @@ TEST(PreviewSeeds, ABoxDraggedRoundTheCarOnAFrameSegmentsIt) {
   // hand-labelled car box is 268 72 167 261; the clean plate needs the
   // frames round the car's passage). The window is 2 x 768 wide: the right
   // half starts at x = 768.
+  const std::string log = dir.file("preview.log");
+  // The screenshot is taken once stfx has taken the last event (its line in
+  // the log) and had 3 s to redraw: a slow build (the sanitizers) redraws
+  // long after the pointer moved, and the pointer alone changes the screen.
   test::write_file(script, std::string(kWaitForDisplay) + STFX_CLI + " preview " + clip +
                                " --frames 0:160 --save-planes " + dir.file("p.plane") + " --save-seeds " + seeds +
-                               " & pid=$!\n" + kFindWindow + R"(xdotool windowfocus --sync "$id"
+                               " 2> " + log + " & pid=$!\n" + kFindWindow + R"(xdotool windowfocus --sync "$id"
 )" + screenshot_function(dir) + "shot " +
                                dir.file("before.png") + R"( || { kill $pid; exit 12; }
 xdotool mousemove --window "$id" 1036 72 mousedown 1 mousemove --window "$id" 1100 200 mousemove --window "$id" 1202 332 mouseup 1
@@ -69,8 +73,12 @@ xdotool mousemove --window "$id" 800 10 keydown shift mousedown 1 mousemove --wi
 xdotool mousemove --window "$id" 900 300 mousedown 1 mousemove --window "$id" 950 350 mouseup 1
 xdotool mousemove --window "$id" 1300 300 mousedown 1 mouseup 1
 xdotool key u h
+i=0; until grep -q "took the last box back" )" +
+                               log + R"( || [ $i -ge 300 ]; do sleep 0.2; i=$((i + 1)); done
+sleep 3
 shot )" + dir.file("boxed.png") +
-                               " " + dir.file("before.png") + " || { kill $pid; exit 13; }\n" + kSaveAndQuit);
+                               " " + dir.file("before.png") + " || { kill $pid; exit 13; }\n" + kSaveAndQuit + "cat " +
+                               log + "\n");
   const auto result = test::run_command(xvfb_run(0, "2048x1024") + "sh " + script);
   ASSERT_NE(result.output.find("stfx exit 0"), std::string::npos) << result.output;
   // Each box is printed as segment's option as it is made; the click made none.
@@ -113,8 +121,9 @@ TEST(PreviewSeeds, ABoxOffAFrameIsRefusedWithTheReason) {
   const std::string script = dir.file("tilted.sh");
   // a tilts the plane: the right half is no frame any more.
   test::write_file(script, std::string(kWaitForDisplay) + STFX_CLI + " preview " +
-                               test::source_path("tests/data/media/car-detection.mp4") + " --frames 0:10 --save-planes " +
-                               dir.file("p.plane") + " --save-seeds " + seeds + " & pid=$!\n" + kFindWindow +
+                               test::source_path("tests/data/media/car-detection.mp4") +
+                               " --frames 0:10 --save-planes " + dir.file("p.plane") + " --save-seeds " + seeds +
+                               " & pid=$!\n" + kFindWindow +
                                R"(xdotool windowfocus --sync "$id"
 xdotool key a
 sleep 0.5
