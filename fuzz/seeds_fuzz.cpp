@@ -72,8 +72,8 @@ void check_seeds_file(const std::string& text) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace stfx;
   if (size == 0) return 0;
-  static const char* const kOptions[] = {"--box",           "--point",  "--exclude-box", "--exclude-point",
-                                         "--object-effect", "--seeds"};
+  static const char* const kOptions[] = {"--box",           "--point",         "--exclude-box",
+                                         "--exclude-point", "--object-effect", "--seeds"};
   const std::string option = kOptions[data[0] % 6];
   const std::string text(reinterpret_cast<const char*>(data + 1), size - 1);
   if (option == "--object-effect") {

@@ -73,8 +73,9 @@ TEST(CliSegment, ASeedsFileChoosesTheObjectAsTheOptionsDo) {
   const auto from_file = test::run_command(std::string(STFX_CLI) + " segment " + clip + " --seeds " + seeds + " -o " +
                                            dir.file("file.raw"));
   ASSERT_EQ(from_file.exit_code, 0) << from_file.output;
-  const auto from_options = test::run_command(std::string(STFX_CLI) + " segment " + clip +
-                                              " --box '42,14,12,12@15' --exclude-point '5,5@1' -o " + dir.file("opt.raw"));
+  const auto from_options =
+      test::run_command(std::string(STFX_CLI) + " segment " + clip +
+                        " --box '42,14,12,12@15' --exclude-point '5,5@1' -o " + dir.file("opt.raw"));
   ASSERT_EQ(from_options.exit_code, 0) << from_options.output;
   const std::string mask = test::read_file(dir.file("file.raw"));
   EXPECT_GT(std::count(mask.begin(), mask.end(), '\xff'), 12 * 12 * 20) << "the square, in most frames";

@@ -101,8 +101,10 @@ TEST(Seeds, SeedsOutsideTheFrameOrPastTheEndAreRefused) {
 
 TEST(Seeds, ASeedsFileReadsBackWhatItWrote) {
   std::vector<Seed> seeds;
-  for (const auto& [option, text] : std::vector<std::pair<std::string, std::string>>{
-           {"--box", "1,2,3,4@5"}, {"--point", "6,7@8"}, {"--exclude-box", "9,10,11,12@13"}, {"--exclude-point", "0,0@0"}}) {
+  for (const auto& [option, text] : std::vector<std::pair<std::string, std::string>>{{"--box", "1,2,3,4@5"},
+                                                                                     {"--point", "6,7@8"},
+                                                                                     {"--exclude-box", "9,10,11,12@13"},
+                                                                                     {"--exclude-point", "0,0@0"}}) {
     auto seed = parse_seed(option, text);
     ASSERT_TRUE(seed) << seed.error().message;
     seeds.push_back(*seed);
@@ -130,13 +132,15 @@ TEST(Seeds, ABadSeedsFileLineNamesTheFileAndTheLine) {
     auto parsed = parse_seeds_file("s.seeds", text);
     return parsed ? std::string("accepted") : parsed.error().message;
   };
-  EXPECT_EQ(error_of("--box 1,1,2,2@0\n\n--point 1@2\n"), "s.seeds:3: --point '1@2': expected x,y@t (integers: a pixel and a frame)");
+  EXPECT_EQ(error_of("--box 1,1,2,2@0\n\n--point 1@2\n"),
+            "s.seeds:3: --point '1@2': expected x,y@t (integers: a pixel and a frame)");
   EXPECT_EQ(error_of("--box\n"), "s.seeds:1: --box '': expected x,y,w,h@t (integers: pixels and a frame)");
   EXPECT_EQ(error_of("--boxes 1,1,2,2@0\n"),
             "s.seeds:1: '--boxes' is not a seed (expected --box, --point, --exclude-box or --exclude-point and its "
             "text)");
-  EXPECT_EQ(error_of("\x01\n"),
-            "s.seeds:1: '\\x01' is not a seed (expected --box, --point, --exclude-box or --exclude-point and its text)");
+  EXPECT_EQ(
+      error_of("\x01\n"),
+      "s.seeds:1: '\\x01' is not a seed (expected --box, --point, --exclude-box or --exclude-point and its text)");
   EXPECT_EQ(error_of("# nothing\n   \n"), "accepted");
 }
 

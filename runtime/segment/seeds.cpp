@@ -140,8 +140,7 @@ Result<std::vector<Seed>> parse_seeds_file(const std::string& path, std::string_
       return bad_input(where + "'" + escape_for_message(option) +
                        "' is not a seed (expected --box, --point, --exclude-box or --exclude-point and its text)");
     }
-    const std::string value =
-        space == std::string::npos ? "" : line.substr(line.find_first_not_of(" \t", space));
+    const std::string value = space == std::string::npos ? "" : line.substr(line.find_first_not_of(" \t", space));
     auto seed = parse_seed(option, value);
     if (!seed) return bad_input(where + seed.error().message);
     seeds.push_back(std::move(*seed));
