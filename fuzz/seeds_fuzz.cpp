@@ -89,10 +89,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fuzz::check_bad_input(seed.error(), option + " '");
     return 0;
   }
-  const bool box = seed->kind == Seed::Kind::Box;
-  const std::string written = std::to_string(seed->x) + "," + std::to_string(seed->y) +
-                              (box ? "," + std::to_string(seed->width) + "," + std::to_string(seed->height) : "") +
-                              "@" + std::to_string(seed->frame);
+  if (seed_option(*seed) != option) fuzz::fail("an accepted seed names another option: " + text);
+  const std::string written = seed_text(*seed);
   auto again = parse_seed(option, written);
   if (!again) fuzz::fail("an accepted seed written back does not parse: " + written);
   if (again->x != seed->x || again->y != seed->y || again->width != seed->width || again->height != seed->height ||

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <sstream>
 #include <string>
@@ -95,8 +96,8 @@ INSTANTIATE_TEST_SUITE_P(ShippedPieces, EveryRenderer,
                                            "tests/data/pieces/visitors-remove.toml"),
                          [](const ::testing::TestParamInfo<const char*>& param_info) {
                            std::string name = param_info.param;
-                           if (name.find('/') != std::string::npos)
-                             name = name.substr(name.rfind('/') + 1, name.size() - name.rfind('/') - 6);
+                           // A test piece's path: its file name without .toml.
+                           if (name.find('/') != std::string::npos) name = std::filesystem::path(name).stem().string();
                            for (char& c : name) {
                              if (c == '-') c = '_';
                            }

@@ -51,9 +51,7 @@ Seed SeedPicker::box_of_drag() const {
   seed.width = xb - xa + 1;
   seed.height = yb - ya + 1;
   seed.frame = frame_;
-  seed.option = std::string(seed.positive ? "--box" : "--exclude-box") + " '" + std::to_string(seed.x) + "," +
-                std::to_string(seed.y) + "," + std::to_string(seed.width) + "," + std::to_string(seed.height) + "@" +
-                std::to_string(seed.frame) + "'";
+  seed.option = std::string(seed_option(seed)) + " '" + seed_text(seed) + "'";
   return seed;
 }
 

@@ -17,6 +17,14 @@ constexpr float kGone = 1.0f / 1024.0f;
 // A visitor not seen for this long is forgotten by the freeze clocks.
 constexpr double kClockTimeout = 1.0;
 
+// How far an opacity moves toward its target in one step: `sink` of the way
+// while rising (attack), `heal` while falling (relax); a falling one that
+// nears 0 is 0.
+float eased(float a, float target, double sink, double heal) {
+  a = static_cast<float>(a + (target - a) * (target > a ? sink : heal));
+  return target == 0.0f && a < kGone ? 0.0f : a;
+}
+
 int history_frames(const VisitorEffectConfig& config, int step) {
   return config.mode == VisitorMode::Echo ? config.copies * config.spacing * std::max(1, step) + 1 : 0;
 }
@@ -121,12 +129,19 @@ void VisitorEffect::cells_of(const Box& box, int& cx0, int& cy0, int& cx1, int& 
 
 void VisitorEffect::mark_covered(const PresenceSnapshot& presence) {
   std::fill(covered_.begin(), covered_.end(), 0);
+  std::fill(guard_.begin(), guard_.end(), 0);
+  const auto mark = [this](std::vector<std::uint8_t>& cells, int cx0, int cy0, int cx1, int cy1) {
+    for (int cy = cy0; cy < cy1; ++cy) {
+      std::fill_n(cells.begin() + static_cast<std::ptrdiff_t>(cy) * field_w_ + cx0, cx1 - cx0, 1);
+    }
+  };
   for (std::size_t k = 0; k < presence.count; ++k) {
     int cx0 = 0, cy0 = 0, cx1 = 0, cy1 = 0;
     cells_of(footprint(presence.visitors[k]), cx0, cy0, cx1, cy1);
-    for (int cy = cy0; cy < cy1; ++cy) {
-      std::fill_n(covered_.begin() + static_cast<std::ptrdiff_t>(cy) * field_w_ + cx0, std::max(0, cx1 - cx0), 1);
-    }
+    if (cx0 >= cx1 || cy0 >= cy1) continue;
+    mark(covered_, cx0, cy0, cx1, cy1);
+    // The guard: the footprint's cells grown by one.
+    mark(guard_, std::max(0, cx0 - 1), std::max(0, cy0 - 1), std::min(field_w_, cx1 + 1), std::min(field_h_, cy1 + 1));
   }
 }
 
@@ -180,10 +195,10 @@ void VisitorEffect::take_statues(const RenderContext& ctx, const Frame& live) {
 }
 
 void VisitorEffect::step_freeze(double now, double dt) {
-  const auto heal = static_cast<float>(config_.relax > 0.0 ? std::exp(-dt / config_.relax) : 0.0);
+  const double heal = heal_rate(dt);
   for (std::size_t i = 0; i < alpha_.size(); ++i) {
     float& a = alpha_[i];
-    if (a > 0.0f && now >= hold_until_[i]) a = a * heal < kGone ? 0.0f : a * heal;
+    if (a > 0.0f && now >= hold_until_[i]) a = eased(a, 0.0f, 0.0, heal);
     shown_[i] = covered_[i] != 0 ? 0.0f : a;
   }
 }
@@ -222,41 +237,28 @@ void VisitorEffect::step_echo(const PresenceSnapshot& presence, double dt) {
       }
     }
   }
-  const double sink = config_.attack > 0.0 ? 1.0 - std::exp(-dt / config_.attack) : 1.0;
-  const double heal = config_.relax > 0.0 ? 1.0 - std::exp(-dt / config_.relax) : 1.0;
+  const double sink = sink_rate(dt);
+  const double heal = heal_rate(dt);
   for (std::size_t i = 0; i < alpha_.size(); ++i) {
-    float& a = alpha_[i];
-    const float target = target_[i];
-    a = static_cast<float>(a + (target - a) * (target > a ? sink : heal));
-    if (target == 0.0f && a < kGone) a = 0.0f;
-    shown_[i] = covered_[i] != 0 ? 0.0f : a;
+    alpha_[i] = eased(alpha_[i], target_[i], sink, heal);
+    shown_[i] = covered_[i] != 0 ? 0.0f : alpha_[i];
   }
 }
 
-int VisitorEffect::plate_rate(double dt) const {
-  const double heal = config_.relax > 0.0 ? 1.0 - std::exp(-dt / config_.relax) : 1.0;
-  return static_cast<int>(std::lround(256.0 * heal));
+double VisitorEffect::sink_rate(double dt) const {
+  return config_.attack > 0.0 ? 1.0 - std::exp(-dt / config_.attack) : 1.0;
+}
+
+double VisitorEffect::heal_rate(double dt) const {
+  return config_.relax > 0.0 ? 1.0 - std::exp(-dt / config_.relax) : 1.0;
 }
 
 void VisitorEffect::step_remove(double dt) {
-  const double sink = config_.attack > 0.0 ? 1.0 - std::exp(-dt / config_.attack) : 1.0;
-  const double heal = config_.relax > 0.0 ? 1.0 - std::exp(-dt / config_.relax) : 1.0;
-  for (int cy = 0; cy < field_h_; ++cy) {
-    for (int cx = 0; cx < field_w_; ++cx) {
-      const std::size_t i = static_cast<std::size_t>(cy) * field_w_ + cx;
-      float& a = alpha_[i];
-      const float target = covered_[i] != 0 ? 1.0f : 0.0f;
-      a = static_cast<float>(a + (target - a) * (target > a ? sink : heal));
-      if (target == 0.0f && a < kGone) a = 0.0f;
-      shown_[i] = a;
-      bool near = false;
-      for (int ny = std::max(0, cy - 1); ny <= std::min(field_h_ - 1, cy + 1) && !near; ++ny) {
-        for (int nx = std::max(0, cx - 1); nx <= std::min(field_w_ - 1, cx + 1); ++nx) {
-          near = near || covered_[static_cast<std::size_t>(ny) * field_w_ + nx] != 0;
-        }
-      }
-      guard_[i] = near ? 1 : 0;
-    }
+  const double sink = sink_rate(dt);
+  const double heal = heal_rate(dt);
+  for (std::size_t i = 0; i < alpha_.size(); ++i) {
+    alpha_[i] = eased(alpha_[i], covered_[i] != 0 ? 1.0f : 0.0f, sink, heal);
+    shown_[i] = alpha_[i];
   }
 }
 
@@ -369,7 +371,7 @@ Result<void> VisitorEffect::render(const RenderContext& ctx, Frame& out) {
         plate_valid_ = true;
       }
       step_remove(ctx.dt);
-      blend(out, threads, plate_rate(ctx.dt));
+      blend(out, threads, static_cast<int>(std::lround(256.0 * heal_rate(ctx.dt))));
       return {};
   }
   return {};

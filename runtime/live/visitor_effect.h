@@ -83,7 +83,10 @@ class VisitorEffect final : public Effect {
   void step_freeze(double now, double dt);
   void step_echo(const PresenceSnapshot& presence, double dt);
   void step_remove(double dt);
-  [[nodiscard]] int plate_rate(double dt) const;
+  // The share of the way to its target an opacity (and the plate) moves in
+  // dt seconds: rising (attack) and healing (relax).
+  [[nodiscard]] double sink_rate(double dt) const;
+  [[nodiscard]] double heal_rate(double dt) const;
   void blend(Frame& out, int threads, int plate_rate);
 
   VisitorEffectConfig config_;
@@ -100,7 +103,7 @@ class VisitorEffect final : public Effect {
   std::vector<float> cell_delay_;      // echo: frames back the cell shows
   std::vector<double> hold_until_;     // freeze: scene time a cell's statue starts to heal
   std::vector<std::uint8_t> covered_;  // a current visitor's footprint covers the cell
-  std::vector<std::uint8_t> guard_;    // remove: covered grown by one cell (the plate does not follow there)
+  std::vector<std::uint8_t> guard_;    // covered grown by one cell (remove: the plate does not follow there)
   std::vector<float> shown_;           // the opacity drawn: alpha_, 0 under the live visitor (freeze, echo)
   std::vector<float> row_peak_;        // per field row: the largest shown_ (0: the row is the newest frame)
   CellColumns columns_;                // per output column: its bilinear pair of cells

@@ -121,10 +121,9 @@ bool PlateSampler::mosaic_index(int x, int y, std::size_t& index) const {
 }
 
 bool PlateSampler::sample_runs(int x, int y, std::size_t run, std::uint8_t* value) const {
-  const std::size_t p = run;
   const bool moving = !motion_->fixed();
-  const int a = first_blocked_[p];
-  const int b = last_blocked_[p];
+  const int a = first_blocked_[run];
+  const int b = last_blocked_[run];
   const int depth = volume_.depth;
   const int channels = volume_.channels;
   // Two fronts moving out from the frame, each jumping over the run

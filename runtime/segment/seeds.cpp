@@ -107,15 +107,20 @@ Result<void> check_seeds(const std::vector<Seed>& seeds, const SeedClip& clip) {
   return {};
 }
 
+const char* seed_option(const Seed& seed) {
+  const bool box = seed.kind == Seed::Kind::Box;
+  return seed.positive ? (box ? "--box" : "--point") : (box ? "--exclude-box" : "--exclude-point");
+}
+
+std::string seed_text(const Seed& seed) {
+  std::string text = std::to_string(seed.x) + "," + std::to_string(seed.y);
+  if (seed.kind == Seed::Kind::Box) text += "," + std::to_string(seed.width) + "," + std::to_string(seed.height);
+  return text + "@" + std::to_string(seed.frame);
+}
+
 std::string seeds_file_text(const std::vector<Seed>& seeds) {
   std::string text = "# stfx seeds: one a line, as stfx segment's options (stfx segment --seeds FILE)\n";
-  for (const Seed& seed : seeds) {
-    const bool box = seed.kind == Seed::Kind::Box;
-    text += seed.positive ? (box ? "--box " : "--point ") : (box ? "--exclude-box " : "--exclude-point ");
-    text += std::to_string(seed.x) + "," + std::to_string(seed.y);
-    if (box) text += "," + std::to_string(seed.width) + "," + std::to_string(seed.height);
-    text += "@" + std::to_string(seed.frame) + "\n";
-  }
+  for (const Seed& seed : seeds) text += std::string(seed_option(seed)) + " " + seed_text(seed) + "\n";
   return text;
 }
 

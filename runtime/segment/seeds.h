@@ -52,6 +52,11 @@ std::string escape_for_message(const std::string& text);
 // All seeds of a command: at least one positive, each checked.
 Result<void> check_seeds(const std::vector<Seed>& seeds, const SeedClip& clip);
 
+// A seed written back: its option ("--box", "--exclude-point", ...) and its
+// text ("x,y,w,h@t" or "x,y@t"), which parse_seed() reads as the same seed.
+const char* seed_option(const Seed& seed);
+std::string seed_text(const Seed& seed);
+
 // A seeds file (what `stfx preview` saves, `stfx segment --seeds` reads):
 // one seed a line as its command-line option and text, e.g.
 //   --box 120,80,40,60@20
