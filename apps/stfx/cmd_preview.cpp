@@ -331,7 +331,7 @@ int run_preview(PreviewArguments args) {
   Image view;
 
   SeedPicker picker(width, height);
-  auto frame_on_right = [&] { return frame_shown(editor.surfaces()[editor.selected()], depth); };
+  auto frame_on_right = [&] { return frame_shown(editor.surface(editor.selected()), depth); };
   bool dirty = true;
   bool help_shown = true;
   bool playing = false;
