@@ -166,10 +166,14 @@ BENCHMARK_CAPTURE(BM_EffectVsPlane, standstill, "standstill@81", false)->Unit(be
 BENCHMARK_CAPTURE(BM_EffectVsPlane, remove, "remove", false)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_EffectVsPlane, reverse, "reverse", false)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_EffectVsPlane, echo, "echo:3,4", false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_EffectVsPlane, speed, "speed:2", false)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_EffectVsPlane, standstill_moving, "standstill@81", true)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_EffectVsPlane, echo_moving, "echo:3,4", true)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_EffectVsPlane, remove_moving, "remove", true)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_EffectVsPlane, reverse_moving, "reverse", true)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_EffectVsPlane, speed_moving, "speed:2", true)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -102,15 +102,23 @@ void ObjectCompositor::compose(const ObjectEffect& effect, const ObjectSpan& spa
     frame_rows(volume_, k, rows);
     return;
   }
-  background(k, out);
   std::array<ObjectLayer, kMaxObjectLayers> layers{};
   const int count = object_layers(effect, span, k, layers);
+  // When the object itself ends on top, opaque (echo), the plate under its
+  // opaque inside never shows: its copy replaces every value there.
+  const bool own_on_top = count > 0 && layers[static_cast<std::size_t>(count - 1)].source == k &&
+                          layers[static_cast<std::size_t>(count - 1)].opacity == 1.0F;
+  fill_plate(k, own_on_top ? &alpha_of(k) : nullptr, out);
   for (int i = 0; i < count; ++i) {
     paste(layers[static_cast<std::size_t>(i)].source, k, layers[static_cast<std::size_t>(i)].opacity, out);
   }
 }
 
 void ObjectCompositor::background(int k, std::uint8_t* out) {
+  fill_plate(k, nullptr, out);
+}
+
+void ObjectCompositor::fill_plate(int k, const CachedAlpha* covered, std::uint8_t* out) {
   const int w = volume_.width;
   const int h = volume_.height;
   const int channels = volume_.channels;
@@ -125,11 +133,19 @@ void ObjectCompositor::background(int k, std::uint8_t* out) {
   cv::dilate(grown_mask, grown_mask, cv::getStructuringElement(cv::MORPH_RECT, {2 * f + 3, 2 * f + 3}));
   cv::Mat cover = wrap(box.height, box.width, CV_8U, cover_.data());
   cv::boxFilter(grown_mask, cover, CV_8U, {2 * f + 1, 2 * f + 1});
+  // The opaque inside of `covered` (frame k's own copy, in a box within
+  // this one) takes no plate.
+  const auto hidden = [&](int x, int y) {
+    if (covered == nullptr) return false;
+    const Box& inner = covered->box;
+    if (x < inner.x || y < inner.y || x >= inner.x + inner.width || y >= inner.y + inner.height) return false;
+    return covered->alpha[static_cast<std::size_t>(y - inner.y) * inner.width + (x - inner.x)] == 255;
+  };
   points_.clear();
   for (int y = 0; y < box.height; ++y) {
     const std::uint8_t* c = cover.ptr<std::uint8_t>(y);
     for (int x = 0; x < box.width; ++x) {
-      if (c[x] != 0) points_.push_back({box.x + x, box.y + y});
+      if (c[x] != 0 && !hidden(box.x + x, box.y + y)) points_.push_back({box.x + x, box.y + y});
     }
   }
   values_.resize(points_.size() * static_cast<std::size_t>(channels));

@@ -1,6 +1,8 @@
 // Output frames of an object effect (issue 18; the rule is
 // segment/object_effect.h): frame k with the object's own place filled from
 // the clean plate, then the effect's copies of the object painted over it.
+// Where the last copy is the object's own at k, opaque (echo), the plate is
+// not sampled under it: nothing of it would show.
 //
 // The clean plate (segment/local_plate.h), per pixel: the same scene point
 // at the nearest times (k, k - 1, k + 1, k - 2, ...) where the mask, grown
@@ -95,6 +97,8 @@ class ObjectCompositor {
   };
 
   ObjectCompositor() = default;
+  // background(), but no plate where `covered` (if given) is opaque.
+  void fill_plate(int k, const CachedAlpha* covered, std::uint8_t* out);
   void paste(int source, int k, float opacity, std::uint8_t* out);
   const CachedAlpha& alpha_of(int source);
   [[nodiscard]] Box grown(const Box& box, int by) const;
