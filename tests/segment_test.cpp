@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -155,9 +156,11 @@ TEST(Segment, AChangeLeftBehindLeavesTheTubeOnceTheObjectIsFar) {
 
 // A colour square with a cast shadow (the floor darkened evenly to 0.7 in
 // every channel, sharp where it meets the square, over a 14-pixel penumbra
-// elsewhere) below it, or the light it throws there (1.25), moving with
-// it: with shadows as background (the default) the patch's core is not in
-// the mask; with --shadows object it is.
+// elsewhere) below it, or the light it throws there (1.25), or a faint warm
+// shadow on a pale blue wall (0.97, 0.91, 0.84 per channel: one measured in
+// one-by-one-person-detection.mp4), moving with it: with shadows as
+// background (the default) the patch's core is not in the mask; with
+// --shadows object it is.
 TEST(Segment, CastShadowsAndThrownLightAreBackgroundUnlessAsked) {
   constexpr int kWide = 160;
   constexpr int kTall = 80;
@@ -174,19 +177,29 @@ TEST(Segment, CastShadowsAndThrownLightAreBackgroundUnlessAsked) {
   // The core: the full darkening, beyond the 7x7 texture window's reach of
   // the square (whose contact edge reads as texture, so belongs to it).
   const auto in_core = [&](int x, int y, int t) { return y >= 28 + 4 && inside(x, y, t) >= 1.0F; };
-  for (const float darkening : {0.7F, 1.25F}) {
+  struct Cast {
+    const char* name;
+    std::array<float, 3> scale;    // the patch's core over the floor, per channel
+    std::array<float, 3> surface;  // the floor's colour, times its grey level
+    float level;
+  };
+  const Cast casts[] = {{"shadow", {0.7F, 0.7F, 0.7F}, {1.2F, 1.0F, 0.7F}, 110.0F},
+                        {"light", {1.25F, 1.25F, 1.25F}, {1.2F, 1.0F, 0.7F}, 110.0F},
+                        {"faint warm shadow", {0.97F, 0.91F, 0.84F}, {1.0F, 1.05F, 1.15F}, 180.0F}};
+  for (const Cast& cast : casts) {
     MemoryBudget budget(std::uint64_t{1} << 30);
     Volume volume = std::move(Volume::create({kWide, kTall, 3}, kFrames, budget, "scene").value());
     std::vector<std::uint8_t> frame(static_cast<std::size_t>(kWide) * kTall * 3);
     for (int t = 0; t < kFrames; ++t) {
       for (int y = 0; y < kTall; ++y) {
         for (int x = 0; x < kWide; ++x) {
-          // A warm, lightly textured floor.
-          const float base = 110.0F + static_cast<float>((x * 7 + y * 13) % 17);
-          const float scale = 1.0F + (darkening - 1.0F) * inside(x, y, t);
-          const float rgb[3] = {base * 1.2F * scale, base * scale, base * 0.7F * scale};
+          // A lightly textured floor or wall.
+          const float base = cast.level + static_cast<float>((x * 7 + y * 13) % 17);
           std::uint8_t* p = frame.data() + (static_cast<std::size_t>(y) * kWide + x) * 3;
-          for (int c = 0; c < 3; ++c) p[c] = static_cast<std::uint8_t>(std::min(255.0F, rgb[c] + 0.5F));
+          for (std::size_t c = 0; c < 3; ++c) {
+            const float scale = 1.0F + (cast.scale[c] - 1.0F) * inside(x, y, t);
+            p[c] = static_cast<std::uint8_t>(std::min(255.0F, base * cast.surface[c] * scale + 0.5F));
+          }
           if (in_square(x, y, t)) {  // a blue, strongly textured square
             p[0] = static_cast<std::uint8_t>(20 + (x - left(t)) * 9 % 60);
             p[1] = static_cast<std::uint8_t>(40 + y * 11 % 70);
@@ -213,7 +226,7 @@ TEST(Segment, CastShadowsAndThrownLightAreBackgroundUnlessAsked) {
             cores += in_core(x, y, t) ? 1 : 0;
           }
         }
-        const std::string what = std::string(darkening < 1 ? "shadow" : "light") + ", frame " + std::to_string(t);
+        const std::string what = std::string(cast.name) + ", frame " + std::to_string(t);
         EXPECT_GE(square, kSide * kSide * 9 / 10) << what;
         if (shadows_are_background) {
           EXPECT_EQ(core, 0) << what << ": background";

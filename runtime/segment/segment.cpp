@@ -56,8 +56,11 @@ float exposure_gain(const VolumeView& volume, const Image& plate, int t) {
 // a knitted grey jumper in front of a white wall. The same test with the
 // plate lightened evenly (kLightFaintest..kLightBrightest) takes the light
 // an object throws on a wall or floor (a pale cardigan in a sunlit room).
+// A shadow's lightest channel may keep 99 %: the faint, warm shadow a
+// person throws on a white wall as she walks out (0.97, 0.91, 0.84 of the
+// plate in one-by-one-person-detection.mp4) carried the tube on after her.
 constexpr float kShadowDarkest = 0.3F;
-constexpr float kShadowLightest = 0.95F;
+constexpr float kShadowLightest = 0.99F;
 constexpr float kLightFaintest = 1.05F;
 constexpr float kLightBrightest = 1.8F;
 constexpr float kShadowSpread = 0.15F;
