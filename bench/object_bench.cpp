@@ -11,8 +11,10 @@
 //     camera's paths: copies and plates resampled linearly).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <string>
@@ -33,7 +35,11 @@ namespace {
 
 using namespace stfx;
 
-constexpr int kThreads = 2;
+// STFX_BENCH_THREADS overrides (1: a measure less shaken by a shared machine).
+const int kThreads = [] {
+  const char* text = std::getenv("STFX_BENCH_THREADS");
+  return text != nullptr && std::atoi(text) > 0 ? std::atoi(text) : 2;
+}();
 constexpr std::size_t kFrames = 300;
 
 std::string clip_path() {
@@ -137,7 +143,12 @@ void effect_vs_plane(benchmark::State& state, const std::string& text, bool movi
   double effect_seconds = 0;
   double plane_seconds = 0;
   std::int64_t frames = 0;
+  // The fastest sweep of each: a shared machine only ever adds time.
+  double effect_fastest = 1e30;
+  double plane_fastest = 1e30;
   for (auto _ : state) {
+    double effect_sweep = 0;
+    double plane_sweep = 0;
     // The frames where the object is: an effect costs nothing elsewhere.
     for (int k = span.first; k <= span.last; ++k) {
       const auto a = std::chrono::steady_clock::now();
@@ -145,13 +156,21 @@ void effect_vs_plane(benchmark::State& state, const std::string& text, bool movi
       const auto b = std::chrono::steady_clock::now();
       (void)sampler.sample(plane_from_axes({0, 0, static_cast<double>(k)}, {1, 0, 0}, {0, 1, 0}), frame);
       const auto c = std::chrono::steady_clock::now();
-      effect_seconds += std::chrono::duration<double>(b - a).count();
-      plane_seconds += std::chrono::duration<double>(c - b).count();
+      effect_sweep += std::chrono::duration<double>(b - a).count();
+      plane_sweep += std::chrono::duration<double>(c - b).count();
       ++frames;
       benchmark::DoNotOptimize(out.data());
       benchmark::DoNotOptimize(frame.planes[0].pixels.data());
     }
+    effect_seconds += effect_sweep;
+    plane_seconds += plane_sweep;
+    effect_fastest = std::min(effect_fastest, effect_sweep);
+    plane_fastest = std::min(plane_fastest, plane_sweep);
   }
+  const double per_sweep = span.last - span.first + 1;
+  state.counters["effect_min_ms"] = effect_fastest * 1e3 / per_sweep;
+  state.counters["plane_min_ms"] = plane_fastest * 1e3 / per_sweep;
+  state.counters["speed_min"] = plane_fastest / effect_fastest;
   state.counters["effect_ms"] = effect_seconds * 1e3 / static_cast<double>(frames);
   state.counters["plane_ms"] = plane_seconds * 1e3 / static_cast<double>(frames);
   state.counters["speed"] = plane_seconds / effect_seconds;

@@ -37,9 +37,12 @@ constexpr int kFrames = 40;
 constexpr int kSide = 12;
 constexpr int kTop = 56;
 
-int square_left(int t) {
-  return 6 + 2 * t;
-}  // on screen, both cameras
+// On screen, both cameras: 2 px a frame to the right, or (there and back)
+// right for 20 frames, then back (each point on its path is covered twice,
+// with free frames between).
+int square_left(int t, bool there_and_back = false) {
+  return there_and_back && t >= 20 ? 6 + 2 * (kFrames - 1 - t) : 6 + 2 * t;
+}
 
 // The background at scene column X: value noise (random levels on an 8-px
 // lattice, smoothstep-interpolated), not periodic, so that ORB's features
@@ -76,24 +79,27 @@ constexpr double kSubPixelError = 2;
 struct Scene {
   double pan = 0;  // pixels a frame the background moves left
   int channels = 1;
+  bool there_and_back = false;
   Volume volume;
   std::vector<std::uint8_t> truth;  // the square's mask, every frame
 
   // Levels a copy or plate may differ by for being resampled between
   // pixels (a pan by a fraction of a pixel): 0 for whole pixels.
   [[nodiscard]] double resampling_error() const { return pan == std::floor(pan) ? 0.0 : kSubPixelError; }
+  [[nodiscard]] int left(int t) const { return square_left(t, there_and_back); }
   [[nodiscard]] bool in_square(int x, int y, int t) const {
-    return x >= square_left(t) && x < square_left(t) + kSide && y >= kTop && y < kTop + kSide;
+    return x >= left(t) && x < left(t) + kSide && y >= kTop && y < kTop + kSide;
   }
   [[nodiscard]] std::uint8_t true_background(int x, int y, int t, int c) const {
     return channel_of(background_level(x + pan * t, y), c);
   }
 };
 
-Scene make_scene(double pan, int channels) {
+Scene make_scene(double pan, int channels, bool there_and_back = false) {
   Scene scene;
   scene.pan = pan;
   scene.channels = channels;
+  scene.there_and_back = there_and_back;
   MemoryBudget budget(std::uint64_t{1} << 30);
   scene.volume = std::move(Volume::create({kW, kH, channels}, kFrames, budget, "scene").value());
   scene.truth.assign(static_cast<std::size_t>(kW) * kH * kFrames, 0);
@@ -102,7 +108,7 @@ Scene make_scene(double pan, int channels) {
     for (int y = 0; y < kH; ++y) {
       for (int x = 0; x < kW; ++x) {
         const bool inside = scene.in_square(x, y, t);
-        const int level = inside ? square_level(x - square_left(t), y - kTop, t) : background_level(x + pan * t, y);
+        const int level = inside ? square_level(x - scene.left(t), y - kTop, t) : background_level(x + pan * t, y);
         for (int c = 0; c < channels; ++c) {
           frame[(static_cast<std::size_t>(y) * kW + x) * channels + c] = channel_of(level, c);
         }
@@ -121,7 +127,7 @@ struct Expected {
 
 // Chebyshev distance from (x, y) to the square as at frame s, seen at k.
 double distance_to_copy(const Scene& scene, int x, int y, int s, int k) {
-  const double left = square_left(s) - scene.pan * (k - s);
+  const double left = scene.left(s) - scene.pan * (k - s);
   const double dx = std::max({left - x, x - (left + kSide - 1), 0.0});
   const double dy = std::max({kTop - y, y - (kTop + kSide - 1), 0});
   return std::max(dx, static_cast<double>(dy));
@@ -165,7 +171,7 @@ void check_frame(const Scene& scene, const std::vector<std::uint8_t>& mask, cons
       for (int c = 0; c < channels; ++c) {
         if (inside != nullptr) {
           const int s = inside->source;
-          const double u = x + scene.pan * (k - s) - square_left(s);
+          const double u = x + scene.pan * (k - s) - scene.left(s);
           const double want = inside->opacity * channel_of(square_level(u, y - kTop, s), c) +
                               (1 - inside->opacity) * scene.true_background(x, y, k, c);
           ASSERT_NEAR(got[c], want, (inside->opacity == 1.0F ? 2.0 : 3.0) + scene.resampling_error())
@@ -176,7 +182,7 @@ void check_frame(const Scene& scene, const std::vector<std::uint8_t>& mask, cons
               << "the object's place at (" << x << ", " << y << ") of output " << k << " is not the background";
           if (c == 0) ++counts.plate;
         } else if (!scene.in_square(x, y, k) && near_copy > 4) {
-          const int dx = std::max({square_left(k) - x, x - (square_left(k) + kSide - 1), 0});
+          const int dx = std::max({scene.left(k) - x, x - (scene.left(k) + kSide - 1), 0});
           const int dy = std::max({kTop - y, y - (kTop + kSide - 1), 0});
           if (std::max(dx, dy) <= 4) continue;
           ASSERT_EQ(got[c], view.frames[k][view.voxel_offset(x, y) + c])
@@ -283,6 +289,21 @@ TEST(ObjectEffects, EveryEffectOnASubPixelPanWithTheTrueMask) {
   for (const int channels : {1, 3}) {
     const Scene scene = make_scene(1.5, channels);
     for (const auto& [text, expected] : effects()) check_effect(scene, scene.truth, text, expected);
+  }
+}
+
+// There and back under a panning camera: a scene point on the square's
+// path is covered going and again returning, free between (the moving
+// camera's plate keeps each scene point's blocked frames as bits); removed,
+// the square's place shows the true background in every frame, found
+// between the point's two runs and beside them. (The other effects' checks
+// assume copies that never overlap.)
+TEST(ObjectEffects, AnObjectThatComesBackLeavesThePlateTheFramesBetween) {
+  for (const double pan : {2.0, 1.5}) {
+    for (const int channels : {1, 3}) {
+      const Scene scene = make_scene(pan, channels, true);
+      check_effect(scene, scene.truth, "remove", [](int) { return std::vector<Expected>{}; });
+    }
   }
 }
 

@@ -15,6 +15,13 @@ std::uint8_t lower_median(std::array<std::uint8_t, PlateSampler::kMostSamples>& 
   return v[static_cast<std::size_t>((n - 1) / 2)];
 }
 
+// map_point with one division: the plate maps every sample (a few ulps
+// apart from map_point's, far below a pixel's 1/256).
+inline MappedPoint map_quickly(const Homography& h, double x, double y) {
+  const double inverse = 1.0 / (h[6] * x + h[7] * y + h[8]);
+  return {(h[0] * x + h[1] * y + h[2]) * inverse, (h[3] * x + h[4] * y + h[5]) * inverse};
+}
+
 }  // namespace
 
 PlateSampler::PlateSampler(const VolumeView& volume, std::span<const std::uint8_t> blocked, const CameraMotion& motion,
@@ -84,6 +91,7 @@ void PlateSampler::build_mosaic(const CameraMotion& motion) {
   first_blocked_.assign(cells, -1);
   last_blocked_.assign(cells, -1);
   one_run_.assign(cells, 1);
+  run_bits_.assign(cells, 0);
   for (int t = 0; t < volume_.depth; ++t) {
     const std::uint8_t* frame = blocked_.data() + pixels * static_cast<std::size_t>(t);
     const Homography& m = motion.to_reference[static_cast<std::size_t>(t)];
@@ -99,10 +107,14 @@ void PlateSampler::build_mosaic(const CameraMotion& motion) {
         if (!(rx >= 0 && ry >= 0 && rx < mosaic_w_ && ry < mosaic_h_)) continue;
         const std::size_t p =
             static_cast<std::size_t>(ry) * static_cast<std::size_t>(mosaic_w_) + static_cast<std::size_t>(rx);
+        std::uint64_t& bits = run_bits_[p];
         if (first_blocked_[p] < 0) {
           first_blocked_[p] = t;
-        } else if (last_blocked_[p] < t - 1) {
-          one_run_[p] = 0;
+          bits = 1;
+        } else {
+          if (last_blocked_[p] < t - 1) one_run_[p] = 0;
+          const int after = t - first_blocked_[p];
+          if (bits != 0) bits = after < kBitsFrames ? bits | std::uint64_t{1} << after : 0;
         }
         last_blocked_[p] = t;
       }
@@ -112,7 +124,7 @@ void PlateSampler::build_mosaic(const CameraMotion& motion) {
 
 bool PlateSampler::mosaic_index(int x, int y, std::size_t& index) const {
   if (mosaic_w_ == 0) return false;
-  const MappedPoint r = map_point(to_reference_, x, y);
+  const MappedPoint r = map_quickly(to_reference_, x, y);
   const double cx = std::floor(r.x + 0.5) - mosaic_x0_;
   const double cy = std::floor(r.y + 0.5) - mosaic_y0_;
   if (!(cx >= 0 && cy >= 0 && cx < mosaic_w_ && cy < mosaic_h_)) return false;
@@ -158,6 +170,26 @@ bool PlateSampler::sample_runs(int x, int y, std::size_t run, std::uint8_t* valu
   return true;
 }
 
+bool PlateSampler::sample_bits(int x, int y, std::size_t run, std::uint8_t* value) const {
+  const int first = first_blocked_[run];
+  const std::uint64_t bits = run_bits_[run];
+  const int depth = volume_.depth;
+  Samples found_values{};
+  int found = 0;
+  // k, k - 1, k + 1, k - 2, ... as sample() visits them, less the frames
+  // the mosaic has blocked (the frame's own mask still has the last word).
+  for (int i = 0; i <= 2 * depth && found < samples_; ++i) {
+    const int j = frame_ + ((i & 1) != 0 ? -(i + 1) / 2 : i / 2);
+    if (j < 0 || j >= depth) continue;
+    const int after = j - first;
+    if (after >= 0 && after < kBitsFrames && ((bits >> after) & 1U) != 0) continue;
+    take_free(j, x, y, found_values, found);
+  }
+  if (found == 0) return false;
+  for (int c = 0; c < volume_.channels; ++c) value[c] = lower_median(found_values[c], found);
+  return true;
+}
+
 void PlateSampler::begin_frame(int k) {
   frame_ = k;
   if (motion_->fixed()) return;
@@ -175,7 +207,7 @@ bool PlateSampler::free_at(int j, int x, int y, double& qx, double& qy) const {
     qx = x + shift->dx;
     qy = y + shift->dy;
   } else {
-    const MappedPoint q = map_point(from_frame_[static_cast<std::size_t>(j)], x, y);
+    const MappedPoint q = map_quickly(from_frame_[static_cast<std::size_t>(j)], x, y);
     qx = q.x;
     qy = q.y;
   }
@@ -205,14 +237,26 @@ void PlateSampler::read_at(int j, double qx, double qy, std::uint8_t* out) const
   const auto fx = static_cast<float>(fx_wide);  // 8-bit values: float weights suffice
   const auto fy = static_cast<float>(fy_wide);
   const std::uint8_t* a = frame + volume_.voxel_offset(x0, y0);
-  const std::uint8_t* b = frame + volume_.voxel_offset(x1, y0);
-  const std::uint8_t* c0 = frame + volume_.voxel_offset(x0, y1);
-  const std::uint8_t* c1 = frame + volume_.voxel_offset(x1, y1);
-  for (int c = 0; c < channels; ++c) {
+  // Rows packed: the other taps are steps from the first (no strip to cross).
+  const bool rows = volume_.strip_width == 0;
+  const std::uint8_t* b =
+      rows ? a + static_cast<std::ptrdiff_t>(x1 - x0) * channels : frame + volume_.voxel_offset(x1, y0);
+  const std::uint8_t* c0 =
+      rows ? a + static_cast<std::ptrdiff_t>(y1 - y0) * static_cast<std::ptrdiff_t>(volume_.row_bytes)
+           : frame + volume_.voxel_offset(x0, y1);
+  const std::uint8_t* c1 = rows ? c0 + (b - a) : frame + volume_.voxel_offset(x1, y1);
+  const auto lerp = [&](int c) {
     const float top = a[c] + (b[c] - a[c]) * fx;
     const float bottom = c0[c] + (c1[c] - c0[c]) * fx;
     out[c] = static_cast<std::uint8_t>(top + (bottom - top) * fy + 0.5F);  // NOLINT(bugprone-incorrect-roundings): >= 0
+  };
+  if (channels == 3) {  // RGB, the common case: unrolled
+    lerp(0);
+    lerp(1);
+    lerp(2);
+    return;
   }
+  for (int c = 0; c < channels; ++c) lerp(c);
 }
 
 bool PlateSampler::take_free(int j, int x, int y, Samples& samples, int& found) const {
@@ -230,7 +274,12 @@ bool PlateSampler::take_free(int j, int x, int y, Samples& samples, int& found) 
 bool PlateSampler::sample(int x, int y, std::uint8_t* value) const {
   if (!one_run_.empty()) {
     std::size_t run = static_cast<std::size_t>(y) * volume_.width + x;
-    if ((motion_->fixed() || mosaic_index(x, y, run)) && one_run_[run] != 0) return sample_runs(x, y, run, value);
+    if (motion_->fixed()) {
+      if (one_run_[run] != 0) return sample_runs(x, y, run, value);
+    } else if (mosaic_index(x, y, run)) {
+      if (one_run_[run] != 0) return sample_runs(x, y, run, value);
+      if (run_bits_[run] != 0) return sample_bits(x, y, run, value);
+    }
   }
   const int channels = volume_.channels;
   const int depth = volume_.depth;

@@ -34,7 +34,7 @@ class PlateSampler {
   // (beside its scratch for sample_points), for the memory budget.
   [[nodiscard]] static std::uint64_t runs_bytes(const VolumeView& volume, bool moving) {
     return static_cast<std::uint64_t>(volume.width) * static_cast<std::uint64_t>(volume.height) *
-           (sizeof(int) * 2 + 1) * (moving ? kMosaicFrames : 1);
+           (sizeof(int) * 2 + 1 + (moving ? sizeof(std::uint64_t) : 0)) * (moving ? kMosaicFrames : 1);
   }
 
   // `blocked`: empty (every pixel free) or one byte per pixel of every
@@ -78,6 +78,10 @@ class PlateSampler {
   // fixed camera, a point of the moving camera's mosaic), nearest first; a
   // moving camera still checks each frame it takes (free_at()).
   bool sample_runs(int x, int y, std::size_t run, std::uint8_t* value) const;
+  // The same for a mosaic point blocked more than once within kBitsFrames
+  // frames (its run_bits_): the frames between its runs are visited, the
+  // blocked ones are not (an object's edge flickers in and out of a point).
+  bool sample_bits(int x, int y, std::size_t run, std::uint8_t* value) const;
   // The moving camera's mosaic: the blocked runs per scene point, in frame
   // 0's coordinates (to_reference), over the frames' union.
   void build_mosaic(const CameraMotion& motion);
@@ -101,6 +105,11 @@ class PlateSampler {
   std::vector<int> first_blocked_;
   std::vector<int> last_blocked_;
   std::vector<std::uint8_t> one_run_;
+  // The moving camera's mosaic: bit i set where the point is blocked at
+  // its first blocked frame + i; 0 where its blocked frames span more than
+  // kBitsFrames (those points visit their frames one by one).
+  static constexpr int kBitsFrames = 64;
+  std::vector<std::uint64_t> run_bits_;
   int mosaic_x0_ = 0;  // the moving camera's mosaic: its top left in reference pixels, and size
   int mosaic_y0_ = 0;
   int mosaic_w_ = 0;
