@@ -56,11 +56,11 @@ Result<ObjectCompositor> ObjectCompositor::create(const VolumeView& volume, std:
   if (options.plate_samples < 1 || options.plate_samples > kMostPlateSamples) {
     return bad_input("the plate takes 1.." + std::to_string(kMostPlateSamples) + " samples");
   }
-  // Per pixel of a frame, at most: the cover and the work boxes (2), the
+  // Per pixel of a frame, at most: the cover, work and opaque masks (3), the
   // cached alphas (kMaxObjectLayers + 1), the plate's points, values and
   // flags (8 + channels + 1), and its sampler's blocked runs; the blocked
   // mask itself is the mask's size.
-  const std::uint64_t per_pixel = 2 + (kMaxObjectLayers + 1) + (8 + volume.channels + 1);
+  const std::uint64_t per_pixel = 3 + (kMaxObjectLayers + 1) + (8 + volume.channels + 1);
   const std::uint64_t scratch =
       static_cast<std::uint64_t>(pixels) * per_pixel + PlateSampler::runs_bytes(volume, !motion.fixed());
   STFX_TRY(budget.reserve(mask.size() + scratch, "the object effect's masks"));
@@ -73,6 +73,7 @@ Result<ObjectCompositor> ObjectCompositor::create(const VolumeView& volume, std:
   c.boxes_.resize(static_cast<std::size_t>(volume.depth));
   c.cover_.resize(pixels);
   c.work_.resize(pixels);
+  c.opaque_.assign(pixels, 0);
   const cv::Mat grow = cv::getStructuringElement(cv::MORPH_RECT, {2 * options.margin + 1, 2 * options.margin + 1});
   for (int t = 0; t < volume.depth; ++t) {
     const std::size_t at = pixels * static_cast<std::size_t>(t);
@@ -104,21 +105,24 @@ void ObjectCompositor::compose(const ObjectEffect& effect, const ObjectSpan& spa
   }
   std::array<ObjectLayer, kMaxObjectLayers> layers{};
   const int count = object_layers(effect, span, k, layers);
-  // When the object itself ends on top, opaque (echo), the plate under its
-  // opaque inside never shows: its copy replaces every value there.
-  const bool own_on_top = count > 0 && layers[static_cast<std::size_t>(count - 1)].source == k &&
-                          layers[static_cast<std::size_t>(count - 1)].opacity == 1.0F;
-  fill_plate(k, own_on_top ? &alpha_of(k) : nullptr, out);
+  // Where the last copy lands opaque, every value under it is replaced:
+  // neither the plate nor the copies before it need be made there.
+  const ObjectLayer* top = count > 0 ? &layers[static_cast<std::size_t>(count - 1)] : nullptr;
+  const bool covers = top != nullptr && top->opacity == 1.0F;
+  if (covers) mark_opaque(top->source, k);
+  fill_plate(k, covers, out);
   for (int i = 0; i < count; ++i) {
-    paste(layers[static_cast<std::size_t>(i)].source, k, layers[static_cast<std::size_t>(i)].opacity, out);
+    const ObjectLayer& layer = layers[static_cast<std::size_t>(i)];
+    paste(layer.source, k, layer.opacity, covers && i + 1 < count, out);
   }
+  if (covers) clear_opaque();
 }
 
 void ObjectCompositor::background(int k, std::uint8_t* out) {
-  fill_plate(k, nullptr, out);
+  fill_plate(k, false, out);
 }
 
-void ObjectCompositor::fill_plate(int k, const CachedAlpha* covered, std::uint8_t* out) {
+void ObjectCompositor::fill_plate(int k, bool skip_opaque, std::uint8_t* out) {
   const int w = volume_.width;
   const int h = volume_.height;
   const int channels = volume_.channels;
@@ -133,19 +137,12 @@ void ObjectCompositor::fill_plate(int k, const CachedAlpha* covered, std::uint8_
   cv::dilate(grown_mask, grown_mask, cv::getStructuringElement(cv::MORPH_RECT, {2 * f + 3, 2 * f + 3}));
   cv::Mat cover = wrap(box.height, box.width, CV_8U, cover_.data());
   cv::boxFilter(grown_mask, cover, CV_8U, {2 * f + 1, 2 * f + 1});
-  // The opaque inside of `covered` (frame k's own copy, in a box within
-  // this one) takes no plate.
-  const auto hidden = [&](int x, int y) {
-    if (covered == nullptr) return false;
-    const Box& inner = covered->box;
-    if (x < inner.x || y < inner.y || x >= inner.x + inner.width || y >= inner.y + inner.height) return false;
-    return covered->alpha[static_cast<std::size_t>(y - inner.y) * inner.width + (x - inner.x)] == 255;
-  };
   points_.clear();
   for (int y = 0; y < box.height; ++y) {
     const std::uint8_t* c = cover.ptr<std::uint8_t>(y);
+    const std::uint8_t* opaque = opaque_.data() + static_cast<std::size_t>(box.y + y) * w + box.x;
     for (int x = 0; x < box.width; ++x) {
-      if (c[x] != 0 && !hidden(box.x + x, box.y + y)) points_.push_back({box.x + x, box.y + y});
+      if (c[x] != 0 && !(skip_opaque && opaque[x] != 0)) points_.push_back({box.x + x, box.y + y});
     }
   }
   values_.resize(points_.size() * static_cast<std::size_t>(channels));
@@ -201,7 +198,23 @@ const ObjectCompositor::CachedAlpha& ObjectCompositor::alpha_of(int source) {
   return *entry;
 }
 
-void ObjectCompositor::paste(int source, int k, float opacity, std::uint8_t* out) {
+void ObjectCompositor::mark_opaque(int source, int k) {
+  walk(source, k, 1.0F, Walk::Mark, nullptr);
+}
+
+void ObjectCompositor::clear_opaque() {
+  const Box& box = opaque_box_;
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    std::fill_n(opaque_.begin() + static_cast<std::ptrdiff_t>(y) * volume_.width + box.x, box.width, std::uint8_t{0});
+  }
+  opaque_box_ = {};
+}
+
+void ObjectCompositor::paste(int source, int k, float opacity, bool skip_opaque, std::uint8_t* out) {
+  walk(source, k, opacity, skip_opaque ? Walk::PaintUncovered : Walk::Paint, out);
+}
+
+void ObjectCompositor::walk(int source, int k, float opacity, Walk mode, std::uint8_t* out) {
   const int w = volume_.width;
   const int h = volume_.height;
   const int channels = volume_.channels;
@@ -218,15 +231,22 @@ void ObjectCompositor::paste(int source, int k, float opacity, std::uint8_t* out
     const int x_end = std::min(w, box.x + box.width - shift->dx);
     const int y_first = std::max(0, box.y - shift->dy);
     const int y_end = std::min(h, box.y + box.height - shift->dy);
+    if (mode == Walk::Mark) opaque_box_ = {x_first, y_first, x_end - x_first, y_end - y_first};
 #pragma omp parallel for schedule(static) num_threads(std::max(1, options_.threads))
     for (int y = y_first; y < y_end; ++y) {
       const int sy = y + shift->dy;
       const std::uint8_t* alpha_row = alpha + static_cast<std::size_t>(sy - box.y) * box.width - box.x;
+      std::uint8_t* opaque_row = opaque_.data() + static_cast<std::size_t>(y) * w;
       for (int x = x_first; x < x_end; ++x) {
+        if (mode == Walk::PaintUncovered && opaque_row[x] != 0) continue;
         const int sx = x + shift->dx;
         const std::uint8_t a = alpha_row[sx];
         if (a == 0) continue;
         const float weight = a / 255.0F * opacity;
+        if (mode == Walk::Mark) {
+          opaque_row[x] = weight == 1.0F ? 1 : 0;
+          continue;
+        }
         const std::uint8_t* voxel = frame + volume_.voxel_offset(sx, sy);
         std::uint8_t* pixel = out + (static_cast<std::size_t>(y) * w + x) * channels;
         for (int c = 0; c < channels; ++c) pixel[c] = blend(voxel[c], pixel[c], weight);
@@ -260,14 +280,17 @@ void ObjectCompositor::paste(int source, int k, float opacity, std::uint8_t* out
     return alpha[static_cast<std::size_t>(py - box.y) * box.width + (px - box.x)];
   };
   const Homography& m = to_source;
+  if (mode == Walk::Mark) opaque_box_ = {x_first, y_first, x_last + 1 - x_first, y_last + 1 - y_first};
 #pragma omp parallel for schedule(static) num_threads(std::max(1, options_.threads))
   for (int y = y_first; y <= y_last; ++y) {
+    std::uint8_t* opaque_row = opaque_.data() + static_cast<std::size_t>(y) * w;
     // Along a row the homography's numerators and denominator grow by a
     // constant per pixel: one division a pixel, no products.
     double num_x = m[0] * x_first + m[1] * y + m[2];
     double num_y = m[3] * x_first + m[4] * y + m[5];
     double den = m[6] * x_first + m[7] * y + m[8];
     for (int x = x_first; x <= x_last; ++x, num_x += m[0], num_y += m[3], den += m[6]) {
+      if (mode == Walk::PaintUncovered && opaque_row[x] != 0) continue;
       const double qx = num_x / den;
       const double qy = num_y / den;
       if (!(qx >= 0 && qy >= 0 && qx <= w - 1 && qy <= h - 1)) continue;
@@ -291,8 +314,12 @@ void ObjectCompositor::paste(int source, int k, float opacity, std::uint8_t* out
                                     static_cast<float>(alpha_at(x0, y1)), static_cast<float>(alpha_at(x1, y1))));
       }
       if (a <= 0) continue;
-      std::uint8_t* pixel = out + (static_cast<std::size_t>(y) * w + x) * channels;
       const float weight = a / 255.0F * opacity;
+      if (mode == Walk::Mark) {
+        opaque_row[x] = weight == 1.0F ? 1 : 0;
+        continue;
+      }
+      std::uint8_t* pixel = out + (static_cast<std::size_t>(y) * w + x) * channels;
       const std::uint8_t* v00 = frame + volume_.voxel_offset(x0, y0);
       const std::uint8_t* v10 = frame + volume_.voxel_offset(x1, y0);
       const std::uint8_t* v01 = frame + volume_.voxel_offset(x0, y1);

@@ -1,8 +1,8 @@
 // Output frames of an object effect (issue 18; the rule is
 // segment/object_effect.h): frame k with the object's own place filled from
 // the clean plate, then the effect's copies of the object painted over it.
-// Where the last copy is the object's own at k, opaque (echo), the plate is
-// not sampled under it: nothing of it would show.
+// Where the last copy lands opaque (weight 1: its value replaces what is
+// under it), neither the plate nor the copies before it are made.
 //
 // The clean plate (segment/local_plate.h), per pixel: the same scene point
 // at the nearest times (k, k - 1, k + 1, k - 2, ...) where the mask, grown
@@ -97,9 +97,20 @@ class ObjectCompositor {
   };
 
   ObjectCompositor() = default;
-  // background(), but no plate where `covered` (if given) is opaque.
-  void fill_plate(int k, const CachedAlpha* covered, std::uint8_t* out);
-  void paste(int source, int k, float opacity, std::uint8_t* out);
+  // background(), less the pixels opaque_ marks when `skip_opaque`.
+  void fill_plate(int k, bool skip_opaque, std::uint8_t* out);
+  // The copy of frame `source` painted over output frame k at `opacity`
+  // (less the pixels opaque_ marks when `skip_opaque`).
+  void paste(int source, int k, float opacity, bool skip_opaque, std::uint8_t* out);
+  // opaque_ set where the opaque copy of `source` lands on frame k with
+  // weight 1 (its value replaces what is under it), over opaque_box_;
+  // clear_opaque() zeroes it again.
+  void mark_opaque(int source, int k);
+  void clear_opaque();
+  // What paste and mark_opaque share: one walk over where the copy lands,
+  // so that both see the same taps and weights.
+  enum class Walk { Paint, PaintUncovered, Mark };
+  void walk(int source, int k, float opacity, Walk mode, std::uint8_t* out);
   const CachedAlpha& alpha_of(int source);
   [[nodiscard]] Box grown(const Box& box, int by) const;
 
@@ -111,6 +122,8 @@ class ObjectCompositor {
   std::vector<Box> boxes_;             // the object's box per frame (empty where it is absent)
   std::vector<std::uint8_t> cover_;    // scratch: the plate's cover over its box
   std::vector<std::uint8_t> work_;     // scratch: a grown or shrunk mask over a box
+  std::vector<std::uint8_t> opaque_;   // per pixel: 1 under the last copy's opaque part (mark_opaque)
+  Box opaque_box_;                     // where opaque_ may be set
   std::vector<PlateSampler::Point> points_;
   std::vector<std::uint8_t> values_;
   std::vector<std::uint8_t> found_;
