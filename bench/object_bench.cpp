@@ -96,6 +96,16 @@ void BM_SegmentOneBox(benchmark::State& state) {
   state.counters["frames"] = static_cast<double>(clip->depth());
 }
 
+// STFX_BENCH_HASHES=1: each output frame's FNV-1a hash on stderr
+// ("H EFFECT MOVING FRAME HASH"), to check that a faster build gives the
+// same bytes (run both, sort -u, compare).
+const bool print_hashes = std::getenv("STFX_BENCH_HASHES") != nullptr;
+void print_hash(const std::string& text, bool moving, int k, const std::vector<std::uint8_t>& bytes) {
+  std::uint64_t hash = 1469598103934665603ULL;
+  for (const std::uint8_t b : bytes) hash = (hash ^ b) * 1099511628211ULL;
+  std::fprintf(stderr, "H %s %d %d %016llx\n", text.c_str(), moving ? 1 : 0, k, static_cast<unsigned long long>(hash));
+}
+
 void effect_vs_plane(benchmark::State& state, const std::string& text, bool moving) {
   const Clip* clip = rows_clip();
   const ObjectMask* mask = car_mask();
@@ -159,6 +169,7 @@ void effect_vs_plane(benchmark::State& state, const std::string& text, bool movi
       effect_sweep += std::chrono::duration<double>(b - a).count();
       plane_sweep += std::chrono::duration<double>(c - b).count();
       ++frames;
+      if (print_hashes) print_hash(text, moving, k, out);
       benchmark::DoNotOptimize(out.data());
       benchmark::DoNotOptimize(frame.planes[0].pixels.data());
     }

@@ -190,6 +190,119 @@ bool PlateSampler::sample_bits(int x, int y, std::size_t run, std::uint8_t* valu
   return true;
 }
 
+int PlateSampler::candidates(std::size_t run, int* out) const {
+  const int depth = volume_.depth;
+  const int a = first_blocked_[run];
+  int count = 0;
+  if (one_run_[run] != 0) {  // as sample_runs() visits them
+    const int b = last_blocked_[run];
+    const auto free_below = [&](int t) { return a >= 0 && t >= a && t <= b ? a - 1 : t; };
+    const auto free_above = [&](int t) { return a >= 0 && t >= a && t <= b ? b + 1 : t; };
+    int below = free_below(frame_);
+    int above = free_above(below == frame_ ? frame_ + 1 : frame_);
+    while (count < samples_ && (below >= 0 || above < depth)) {
+      const bool take_below = below >= 0 && (above >= depth || frame_ - below <= above - frame_);
+      out[count++] = take_below ? below : above;
+      if (take_below) {
+        below = free_below(below - 1);
+      } else {
+        above = free_above(above + 1);
+      }
+    }
+    return count;
+  }
+  const std::uint64_t bits = run_bits_[run];  // as sample_bits() visits them
+  for (int i = 0; i <= 2 * depth && count < samples_; ++i) {
+    const int j = frame_ + ((i & 1) != 0 ? -(i + 1) / 2 : i / 2);
+    if (j < 0 || j >= depth) continue;
+    const int after = j - a;
+    if (after >= 0 && after < kBitsFrames && ((bits >> after) & 1U) != 0) continue;
+    out[count++] = j;
+  }
+  return count;
+}
+
+std::size_t PlateSampler::sample_mosaic_points(std::span<const Point> points, std::uint8_t* values, std::uint8_t* found,
+                                               int threads) {
+  const std::size_t n = points.size();
+  const int channels = volume_.channels;
+  const int depth = volume_.depth;
+  const auto slots = static_cast<std::size_t>(samples_);
+  if (frames_of_.size() < n * slots) {
+    frames_of_.resize(n * slots);
+    taken_.resize(n * slots);
+    order_.resize(n * slots);
+    read_.resize(n * slots * static_cast<std::size_t>(channels));
+  }
+  if (counts_.size() < n) counts_.resize(n);
+  // Chunks of points handed out as threads free up, each with its own
+  // frame table (how many of its slots each frame has, then where they go).
+  constexpr std::size_t kChunk = 2048;
+  const auto parts = static_cast<std::int64_t>((n + kChunk - 1) / kChunk);
+  const auto table = static_cast<std::size_t>(depth) + 1;
+  if (per_frame_.size() < static_cast<std::size_t>(parts) * table) {
+    per_frame_.resize(static_cast<std::size_t>(parts) * table);
+  }
+  std::size_t missing = 0;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, threads)) reduction(+ : missing)
+  for (std::int64_t part = 0; part < parts; ++part) {
+    const std::size_t first = static_cast<std::size_t>(part) * kChunk;
+    const std::size_t end = std::min(n, first + kChunk);
+    std::uint32_t* starts = per_frame_.data() + static_cast<std::size_t>(part) * table;
+    std::fill_n(starts, table, 0U);
+    // 1. Each point's frames, as sample() would visit them, without
+    // visiting them (no map, no read); none: the point takes sample().
+    for (std::size_t i = first; i < end; ++i) {
+      std::size_t run = 0;
+      const bool mosaic = mosaic_index(points[i].x, points[i].y, run) && (one_run_[run] != 0 || run_bits_[run] != 0);
+      counts_[i] = static_cast<std::uint8_t>(mosaic ? candidates(run, frames_of_.data() + i * slots) : 0);
+      for (int s = 0; s < counts_[i]; ++s) ++starts[static_cast<std::size_t>(frames_of_[i * slots + s]) + 1];
+    }
+    // 2. Frame by frame (a counting sort), each frame's points in row
+    // order: its rows and its mask are read in order.
+    for (std::size_t j = 1; j < table; ++j) starts[j] += starts[j - 1];
+    std::uint32_t* sorted = order_.data() + first * slots;
+    for (std::size_t i = first; i < end; ++i) {
+      for (int s = 0; s < counts_[i]; ++s) {
+        const std::size_t slot = i * slots + static_cast<std::size_t>(s);
+        sorted[starts[static_cast<std::size_t>(frames_of_[slot])]++] = static_cast<std::uint32_t>(slot);
+      }
+    }
+    const std::uint32_t total = starts[table - 2];  // the fill moved each start to the next one's
+    for (std::uint32_t q = 0; q < total; ++q) {
+      const std::uint32_t slot = sorted[q];
+      const Point& point = points[slot / slots];
+      const int j = frames_of_[slot];
+      double qx = 0;
+      double qy = 0;
+      taken_[slot] = free_at(j, point.x, point.y, qx, qy) ? 1 : 0;
+      if (taken_[slot] != 0) read_at(j, qx, qy, read_.data() + static_cast<std::size_t>(slot) * channels);
+    }
+    // 3. A point whose frames were all free has the samples sample() takes;
+    // one with a frame outside the picture or not free there, or without
+    // the mosaic, goes through sample().
+    for (std::size_t i = first; i < end; ++i) {
+      const int count = counts_[i];
+      bool all = count > 0;
+      for (int s = 0; s < count && all; ++s) all = taken_[i * slots + static_cast<std::size_t>(s)] != 0;
+      if (!all) {
+        found[i] = sample(points[i].x, points[i].y, values + i * channels) ? 1 : 0;
+        missing += found[i] == 0 ? 1 : 0;
+        continue;
+      }
+      found[i] = 1;
+      for (int c = 0; c < channels; ++c) {
+        std::array<std::uint8_t, kMostSamples> v{};
+        for (int s = 0; s < count; ++s) {
+          v[static_cast<std::size_t>(s)] = read_[(i * slots + static_cast<std::size_t>(s)) * channels + c];
+        }
+        values[i * channels + c] = lower_median(v, count);
+      }
+    }
+  }
+  return missing;
+}
+
 void PlateSampler::begin_frame(int k) {
   frame_ = k;
   if (motion_->fixed()) return;
@@ -318,8 +431,9 @@ std::size_t PlateSampler::sample_points(std::span<const Point> points, std::uint
                                         int threads) {
   const std::size_t n = points.size();
   const int channels = volume_.channels;
+  if (!one_run_.empty() && !motion_->fixed()) return sample_mosaic_points(points, values, found, threads);
   if (!one_run_.empty()) {
-    // Runs to jump (a fixed camera, a moving one's mosaic): point by point,
+    // Runs to jump (a fixed camera): point by point,
     // each at the cost of its samples.
     std::size_t missing = 0;
 #pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) reduction(+ : missing)

@@ -82,6 +82,14 @@ class PlateSampler {
   // frames (its run_bits_): the frames between its runs are visited, the
   // blocked ones are not (an object's edge flickers in and out of a point).
   bool sample_bits(int x, int y, std::size_t run, std::uint8_t* value) const;
+  // The frames sample_runs() or sample_bits() would visit for mosaic point
+  // `run`, nearest first, up to samples_ of them, into `out`; how many.
+  int candidates(std::size_t run, int* out) const;
+  // sample_points() for the moving camera's mosaic: each point's frames
+  // first, then frame by frame (rows read in order), then sample() for the
+  // points one of whose frames was not free.
+  std::size_t sample_mosaic_points(std::span<const Point> points, std::uint8_t* values, std::uint8_t* found,
+                                   int threads);
   // The moving camera's mosaic: the blocked runs per scene point, in frame
   // 0's coordinates (to_reference), over the frames' union.
   void build_mosaic(const CameraMotion& motion);
@@ -118,6 +126,13 @@ class PlateSampler {
   std::vector<std::uint8_t> gathered_;  // sample_points' scratch: kMostSamples x channels per point
   std::vector<std::uint8_t> counts_;
   std::vector<std::uint32_t> pending_;
+  // sample_mosaic_points' scratch, samples_ slots per point: each slot's
+  // frame, whether it was free there, its value; the slots frame by frame.
+  std::vector<int> frames_of_;
+  std::vector<std::uint8_t> taken_;
+  std::vector<std::uint8_t> read_;
+  std::vector<std::uint32_t> order_;
+  std::vector<std::uint32_t> per_frame_;  // per chunk of points: where each frame's slots start
 };
 
 }  // namespace stfx
