@@ -163,19 +163,29 @@ void check_frame(const Scene& scene, const std::vector<std::uint8_t>& mask, cons
     for (int x = 0; x < kW; ++x) {
       const std::uint8_t* got = out.data() + (static_cast<std::size_t>(y) * kW + x) * channels;
       double near_copy = 1 << 20;
-      const Expected* inside = nullptr;
-      for (const Expected& layer : layers) {
-        near_copy = std::min(near_copy, distance_to_copy(scene, x, y, layer.source, k));
-        if (deep_inside_copy(scene, mask, x, y, layer.source, k)) inside = &layer;
+      const Expected* inside = nullptr;  // the last copy the pixel is deep inside
+      bool clear = true;                 // deep inside or clear of (> 2 px) each copy: no soft edge
+      std::vector<bool> deep(layers.size(), false);
+      for (std::size_t i = 0; i < layers.size(); ++i) {
+        const double distance = distance_to_copy(scene, x, y, layers[i].source, k);
+        near_copy = std::min(near_copy, distance);
+        deep[i] = deep_inside_copy(scene, mask, x, y, layers[i].source, k);
+        if (deep[i]) inside = &layers[i];
+        clear = clear && (deep[i] || distance > 2);
       }
+      if (inside != nullptr && !clear) continue;  // where copies overlap, one's soft edge over another
       for (int c = 0; c < channels; ++c) {
         if (inside != nullptr) {
-          const int s = inside->source;
-          const double u = x + scene.pan * (k - s) - scene.left(s);
-          const double want = inside->opacity * channel_of(square_level(u, y - kTop, s), c) +
-                              (1 - inside->opacity) * scene.true_background(x, y, k, c);
+          // The copies it is inside, in order, over the background.
+          double want = scene.true_background(x, y, k, c);
+          for (std::size_t i = 0; i < layers.size(); ++i) {
+            if (!deep[i]) continue;
+            const int s = layers[i].source;
+            const double u = x + scene.pan * (k - s) - scene.left(s);
+            want = layers[i].opacity * channel_of(square_level(u, y - kTop, s), c) + (1 - layers[i].opacity) * want;
+          }
           ASSERT_NEAR(got[c], want, (inside->opacity == 1.0F ? 2.0 : 3.0) + scene.resampling_error())
-              << "copy of frame " << s << " at (" << x << ", " << y << ") of output " << k;
+              << "copy of frame " << inside->source << " at (" << x << ", " << y << ") of output " << k;
           if (c == 0) ++counts.copies;
         } else if (scene.in_square(x, y, k) && near_copy > 3) {
           ASSERT_NEAR(got[c], scene.true_background(x, y, k, c), 3.0 + scene.resampling_error())
@@ -292,17 +302,21 @@ TEST(ObjectEffects, EveryEffectOnASubPixelPanWithTheTrueMask) {
   }
 }
 
-// There and back under a panning camera: a scene point on the square's
+// There and back, fixed and under a pan: a scene point on the square's
 // path is covered going and again returning, free between (the moving
 // camera's plate keeps each scene point's blocked frames as bits); removed,
 // the square's place shows the true background in every frame, found
-// between the point's two runs and beside them. (The other effects' checks
-// assume copies that never overlap.)
+// between the point's two runs and beside them. Echoed, the copies overlap
+// where it turns: each pixel is its copies composited in order, the square
+// itself opaque on top (nothing under it is made).
 TEST(ObjectEffects, AnObjectThatComesBackLeavesThePlateTheFramesBetween) {
-  for (const double pan : {2.0, 1.5}) {
+  for (const double pan : {0.0, 2.0, 1.5}) {
     for (const int channels : {1, 3}) {
       const Scene scene = make_scene(pan, channels, true);
       check_effect(scene, scene.truth, "remove", [](int) { return std::vector<Expected>{}; });
+      for (const auto& [text, expected] : effects()) {
+        if (text.starts_with("echo")) check_effect(scene, scene.truth, text, expected);
+      }
     }
   }
 }
