@@ -225,7 +225,7 @@ void check_effect(const Scene& scene, const std::vector<std::uint8_t>& mask, con
   ObjectSpan span{-1, -1, kFrames};
   for (int t = 0; t < kFrames; ++t) {
     const auto* frame = mask.data() + static_cast<std::size_t>(t) * kW * kH;
-    if (std::any_of(frame, frame + kW * kH, [](std::uint8_t m) { return m >= 128; })) {
+    if (std::any_of(frame, frame + static_cast<std::ptrdiff_t>(kW) * kH, [](std::uint8_t m) { return m >= 128; })) {
       if (span.first < 0) span.first = t;
       span.last = t;
     }
