@@ -12,6 +12,7 @@
 // threads at once after begin_frame().
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -37,6 +38,17 @@ class PlateSampler {
            (sizeof(int) * 2 + 1 + (moving ? sizeof(std::uint64_t) : 0)) * (moving ? kMosaicFrames : 1);
   }
 
+  // The most sample_points() keeps per point asked for, for the memory
+  // budget: the frame-by-frame visit's samples, counts and list, or the
+  // mosaic's slots (frame, order, taken, value).
+  [[nodiscard]] static std::uint64_t points_bytes(int samples, int channels) {
+    const auto c = static_cast<std::uint64_t>(std::max(1, channels));
+    const auto slots = static_cast<std::uint64_t>(std::clamp(samples, 1, kMostSamples));
+    const std::uint64_t by_frame = kMostSamples * c + 1 + sizeof(std::uint32_t);
+    const std::uint64_t by_mosaic = slots * (sizeof(int) + sizeof(std::uint32_t) + 1 + c) + 1;
+    return std::max(by_frame, by_mosaic);
+  }
+
   // `blocked`: empty (every pixel free) or one byte per pixel of every
   // frame, nonzero where the pixel is not free. `samples` is clamped to
   // 1..kMostSamples, `stride` to 1 or more.
@@ -58,7 +70,7 @@ class PlateSampler {
   // frame's rows are read in order, not the clip's frames per point):
   // values[i * channels ...] and found[i] (0: no free sample, the value
   // untouched). Returns how many found none. Its scratch grows to the
-  // largest count asked for, then is reused.
+  // largest count asked for, then is reused: at most points_bytes() a point.
   struct Point {
     int x;
     int y;

@@ -58,11 +58,12 @@ Result<ObjectCompositor> ObjectCompositor::create(const VolumeView& volume, std:
   }
   // Per pixel of a frame, at most: the cover, work and opaque masks (3), the
   // cached alphas (kMaxObjectLayers + 1), the plate's points, values and
-  // flags (8 + channels + 1), and its sampler's blocked runs; the blocked
-  // mask itself is the mask's size.
+  // flags (8 + channels + 1), its sampler's scratch per point and blocked
+  // runs; the blocked mask itself is the mask's size.
   const std::uint64_t per_pixel = 3 + (kMaxObjectLayers + 1) + (8 + volume.channels + 1);
-  const std::uint64_t scratch =
-      static_cast<std::uint64_t>(pixels) * per_pixel + PlateSampler::runs_bytes(volume, !motion.fixed());
+  const std::uint64_t scratch = static_cast<std::uint64_t>(pixels) *
+                                    (per_pixel + PlateSampler::points_bytes(options.plate_samples, volume.channels)) +
+                                PlateSampler::runs_bytes(volume, !motion.fixed());
   STFX_TRY(budget.reserve(mask.size() + scratch, "the object effect's masks"));
   ObjectCompositor c;
   c.volume_ = volume;
