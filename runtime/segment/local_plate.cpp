@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 namespace stfx {
 namespace {
@@ -431,10 +432,12 @@ std::size_t PlateSampler::sample_points(std::span<const Point> points, std::uint
                                         int threads) {
   const std::size_t n = points.size();
   const int channels = volume_.channels;
-  if (!one_run_.empty() && !motion_->fixed()) return sample_mosaic_points(points, values, found, threads);
+  // (The mosaic's slots are numbered in 32 bits.)
+  const bool slots_fit = n * static_cast<std::size_t>(samples_) < std::numeric_limits<std::uint32_t>::max();
+  if (!one_run_.empty() && !motion_->fixed() && slots_fit) return sample_mosaic_points(points, values, found, threads);
   if (!one_run_.empty()) {
-    // Runs to jump (a fixed camera): point by point,
-    // each at the cost of its samples.
+    // Runs to jump (a fixed camera, or a mosaic too large to number):
+    // point by point, each at the cost of its samples.
     std::size_t missing = 0;
 #pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) reduction(+ : missing)
     for (std::size_t i = 0; i < n; ++i) {
