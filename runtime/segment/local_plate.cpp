@@ -133,29 +133,52 @@ bool PlateSampler::mosaic_index(int x, int y, std::size_t& index) const {
   return true;
 }
 
+PlateSampler::FrameOrder::FrameOrder(const PlateSampler& sampler, std::size_t run)
+    : frame_(sampler.frame_),
+      depth_(sampler.volume_.depth),
+      first_(sampler.first_blocked_[run]),
+      last_(sampler.last_blocked_[run]),
+      one_run_(sampler.one_run_[run] != 0),
+      bits_(sampler.run_bits_.empty() ? 0 : sampler.run_bits_[run]) {
+  below_ = free_below(frame_);
+  above_ = free_above(below_ == frame_ ? frame_ + 1 : frame_);
+}
+
+int PlateSampler::FrameOrder::next() {
+  if (one_run_) {
+    // Two fronts moving out from the frame, each jumping over the run
+    // [first, last]; the nearer one is taken.
+    if (below_ < 0 && above_ >= depth_) return -1;
+    const bool take_below = below_ >= 0 && (above_ >= depth_ || frame_ - below_ <= above_ - frame_);
+    const int j = take_below ? below_ : above_;
+    if (take_below) {
+      below_ = free_below(below_ - 1);
+    } else {
+      above_ = free_above(above_ + 1);
+    }
+    return j;
+  }
+  // k, k - 1, k + 1, k - 2, ... as sample() visits them, less the frames
+  // the bits have blocked.
+  for (; step_ <= 2 * depth_; ++step_) {
+    const int j = frame_ + ((step_ & 1) != 0 ? -(step_ + 1) / 2 : step_ / 2);
+    if (j < 0 || j >= depth_) continue;
+    const int after = j - first_;
+    if (after >= 0 && after < kBitsFrames && ((bits_ >> after) & 1U) != 0) continue;
+    ++step_;
+    return j;
+  }
+  return -1;
+}
+
 bool PlateSampler::sample_runs(int x, int y, std::size_t run, std::uint8_t* value) const {
   const bool moving = !motion_->fixed();
-  const int a = first_blocked_[run];
-  const int b = last_blocked_[run];
-  const int depth = volume_.depth;
   const int channels = volume_.channels;
-  // Two fronts moving out from the frame, each jumping over the run
-  // [a, b]; the nearer one is taken.
-  const auto free_below = [&](int t) { return a >= 0 && t >= a && t <= b ? a - 1 : t; };
-  const auto free_above = [&](int t) { return a >= 0 && t >= a && t <= b ? b + 1 : t; };
-  int below = free_below(frame_);
-  int above = free_above(below == frame_ ? frame_ + 1 : frame_);
+  FrameOrder order(*this, run);
   Samples found_values{};
   int found = 0;
   const std::size_t offset = volume_.voxel_offset(x, y);
-  while (found < samples_ && (below >= 0 || above < depth)) {
-    const bool take_below = below >= 0 && (above >= depth || frame_ - below <= above - frame_);
-    const int j = take_below ? below : above;
-    if (take_below) {
-      below = free_below(below - 1);
-    } else {
-      above = free_above(above + 1);
-    }
+  for (int j = 0; found < samples_ && (j = order.next()) >= 0;) {
     if (moving) {
       // The mosaic's runs are rounded in frame 0's pixels: the frame's own
       // mask has the last word (and the point may lie outside that frame).
@@ -171,55 +194,10 @@ bool PlateSampler::sample_runs(int x, int y, std::size_t run, std::uint8_t* valu
   return true;
 }
 
-bool PlateSampler::sample_bits(int x, int y, std::size_t run, std::uint8_t* value) const {
-  const int first = first_blocked_[run];
-  const std::uint64_t bits = run_bits_[run];
-  const int depth = volume_.depth;
-  Samples found_values{};
-  int found = 0;
-  // k, k - 1, k + 1, k - 2, ... as sample() visits them, less the frames
-  // the mosaic has blocked (the frame's own mask still has the last word).
-  for (int i = 0; i <= 2 * depth && found < samples_; ++i) {
-    const int j = frame_ + ((i & 1) != 0 ? -(i + 1) / 2 : i / 2);
-    if (j < 0 || j >= depth) continue;
-    const int after = j - first;
-    if (after >= 0 && after < kBitsFrames && ((bits >> after) & 1U) != 0) continue;
-    take_free(j, x, y, found_values, found);
-  }
-  if (found == 0) return false;
-  for (int c = 0; c < volume_.channels; ++c) value[c] = lower_median(found_values[c], found);
-  return true;
-}
-
 int PlateSampler::candidates(std::size_t run, int* out) const {
-  const int depth = volume_.depth;
-  const int a = first_blocked_[run];
+  FrameOrder order(*this, run);
   int count = 0;
-  if (one_run_[run] != 0) {  // as sample_runs() visits them
-    const int b = last_blocked_[run];
-    const auto free_below = [&](int t) { return a >= 0 && t >= a && t <= b ? a - 1 : t; };
-    const auto free_above = [&](int t) { return a >= 0 && t >= a && t <= b ? b + 1 : t; };
-    int below = free_below(frame_);
-    int above = free_above(below == frame_ ? frame_ + 1 : frame_);
-    while (count < samples_ && (below >= 0 || above < depth)) {
-      const bool take_below = below >= 0 && (above >= depth || frame_ - below <= above - frame_);
-      out[count++] = take_below ? below : above;
-      if (take_below) {
-        below = free_below(below - 1);
-      } else {
-        above = free_above(above + 1);
-      }
-    }
-    return count;
-  }
-  const std::uint64_t bits = run_bits_[run];  // as sample_bits() visits them
-  for (int i = 0; i <= 2 * depth && count < samples_; ++i) {
-    const int j = frame_ + ((i & 1) != 0 ? -(i + 1) / 2 : i / 2);
-    if (j < 0 || j >= depth) continue;
-    const int after = j - a;
-    if (after >= 0 && after < kBitsFrames && ((bits >> after) & 1U) != 0) continue;
-    out[count++] = j;
-  }
+  for (int j = 0; count < samples_ && (j = order.next()) >= 0;) out[count++] = j;
   return count;
 }
 
@@ -391,8 +369,7 @@ bool PlateSampler::sample(int x, int y, std::uint8_t* value) const {
     if (motion_->fixed()) {
       if (one_run_[run] != 0) return sample_runs(x, y, run, value);
     } else if (mosaic_index(x, y, run)) {
-      if (one_run_[run] != 0) return sample_runs(x, y, run, value);
-      if (run_bits_[run] != 0) return sample_bits(x, y, run, value);
+      if (one_run_[run] != 0 || run_bits_[run] != 0) return sample_runs(x, y, run, value);
     }
   }
   const int channels = volume_.channels;

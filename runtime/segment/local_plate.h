@@ -86,16 +86,34 @@ class PlateSampler {
   int frame_ = 0;
   std::vector<Homography> from_frame_;            // between(frame_, j) for every j
   std::vector<std::optional<PixelShift>> shift_;  // the same as a whole-pixel shift, where it is one
-  // Visits only the frames outside the blocked run at `run` (a pixel of a
-  // fixed camera, a point of the moving camera's mosaic), nearest first; a
+  // The frames a point at `run` (a pixel of a fixed camera, a point of the
+  // moving camera's mosaic) is sought in, nearest first (k, k - 1, k + 1,
+  // ...): outside its one blocked run, jumped over; or, for a mosaic point
+  // blocked more than once within kBitsFrames frames (its run_bits_), the
+  // frames between its runs too (an object's edge flickers in and out of a
+  // point), less the blocked ones.
+  class FrameOrder {
+   public:
+    FrameOrder(const PlateSampler& sampler, std::size_t run);
+    int next();  // the next frame; -1 when none is left
+
+   private:
+    [[nodiscard]] int free_below(int t) const { return first_ >= 0 && t >= first_ && t <= last_ ? first_ - 1 : t; }
+    [[nodiscard]] int free_above(int t) const { return first_ >= 0 && t >= first_ && t <= last_ ? last_ + 1 : t; }
+    int frame_;
+    int depth_;
+    int first_;
+    int last_;
+    bool one_run_;
+    std::uint64_t bits_;
+    int below_ = 0;
+    int above_ = 0;
+    int step_ = 0;
+  };
+  // The samples at (x, y) from the frames FrameOrder gives for `run`; a
   // moving camera still checks each frame it takes (free_at()).
   bool sample_runs(int x, int y, std::size_t run, std::uint8_t* value) const;
-  // The same for a mosaic point blocked more than once within kBitsFrames
-  // frames (its run_bits_): the frames between its runs are visited, the
-  // blocked ones are not (an object's edge flickers in and out of a point).
-  bool sample_bits(int x, int y, std::size_t run, std::uint8_t* value) const;
-  // The frames sample_runs() or sample_bits() would visit for mosaic point
-  // `run`, nearest first, up to samples_ of them, into `out`; how many.
+  // The first samples_ frames FrameOrder gives for `run`, into `out`; how many.
   int candidates(std::size_t run, int* out) const;
   // sample_points() for the moving camera's mosaic: each point's frames
   // first, then frame by frame (rows read in order), then sample() for the
