@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "core/fnv_hash.h"
 #include "geometry/plane.h"
 #include "io/format.h"
 #include "io/load.h"
@@ -101,9 +102,8 @@ void BM_SegmentOneBox(benchmark::State& state) {
 // same bytes (run both, sort -u, compare).
 const bool print_hashes = std::getenv("STFX_BENCH_HASHES") != nullptr;
 void print_hash(const std::string& text, bool moving, int k, const std::vector<std::uint8_t>& bytes) {
-  std::uint64_t hash = 1469598103934665603ULL;
-  for (const std::uint8_t b : bytes) hash = (hash ^ b) * 1099511628211ULL;
-  std::fprintf(stderr, "H %s %d %d %016llx\n", text.c_str(), moving ? 1 : 0, k, static_cast<unsigned long long>(hash));
+  std::fprintf(stderr, "H %s %d %d %016llx\n", text.c_str(), moving ? 1 : 0, k,
+               static_cast<unsigned long long>(fnv1a64(bytes)));
 }
 
 void effect_vs_plane(benchmark::State& state, const std::string& text, bool moving) {

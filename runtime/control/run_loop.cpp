@@ -21,6 +21,7 @@
 #include "control/piece.h"
 #include "control/service_heartbeat.h"
 #include "control/status_line.h"
+#include "core/fnv_hash.h"
 
 namespace stfx {
 namespace {
@@ -87,13 +88,8 @@ DmabufSource* zero_copy_camera(FrameSource& source, Renderer& renderer) {
 }  // namespace
 
 std::uint64_t frame_hash(const Frame& frame) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (int p = 0; p < frame.format.plane_count(); ++p) {
-    for (const std::uint8_t byte : frame.planes[static_cast<std::size_t>(p)].pixels) {
-      h ^= byte;
-      h *= 1099511628211ULL;
-    }
-  }
+  std::uint64_t h = kFnvOffset;
+  for (int p = 0; p < frame.format.plane_count(); ++p) h = fnv1a64(frame.planes[static_cast<std::size_t>(p)].pixels, h);
   return h;
 }
 

@@ -128,8 +128,11 @@ void VisitorEffect::cells_of(const Box& box, int& cx0, int& cy0, int& cx1, int& 
 }
 
 void VisitorEffect::mark_covered(const PresenceSnapshot& presence) {
+  // The guard (the footprints' cells grown by one) keeps remove's plate
+  // from following the live image next to a visitor; no other mode reads it.
+  const bool guarded = config_.mode == VisitorMode::Remove;
   std::fill(covered_.begin(), covered_.end(), 0);
-  std::fill(guard_.begin(), guard_.end(), 0);
+  if (guarded) std::fill(guard_.begin(), guard_.end(), 0);
   const auto mark = [this](std::vector<std::uint8_t>& cells, int cx0, int cy0, int cx1, int cy1) {
     for (int cy = cy0; cy < cy1; ++cy) {
       std::fill_n(cells.begin() + static_cast<std::ptrdiff_t>(cy) * field_w_ + cx0, cx1 - cx0, 1);
@@ -140,8 +143,10 @@ void VisitorEffect::mark_covered(const PresenceSnapshot& presence) {
     cells_of(footprint(presence.visitors[k]), cx0, cy0, cx1, cy1);
     if (cx0 >= cx1 || cy0 >= cy1) continue;
     mark(covered_, cx0, cy0, cx1, cy1);
-    // The guard: the footprint's cells grown by one.
-    mark(guard_, std::max(0, cx0 - 1), std::max(0, cy0 - 1), std::min(field_w_, cx1 + 1), std::min(field_h_, cy1 + 1));
+    if (guarded) {
+      mark(guard_, std::max(0, cx0 - 1), std::max(0, cy0 - 1), std::min(field_w_, cx1 + 1),
+           std::min(field_h_, cy1 + 1));
+    }
   }
 }
 

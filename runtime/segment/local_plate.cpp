@@ -1,5 +1,7 @@
 #include "segment/local_plate.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -14,6 +16,16 @@ std::uint8_t lower_median(std::array<std::uint8_t, PlateSampler::kMostSamples>& 
   if (n == 3) return std::max(std::min(v[0], v[1]), std::min(std::max(v[0], v[1]), v[2]));
   std::nth_element(v.begin(), v.begin() + (n - 1) / 2, v.begin() + n);
   return v[static_cast<std::size_t>((n - 1) / 2)];
+}
+
+// The lower median per channel of `count` samples stored one after another
+// (channels bytes each) into `value`.
+void median_of(const std::uint8_t* samples, int count, int channels, std::uint8_t* value) {
+  for (int c = 0; c < channels; ++c) {
+    std::array<std::uint8_t, PlateSampler::kMostSamples> v{};
+    for (int k = 0; k < count; ++k) v[static_cast<std::size_t>(k)] = samples[k * channels + c];
+    value[c] = lower_median(v, count);
+  }
 }
 
 // map_point with one division: the plate maps every sample (a few ulps
@@ -214,20 +226,22 @@ std::size_t PlateSampler::sample_mosaic_points(std::span<const Point> points, st
     read_.resize(n * slots * static_cast<std::size_t>(channels));
   }
   if (counts_.size() < n) counts_.resize(n);
-  // Chunks of points handed out as threads free up, each with its own
-  // frame table (how many of its slots each frame has, then where they go).
+  // Chunks of points handed out as threads free up; each thread sorts its
+  // chunk with its own frame table (how many of the chunk's slots each
+  // frame has, then where they go).
   constexpr std::size_t kChunk = 2048;
   const auto parts = static_cast<std::int64_t>((n + kChunk - 1) / kChunk);
   const auto table = static_cast<std::size_t>(depth) + 1;
-  if (per_frame_.size() < static_cast<std::size_t>(parts) * table) {
-    per_frame_.resize(static_cast<std::size_t>(parts) * table);
+  const int workers = std::max(1, threads);
+  if (per_frame_.size() < static_cast<std::size_t>(workers) * table) {
+    per_frame_.resize(static_cast<std::size_t>(workers) * table);
   }
   std::size_t missing = 0;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, threads)) reduction(+ : missing)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(workers) reduction(+ : missing)
   for (std::int64_t part = 0; part < parts; ++part) {
     const std::size_t first = static_cast<std::size_t>(part) * kChunk;
     const std::size_t end = std::min(n, first + kChunk);
-    std::uint32_t* starts = per_frame_.data() + static_cast<std::size_t>(part) * table;
+    std::uint32_t* starts = per_frame_.data() + static_cast<std::size_t>(omp_get_thread_num()) * table;
     std::fill_n(starts, table, 0U);
     // 1. Each point's frames, as sample() would visit them, without
     // visiting them (no map, no read); none: the point takes sample().
@@ -270,13 +284,7 @@ std::size_t PlateSampler::sample_mosaic_points(std::span<const Point> points, st
         continue;
       }
       found[i] = 1;
-      for (int c = 0; c < channels; ++c) {
-        std::array<std::uint8_t, kMostSamples> v{};
-        for (int s = 0; s < count; ++s) {
-          v[static_cast<std::size_t>(s)] = read_[(i * slots + static_cast<std::size_t>(s)) * channels + c];
-        }
-        values[i * channels + c] = lower_median(v, count);
-      }
+      median_of(read_.data() + i * slots * channels, count, channels, values + i * channels);
     }
   }
   return missing;
@@ -473,12 +481,7 @@ std::size_t PlateSampler::sample_points(std::span<const Point> points, std::uint
       ++missing;
       continue;
     }
-    const std::uint8_t* sample = gathered_.data() + i * stride;
-    for (int c = 0; c < channels; ++c) {
-      std::array<std::uint8_t, kMostSamples> v{};
-      for (int k = 0; k < count; ++k) v[static_cast<std::size_t>(k)] = sample[k * channels + c];
-      values[i * channels + c] = lower_median(v, count);
-    }
+    median_of(gathered_.data() + i * stride, count, channels, values + i * channels);
   }
   return missing;
 }

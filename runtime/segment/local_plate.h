@@ -162,7 +162,7 @@ class PlateSampler {
   std::vector<std::uint8_t> taken_;
   std::vector<std::uint8_t> read_;
   std::vector<std::uint32_t> order_;
-  std::vector<std::uint32_t> per_frame_;  // per chunk of points: where each frame's slots start
+  std::vector<std::uint32_t> per_frame_;  // per thread: where each frame's slots of its chunk start
 };
 
 }  // namespace stfx

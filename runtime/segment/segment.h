@@ -9,9 +9,9 @@
 //      the median ratio) exceeds `threshold`, opened (3x3) and closed (5x5)
 //      with OpenCV's morphology; with shadows_are_background (default), less cast
 //      shadows in colour clips: the plate darkened evenly in every channel
-//      (to 0.3..0.95 of it; or lightened to 1.05..1.8: thrown light) with
-//      no texture of its own (a plain grey
-//      object in front of a white wall passes that test too: turn it off);
+//      (to 0.3..0.99 of it; or lightened to 1.05..1.8: thrown light) with
+//      no texture of its own (a plain grey object in front of a white wall
+//      passes that test too: turn it off);
 //   3. at the seeds' frame, the foreground's 8-connected components
 //      (cv::connectedComponents) that a positive seed touches and no
 //      negative seed does are the object;
